@@ -1,0 +1,5 @@
+"""One module per physical block of the pump (pump-model.md, "Architecture by topology").
+
+Each module declares its block (ports, parameters with units, defaults and ranges,
+states) in ``block()`` and holds the compiled equations of that block.
+"""

@@ -1,0 +1,78 @@
+"""Leakage gaps: modulated R elements from the pistons' high- and low-pressure sides to the case.
+
+Laminar gap flows (pump-model.md; Ivantysyn & Ivantysynova, *Hydrostatic Pumps and
+Motors*, 2001, ch. 5):
+
+* piston/bore, per piston: Q = π·d·c³·Δp·(1 + 1.5ε²)/(12·μ·L) (eccentric annulus);
+* slipper, per slipper: Q = π·h³·p_pocket/(6·μ·ln(r_o/r_i)), pocket at 0.9 of chamber pressure;
+* barrel/valve plate, per kidney: (θ/2π)·π·h³·Δp/(6μ)·[1/ln(r₂/r₁) + 1/ln(r₄/r₃)].
+
+At mean-value fidelity half of the pistons face the outlet and half the inlet. Each
+wear fault enlarges one gap, so leakage grows as the cube of the gap.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .._jit import jit
+from ..bondgraph import Block, Domain, Parameter, Port
+
+
+def block(name: str = "leakage") -> Block:
+    return Block(
+        name=name,
+        kind="LeakageGaps",
+        content="modulated R: piston/bore, slipper/swashplate, barrel/valve plate",
+        ports=(
+            Port("high", Domain.HYDRAULIC, "high-pressure side (pump outlet)"),
+            Port("low", Domain.HYDRAULIC, "low-pressure side (suction kidney)"),
+            Port("case", Domain.HYDRAULIC, "leakage into the case"),
+            Port("wear_modulation", Domain.SIGNAL, "added gaps (slipper and piston wear faults)"),
+        ),
+        parameters=(
+            Parameter("piston.clearance", 10.0e-6, "m", 1e-6, 1e-4,
+                      "piston/bore radial clearance (pump-model.md); piston wear grows it",
+                      modulable=True),
+            Parameter("piston.length", 16.0e-3, "m", 1e-3, 0.1, "guided length (pump-model.md)"),
+            Parameter("piston.eccentricity", 0.6, "1", 0.0, 1.0, "relative eccentricity (pump-model.md)"),
+            Parameter("slipper.film", 7.9e-6, "m", 1e-6, 1e-4,
+                      "slipper/swashplate film (pump-model.md); slipper wear grows it",
+                      modulable=True),
+            Parameter("slipper.pocket_radius", 2.6e-3, "m", 1e-4, 0.05, "pump-model.md"),
+            Parameter("slipper.outer_radius", 5.2e-3, "m", 2e-4, 0.05, "land outer radius (pump-model.md)"),
+            Parameter("slipper.pocket_ratio", 0.9, "1", 0.0, 1.0,
+                      "pocket over chamber pressure (pump-model.md)"),
+            Parameter("valve_plate.film", 7.87178e-6, "m", 1e-6, 1e-4,
+                      "barrel/valve plate film; calibrated: 0.63 L/min case drain at rated "
+                      "(dynamics.calibration)"),
+            Parameter("valve_plate.r1", 14.5e-3, "m", 1e-3, 0.1, "inner land, inner radius (guess)"),
+            Parameter("valve_plate.r2", 17.5e-3, "m", 1e-3, 0.1, "inner land, outer radius = kidney inner (guess)"),
+            Parameter("valve_plate.r3", 22.5e-3, "m", 1e-3, 0.1, "outer land, inner radius = kidney outer (guess)"),
+            Parameter("valve_plate.r4", 25.5e-3, "m", 1e-3, 0.1, "outer land, outer radius (guess)"),
+            Parameter("valve_plate.kidney_angle", math.pi, "rad", 0.1, 2 * math.pi,
+                      "angular extent of each kidney's sealing land (guess: half a turn)"),
+        ),
+    )
+
+
+@jit
+def piston_bore_flow(dp: float, d_piston: float, clearance: float, length: float,
+                     eccentricity: float, mu: float) -> float:
+    """Leakage [m^3/s] past one piston under ``dp`` [Pa]."""
+    return (math.pi * d_piston * clearance ** 3 * dp * (1.0 + 1.5 * eccentricity ** 2)
+            / (12.0 * mu * length))
+
+
+@jit
+def slipper_flow(dp_pocket: float, film: float, r_in: float, r_out: float, mu: float) -> float:
+    """Leakage [m^3/s] under one slipper with ``dp_pocket`` [Pa] over the case."""
+    return math.pi * film ** 3 * dp_pocket / (6.0 * mu * math.log(r_out / r_in))
+
+
+@jit
+def valve_plate_flow(dp: float, film: float, r1: float, r2: float, r3: float, r4: float,
+                     kidney_angle: float, mu: float) -> float:
+    """Leakage [m^3/s] across the lands of one kidney under ``dp`` [Pa]."""
+    lands = 1.0 / math.log(r2 / r1) + 1.0 / math.log(r4 / r3)
+    return kidney_angle / (2.0 * math.pi) * math.pi * film ** 3 * dp / (6.0 * mu) * lands

@@ -1,0 +1,40 @@
+"""Load circuit: equivalent capacitance (C) and the loading valve (modulated R).
+
+The loading valve is a turbulent orifice, Q = Cd·A_L·opening·sqrt(2Δp/ρ), the load-cycle
+input of the test bench (seed paper, figure 12); opening 1 gives the rated point.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..bondgraph import Block, Domain, Parameter, Port
+
+_RATED_FLOW = 27.17e-3 / 60.0  # m^3/s, seed paper section 3.2.2
+_RATED_DP = 160.0e5  # Pa
+_RHO = 813.0  # kg/m^3, default fluid
+_CD = 0.62
+#: Valve area that passes the rated flow at the rated pressure with opening 1.
+RATED_AREA = _RATED_FLOW / (_CD * math.sqrt(2.0 * _RATED_DP / _RHO))
+
+
+def block(name: str = "load_circuit") -> Block:
+    return Block(
+        name=name,
+        kind="LoadCircuit",
+        content="C circuit capacitance + modulated R loading valve",
+        ports=(
+            Port("inlet", Domain.HYDRAULIC, "supply node"),
+            Port("outlet", Domain.HYDRAULIC, "return to the reservoir"),
+            Port("opening", Domain.SIGNAL, "loading valve opening, 0 closed .. 1 open "
+                                           "(input load_circuit.opening)"),
+        ),
+        parameters=(
+            Parameter("volume", 5.0e-4, "m^3", 1e-6, 1e-1, "equivalent circuit volume 0.5 L (guess)"),
+            Parameter("valve.area", RATED_AREA, "m^2", 1e-8, 1e-3,
+                      "27.17 L/min at 160 bar with Cd 0.62, opening 1 (pump-model.md)"),
+            Parameter("valve.discharge_coefficient", _CD, "1", 0.1, 1.0, "sharp orifice"),
+            Parameter("valve.hydraulic_diameter", 2.0e-3, "m", 1e-5, 0.05,
+                      "sets the laminar branch near zero flow"),
+        ),
+    )

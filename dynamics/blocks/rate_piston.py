@@ -1,0 +1,39 @@
+"""Rate piston: preloaded spring (C) and damper (R) acting on the swashplate through a lever.
+
+It pushes the swashplate toward full stroke; the spring is compressed as the pump
+destrokes, with travel L·(tan β_max − tan β) and lever modulus L/cos²β, like the
+stroking piston opposite it.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .._jit import jit
+from ..bondgraph import Block, Domain, Parameter, Port
+
+
+def block(name: str = "rate_piston") -> Block:
+    return Block(
+        name=name,
+        kind="RatePiston",
+        content="C spring (preload) + R damper + TF + MTF lever",
+        ports=(Port("tilt", Domain.ROTATION, "stroking moment on the swashplate"),),
+        parameters=(
+            Parameter("preload", 400.0, "N", 0.0, 5e3, "spring force at beta_max (pump-model.md, guess)"),
+            Parameter("stiffness", 40.0e3, "N/m", 0.0, 1e6, "40 N/mm (pump-model.md, guess)"),
+            Parameter("lever", 30.0e-3, "m", 5e-3, 100e-3, "pump-model.md (guess)"),
+            Parameter("damping", 130.0, "N s/m", 0.0, 1e4, "pump-model.md (guess)"),
+        ),
+    )
+
+
+@jit
+def moment(beta: float, rate: float, beta_max: float, preload: float, stiffness: float,
+           lever: float, damping: float) -> float:
+    """Moment [N m] of spring and damper on the swashplate (positive = stroking)."""
+    c2 = math.cos(beta) ** 2
+    travel = lever * (math.tan(beta_max) - math.tan(beta))
+    travel_rate = -lever * rate / c2
+    force = preload + stiffness * travel + damping * travel_rate
+    return force * lever / c2

@@ -1,0 +1,39 @@
+"""Shaft: speed source (MSf) driven by the gearbox, with bearing friction (R).
+
+The engine gearbox imposes the speed, so the shaft is a modulated flow source; the
+resulting torque is the pistons' pressure torque plus bearing and churning friction.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .._jit import jit
+from ..bondgraph import Block, Domain, Parameter, Port
+
+#: Rated speed: 4600 rpm (seed paper, section 3.2.2) in rad/s.
+RATED_SPEED = 4600.0 * 2.0 * math.pi / 60.0
+
+
+def block(name: str = "shaft") -> Block:
+    return Block(
+        name=name,
+        kind="Shaft",
+        content="MSf speed source + R bearing friction",
+        ports=(
+            Port("barrel", Domain.ROTATION, "drives the cylinder barrel"),
+            Port("speed_command", Domain.SIGNAL, "imposed shaft speed [rad/s] (input shaft.speed)"),
+        ),
+        parameters=(
+            Parameter("bearing.coulomb", 0.3, "N m", 0.0, 20.0,
+                      "bearing and seal drag torque (guess: ~2 % of rated torque)"),
+            Parameter("bearing.viscous", 2.0e-4, "N m s/rad", 0.0, 0.1,
+                      "churning loss in the case (guess: ~1 % of rated power)"),
+        ),
+    )
+
+
+@jit
+def friction_torque(omega: float, coulomb: float, viscous: float) -> float:
+    """Bearing friction torque [N m] at shaft speed ``omega`` [rad/s] (smooth Coulomb)."""
+    return coulomb * math.tanh(omega / 1.0) + viscous * omega

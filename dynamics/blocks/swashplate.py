@@ -1,0 +1,50 @@
+"""Swashplate: tilt inertia (I), cradle friction (R) and end stops (C).
+
+J·β̈ = M_pistons + M_rate − M_stroking − M_friction + M_stop (pump-model.md). The cradle
+friction is a smooth Coulomb plus viscous law; the stops at 0 and β_max are stiff damped
+contacts (:mod:`dynamics.laws.contact`).
+"""
+
+from __future__ import annotations
+
+import math
+
+from .._jit import jit
+from ..bondgraph import Block, Domain, Parameter, Port, StateVar
+
+
+def block(name: str = "swashplate") -> Block:
+    return Block(
+        name=name,
+        kind="Swashplate",
+        content="I tilt inertia + R cradle friction + C end stops",
+        ports=(
+            Port("tilt", Domain.ROTATION, "tilt axis: pistons, stroking and rate pistons"),
+            Port("cradle_modulation", Domain.SIGNAL, "added cradle Coulomb moment (fault)"),
+        ),
+        states=(
+            StateVar("angle", "rad", 0.1, "swash angle beta (positive strokes the pump)"),
+            StateVar("rate", "rad/s", 10.0, "tilt rate d(beta)/dt"),
+        ),
+        parameters=(
+            Parameter("inertia", 2.6e-4, "kg m^2", 1e-6, 1e-1, "tilt inertia J (pump-model.md)"),
+            Parameter("max_angle", 0.2705260, "rad", 0.05, 0.45,
+                      "15.5 deg: 6.35 cm^3/rev with 9 x 9 mm pistons on 20 mm (pump-model.md)"),
+            Parameter("min_angle", 0.0, "rad", -0.1, 0.05, "destroke stop"),
+            Parameter("cradle.coulomb", 0.2, "N m", 0.0, 20.0,
+                      "cradle bearing Coulomb moment (guess, pump-model.md)", modulable=True),
+            Parameter("cradle.viscous", 1.0e-3, "N m s/rad", 0.0, 1.0, "cradle film drag (guess)"),
+            Parameter("cradle.velocity_scale", 0.01, "rad/s", 1e-5, 1.0,
+                      "tilt rate over which the Coulomb moment is smoothed"),
+            Parameter("stop.stiffness", 1.0e5, "N m/rad", 1e2, 1e8, "stop contact stiffness (guess)"),
+            Parameter("stop.damping", 5.0, "N m s/rad", 0.0, 1e3,
+                      "stop damping: about half critical with J and the stiffness"),
+            Parameter("stop.depth", 1.0e-3, "rad", 1e-6, 0.1, "penetration of full contact damping"),
+        ),
+    )
+
+
+@jit
+def cradle_friction(rate: float, coulomb: float, viscous: float, rate_scale: float) -> float:
+    """Cradle friction moment [N m] opposing the tilt ``rate`` [rad/s]."""
+    return coulomb * math.tanh(rate / rate_scale) + viscous * rate

@@ -1,0 +1,341 @@
+"""Compiled, batched, stiff integrator for the mean-value pump model.
+
+Method: the L-stable second-order Rosenbrock (linearly implicit) method of Shampine &
+Reichelt, *The MATLAB ODE Suite* (SIAM J. Sci. Comput. 18, 1997) — MATLAB's ``ode23s`` —
+with its embedded third-order error estimate. Each step solves three linear systems with
+one LU factorisation of W = I − h·d·J, d = 1/(2+√2), where J is a forward-difference
+Jacobian of the model at the step's start and T = ∂f/∂t comes from the slopes of the
+piecewise-linear inputs. L-stability damps the fast modes (microsecond chamber and
+contact time constants, the spool's stick band) at steps set by accuracy alone, so the
+step grows to the output interval wherever the pump is quiet.
+
+Steps never cross an output time or an input breakpoint: outputs are exact states (no
+interpolation), and steps or kinks in the inputs fall on step boundaries, where the
+inputs switch segment (right limit from then on).
+
+Each pump of a batch is integrated on its own, with its own step sizes, by the same
+compiled function: member i of a batch gives the same bits as the same pump alone. The
+batch driver spreads members over threads with ``prange``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from ._jit import jit, jit_parallel
+from .layout import N_SIGNALS, N_STATES
+from .model import evaluate
+
+#: Status codes written to ``stats[:, 0]``.
+OK, STEP_COLLAPSE, TOO_MANY_STEPS, NON_FINITE = 0, 1, 2, 3
+STATUS_TEXT = {OK: "ok", STEP_COLLAPSE: "step size collapsed", TOO_MANY_STEPS: "too many steps",
+               NON_FINITE: "non-finite state"}
+
+_D = 1.0 / (2.0 + math.sqrt(2.0))
+_E32 = 6.0 + math.sqrt(2.0)
+_SQRT_EPS = math.sqrt(np.finfo(np.float64).eps)
+
+
+@jit
+def lu_factor(a, piv):
+    """In-place LU factorisation with partial pivoting; False if singular."""
+    n = a.shape[0]
+    for k in range(n):
+        imax = k
+        amax = abs(a[k, k])
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > amax:
+                amax = abs(a[i, k])
+                imax = i
+        if amax == 0.0 or not np.isfinite(amax):
+            return False
+        piv[k] = imax
+        if imax != k:
+            for j in range(n):
+                tmp = a[k, j]
+                a[k, j] = a[imax, j]
+                a[imax, j] = tmp
+        inv = 1.0 / a[k, k]
+        for i in range(k + 1, n):
+            f = a[i, k] * inv
+            a[i, k] = f
+            for j in range(k + 1, n):
+                a[i, j] -= f * a[k, j]
+    return True
+
+
+@jit
+def lu_solve(a, piv, b):
+    """Solve in place with the factors of :func:`lu_factor`."""
+    n = a.shape[0]
+    for k in range(n):
+        j = piv[k]
+        if j != k:
+            tmp = b[k]
+            b[k] = b[j]
+            b[j] = tmp
+    for i in range(n):
+        s = b[i]
+        for j in range(i):
+            s -= a[i, j] * b[j]
+        b[i] = s
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, n):
+            s -= a[i, j] * b[j]
+        b[i] = s / a[i, i]
+
+
+@jit
+def advance_segments(t, in_t, in_n, seg):
+    """Move each channel's segment index past every breakpoint at or before ``t``."""
+    for c in range(in_n.size):
+        while seg[c] + 1 < in_n[c] and in_t[c, seg[c] + 1] <= t:
+            seg[c] += 1
+
+
+@jit
+def next_breakpoint(in_t, in_n, seg):
+    """Earliest breakpoint after the current segments (inf if none)."""
+    tb = np.inf
+    for c in range(in_n.size):
+        j = seg[c] + 1
+        if j < in_n[c] and in_t[c, j] < tb:
+            tb = in_t[c, j]
+    return tb
+
+
+@jit
+def inputs_at(tau, in_t, in_v, in_n, seg, u, slope):
+    """Input values (and their time slopes) at ``tau`` on the current segments."""
+    for c in range(in_n.size):
+        j = seg[c]
+        n = in_n[c]
+        if j < 0:
+            u[c] = in_v[c, 0]
+            slope[c] = 0.0
+        elif j >= n - 1:
+            u[c] = in_v[c, n - 1]
+            slope[c] = 0.0
+        else:
+            t0 = in_t[c, j]
+            t1 = in_t[c, j + 1]
+            if t1 > t0:
+                slope[c] = (in_v[c, j + 1] - in_v[c, j]) / (t1 - t0)
+                u[c] = in_v[c, j] + slope[c] * (tau - t0)
+            else:
+                slope[c] = 0.0
+                u[c] = in_v[c, j + 1]
+
+
+@jit
+def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out, stats, y_end):
+    """Integrate one pump from ``t_out[0]`` and record the signals at every ``t_out``.
+
+    y0 (S,) initial state; p (P,) parameters; in_t, in_v (C, K) breakpoints and values of
+    each input channel, in_n (C,) how many are used; t_out (M,) increasing output times;
+    rtol scalar and atol (S,) tolerances; h_max largest step [s]; out (M, NSIG) receives
+    the signals; stats (4,) receives status, accepted steps, rejected steps, valid rows;
+    y_end (S,) receives the last state reached.
+    """
+    ns = y0.size
+    nc = in_n.size
+    m = t_out.size
+    y = y0.copy()
+    ynew = np.empty(ns)
+    f0 = np.empty(ns)
+    f1 = np.empty(ns)
+    f2 = np.empty(ns)
+    fj = np.empty(ns)
+    tdot = np.zeros(ns)
+    k1 = np.empty(ns)
+    k2 = np.empty(ns)
+    k3 = np.empty(ns)
+    ytmp = np.empty(ns)
+    jac = np.empty((ns, ns))
+    w = np.empty((ns, ns))
+    piv = np.zeros(ns, dtype=np.int64)
+    u = np.empty(nc)
+    us = np.empty(nc)
+    slope = np.empty(nc)
+    nosig = np.empty(0)
+    seg = np.full(nc, -1, dtype=np.int64)
+
+    t = t_out[0]
+    advance_segments(t, in_t, in_n, seg)
+    inputs_at(t, in_t, in_v, in_n, seg, u, slope)
+    evaluate(y, p, u, f0, out[0])
+    k_out = 1
+    t_break = next_breakpoint(in_t, in_n, seg)
+    h = min(h_max, 1e-5)
+    n_acc = 0
+    n_rej = 0
+    status = OK
+    while k_out < m:
+        t_stop = t_out[k_out]
+        if t_break < t_stop:
+            t_stop = t_break
+        # Jacobian and time derivative at (t, y)
+        for j in range(ns):
+            yj = y[j]
+            dj = _SQRT_EPS * max(abs(yj), atol[j] / rtol)
+            y[j] = yj + dj
+            evaluate(y, p, u, fj, nosig)
+            y[j] = yj
+            for i in range(ns):
+                jac[i, j] = (fj[i] - f0[i]) / dj
+        moving = False
+        for c in range(nc):
+            if slope[c] != 0.0:
+                moving = True
+        if moving:
+            dt = _SQRT_EPS * max(abs(t), 1e-3)
+            for c in range(nc):
+                us[c] = u[c] + slope[c] * dt
+            evaluate(y, p, us, fj, nosig)
+            for i in range(ns):
+                tdot[i] = (fj[i] - f0[i]) / dt
+        else:
+            for i in range(ns):
+                tdot[i] = 0.0
+        while True:
+            span = t_stop - t
+            last = h >= span
+            hs = span if last else h
+            for i in range(ns):
+                for j in range(ns):
+                    w[i, j] = -hs * _D * jac[i, j]
+                w[i, i] += 1.0
+            err = np.inf
+            if lu_factor(w, piv):
+                for i in range(ns):
+                    k1[i] = f0[i] + hs * _D * tdot[i]
+                lu_solve(w, piv, k1)
+                for i in range(ns):
+                    ytmp[i] = y[i] + 0.5 * hs * k1[i]
+                inputs_at(t + 0.5 * hs, in_t, in_v, in_n, seg, us, slope)
+                evaluate(ytmp, p, us, f1, nosig)
+                for i in range(ns):
+                    k2[i] = f1[i] - k1[i]
+                lu_solve(w, piv, k2)
+                for i in range(ns):
+                    k2[i] += k1[i]
+                    ynew[i] = y[i] + hs * k2[i]
+                inputs_at(t + hs, in_t, in_v, in_n, seg, us, slope)
+                evaluate(ynew, p, us, f2, nosig)
+                for i in range(ns):
+                    k3[i] = (f2[i] - _E32 * (k2[i] - f1[i]) - 2.0 * (k1[i] - f0[i])
+                             + hs * _D * tdot[i])
+                lu_solve(w, piv, k3)
+                acc = 0.0
+                for i in range(ns):
+                    e = hs / 6.0 * (k1[i] - 2.0 * k2[i] + k3[i])
+                    sc = atol[i] + rtol * max(abs(y[i]), abs(ynew[i]))
+                    acc += (e / sc) ** 2
+                err = math.sqrt(acc / ns)
+                if not np.isfinite(err):
+                    err = np.inf
+            if err <= 1.0:
+                break
+            n_rej += 1
+            if err == np.inf:
+                h = 0.1 * hs
+            else:
+                h = hs * max(0.1, 0.8 * err ** (-1.0 / 3.0))
+            if h < 1e-14 * max(1.0, abs(t)):
+                status = STEP_COLLAPSE
+                break
+        if status != OK:
+            break
+        n_acc += 1
+        if n_acc + n_rej > max_steps:
+            status = TOO_MANY_STEPS
+            break
+        factor = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** (-1.0 / 3.0)))
+        h_prop = min(hs * factor, h_max)
+        for i in range(ns):
+            y[i] = ynew[i]
+        if last:
+            t = t_stop
+            h = max(h, h_prop) if h_prop < h_max else h_max
+            advance_segments(t, in_t, in_n, seg)
+            t_break = next_breakpoint(in_t, in_n, seg)
+            inputs_at(t, in_t, in_v, in_n, seg, u, slope)
+            if t == t_out[k_out]:
+                evaluate(y, p, u, f0, out[k_out])
+                k_out += 1
+            else:
+                evaluate(y, p, u, f0, nosig)
+        else:
+            t = t + hs
+            h = h_prop
+            inputs_at(t, in_t, in_v, in_n, seg, u, slope)
+            for i in range(ns):
+                f0[i] = f2[i]
+        finite = True
+        for i in range(ns):
+            if not np.isfinite(y[i]):
+                finite = False
+        if not finite:
+            status = NON_FINITE
+            break
+    for k in range(k_out, m):
+        for g in range(out.shape[1]):
+            out[k, g] = np.nan
+    for i in range(ns):
+        y_end[i] = y[i]
+    stats[0] = status
+    stats[1] = n_acc
+    stats[2] = n_rej
+    stats[3] = k_out
+
+
+@jit_parallel
+def integrate_batch(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out, stats,
+                    y_end):
+    """:func:`integrate` for every pump of a batch (leading axis), spread over threads."""
+    for i in prange(y0.shape[0]):
+        integrate(y0[i], p[i], in_t[i], in_v[i], in_n[i], t_out, rtol, atol, h_max, max_steps,
+                  out[i], stats[i], y_end[i])
+
+
+@jit
+def newton_steady_state(y, p, u, atol, iterations):
+    """Polish ``y`` in place toward f(y) = 0 with constant inputs; returns the scaled residual."""
+    ns = y.size
+    f0 = np.empty(ns)
+    fj = np.empty(ns)
+    jac = np.empty((ns, ns))
+    piv = np.zeros(ns, dtype=np.int64)
+    nosig = np.empty(0)
+    res = np.inf
+    for _ in range(iterations):
+        evaluate(y, p, u, f0, nosig)
+        for j in range(ns):
+            yj = y[j]
+            dj = _SQRT_EPS * max(abs(yj), atol[j] * 1e3)
+            y[j] = yj + dj
+            evaluate(y, p, u, fj, nosig)
+            y[j] = yj
+            for i in range(ns):
+                jac[i, j] = (fj[i] - f0[i]) / dj
+        if not lu_factor(jac, piv):
+            return np.inf
+        for i in range(ns):
+            fj[i] = -f0[i]
+        lu_solve(jac, piv, fj)
+        res = 0.0
+        for i in range(ns):
+            y[i] += fj[i]
+            res = max(res, abs(fj[i]) / (atol[i] * 1e3))
+        if res < 1e-9:
+            break
+    return res
+
+
+N_STATS = 4
+__all__ = ["integrate", "integrate_batch", "newton_steady_state", "N_SIGNALS", "N_STATES",
+           "STATUS_TEXT", "N_STATS"]

@@ -1,0 +1,1 @@
+"""Constitutive laws shared by several blocks: orifices, friction, contacts, gaps."""

@@ -1,0 +1,78 @@
+"""Orifice flow with a laminar branch near zero pressure drop, and rounded metering edges.
+
+Turbulent orifice law Q = Cd·A·sign(Δp)·sqrt(2|Δp|/ρ) (Merritt, *Hydraulic Control
+Systems*, 1967, ch. 3), regularised as Q = Cd·A·sqrt(2/ρ)·Δp/(Δp² + p_cr²)^(1/4): it tends
+to the turbulent law for |Δp| >> p_cr and is linear (laminar) with a finite slope at
+Δp = 0. The critical pressure p_cr is the drop at which the turbulent law would give the
+transition Reynolds number Re_cr on the hydraulic diameter D_h, the same construction
+Simscape's hydraulic orifice blocks document.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .._jit import jit
+
+
+@jit
+def critical_pressure(re_cr: float, mu: float, rho: float, cd: float, d_h: float) -> float:
+    """Pressure drop [Pa] at which an orifice of hydraulic diameter ``d_h`` [m] reaches
+    Reynolds number ``re_cr`` under the turbulent law."""
+    u = re_cr * mu / (cd * rho * d_h)
+    return 0.5 * rho * u * u
+
+
+@jit
+def orifice_flow(cd: float, area: float, dp: float, rho: float, p_cr: float) -> float:
+    """Volume flow [m^3/s] through an orifice of ``area`` [m^2] under ``dp`` [Pa]."""
+    return cd * area * math.sqrt(2.0 / rho) * dp / math.sqrt(math.sqrt(dp * dp + p_cr * p_cr))
+
+
+@jit
+def rounded_edge_gap(opening: float, clearance: float, radius: float) -> float:
+    """Flow gap [m] of a metering edge rounded to ``radius`` [m] with radial ``clearance`` [m].
+
+    ``opening`` [m] is the axial edge travel past the zero-lap position (negative = overlap).
+    The edge is an arc of ``radius``; the narrowest section from the arc to the opposite
+    corner is sqrt((x + r)² + (c + r)²) − r for x > −r and the plain clearance c beyond
+    (pump-model.md; the paper models erosion by growing this radius, section 3.2.1).
+    """
+    if opening > -radius:
+        a = opening + radius
+        b = clearance + radius
+        return math.sqrt(a * a + b * b) - radius
+    return clearance
+
+
+@jit
+def metering_edge_flow(opening: float, width: float, clearance: float, radius: float,
+                       dp: float, cd: float, re_cr: float, rho: float, mu: float) -> float:
+    """Flow [m^3/s] through one rounded metering edge of ``width`` [m] under ``dp`` [Pa].
+
+    In overlap the laminar annular-land resistance 12·μ·|x|/(w·c³) acts in series with the
+    edge; the two are combined as series conductances at the same pressure drop, which is
+    exact in either limit and smooth in between.
+    """
+    gap = rounded_edge_gap(opening, clearance, radius)
+    area = width * gap
+    q = orifice_flow(cd, area, dp, rho, critical_pressure(re_cr, mu, rho, cd, 2.0 * gap))
+    if opening < 0.0:
+        g_land = width * clearance ** 3 / (12.0 * mu * (-opening))
+        q_land = g_land * abs(dp)
+        if q_land > 0.0:
+            q = q / (1.0 + abs(q) / q_land)
+    return q
+
+
+@jit
+def flow_force(q: float, opening: float, width: float, clearance: float, radius: float,
+               cd: float, rho: float, jet_angle: float) -> float:
+    """Steady flow force magnitude [N] of the jet through a metering edge.
+
+    Momentum flux of the vena contracta projected on the spool axis, ρ·Q²·cos(θ)/(Cd·A),
+    which equals the textbook 2·Cd·A·Δp·cos θ in the turbulent regime (Merritt 1967,
+    section 4.5). It always pulls toward closing the edge that produces it.
+    """
+    area = width * rounded_edge_gap(opening, clearance, radius)
+    return rho * q * q * math.cos(jet_angle) / (cd * area)

@@ -1,0 +1,107 @@
+"""Flat layouts of the assembled pump for the compiled kernels.
+
+Every parameter, state, input channel and output signal gets a fixed index. The index
+tables are namedtuples (``P``, ``S``, ``U``, ``G``) whose field names are the dotted names
+with dots replaced by underscores; numba reads them as compile-time constants.
+
+Input channels are time signals: ``load_circuit.opening`` [1] and ``shaft.speed`` [rad/s]
+carry absolute values; every modulable parameter has a channel carrying an amount *added*
+to that parameter (the paper's modulated elements), 0 when unmodulated.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+
+from .blocks.shaft import RATED_SPEED
+from .pump import build_pump
+
+PUMP = build_pump()
+
+PARAMETERS = PUMP.parameters()
+PARAMETER_NAMES = tuple(name for name, _ in PARAMETERS)
+PARAMETER_SPECS = dict(PARAMETERS)
+STATES = PUMP.states()
+STATE_NAMES = tuple(name for name, _ in STATES)
+MODULATED = tuple(name for name, spec in PARAMETERS if spec.modulable)
+
+#: Input channels: name -> (unit, low, high, default, description).
+INPUT_SPECS = {
+    "load_circuit.opening": ("1", 0.0, 1.0, 1.0, "loading valve opening, 0 closed .. 1 open"),
+    "shaft.speed": ("rad/s", 0.0, 1500.0, RATED_SPEED, "shaft speed (rated 4600 rpm)"),
+}
+INPUT_NAMES = tuple(INPUT_SPECS) + MODULATED
+
+#: Output signals, SI: name -> (unit, description). The first ones are product.md's contract.
+SIGNAL_SPECS = {
+    "speed": ("rad/s", "shaft speed"),
+    "p_out": ("Pa", "pump discharge pressure (gauge)"),
+    "p_control": ("Pa", "stroking-piston chamber pressure"),
+    "p_case": ("Pa", "case pressure"),
+    "x_spool": ("m", "compensator spool position, positive toward destroking"),
+    "v_spool": ("m/s", "compensator spool velocity"),
+    "swash_angle": ("rad", "swashplate angle"),
+    "q_out": ("m^3/s", "flow delivered to the circuit at the pump outlet port"),
+    "q_load": ("m^3/s", "flow through the loading valve"),
+    "q_relief": ("m^3/s", "flow through the relief valve"),
+    "q_case": ("m^3/s", "case drain flow to the reservoir"),
+    "torque": ("N m", "shaft torque"),
+    "load_opening": ("1", "loading valve opening"),
+    "p_annulus": ("Pa", "compensator annular chamber pressure"),
+    "swash_rate": ("rad/s", "swashplate tilt rate"),
+    "q_geometric": ("m^3/s", "geometric flow of the piston bank"),
+    "q_precompression": ("m^3/s", "pre-compression back-flow loss, outlet to inlet"),
+    "q_leakage": ("m^3/s", "internal leakage into the case (pistons, slippers, valve plate)"),
+    "q_pilot": ("m^3/s", "compensator supply-edge flow taken from the outlet"),
+    "q_return": ("m^3/s", "compensator return-edge flow into the case"),
+    "spool_friction": ("N", "friction force on the spool"),
+    "breakaway_force": ("N", "effective spool breakaway force (with modulation)"),
+}
+SIGNAL_NAMES = tuple(SIGNAL_SPECS)
+
+
+def _index(typename: str, names: tuple[str, ...]):
+    fields = [n.replace(".", "_") for n in names]
+    return namedtuple(typename, fields)(*range(len(fields)))
+
+
+P = _index("ParameterIndex", PARAMETER_NAMES)
+S = _index("StateIndex", STATE_NAMES)
+U = _index("InputIndex", INPUT_NAMES)
+G = _index("SignalIndex", SIGNAL_NAMES)
+
+N_PARAMETERS = len(PARAMETER_NAMES)
+N_STATES = len(STATE_NAMES)
+N_INPUTS = len(INPUT_NAMES)
+N_SIGNALS = len(SIGNAL_NAMES)
+
+#: Typical magnitude of each state [SI], for error control and Jacobian increments.
+STATE_SCALES = np.array([spec.scale for _, spec in STATES], dtype=np.float64)
+
+
+def default_parameters() -> np.ndarray:
+    """The default parameter vector (SI)."""
+    return np.array([spec.default for _, spec in PARAMETERS], dtype=np.float64)
+
+
+def parameter_vector(overrides: dict[str, float] | None = None) -> np.ndarray:
+    """Default parameters with ``overrides`` (dotted name -> SI value) applied and checked.
+
+    Raises ``ValueError`` naming the parameter and its allowed range for an unknown name
+    or an out-of-range value.
+    """
+    vec = default_parameters()
+    for name, value in (overrides or {}).items():
+        if name not in PARAMETER_SPECS:
+            raise ValueError(f"unknown parameter {name!r}; see `pump-env architecture` for names")
+        spec = PARAMETER_SPECS[name]
+        value = float(value)
+        if not (np.isfinite(value) and spec.low <= value <= spec.high):
+            raise ValueError(f"parameter {name!r} = {value!r} is out of range: allowed "
+                             f"{spec.low:g} .. {spec.high:g} {spec.unit}")
+        vec[PARAMETER_NAMES.index(name)] = value
+    if vec[P.piston_bank_count] != round(vec[P.piston_bank_count]):
+        raise ValueError("parameter 'piston_bank.count' must be a whole number of pistons")
+    return vec

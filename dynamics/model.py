@@ -1,0 +1,192 @@
+"""The assembled mean-value pump model: state derivatives and output signals.
+
+One compiled function, :func:`evaluate`, composes the block laws along the bonds of
+:func:`dynamics.pump.build_pump`: it reads the efforts of each junction (node pressures,
+tilt rate), asks each block for its flows and forces, and sums them at the junctions.
+The state vector, parameter vector, input vector and signal vector use the layouts of
+:mod:`dynamics.layout`. All quantities SI, pressures gauge to the reservoir.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ._jit import jit
+from .blocks import leakage_gaps, piston_bank, rate_piston, relief_valve, shaft, stroking_piston, swashplate
+from .fluid import bulk_modulus
+from .laws.contact import end_stop_force
+from .laws.friction import karnopp_friction
+from .laws.orifice import critical_pressure, flow_force, metering_edge_flow, orifice_flow
+from .layout import G, P, S, U
+
+TWO_PI = 2.0 * math.pi
+
+
+@jit
+def evaluate(y, p, u, dy, sig):
+    """Write dy/dt of state ``y`` into ``dy``; if ``sig`` is non-empty, also the signals.
+
+    ``p``: parameters, ``u``: input channel values at the current time.
+    """
+    rho = p[P.fluid_density]
+    mu = p[P.fluid_viscosity]
+    e_liq = p[P.fluid_bulk_modulus]
+    air = p[P.fluid_air_fraction]
+    n_poly = p[P.fluid_polytropic_index]
+    p_atm = p[P.fluid_atmospheric_pressure]
+    p_vap = p[P.fluid_vapour_pressure]
+
+    opening = min(max(u[U.load_circuit_opening], 0.0), 1.0)
+    omega = u[U.shaft_speed]
+    rev = omega / TWO_PI
+
+    p_out = y[S.outlet_pressure]
+    p_ctl = y[S.stroking_piston_pressure]
+    p_ann = y[S.compensator_annulus_pressure]
+    p_case = y[S.case_pressure]
+    x = y[S.compensator_spool_position]
+    v = y[S.compensator_spool_velocity]
+    beta = y[S.swashplate_angle]
+    rate = y[S.swashplate_rate]
+    p_in = 0.0  # suction kidney at reservoir pressure
+
+    # --- piston bank (mean value) ---
+    n_pist = p[P.piston_bank_count]
+    d_pist = p[P.piston_bank_piston_diameter]
+    r_pitch = p[P.piston_bank_pitch_radius]
+    e_out = bulk_modulus(p_out, e_liq, air, n_poly, p_atm, p_vap)
+    disp = piston_bank.displacement(beta, n_pist, d_pist, r_pitch)
+    q_geo = disp * rev
+    q_pre = piston_bank.precompression_flow(beta, rev, p_out - p_in, e_out, n_pist, d_pist,
+                                            r_pitch, p[P.piston_bank_dead_volume])
+    m_pistons = piston_bank.swash_moment(beta, p_out - p_in, n_pist, d_pist, r_pitch,
+                                         p[P.piston_bank_timing_offset_1],
+                                         p[P.piston_bank_timing_offset_2])
+
+    # --- leakage gaps: half the pistons on each kidney ---
+    clearance = p[P.leakage_piston_clearance] + u[U.leakage_piston_clearance]
+    film = p[P.leakage_slipper_film] + u[U.leakage_slipper_film]
+    half = 0.5 * n_pist
+    ratio = p[P.leakage_slipper_pocket_ratio]
+    q_hp = 0.0
+    q_lp = 0.0
+    for side in range(2):
+        p_side = p_out if side == 0 else p_in
+        q_side = half * (
+            leakage_gaps.piston_bore_flow(p_side - p_case, d_pist, clearance,
+                                          p[P.leakage_piston_length],
+                                          p[P.leakage_piston_eccentricity], mu)
+            + leakage_gaps.slipper_flow(ratio * p_side - p_case, film,
+                                        p[P.leakage_slipper_pocket_radius],
+                                        p[P.leakage_slipper_outer_radius], mu)
+        ) + leakage_gaps.valve_plate_flow(p_side - p_case, p[P.leakage_valve_plate_film],
+                                          p[P.leakage_valve_plate_r1], p[P.leakage_valve_plate_r2],
+                                          p[P.leakage_valve_plate_r3], p[P.leakage_valve_plate_r4],
+                                          p[P.leakage_valve_plate_kidney_angle], mu)
+        if side == 0:
+            q_hp = q_side
+        else:
+            q_lp = q_side
+
+    # --- compensator: three metering edges, spool ---
+    c_rad = p[P.compensator_clearance]
+    cd = p[P.compensator_discharge_coefficient]
+    re_cr = p[P.compensator_critical_reynolds]
+    jet = p[P.compensator_jet_angle]
+    r1 = p[P.compensator_edge_supply_radius] + u[U.compensator_edge_supply_radius]
+    r2 = p[P.compensator_edge_feed_radius] + u[U.compensator_edge_feed_radius]
+    r3 = p[P.compensator_edge_return_radius] + u[U.compensator_edge_return_radius]
+    w1 = p[P.compensator_edge_supply_width]
+    w2 = p[P.compensator_edge_feed_width]
+    w3 = p[P.compensator_edge_return_width]
+    o1 = x - p[P.compensator_edge_supply_lap]
+    o2 = x - p[P.compensator_edge_feed_lap]
+    o3 = -x - p[P.compensator_edge_return_lap]
+    q1 = metering_edge_flow(o1, w1, c_rad, r1, p_out - p_ann, cd, re_cr, rho, mu)
+    q2 = metering_edge_flow(o2, w2, c_rad, r2, p_ann - p_ctl, cd, re_cr, rho, mu)
+    q3 = metering_edge_flow(o3, w3, c_rad, r3, p_ctl - p_case, cd, re_cr, rho, mu)
+    f_flow = (-flow_force(q1, o1, w1, c_rad, r1, cd, rho, jet)
+              - flow_force(q2, o2, w2, c_rad, r2, cd, rho, jet)
+              + flow_force(q3, o3, w3, c_rad, r3, cd, rho, jet))
+    stroke = p[P.compensator_spool_stroke]
+    mass = p[P.compensator_spool_mass]
+    f_applied = (p[P.compensator_sensing_area] * (p_out - p_case)
+                 - (p[P.compensator_spring_preload] + p[P.compensator_spring_stiffness] * x)
+                 + f_flow
+                 + end_stop_force(x, v, -stroke, stroke, p[P.compensator_stop_stiffness],
+                                  p[P.compensator_stop_damping], p[P.compensator_stop_depth]))
+    f_break = p[P.compensator_friction_breakaway] + u[U.compensator_friction_breakaway]
+    f_fric = karnopp_friction(v, f_applied, mass, f_break, p[P.compensator_friction_coulomb],
+                              p[P.compensator_friction_stribeck_velocity],
+                              p[P.compensator_friction_viscous],
+                              p[P.compensator_friction_stick_velocity],
+                              p[P.compensator_friction_stick_time])
+    e_ann = bulk_modulus(p_ann, e_liq, air, n_poly, p_atm, p_vap)
+
+    # --- stroking piston, rate piston, swashplate ---
+    beta_max = p[P.swashplate_max_angle]
+    d_sp = p[P.stroking_piston_diameter]
+    lever = p[P.stroking_piston_lever]
+    cos2 = math.cos(beta) ** 2
+    a_sp = stroking_piston.area(d_sp)
+    v_ctl = stroking_piston.chamber_volume(beta, beta_max, d_sp, lever, p[P.stroking_piston_dead_volume])
+    e_ctl = bulk_modulus(p_ctl, e_liq, air, n_poly, p_atm, p_vap)
+    m_stroking = a_sp * (p_ctl - p_case) * lever / cos2
+    m_rate = rate_piston.moment(beta, rate, beta_max, p[P.rate_piston_preload],
+                                p[P.rate_piston_stiffness], p[P.rate_piston_lever],
+                                p[P.rate_piston_damping])
+    m_cradle = swashplate.cradle_friction(
+        rate, p[P.swashplate_cradle_coulomb] + u[U.swashplate_cradle_coulomb],
+        p[P.swashplate_cradle_viscous], p[P.swashplate_cradle_velocity_scale])
+    m_stop = end_stop_force(beta, rate, p[P.swashplate_min_angle], beta_max,
+                            p[P.swashplate_stop_stiffness], p[P.swashplate_stop_damping],
+                            p[P.swashplate_stop_depth])
+
+    # --- case, load circuit, relief valve ---
+    e_case = bulk_modulus(p_case, e_liq, air, n_poly, p_atm, p_vap)
+    q_drain = p_case / p[P.case_drain_resistance]
+    cd_load = p[P.load_circuit_valve_discharge_coefficient]
+    q_load = orifice_flow(cd_load, p[P.load_circuit_valve_area] * opening, p_out, rho,
+                          critical_pressure(re_cr, mu, rho, cd_load,
+                                            p[P.load_circuit_valve_hydraulic_diameter]))
+    q_relief = relief_valve.flow(p_out, p[P.relief_cracking_pressure], p[P.relief_override],
+                                 p[P.relief_full_flow], p[P.relief_transition])
+    c_outlet = p[P.outlet_volume] / e_out
+    c_load = p[P.load_circuit_volume] / e_out
+    q_pump = q_geo - q_pre - q_hp - q1  # into the supply node from the pump side
+
+    # --- junction balances ---
+    dp_out = (q_pump - q_load - q_relief) / (c_outlet + c_load)
+    dy[S.outlet_pressure] = dp_out
+    dy[S.stroking_piston_pressure] = e_ctl / v_ctl * (q2 - q3 + a_sp * lever * rate / cos2)
+    dy[S.compensator_annulus_pressure] = e_ann / p[P.compensator_annulus_volume] * (q1 - q2)
+    dy[S.case_pressure] = e_case / p[P.case_volume] * (q_hp + q_lp + q3 - q_drain)
+    dy[S.compensator_spool_position] = v
+    dy[S.compensator_spool_velocity] = (f_applied - f_fric) / mass
+    dy[S.swashplate_angle] = rate
+    dy[S.swashplate_rate] = (m_pistons + m_rate - m_stroking - m_cradle + m_stop) / p[P.swashplate_inertia]
+
+    if sig.size > 0:
+        sig[G.speed] = omega
+        sig[G.p_out] = p_out
+        sig[G.p_control] = p_ctl
+        sig[G.p_case] = p_case
+        sig[G.x_spool] = x
+        sig[G.v_spool] = v
+        sig[G.swash_angle] = beta
+        sig[G.q_out] = q_pump - c_outlet * dp_out
+        sig[G.q_load] = q_load
+        sig[G.q_relief] = q_relief
+        sig[G.q_case] = q_drain
+        sig[G.torque] = (p_out - p_in) * disp / TWO_PI + shaft.friction_torque(
+            omega, p[P.shaft_bearing_coulomb], p[P.shaft_bearing_viscous])
+        sig[G.load_opening] = opening
+        sig[G.p_annulus] = p_ann
+        sig[G.swash_rate] = rate
+        sig[G.q_geometric] = q_geo
+        sig[G.q_precompression] = q_pre
+        sig[G.q_leakage] = q_hp + q_lp
+        sig[G.q_pilot] = q1
+        sig[G.q_return] = q3
+        sig[G.spool_friction] = f_fric
+        sig[G.breakaway_force] = f_break

@@ -1,0 +1,105 @@
+"""Piecewise-linear time signals: the inputs and parameter modulations of a simulation.
+
+A :class:`Signal` is a list of breakpoints (t [s], value); between breakpoints it is
+linear, before the first and after the last it is constant. Two breakpoints at the same
+time make a step: the first value holds up to that time, the second from it on. The
+integrator lands a step on every breakpoint, so steps and kinks are exact.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Signal:
+    """A piecewise-linear signal; build it with the constructors below."""
+
+    times: tuple[float, ...]
+    values: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        if len(self.times) != len(self.values) or not self.times:
+            raise ValueError("a signal needs as many times as values, at least one")
+        t = np.asarray(self.times, dtype=float)
+        v = np.asarray(self.values, dtype=float)
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+            raise ValueError("signal times and values must be finite")
+        if np.any(np.diff(t) < 0):
+            raise ValueError("signal times must not decrease")
+        if len(t) > 2 and np.any((t[2:] == t[1:-1]) & (t[1:-1] == t[:-2])):
+            raise ValueError("at most two breakpoints may share a time (one step)")
+
+    def __call__(self, t) -> np.ndarray:
+        """Values at times ``t`` (right limit at a step)."""
+        t = np.asarray(t, dtype=float)
+        times = np.asarray(self.times)
+        values = np.asarray(self.values)
+        j = np.searchsorted(times, t, side="right") - 1
+        j = np.clip(j, 0, len(times) - 1)
+        nxt = np.minimum(j + 1, len(times) - 1)
+        t0, t1 = times[j], times[nxt]
+        span = np.where(t1 > t0, t1 - t0, 1.0)
+        s = np.where((t1 > t0) & (t >= t0), (t - t0) / span, 0.0)
+        out = values[j] + s * (values[nxt] - values[j])
+        return np.where(t < times[0], values[0], out)
+
+    def __add__(self, other: "Signal") -> "Signal":
+        """Sum of two signals (faults that modulate one parameter compose by addition)."""
+        times = sorted(set(self.times) | set(other.times))
+        pts_t, pts_v = [], []
+        for tb in times:
+            left = _left_limit(self, tb) + _left_limit(other, tb)
+            right = float(self(tb)) + float(other(tb))
+            if left != right:
+                pts_t += [tb, tb]
+                pts_v += [left, right]
+            else:
+                pts_t.append(tb)
+                pts_v.append(right)
+        return Signal(tuple(pts_t), tuple(pts_v))
+
+    @property
+    def low(self) -> float:
+        return float(min(self.values))
+
+    @property
+    def high(self) -> float:
+        return float(max(self.values))
+
+
+def _left_limit(sig: Signal, t: float) -> float:
+    times = sig.times
+    for i in range(len(times) - 1):
+        if times[i] == t == times[i + 1]:
+            return float(sig.values[i])
+    return float(sig(t))
+
+
+def constant(value: float) -> Signal:
+    return Signal((0.0,), (float(value),))
+
+
+def step(at: float, before: float, after: float) -> Signal:
+    return Signal((at, at), (float(before), float(after)))
+
+
+def window(start: float, duration: float, value: float, base: float = 0.0) -> Signal:
+    """``base`` except ``value`` during [start, start + duration)."""
+    end = start + duration
+    return Signal((start, start, end, end), (base, value, value, base))
+
+
+def ramp(start: float, end: float, before: float, after: float) -> Signal:
+    """Linear change from ``before`` at ``start`` to ``after`` at ``end``."""
+    if end < start:
+        raise ValueError("ramp end must not precede its start")
+    return Signal((start, end), (float(before), float(after)))
+
+
+def points(pairs) -> Signal:
+    """From (t, value) pairs; repeat a time to make a step."""
+    pairs = [(float(a), float(b)) for a, b in pairs]
+    return Signal(tuple(a for a, _ in pairs), tuple(b for _, b in pairs))

@@ -1,0 +1,194 @@
+"""Run the compiled pump model: cases in, trajectories out.
+
+A :class:`Case` is what the dynamics layer needs to know about one run: duration, output
+rate, the input signals (loading valve opening, shaft speed), the parameter modulations
+(signals added to modulable parameters) and parameter overrides. Scenarios and faults,
+higher up, compile to cases. Every run starts from the steady state of its inputs at
+t = 0 (friction released, so the equilibrium is unique).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import signals as sg
+from .integrator import N_STATS, STATUS_TEXT, integrate_batch, newton_steady_state
+from .layout import (INPUT_NAMES, INPUT_SPECS, MODULATED, N_SIGNALS, P, PARAMETER_SPECS,
+                     SIGNAL_NAMES, STATE_NAMES, STATE_SCALES, S, U, parameter_vector)
+
+#: Default relative tolerance of the compiled integrator and absolute tolerance factor
+#: (times each state's typical magnitude). Chosen from the convergence study in
+#: tests/dynamics/test_reference.py: well inside 0.5 bar RMS and 0.1 deg of the reference.
+RTOL = 1e-4
+ATOL_FACTOR = 1e-4
+#: Time the released-friction pump is run with its t = 0 inputs before the Newton polish.
+SETTLE_TIME = 1.0
+
+
+@dataclass
+class Case:
+    """One simulation run of the mean-value model (SI units)."""
+
+    duration: float
+    output_rate: float = 1000.0
+    inputs: dict[str, sg.Signal] = field(default_factory=dict)
+    modulations: dict[str, sg.Signal] = field(default_factory=dict)
+    parameters: dict[str, float] = field(default_factory=dict)
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the bad field and its allowed range."""
+        if not (np.isfinite(self.duration) and 0.0 < self.duration <= 36000.0):
+            raise ValueError(f"duration = {self.duration!r} s is out of range: allowed 0 < duration <= 36000 s")
+        if not (np.isfinite(self.output_rate) and 1.0 <= self.output_rate <= 1e6):
+            raise ValueError(f"output_rate = {self.output_rate!r} Hz is out of range: allowed 1 .. 1e6 Hz")
+        for name, sig in self.inputs.items():
+            if name not in INPUT_SPECS:
+                raise ValueError(f"unknown input {name!r}; inputs are {sorted(INPUT_SPECS)}")
+            unit, low, high, _, _ = INPUT_SPECS[name]
+            if sig.low < low or sig.high > high:
+                raise ValueError(f"input {name!r} spans {sig.low:g} .. {sig.high:g} {unit}: "
+                                 f"allowed {low:g} .. {high:g} {unit}")
+        parameter_vector(self.parameters)
+        for name, sig in self.modulations.items():
+            if name not in MODULATED:
+                raise ValueError(f"parameter {name!r} cannot be modulated; modulable: {list(MODULATED)}")
+            spec = PARAMETER_SPECS[name]
+            base = self.parameters.get(name, spec.default)
+            if base + sig.low < spec.low or base + sig.high > spec.high:
+                raise ValueError(
+                    f"modulation of {name!r} takes it to {base + sig.low:g} .. {base + sig.high:g} "
+                    f"{spec.unit}: allowed {spec.low:g} .. {spec.high:g} {spec.unit}")
+
+    def channel_signals(self) -> list[sg.Signal]:
+        """One signal per input channel of :data:`dynamics.layout.INPUT_NAMES`."""
+        out = []
+        for name in INPUT_NAMES:
+            if name in INPUT_SPECS:
+                out.append(self.inputs.get(name, sg.constant(INPUT_SPECS[name][3])))
+            else:
+                out.append(self.modulations.get(name, sg.constant(0.0)))
+        return out
+
+    def output_times(self) -> np.ndarray:
+        n = int(round(self.duration * self.output_rate))
+        return np.arange(n + 1, dtype=np.float64) / self.output_rate
+
+
+@dataclass
+class Trajectory:
+    """Signals of one run on its output grid: ``t`` [s] and one SI array per signal."""
+
+    t: np.ndarray
+    signals: dict[str, np.ndarray]
+    status: str
+    steps: int
+    rejected: int
+    n_valid: int
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name == "t":
+            return self.t
+        return self.signals[name]
+
+    def save_npz(self, path) -> None:
+        """Write ``t`` and every signal as plain arrays (no pickles)."""
+        np.savez_compressed(path, t=self.t, **self.signals)
+
+
+def tolerances(rtol: float = RTOL, atol_factor: float = ATOL_FACTOR):
+    return float(rtol), (atol_factor * STATE_SCALES).astype(np.float64)
+
+
+def input_tables(cases: list[Case]):
+    """Pack every case's channel signals into the kernel's (N, C, K) breakpoint arrays."""
+    chans = [c.channel_signals() for c in cases]
+    k = max(len(s.times) for ch in chans for s in ch)
+    n, nc = len(cases), len(INPUT_NAMES)
+    in_t = np.zeros((n, nc, k))
+    in_v = np.zeros((n, nc, k))
+    in_n = np.zeros((n, nc), dtype=np.int64)
+    for i, ch in enumerate(chans):
+        for c, s in enumerate(ch):
+            m = len(s.times)
+            in_t[i, c, :m] = s.times
+            in_v[i, c, :m] = s.values
+            in_t[i, c, m:] = s.times[-1]
+            in_v[i, c, m:] = s.values[-1]
+            in_n[i, c] = m
+    return in_t, in_v, in_n
+
+
+def _initial_guess() -> np.ndarray:
+    y = np.zeros(len(STATE_NAMES))
+    y[S.outlet_pressure] = 160e5
+    y[S.stroking_piston_pressure] = 55e5
+    y[S.compensator_annulus_pressure] = 107e5
+    y[S.case_pressure] = 2e5
+    y[S.swashplate_angle] = 0.25
+    return y
+
+
+def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndarray) -> np.ndarray:
+    """Equilibrium of each pump with its t = 0 inputs held, friction released (N, S).
+
+    The released pump is run for :data:`SETTLE_TIME` from a generic guess, then polished
+    by Newton's method on f(y) = 0.
+    """
+    n, nc = u0.shape
+    free = params.copy()
+    free[:, P.compensator_friction_breakaway] = 0.0
+    free[:, P.compensator_friction_coulomb] = 0.0
+    u_free = u0.copy()
+    u_free[:, U.compensator_friction_breakaway] = 0.0
+    in_t = np.zeros((n, nc, 1))
+    in_v = u_free[:, :, None].copy()
+    in_n = np.ones((n, nc), dtype=np.int64)
+    y0 = np.repeat(_initial_guess()[None, :], n, axis=0)
+    out = np.empty((n, 2, N_SIGNALS))
+    stats = np.zeros((n, N_STATS), dtype=np.int64)
+    y = np.empty_like(y0)
+    integrate_batch(y0, free, in_t, in_v, in_n, np.array([0.0, SETTLE_TIME]), rtol, atol,
+                    np.inf, 10**6, out, stats, y)
+    for i in range(n):
+        newton_steady_state(y[i], free[i], u_free[i], atol, 30)
+    return y
+
+
+def simulate_batch(cases: list[Case], rtol: float = RTOL, atol_factor: float = ATOL_FACTOR,
+                   max_steps: int | None = None) -> list[Trajectory]:
+    """Simulate cases that share a duration and output rate in one compiled call."""
+    if not cases:
+        return []
+    for c in cases:
+        c.validate()
+    t_out = cases[0].output_times()
+    if any(c.duration != cases[0].duration or c.output_rate != cases[0].output_rate for c in cases):
+        raise ValueError("a batch shares one duration and output rate")
+    rtol_, atol = tolerances(rtol, atol_factor)
+    params = np.stack([parameter_vector(c.parameters) for c in cases])
+    in_t, in_v, in_n = input_tables(cases)
+    u0 = np.array([[s(0.0) for s in c.channel_signals()] for c in cases], dtype=np.float64)
+    y0 = steady_states(params, u0, rtol_, atol)
+    out = np.empty((len(cases), t_out.size, N_SIGNALS))
+    stats = np.zeros((len(cases), N_STATS), dtype=np.int64)
+    steps = max_steps if max_steps is not None else int(2e5 + 2e5 * cases[0].duration)
+    y_end = np.empty_like(y0)
+    integrate_batch(y0, params, in_t, in_v, in_n, t_out, rtol_, atol, np.inf, steps, out, stats,
+                    y_end)
+    return [
+        Trajectory(t=t_out.copy(), signals={n: out[i, :, g].copy() for g, n in enumerate(SIGNAL_NAMES)},
+                   status=STATUS_TEXT[int(stats[i, 0])], steps=int(stats[i, 1]),
+                   rejected=int(stats[i, 2]), n_valid=int(stats[i, 3]))
+        for i in range(len(cases))
+    ]
+
+
+def simulate(case: Case, **kwargs) -> Trajectory:
+    """Simulate one case (the batch path with one member, so the bits match a batch)."""
+    return simulate_batch([case], **kwargs)[0]
