@@ -112,13 +112,14 @@ def evaluate(y, p, u, dy, sig):
     mass = p[P.compensator_spool_mass]
     f_applied = (p[P.compensator_sensing_area] * (p_out - p_case)
                  - (p[P.compensator_spring_preload] + p[P.compensator_spring_stiffness] * x)
-                 + f_flow
-                 + end_stop_force(x, v, -stroke, stroke, p[P.compensator_stop_stiffness],
-                                  p[P.compensator_stop_damping], p[P.compensator_stop_depth]))
+                 + f_flow - p[P.compensator_friction_viscous] * v)
+    # The stop reaction is left out of the force that decides stick or slip: it only
+    # holds the spool at the stop and so must not set the spool sliding on its contact spring.
+    f_stop = end_stop_force(x, v, -stroke, stroke, p[P.compensator_stop_stiffness],
+                            p[P.compensator_stop_damping], p[P.compensator_stop_depth])
     f_break = p[P.compensator_friction_breakaway] + u[U.compensator_friction_breakaway]
     f_fric = karnopp_friction(v, f_applied, mass, f_break, p[P.compensator_friction_coulomb],
                               p[P.compensator_friction_stribeck_velocity],
-                              p[P.compensator_friction_viscous],
                               p[P.compensator_friction_stick_velocity],
                               p[P.compensator_friction_stick_time])
     e_ann = bulk_modulus(p_ann, e_liq, air, n_poly, p_atm, p_vap)
@@ -162,7 +163,7 @@ def evaluate(y, p, u, dy, sig):
     dy[S.compensator_annulus_pressure] = e_ann / p[P.compensator_annulus_volume] * (q1 - q2)
     dy[S.case_pressure] = e_case / p[P.case_volume] * (q_hp + q_lp + q3 - q_drain)
     dy[S.compensator_spool_position] = v
-    dy[S.compensator_spool_velocity] = (f_applied - f_fric) / mass
+    dy[S.compensator_spool_velocity] = (f_applied + f_stop - f_fric) / mass
     dy[S.swashplate_angle] = rate
     dy[S.swashplate_rate] = (m_pistons + m_rate - m_stroking - m_cradle + m_stop) / p[P.swashplate_inertia]
 

@@ -29,7 +29,9 @@ def _edge_parameters(edge: str, role: str) -> tuple[Parameter, ...]:
         Parameter(f"{edge}.radius", 2.5e-6, "m", 0.0, 2e-4,
                   f"equivalent edge radius of {role}: 2.5 um sharp (new), 50 um worn "
                   "(seed paper, section 3.2.2); grown by the erosion fault", modulable=True),
-        Parameter(f"{edge}.width", 2.0e-3, "m", 1e-4, 2e-2, f"metering width of {role} (guess)"),
+        Parameter(f"{edge}.width", 4.0e-3, "m", 1e-4, 2e-2,
+                  f"metering width of {role} (guess: wide enough to destroke on a load "
+                  "closure without opening the relief valve)"),
         Parameter(f"{edge}.lap", 0.0, "m", -1e-4, 1e-4,
                   f"overlap of {role} at x = 0 (negative = underlap); zero-lap design"),
     )
@@ -57,10 +59,11 @@ def block(name: str = "compensator") -> Block:
             Parameter("sensing_area", 4.0e-6, "m^2", 1e-7, 1e-4,
                       "spool end area under outlet pressure: +25 N breakaway ~ 60 bar error "
                       "(pump-model.md)"),
-            Parameter("spring.preload", 63.187, "N", 0.0, 2e3,
+            Parameter("spring.preload", 63.2294, "N", 0.0, 2e3,
                       "calibrated: 160 bar at the rated point (dynamics.calibration)"),
-            Parameter("spring.stiffness", 1.0e4, "N/m", 0.0, 1e6,
-                      "10 N/mm (guess): a few bar of droop over the metering range"),
+            Parameter("spring.stiffness", 3.0e4, "N/m", 0.0, 1e6,
+                      "30 N/mm (guess): sets the regulation loop gain; softer springs make the "
+                      "dead-head regulation oscillate"),
             Parameter("spool.mass", 4.0e-3, "kg", 1e-4, 0.1, "4 g spool (pump-model.md)"),
             Parameter("spool.stroke", 0.3e-3, "m", 1e-5, 5e-3, "end stops at +/-0.3 mm (pump-model.md)"),
             Parameter("friction.breakaway", 0.3, "N", 0.0, 500.0,
@@ -84,8 +87,9 @@ def block(name: str = "compensator") -> Block:
             *_edge_parameters("edge_feed", "annulus -> A (beta)"),
             *_edge_parameters("edge_return", "A -> T"),
             Parameter("discharge_coefficient", 0.62, "1", 0.1, 1.0, "sharp-edged orifice Cd"),
-            Parameter("critical_reynolds", 12.0, "1", 1.0, 2000.0,
-                      "laminar/turbulent transition of the edge orifices"),
+            Parameter("critical_reynolds", 150.0, "1", 1.0, 2000.0,
+                      "laminar/turbulent transition of the orifices (order 10^2 for short "
+                      "orifices; it smooths the law near zero drop, not the turbulent regime)"),
             Parameter("jet_angle", 1.2043, "rad", 0.0, 1.5707,
                       "69 deg jet angle of a sharp spool edge (von Mises; Merritt 1967)"),
             Parameter("annulus.volume", 5.0e-8, "m^3", 1e-11, 1e-5,

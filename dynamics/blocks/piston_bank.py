@@ -39,10 +39,10 @@ def block(name: str = "piston_bank") -> Block:
             Parameter("pitch_radius", 20.0e-3, "m", 5e-3, 100e-3, "pump-model.md kinematics"),
             Parameter("dead_volume", 0.35e-6, "m^3", 0.0, 2e-5,
                       "chamber volume at top dead centre (guess, pump-model.md)"),
-            Parameter("timing_offset_1", 0.05236, "rad", -0.3, 0.3,
-                      "valve-plate timing offset at TDC, 3 deg (guess)"),
-            Parameter("timing_offset_2", 0.05236, "rad", -0.3, 0.3,
-                      "valve-plate timing offset at BDC, 3 deg (guess)"),
+            Parameter("timing_offset_1", 0.105, "rad", -0.3, 0.3,
+                      "valve-plate timing offset at TDC, 6 deg (guess; its destroking moment damps regulation)"),
+            Parameter("timing_offset_2", 0.105, "rad", -0.3, 0.3,
+                      "valve-plate timing offset at BDC, 6 deg (guess)"),
         ),
     )
 

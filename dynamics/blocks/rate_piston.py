@@ -22,7 +22,7 @@ def block(name: str = "rate_piston") -> Block:
         parameters=(
             Parameter("preload", 400.0, "N", 0.0, 5e3, "spring force at beta_max (pump-model.md, guess)"),
             Parameter("stiffness", 40.0e3, "N/m", 0.0, 1e6, "40 N/mm (pump-model.md, guess)"),
-            Parameter("lever", 30.0e-3, "m", 5e-3, 100e-3, "pump-model.md (guess)"),
+            Parameter("lever", 50.0e-3, "m", 5e-3, 100e-3, "as the stroking piston's lever (guess)"),
             Parameter("damping", 130.0, "N s/m", 0.0, 1e4, "pump-model.md (guess)"),
         ),
     )

@@ -25,7 +25,8 @@ def block(name: str = "stroking_piston") -> Block:
         states=(StateVar("pressure", "Pa", 1e6, "control pressure p_control (gauge)"),),
         parameters=(
             Parameter("diameter", 10.0e-3, "m", 2e-3, 50e-3, "pump-model.md (guess)"),
-            Parameter("lever", 30.0e-3, "m", 5e-3, 100e-3, "pump-model.md (guess)"),
+            Parameter("lever", 50.0e-3, "m", 5e-3, 100e-3,
+                      "guess (pump-model.md says 30 mm): 50 mm damps the dead-head regulation"),
             Parameter("dead_volume", 1.5e-6, "m^3", 1e-8, 1e-4,
                       "chamber volume at full stroke (guess, pump-model.md)"),
         ),

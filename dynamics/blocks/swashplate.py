@@ -34,8 +34,10 @@ def block(name: str = "swashplate") -> Block:
             Parameter("cradle.coulomb", 0.2, "N m", 0.0, 20.0,
                       "cradle bearing Coulomb moment (guess, pump-model.md)", modulable=True),
             Parameter("cradle.viscous", 1.0e-3, "N m s/rad", 0.0, 1.0, "cradle film drag (guess)"),
-            Parameter("cradle.velocity_scale", 0.01, "rad/s", 1e-5, 1.0,
-                      "tilt rate over which the Coulomb moment is smoothed"),
+            Parameter("cradle.velocity_scale", 10.0, "rad/s", 1e-5, 100.0,
+                      "tilt rate over which the Coulomb moment is smoothed: the pistons' force "
+                      "ripple, not resolved at mean-value fidelity, dithers the cradle, so small "
+                      "tilt motions see a viscous-like drag rather than stiction"),
             Parameter("stop.stiffness", 1.0e5, "N m/rad", 1e2, 1e8, "stop contact stiffness (guess)"),
             Parameter("stop.damping", 5.0, "N m s/rad", 0.0, 1e3,
                       "stop damping: about half critical with J and the stiffness"),

@@ -1,10 +1,13 @@
-"""Karnopp stick-slip friction with breakaway, Stribeck drop and viscous part.
+"""Karnopp stick-slip friction with breakaway and Stribeck drop (dry friction only).
 
 Karnopp (1985, *Computer simulation of stick-slip friction in mechanical dynamic
 systems*, ASME J. Dyn. Syst. Meas. Control 107) treats |v| below a small band as
 sticking: there the friction cancels the net applied force, up to the breakaway
 (static) force. Outside the band the friction is Coulomb plus an exponential Stribeck
-excess plus viscous (Armstrong-Hélouvry's standard form).
+excess (Armstrong-Hélouvry's standard form).
+
+The viscous part (film shear) is a separate, always-acting damper: the caller adds it to
+the applied force, so this law holds only the dry friction.
 
 Two regularisations keep the right-hand side continuous so an implicit integrator can
 step through stick-slip without event detection: inside the band the friction also
@@ -31,9 +34,9 @@ def smoothstep(s: float) -> float:
 
 @jit
 def karnopp_friction(v: float, f_applied: float, mass: float, f_breakaway: float,
-                     f_coulomb: float, v_stribeck: float, viscous: float,
-                     v_stick: float, tau_stick: float) -> float:
-    """Friction force [N] opposing motion of a mass [kg] sliding at ``v`` [m/s].
+                     f_coulomb: float, v_stribeck: float, v_stick: float,
+                     tau_stick: float) -> float:
+    """Dry friction force [N] opposing motion of a mass [kg] sliding at ``v`` [m/s].
 
     ``f_applied`` [N] is the sum of every other force on the mass. Returns the force to
     subtract from ``f_applied`` in Newton's law.
@@ -50,5 +53,5 @@ def karnopp_friction(v: float, f_applied: float, mass: float, f_breakaway: float
         return stick
     sgn = 1.0 if v > 0.0 else -1.0
     ratio = speed / v_stribeck
-    slip = sgn * (f_coulomb + (f_s - f_coulomb) * math.exp(-ratio * ratio)) + viscous * v
+    slip = sgn * (f_coulomb + (f_s - f_coulomb) * math.exp(-ratio * ratio))
     return (1.0 - w) * stick + w * slip

@@ -1,0 +1,77 @@
+"""Scenarios: validated, serialisable records of everything that makes a run.
+
+``load(name_or_path)`` returns a :class:`Scenario` from a built-in name (see
+``builtin_names()``) or a YAML/JSON file; a file may start from a built-in with
+``base: NAME`` and override fields. See :mod:`pump_env.scenarios.schema` for the schema.
+"""
+
+from __future__ import annotations
+
+import json
+import pathlib
+
+import yaml
+
+from .schema import Scenario, ScenarioError, validate
+
+_BUILTIN_DIR = pathlib.Path(__file__).parent / "builtin"
+
+__all__ = ["Scenario", "ScenarioError", "builtin_names", "builtin", "load", "from_dict"]
+
+
+def builtin_names() -> list[str]:
+    """Names of the built-in scenarios."""
+    return sorted(p.stem for p in _BUILTIN_DIR.glob("*.yaml"))
+
+
+def _read_builtin(name: str) -> dict:
+    path = _BUILTIN_DIR / f"{name}.yaml"
+    if not path.is_file():
+        raise ScenarioError(f"unknown built-in scenario {name!r}; built-ins: {', '.join(builtin_names())}")
+    return yaml.safe_load(path.read_text())
+
+
+def _merge(base: dict, top: dict) -> dict:
+    out = dict(base)
+    for key, value in top.items():
+        if key in ("parameters",) and isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = {**out[key], **value}
+        else:
+            out[key] = value
+    return out
+
+
+def from_dict(data: dict) -> Scenario:
+    """Validate a scenario mapping, resolving ``base:`` against the built-ins."""
+    if not isinstance(data, dict):
+        raise ScenarioError("invalid scenario: the top level must be a mapping of fields")
+    base = data.get("base")
+    if base is not None:
+        if not isinstance(base, str):
+            raise ScenarioError("invalid scenario:\n  field 'base': must be a built-in scenario name")
+        parent = _read_builtin(base)
+        parent.pop("base", None)
+        data = _merge(parent, data)
+    return validate(data)
+
+
+def builtin(name: str) -> Scenario:
+    """A built-in scenario by name."""
+    return from_dict(_read_builtin(name))
+
+
+def load(source: str | pathlib.Path) -> Scenario:
+    """A built-in scenario name, or a path to a ``.yaml``/``.yml``/``.json`` scenario file."""
+    text = str(source)
+    if text in builtin_names():
+        return builtin(text)
+    path = pathlib.Path(text)
+    if not path.is_file():
+        raise ScenarioError(f"{text!r} is neither a built-in scenario ({', '.join(builtin_names())}) "
+                            "nor a scenario file")
+    raw = path.read_text()
+    try:
+        data = json.loads(raw) if path.suffix.lower() == ".json" else yaml.safe_load(raw)
+    except (json.JSONDecodeError, yaml.YAMLError) as err:
+        raise ScenarioError(f"{path}: not valid {'JSON' if path.suffix == '.json' else 'YAML'}: {err}") from None
+    return from_dict(data)
