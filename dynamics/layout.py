@@ -54,6 +54,7 @@ SIGNAL_SPECS = {
     "q_geometric": ("m^3/s", "geometric flow of the piston bank"),
     "q_precompression": ("m^3/s", "pre-compression back-flow loss, outlet to inlet"),
     "q_leakage": ("m^3/s", "internal leakage into the case (pistons, slippers, valve plate)"),
+    "q_leak_suction": ("m^3/s", "the part of q_leakage from the suction side (negative: case to inlet)"),
     "q_pilot": ("m^3/s", "compensator supply-edge flow taken from the outlet"),
     "q_return": ("m^3/s", "compensator return-edge flow into the case"),
     "spool_friction": ("N", "friction force on the spool"),

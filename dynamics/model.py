@@ -187,6 +187,7 @@ def evaluate(y, p, u, dy, sig):
         sig[G.q_geometric] = q_geo
         sig[G.q_precompression] = q_pre
         sig[G.q_leakage] = q_hp + q_lp
+        sig[G.q_leak_suction] = q_lp
         sig[G.q_pilot] = q1
         sig[G.q_return] = q3
         sig[G.spool_friction] = f_fric

@@ -1,0 +1,173 @@
+"""The ``pump-env`` command line.
+
+Subcommands: ``demo`` (the main job), ``simulate``, ``scenarios``, ``architecture``.
+Every subcommand has ``--help``. Output summaries convert SI to bar and L/min, labelled.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+LPM = 6e4  # m^3/s -> L/min
+BAR = 1e-5  # Pa -> bar
+
+
+def _scenario(source: str):
+    from .scenarios import ScenarioError, load
+
+    try:
+        return load(source)
+    except ScenarioError as err:
+        raise SystemExit(f"pump-env: {err}")
+
+
+def _panels_for(scenario):
+    from .plotting import PAPER_PANELS, SWEEP_PANELS
+
+    return SWEEP_PANELS if scenario.load_opening.kind == "sweep-and-pulse" else PAPER_PANELS
+
+
+def _relief_openings(traj, threshold: float = 1e-7) -> list[tuple[float, float]]:
+    """Time spans [s] in which the relief valve passes more than ``threshold`` m^3/s."""
+    on = traj["q_relief"] > threshold
+    spans, start = [], None
+    for t, flag in zip(traj.t, on):
+        if flag and start is None:
+            start = t
+        elif not flag and start is not None:
+            spans.append((start, t))
+            start = None
+    if start is not None:
+        spans.append((start, traj.t[-1]))
+    return spans
+
+
+def summary(traj, name: str) -> str:
+    """A few lines on a run, in bar and L/min."""
+    p = traj["p_out"] * BAR
+    lines = [f"{name}: {traj.status}, {traj.t[-1]:.2f} s simulated, {traj.steps} steps",
+             f"  discharge pressure  min {np.nanmin(p):7.2f}  max {np.nanmax(p):7.2f}  final {p[-1]:7.2f} bar",
+             f"  delivered flow      final {traj['q_out'][-1] * LPM:7.3f} L/min, case drain final "
+             f"{traj['q_case'][-1] * LPM:6.3f} L/min"]
+    spans = _relief_openings(traj)
+    if spans:
+        lines.append("  relief valve open   " + ", ".join(f"{a:.3f}-{b:.3f} s" for a, b in spans))
+    else:
+        lines.append("  relief valve        never opened")
+    return "\n".join(lines)
+
+
+def cmd_scenarios(args) -> int:
+    from .scenarios import builtin, builtin_names
+
+    for name in builtin_names():
+        print(f"{name:24s} {builtin(name).description}")
+    return 0
+
+
+def cmd_simulate(args) -> int:
+    from dynamics.simulator import simulate
+
+    from .plotting import plot_trajectory
+
+    if args.fidelity != "mean":
+        raise SystemExit("pump-env: --fidelity piston is not available yet; use --fidelity mean")
+    scenario = _scenario(args.scenario)
+    for target in (args.out, args.plot):
+        if target is not None and not pathlib.Path(target).parent.exists():
+            raise SystemExit(f"pump-env: folder of {target} does not exist")
+    t0 = time.perf_counter()
+    traj = simulate(scenario.case())
+    wall = time.perf_counter() - t0
+    print(summary(traj, scenario.name))
+    print(f"  wall time {wall:.2f} s")
+    if args.out:
+        traj.save_npz(args.out)
+        print(f"wrote {args.out} (t and {len(traj.signals)} signals, SI units)")
+    if args.plot:
+        plot_trajectory(traj, args.plot, title=f"{scenario.name}: {scenario.description}",
+                        windows=scenario.modulation_windows(), panels=_panels_for(scenario))
+        print(f"wrote {args.plot}")
+    return 0 if traj.ok else 1
+
+
+def cmd_architecture(args) -> int:
+    from dynamics.layout import PUMP
+
+    print(PUMP.describe())
+    if args.plot:
+        from .plotting import plot_architecture
+
+        plot_architecture(PUMP, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def cmd_demo(args) -> int:
+    from tqdm import tqdm
+
+    from dynamics.simulator import simulate
+
+    from .plotting import plot_trajectory
+    from .scenarios import builtin, builtin_names
+
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    results = {}
+    for name in tqdm(builtin_names(), desc="paper scenarios", unit="scenario"):
+        scenario = builtin(name)
+        traj = simulate(scenario.case())
+        results[name] = traj
+        plot_trajectory(traj, out / f"{name}.png", title=f"{name}: {scenario.description}",
+                        windows=scenario.modulation_windows(), panels=_panels_for(scenario))
+    rated = results["rated"]
+    print("\nRated point (seed paper: 4600 rpm, 160 bar, 27.17 L/min delivered, 0.63 L/min case drain)")
+    print(f"  discharge pressure {rated['p_out'][-1] * BAR:8.2f} bar      (reference 160.00)")
+    print(f"  delivered flow     {rated['q_out'][-1] * LPM:8.3f} L/min    (reference 27.170)")
+    print(f"  case drain         {rated['q_case'][-1] * LPM:8.3f} L/min    (reference 0.630)")
+    print(f"  shaft speed        {rated['speed'][-1] * 60 / (2 * np.pi):8.1f} rpm")
+    print()
+    for name in builtin_names():
+        if name != "rated":
+            print(summary(results[name], name))
+    print(f"\nfigures in {out}/")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="pump-env", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("demo", help="reproduce the paper's scenarios, save figures, print results")
+    p.add_argument("--out", default="pump-env-demo", help="folder for the figures (default: %(default)s)")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("simulate", help="run a built-in scenario or a scenario file (YAML/JSON)")
+    p.add_argument("scenario", help="built-in name (see `pump-env scenarios`) or path to a file")
+    p.add_argument("--out", metavar="FILE.npz", help="write t and every signal (SI) as arrays")
+    p.add_argument("--plot", metavar="FILE.png", help="save a plot of the run")
+    p.add_argument("--fidelity", choices=("mean", "piston"), default="mean",
+                   help="model fidelity (only mean-value for now)")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("scenarios", help="list the built-in scenarios")
+    p.set_defaults(func=cmd_scenarios)
+
+    p = sub.add_parser("architecture", help="list the model's blocks, ports and bonds")
+    p.add_argument("--plot", metavar="FILE.png", help="draw the bond graph by domain")
+    p.set_defaults(func=cmd_architecture)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,91 @@
+"""Figures: trajectories in the paper's four-panel layout, and the model's architecture.
+
+Units are converted here, at the edge, and labelled: bar, mm, degrees, L/min.
+"""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from dynamics.bondgraph import Assembly, Domain  # noqa: E402
+from dynamics.simulator import Trajectory  # noqa: E402
+
+#: (signal, scale to display unit, axis label): the panels of the paper's figure 13.
+PAPER_PANELS = (
+    ("p_out", 1e-5, "discharge pressure [bar]"),
+    ("p_control", 1e-5, "control pressure [bar]"),
+    ("x_spool", 1e3, "spool position [mm]"),
+    ("swash_angle", 180.0 / math.pi, "swash angle [deg]"),
+)
+#: Panels for load sweeps (the paper's figure 14): loading, delivered flow, pressure.
+SWEEP_PANELS = (
+    ("load_opening", 1.0, "loading valve opening [-]"),
+    ("q_out", 6e4, "delivered flow [L/min]"),
+    ("p_out", 1e-5, "discharge pressure [bar]"),
+)
+DOMAIN_COLOURS = {Domain.HYDRAULIC: "tab:blue", Domain.ROTATION: "tab:green",
+                  Domain.TRANSLATION: "tab:olive", Domain.SIGNAL: "tab:red"}
+
+
+def plot_trajectory(traj: Trajectory, path, title: str = "", windows=(), panels=PAPER_PANELS,
+                    xlim=None) -> None:
+    """Save a stacked time plot of ``panels``, shading the fault ``windows`` [(t0, t1), ...]."""
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.0 * len(panels) + 0.6), sharex=True)
+    for ax, (name, scale, label) in zip(np.atleast_1d(axes), panels):
+        ax.plot(traj.t, traj[name] * scale, lw=1.0, color="tab:blue")
+        for t0, t1 in windows:
+            ax.axvspan(t0, t1, color="gold", alpha=0.3, lw=0)
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    if xlim is not None:
+        axes[-1].set_xlim(*xlim)
+    if windows:
+        axes[0].plot([], [], color="gold", alpha=0.5, lw=6, label="fault active")
+        axes[0].legend(loc="upper right", fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_architecture(asm: Assembly, path) -> None:
+    """Draw blocks (boxes), junctions (circles) and bonds coloured by domain."""
+    fig, ax = plt.subplots(figsize=(11, 8))
+    pos = asm.positions
+
+    def where(end: str):
+        head = end.split(".")[0]
+        return pos[head]
+
+    for bond in asm.bonds:
+        (x0, y0), (x1, y1) = where(bond.source), where(bond.target)
+        domain = asm._end_domain(bond.source)
+        ax.plot([x0, x1], [y0, y1], color=DOMAIN_COLOURS[domain], lw=2.0,
+                ls="--" if domain is Domain.SIGNAL else "-", zorder=1)
+    for b in asm.blocks:
+        if b.name not in pos:
+            continue
+        x, y = pos[b.name]
+        ax.text(x, y, f"{b.name}\n({b.kind})", ha="center", va="center", fontsize=7, zorder=3,
+                bbox=dict(boxstyle="round,pad=0.4", fc="white", ec="0.3"))
+    for j in asm.junctions:
+        x, y = pos[j.name]
+        ax.scatter([x], [y], s=500, color=DOMAIN_COLOURS[j.domain], zorder=2)
+        ax.text(x, y, j.kind, ha="center", va="center", color="white", fontsize=9, weight="bold", zorder=3)
+        ax.text(x, y - 0.35, j.name, ha="center", va="top", fontsize=6, zorder=3)
+    for domain, colour in DOMAIN_COLOURS.items():
+        ax.plot([], [], color=colour, lw=2, label=domain.label)
+    ax.legend(loc="lower left", fontsize=8)
+    ax.set_title(f"{asm.name}: blocks, junctions and bonds by domain")
+    ax.axis("off")
+    ax.margins(0.08)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

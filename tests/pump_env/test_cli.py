@@ -1,0 +1,50 @@
+"""The command line: simulate writes every contract signal, errors are clear, nothing is
+overwritten by a run that fails validation."""
+
+import numpy as np
+import pytest
+
+from pump_env.cli import main
+
+CONTRACT = ("t", "speed", "p_out", "p_control", "p_case", "x_spool", "v_spool", "swash_angle",
+            "q_out", "q_load", "q_relief", "q_case", "torque", "load_opening")
+
+
+def test_simulate_writes_npz_and_plot(tmp_path, capsys):
+    npz, png = tmp_path / "jam.npz", tmp_path / "jam.png"
+    assert main(["simulate", "paper-jamming", "--out", str(npz), "--plot", str(png)]) == 0
+    data = np.load(npz, allow_pickle=False)
+    for name in CONTRACT:
+        assert name in data.files, name
+        assert data[name].shape == data["t"].shape
+        assert np.all(np.isfinite(data[name]))
+    assert data["t"][-1] == pytest.approx(1.5)
+    assert png.stat().st_size > 10_000
+    out = capsys.readouterr().out
+    assert "relief valve open" in out and "bar" in out
+
+
+def test_bad_scenario_is_rejected_before_anything_is_written(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("base: rated\nduration: -2\n")
+    npz = tmp_path / "keep.npz"
+    npz.write_bytes(b"precious")
+    with pytest.raises(SystemExit, match="field 'duration'"):
+        main(["simulate", str(bad), "--out", str(npz)])
+    assert npz.read_bytes() == b"precious"
+
+
+def test_scenarios_and_architecture(tmp_path, capsys):
+    assert main(["scenarios"]) == 0
+    listing = capsys.readouterr().out
+    assert "paper-jamming " in listing and "rated " in listing
+    png = tmp_path / "arch.png"
+    assert main(["architecture", "--plot", str(png)]) == 0
+    text = capsys.readouterr().out
+    assert "[compensator] Compensator" in text and "bonds:" in text
+    assert png.stat().st_size > 10_000
+
+
+def test_piston_fidelity_is_refused_clearly():
+    with pytest.raises(SystemExit, match="--fidelity piston is not available yet"):
+        main(["simulate", "rated", "--fidelity", "piston"])

@@ -1,0 +1,89 @@
+"""Scenario files: validation with clear messages, base inheritance, YAML and JSON."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from pump_env import scenarios
+from pump_env.scenarios import ScenarioError
+
+
+def test_builtins_exist_and_validate():
+    names = scenarios.builtin_names()
+    for required in ("rated", "paper-jamming", "paper-jamming-healthy",
+                     "paper-erosion-new", "paper-erosion-worn"):
+        assert required in names
+        assert scenarios.builtin(required).description
+
+
+def test_paper_jamming_is_the_papers_cycle():
+    sc = scenarios.builtin("paper-jamming")
+    case = sc.case()
+    opening = case.inputs["load_circuit.opening"]
+    assert opening(0.2) == 1.0 and opening(0.25) == 0.0 and opening(1.24) == 0.0 and opening(1.25) == 1.0
+    jam = case.modulations["compensator.friction.breakaway"]
+    assert jam(0.49) == 0.0 and jam(0.5) == 25.0 and jam(1.09) == 25.0 and jam(1.1) == 0.0
+    assert sc.duration == 1.5
+    assert sc.modulation_windows() == [(pytest.approx(0.5), pytest.approx(1.1))]
+
+
+def test_erosion_worn_inherits_the_load_and_sets_the_edges():
+    new, worn = scenarios.builtin("paper-erosion-new"), scenarios.builtin("paper-erosion-worn")
+    t = np.linspace(0, new.duration, 1001)
+    assert np.array_equal(new.load_opening.build()(t), worn.load_opening.build()(t))
+    assert worn.parameters["compensator.edge_feed.radius"] == 50e-6
+    sweep = new.load_opening.build()(t)
+    assert sweep.min() == pytest.approx(0.0) and sweep.max() == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("patch, field, allowed", [
+    ({"duration": -1.0}, "duration", "greater than 0"),
+    ({"output_rate": 0.5}, "output_rate", "greater than or equal to 1"),
+    ({"load_opening": {"kind": "constant", "value": 1.5}}, "load_opening", "allowed 0 .. 1"),
+    ({"speed": {"kind": "ramp", "start": 0, "end": 1, "before": 400, "after": 2000}}, "speed",
+     "allowed 0 .. 1500 rad/s"),
+    ({"parameters": {"leakage.slipper.film": 1.0}}, "parameters", "allowed 1e-06 .. 0.0001 m"),
+    ({"parameters": {"compensator.nope": 1.0}}, "parameters", "unknown parameter"),
+    ({"modulations": [{"parameter": "piston_bank.count",
+                       "signal": {"kind": "constant", "value": 1}}]},
+     "modulations.0.parameter", "not a modulable parameter"),
+    ({"modulations": [{"parameter": "compensator.friction.breakaway",
+                       "signal": {"kind": "window", "start": 0.1, "duration": 0.1, "value": 900}}]},
+     "(scenario)", "allowed 0 .. 500 N"),
+    ({"load_opening": {"kind": "zigzag"}}, "load_opening", "does not match any of the expected tags"),
+    ({"durration": 1.0}, "durration", "Extra inputs are not permitted"),
+])
+def test_bad_fields_are_named_with_their_allowed_range(patch, field, allowed):
+    data = {"base": "rated", **patch}
+    with pytest.raises(ScenarioError) as err:
+        scenarios.from_dict(data)
+    assert f"field '{field}'" in str(err.value)
+    assert allowed in str(err.value)
+
+
+def test_unknown_base_is_rejected():
+    with pytest.raises(ScenarioError, match="unknown built-in scenario 'nope'"):
+        scenarios.from_dict({"base": "nope", "duration": 1})
+
+
+@pytest.mark.parametrize("suffix", [".yaml", ".json"])
+def test_files_load_and_override_their_base(tmp_path, suffix):
+    data = {"base": "paper-jamming", "name": "my-jam", "duration": 0.8,
+            "parameters": {"leakage.slipper.film": 12e-6}}
+    path = tmp_path / f"s{suffix}"
+    path.write_text(json.dumps(data) if suffix == ".json" else yaml.safe_dump(data))
+    sc = scenarios.load(path)
+    assert sc.name == "my-jam" and sc.duration == 0.8
+    assert sc.modulations == scenarios.builtin("paper-jamming").modulations
+    assert sc.parameters == {"leakage.slipper.film": 12e-6}
+
+
+def test_malformed_file_gets_a_clear_error(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("duration: [1, 2\n")
+    with pytest.raises(ScenarioError, match="not valid YAML"):
+        scenarios.load(path)
+    with pytest.raises(ScenarioError, match="neither a built-in scenario"):
+        scenarios.load(tmp_path / "missing.yaml")
