@@ -159,9 +159,10 @@ def evaluate(y, p, u, dy, sig):
     # --- junction balances ---
     dp_out = (q_pump - q_load - q_relief) / (c_outlet + c_load)
     dy[S.outlet_pressure] = dp_out
-    dy[S.stroking_piston_pressure] = e_ctl / v_ctl * (q2 - q3 + a_sp * lever * rate / cos2)
+    q_bleed = p[P.stroking_piston_bleed_conductance] * (p_ctl - p_case)
+    dy[S.stroking_piston_pressure] = e_ctl / v_ctl * (q2 - q3 - q_bleed + a_sp * lever * rate / cos2)
     dy[S.compensator_annulus_pressure] = e_ann / p[P.compensator_annulus_volume] * (q1 - q2)
-    dy[S.case_pressure] = e_case / p[P.case_volume] * (q_hp + q_lp + q3 - q_drain)
+    dy[S.case_pressure] = e_case / p[P.case_volume] * (q_hp + q_lp + q3 + q_bleed - q_drain)
     dy[S.compensator_spool_position] = v
     dy[S.compensator_spool_velocity] = (f_applied + f_stop - f_fric) / mass
     dy[S.swashplate_angle] = rate

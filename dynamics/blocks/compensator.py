@@ -4,7 +4,7 @@ force from opening and pressure drop; edge radius: the erosion fault) and the an
 chamber (C) between the two edges in series (seed paper, section 3.2.1, figure 10).
 
 Ports: pressure port P (pump outlet), load port A (stroking piston), return port T (case).
-The spool position x is positive toward destroking. Edges, with zero-lap openings:
+The spool position x is positive toward destroking. Edges, with their openings:
 
 * ``edge_supply`` P → annulus, opening  x − lap (orifice α of the paper's series pair),
 * ``edge_feed``   annulus → A, opening  x − lap (orifice β),
@@ -32,8 +32,10 @@ def _edge_parameters(edge: str, role: str) -> tuple[Parameter, ...]:
         Parameter(f"{edge}.width", 4.0e-3, "m", 1e-4, 2e-2,
                   f"metering width of {role} (guess: wide enough to destroke on a load "
                   "closure without opening the relief valve)"),
-        Parameter(f"{edge}.lap", 0.0, "m", -1e-4, 1e-4,
-                  f"overlap of {role} at x = 0 (negative = underlap); zero-lap design"),
+        Parameter(f"{edge}.lap", 10.0e-6, "m", -1e-4, 1e-4,
+                  f"overlap of {role} at x = 0 (negative = underlap). Guess: with 10 um the null "
+                  "flow gain is about the same for sharp (2.5 um) and worn (50 um) edges, so "
+                  "erosion barely changes the regulation dynamics, as the paper found"),
     )
 
 
@@ -59,17 +61,18 @@ def block(name: str = "compensator") -> Block:
             Parameter("sensing_area", 4.0e-6, "m^2", 1e-7, 1e-4,
                       "spool end area under outlet pressure: +25 N breakaway ~ 60 bar error "
                       "(pump-model.md)"),
-            Parameter("spring.preload", 63.2294, "N", 0.0, 2e3,
+            Parameter("spring.preload", 63.4565, "N", 0.0, 2e3,
                       "calibrated: 160 bar at the rated point (dynamics.calibration)"),
             Parameter("spring.stiffness", 3.0e4, "N/m", 0.0, 1e6,
                       "30 N/mm (guess): sets the regulation loop gain; softer springs make the "
                       "dead-head regulation oscillate"),
             Parameter("spool.mass", 4.0e-3, "kg", 1e-4, 0.1, "4 g spool (pump-model.md)"),
             Parameter("spool.stroke", 0.3e-3, "m", 1e-5, 5e-3, "end stops at +/-0.3 mm (pump-model.md)"),
-            Parameter("friction.breakaway", 0.3, "N", 0.0, 500.0,
-                      "static (breakaway) friction of a clean spool (guess); raised by jamming",
-                      modulable=True),
-            Parameter("friction.coulomb", 0.2, "N", 0.0, 100.0, "sliding friction (guess)"),
+            Parameter("friction.breakaway", 0.1, "N", 0.0, 500.0,
+                      "static (breakaway) friction of a clean spool (guess: the outlet pressure "
+                      "ripple dithers a clean spool, so it shows no stiction above its Coulomb "
+                      "friction); raised by jamming", modulable=True),
+            Parameter("friction.coulomb", 0.1, "N", 0.0, 100.0, "sliding friction (guess)"),
             Parameter("friction.stribeck_velocity", 1.0e-3, "m/s", 1e-6, 1.0,
                       "velocity of the Stribeck drop from breakaway to Coulomb (guess)"),
             Parameter("friction.viscous", 1.0, "N s/m", 0.0, 1e3,

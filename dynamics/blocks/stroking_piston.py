@@ -29,6 +29,8 @@ def block(name: str = "stroking_piston") -> Block:
                       "guess (pump-model.md says 30 mm): 50 mm damps the dead-head regulation"),
             Parameter("dead_volume", 1.5e-6, "m^3", 1e-8, 1e-4,
                       "chamber volume at full stroke (guess, pump-model.md)"),
+            Parameter("bleed_conductance", 0.0, "m^3/(s Pa)", 0.0, 1e-9,
+                      "laminar bleed from the control chamber to the case"),
         ),
     )
 

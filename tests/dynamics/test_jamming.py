@@ -3,7 +3,6 @@
 import numpy as np
 
 JAM_START, JAM_END = 0.5, 1.1
-V_STICK = 1e-4  # compensator.friction.stick_velocity [m/s]
 
 
 def _relief_open(tr):
@@ -24,17 +23,22 @@ def test_healthy_cycle_regulates_without_relief(builtin_run):
 def test_jam_runs_open_loop_sticks_slips_and_opens_the_relief(builtin_run):
     jam, healthy = builtin_run("paper-jamming"), builtin_run("paper-jamming-healthy")
     assert jam.ok
-    t, p, v = jam.t, jam["p_out"], jam["v_spool"]
+    t, p = jam.t, jam["p_out"]
     window = (t >= JAM_START) & (t < JAM_END)
     # identical until the jam starts
     before = t < JAM_START
     assert np.array_equal(jam["p_out"][before], healthy["p_out"][before])
-    # stuck spool (within 2 ms): the pump runs open loop, the pressure climbs while it holds
-    first = (t >= JAM_START + 0.002) & (t < JAM_START + 0.04)
-    assert np.all(np.abs(v[first]) < V_STICK)
-    assert p[first][-1] - p[first][0] > 20e5
-    # stick-slip: mostly stuck, with several distinct slips
-    stuck = np.abs(v[window]) < V_STICK
+    # stuck within 2 ms, the spool holds while the pump runs open loop and the pressure
+    # climbs, until the pilot force beats the extra 25 N (25 N / 4 mm^2 = 62 bar)
+    x = jam["x_spool"]
+    i0 = np.searchsorted(t, JAM_START + 0.002)
+    moved = np.flatnonzero(np.abs(x[i0:] - x[i0]) > 10e-6)[0] + i0
+    assert t[moved] - JAM_START > 0.02
+    assert p[moved] - p[i0] > 40e5
+    assert p[i0:moved].argmax() >= moved - i0 - 2  # the climb peaks where the spool lets go
+    # stick-slip: the spool is mostly stuck, with several distinct slips
+    dx = np.abs(np.diff(x[window]))
+    stuck = dx < 1e-7
     assert stuck.mean() > 0.8
     slips = np.count_nonzero(np.diff(stuck.astype(int)) == -1)
     assert slips >= 2
