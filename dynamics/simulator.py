@@ -27,6 +27,16 @@ ATOL_FACTOR = 1e-4
 SETTLE_TIME = 1.0
 
 
+def check_input(name: str, sig: sg.Signal) -> None:
+    """Raise ``ValueError`` unless ``sig`` stays within input channel ``name``'s range."""
+    if name not in INPUT_SPECS:
+        raise ValueError(f"unknown input {name!r}; inputs are {sorted(INPUT_SPECS)}")
+    unit, low, high, _, _ = INPUT_SPECS[name]
+    if sig.low < low or sig.high > high:
+        raise ValueError(f"signal spans {sig.low:g} .. {sig.high:g} {unit}; "
+                         f"allowed {low:g} .. {high:g} {unit}")
+
+
 @dataclass
 class Case:
     """One simulation run of the mean-value model (SI units)."""
@@ -44,12 +54,7 @@ class Case:
         if not (np.isfinite(self.output_rate) and 1.0 <= self.output_rate <= 1e6):
             raise ValueError(f"output_rate = {self.output_rate!r} Hz is out of range: allowed 1 .. 1e6 Hz")
         for name, sig in self.inputs.items():
-            if name not in INPUT_SPECS:
-                raise ValueError(f"unknown input {name!r}; inputs are {sorted(INPUT_SPECS)}")
-            unit, low, high, _, _ = INPUT_SPECS[name]
-            if sig.low < low or sig.high > high:
-                raise ValueError(f"input {name!r} spans {sig.low:g} .. {sig.high:g} {unit}: "
-                                 f"allowed {low:g} .. {high:g} {unit}")
+            check_input(name, sig)
         parameter_vector(self.parameters)
         for name, sig in self.modulations.items():
             if name not in MODULATED:

@@ -23,7 +23,7 @@ def _scenario(source: str):
     try:
         return load(source)
     except ScenarioError as err:
-        raise SystemExit(f"pump-env: {err}")
+        raise SystemExit(f"pump-env: {err}") from None
 
 
 def _panels_for(scenario):

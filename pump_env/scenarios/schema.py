@@ -31,8 +31,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from dynamics import signals as sg
-from dynamics.layout import INPUT_SPECS, MODULATED, PARAMETER_SPECS, parameter_vector
-from dynamics.simulator import Case
+from dynamics.layout import INPUT_SPECS, MODULATED, parameter_vector
+from dynamics.simulator import Case, check_input
 
 Time = Annotated[float, Field(ge=0.0, le=36000.0, allow_inf_nan=False)]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
@@ -159,12 +159,6 @@ SignalSpec = Annotated[Union[Constant, Step, Window, Ramp, Steps, Piecewise, Swe
                        Field(discriminator="kind")]
 
 
-def _check_range(sig: sg.Signal, low: float, high: float, unit: str) -> sg.Signal:
-    if sig.low < low - 1e-12 or sig.high > high + 1e-12:
-        raise ValueError(f"signal spans {sig.low:g} .. {sig.high:g} {unit}; allowed {low:g} .. {high:g} {unit}")
-    return sig
-
-
 class Modulation(_Strict):
     """A signal added to one modulable parameter (``parameter`` is its dotted name)."""
 
@@ -196,15 +190,13 @@ class Scenario(_Strict):
     @field_validator("load_opening")
     @classmethod
     def _opening_range(cls, v):
-        unit, low, high, _, _ = INPUT_SPECS["load_circuit.opening"]
-        _check_range(v.build(), low, high, unit)
+        check_input("load_circuit.opening", v.build())
         return v
 
     @field_validator("speed")
     @classmethod
     def _speed_range(cls, v):
-        unit, low, high, _, _ = INPUT_SPECS["shaft.speed"]
-        _check_range(v.build(), low, high, unit)
+        check_input("shaft.speed", v.build())
         return v
 
     @field_validator("parameters")
@@ -215,14 +207,7 @@ class Scenario(_Strict):
 
     @model_validator(mode="after")
     def _modulated_ranges(self):
-        for name, sig in self.modulation_signals().items():
-            spec = PARAMETER_SPECS[name]
-            base = self.parameters.get(name, spec.default)
-            lo, hi = base + sig.low, base + sig.high
-            if lo < spec.low or hi > spec.high:
-                raise ValueError(
-                    f"modulations: {name!r} would span {lo:g} .. {hi:g} {spec.unit}; "
-                    f"allowed {spec.low:g} .. {spec.high:g} {spec.unit}")
+        self.case().validate()
         return self
 
     def modulation_signals(self) -> dict[str, sg.Signal]:
