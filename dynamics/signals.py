@@ -78,6 +78,16 @@ def _left_limit(sig: Signal, t: float) -> float:
     return float(sig(t))
 
 
+def active_spans(t, active) -> list[tuple[float, float]]:
+    """The spans [(start, end), ...] of sample times ``t`` over which ``active`` holds;
+    a span still open at the last sample ends there."""
+    t = np.asarray(t, dtype=float)
+    flags = np.concatenate([[False], np.asarray(active, dtype=bool), [False]])
+    edges = np.flatnonzero(np.diff(flags.astype(np.int8)))
+    starts, ends = edges[::2], edges[1::2]
+    return [(float(t[a]), float(t[min(b, t.size - 1)])) for a, b in zip(starts, ends)]
+
+
 def constant(value: float) -> Signal:
     return Signal((0.0,), (float(value),))
 

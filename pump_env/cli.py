@@ -34,17 +34,9 @@ def _panels_for(scenario):
 
 def _relief_openings(traj, threshold: float = 1e-7) -> list[tuple[float, float]]:
     """Time spans [s] in which the relief valve passes more than ``threshold`` m^3/s."""
-    on = traj["q_relief"] > threshold
-    spans, start = [], None
-    for t, flag in zip(traj.t, on):
-        if flag and start is None:
-            start = t
-        elif not flag and start is not None:
-            spans.append((start, t))
-            start = None
-    if start is not None:
-        spans.append((start, traj.t[-1]))
-    return spans
+    from dynamics.signals import active_spans
+
+    return active_spans(traj.t, traj["q_relief"] > threshold)
 
 
 def summary(traj, name: str) -> str:

@@ -234,16 +234,7 @@ class Scenario(_Strict):
         active = np.zeros_like(t, dtype=bool)
         for s in self.modulation_signals().values():
             active |= s(t) != 0.0
-        spans, start = [], None
-        for ti, a in zip(t, active):
-            if a and start is None:
-                start = ti
-            elif not a and start is not None:
-                spans.append((start, ti))
-                start = None
-        if start is not None:
-            spans.append((start, self.duration))
-        return spans
+        return sg.active_spans(t, active)
 
 
 class ScenarioError(ValueError):

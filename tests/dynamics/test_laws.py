@@ -84,3 +84,12 @@ def test_bulk_modulus_softens_with_air_at_low_pressure():
     assert 0.97 * 1.5e9 < e_high < 1.5e9
     assert e_low < 0.1 * 1.5e9
     assert bulk_modulus(160e5, 1.5e9, 0.0, 1.4, 101325.0, 2e3) == 1.5e9
+
+
+def test_active_spans():
+    from dynamics.signals import active_spans
+
+    t = np.arange(10) * 0.1
+    mask = np.array([0, 1, 1, 0, 0, 1, 0, 0, 1, 1], dtype=bool)
+    assert np.allclose(active_spans(t, mask), [(0.1, 0.3), (0.5, 0.6), (0.8, 0.9)])
+    assert active_spans(t, np.zeros(10, bool)) == []
