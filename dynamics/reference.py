@@ -21,8 +21,13 @@ _NOSIG = np.empty(0)
 
 
 def solve_reference(case: Case, rtol: float = 1e-8, atol_factor: float = 1e-8,
-                    method: str = "Radau") -> Trajectory:
-    """Integrate ``case`` with scipy ``solve_ivp``; signals on the case's output grid."""
+                    method: str = "Radau", y0: np.ndarray | None = None) -> Trajectory:
+    """Integrate ``case`` with scipy ``solve_ivp``; signals on the case's output grid.
+
+    ``y0`` overrides the initial state (default: the same t = 0 steady state as the
+    compiled path). Run with ``NUMBA_DISABLE_JIT=1`` to evaluate the equations as plain
+    Python and numpy, which checks the compiled kernels against their own source.
+    """
     case.validate()
     params = parameter_vector(case.parameters)
     in_t, in_v, in_n = (a[0] for a in input_tables([case]))
@@ -33,7 +38,10 @@ def solve_reference(case: Case, rtol: float = 1e-8, atol_factor: float = 1e-8,
     t_out = case.output_times()
     advance_segments(0.0, in_t, in_n, seg)
     inputs_at(0.0, in_t, in_v, in_n, seg, u, slope)
-    y = steady_states(params[None, :], u[None, :].copy(), *tolerances(1e-10, 1e-10))[0]
+    if y0 is None:
+        y = steady_states(params[None, :], u[None, :].copy(), *tolerances(1e-10, 1e-10))[0]
+    else:
+        y = np.asarray(y0, dtype=np.float64).copy()
     breaks = np.unique(in_t[in_n[:, None] > np.arange(in_t.shape[1])[None, :]])
     edges = np.concatenate([[0.0], breaks[(breaks > 0.0) & (breaks < t_out[-1])], [t_out[-1]]])
     out = np.full((t_out.size, N_SIGNALS), np.nan)
