@@ -1,0 +1,19 @@
+"""Fault models for pump-env: each fault is a signal that modulates the parameter of the
+physical element it degrades (the seed paper's method).
+
+* :mod:`faults.kinds` — fault kinds and their severity scales;
+* :mod:`faults.schedules` — step, window, ramp and intermittent schedules, fault events;
+* :mod:`faults.onset` — seeded stochastic onset (Poisson episodes, gamma degradation);
+* :mod:`faults.labels` — per-sample ground truth;
+* :mod:`faults.sensor` — sensor faults applied to a reading.
+"""
+
+from .kinds import CLASS_NAMES, KIND_NAMES, PHYSICAL, SENSOR
+from .labels import GROUPS, labels
+from .onset import GammaDegradation, PoissonEpisodes
+from .schedules import Episode, FaultEvent, FaultSet
+from .sensor import apply_sensor_fault
+
+__all__ = ["CLASS_NAMES", "KIND_NAMES", "PHYSICAL", "SENSOR", "GROUPS", "labels",
+           "GammaDegradation", "PoissonEpisodes", "Episode", "FaultEvent", "FaultSet",
+           "apply_sensor_fault"]

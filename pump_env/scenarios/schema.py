@@ -7,7 +7,17 @@ file's fields replace the base's, key by key), ``duration`` [s] (0 < d <= 36000)
 ``output_rate`` [Hz] (1 .. 1e6), ``fidelity`` (``mean``), ``load_opening`` (a signal,
 values 0 .. 1), ``speed`` (a signal [rad/s], values 0 .. 1500), ``parameters`` (dotted
 parameter name -> SI value, each within its documented range), ``modulations`` (a list:
-``parameter`` plus a signal whose value is *added* to that modulable parameter).
+``parameter`` plus a signal whose value is *added* to that modulable parameter), ``faults``
+(a list of fault entries, below).
+
+A fault entry has ``kind`` (one of :data:`faults.kinds.KIND_NAMES`), ``onset`` [s],
+optional ``duration`` [s] (absent: the fault never clears), and either ``severity``
+(normalised, 0 .. the kind's maximum) or ``value`` (the degraded parameter's value in SI
+units: N of added breakaway for jamming, m of edge radius, film or clearance, N m of
+cradle friction); optional ``ramp`` [s] (grow from ``initial`` severity to full over that
+time); or instead an ``episodes`` list of {``start``, ``duration``, ``severity``|``value``}.
+Erosion takes ``edge`` (all, supply, feed, return); sensor faults take ``sensor`` (a
+signal name) and ``magnitude`` (reading units; per second for drift).
 
 A signal is a mapping with ``kind`` and that kind's fields:
 
@@ -31,8 +41,11 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from dynamics import signals as sg
-from dynamics.layout import INPUT_SPECS, MODULATED, parameter_vector
+from dynamics.layout import INPUT_SPECS, MODULATED, SIGNAL_NAMES, parameter_vector
 from dynamics.simulator import Case, check_input
+from faults import labels as fault_labels
+from faults.kinds import EROSION_EDGES, KIND_NAMES, PHYSICAL
+from faults.schedules import Episode, FaultEvent
 
 Time = Annotated[float, Field(ge=0.0, le=36000.0, allow_inf_nan=False)]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
@@ -173,6 +186,90 @@ class Modulation(_Strict):
         return v
 
 
+def _severity(kind: str, severity: float | None, value: float | None) -> float:
+    """Severity from exactly one of ``severity`` or ``value``, range-checked for ``kind``."""
+    if kind not in PHYSICAL:
+        if severity is not None or value is not None:
+            raise ValueError("sensor faults take 'magnitude', not severity or value")
+        return 1.0
+    spec = PHYSICAL[kind]
+    if (severity is None) == (value is None):
+        raise ValueError(f"give exactly one of 'severity' (0 .. {spec.max_severity:g}) or "
+                         f"'value' ({spec.unit})")
+    s = spec.severity_of(value) if value is not None else severity
+    if not (np.isfinite(s) and 0.0 <= s <= spec.max_severity):
+        lo = spec.healthy
+        hi = spec.healthy + spec.max_severity * (spec.at_full - spec.healthy)
+        raise ValueError(f"{kind}: severity {s:g} out of range 0 .. {spec.max_severity:g} "
+                         f"(value {lo:g} .. {hi:g} {spec.unit})")
+    return float(s)
+
+
+class EpisodeSpec(_Strict):
+    start: Time
+    duration: Annotated[float, Field(gt=0.0, le=36000.0)]
+    severity: float | None = None
+    value: float | None = None
+
+
+class FaultSpec(_Strict):
+    """One fault entry of a scenario file (see the module docstring)."""
+
+    kind: str
+    onset: Time = 0.0
+    duration: Annotated[float, Field(gt=0.0, le=36000.0)] | None = None
+    severity: float | None = None
+    value: float | None = None
+    ramp: Annotated[float, Field(gt=0.0, le=36000.0)] | None = None
+    initial: Annotated[float, Field(ge=0.0)] = 0.0
+    episodes: list[EpisodeSpec] = Field(default_factory=list)
+    edge: str = "all"
+    sensor: str | None = None
+    magnitude: Finite = 0.0
+
+    @field_validator("kind")
+    @classmethod
+    def _known(cls, v):
+        if v not in KIND_NAMES:
+            raise ValueError(f"unknown fault kind {v!r}; allowed: {', '.join(KIND_NAMES)}")
+        return v
+
+    @field_validator("edge")
+    @classmethod
+    def _edge(cls, v):
+        if v not in EROSION_EDGES:
+            raise ValueError(f"edge {v!r}: allowed {', '.join(EROSION_EDGES)}")
+        return v
+
+    @field_validator("sensor")
+    @classmethod
+    def _sensor(cls, v):
+        if v is not None and v not in SIGNAL_NAMES:
+            raise ValueError(f"sensor {v!r} is not a signal; signals: {', '.join(SIGNAL_NAMES)}")
+        return v
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        self.event()
+        return self
+
+    def event(self) -> FaultEvent:
+        """The :class:`faults.FaultEvent` this entry describes (raises ValueError if bad)."""
+        if self.kind not in PHYSICAL and self.sensor is None:
+            raise ValueError(f"{self.kind} needs 'sensor' (the signal it acts on)")
+        if self.episodes:
+            if self.severity is not None or self.value is not None:
+                raise ValueError("give 'episodes' or a severity/value, not both")
+            eps = tuple(Episode(e.start, e.duration, _severity(self.kind, e.severity, e.value))
+                        for e in self.episodes)
+            return FaultEvent(self.kind, episodes=eps, edge=self.edge, sensor=self.sensor,
+                              magnitude=self.magnitude)
+        return FaultEvent(self.kind, onset=self.onset, duration=self.duration,
+                          severity=_severity(self.kind, self.severity, self.value),
+                          ramp=self.ramp, initial=self.initial, edge=self.edge,
+                          sensor=self.sensor, magnitude=self.magnitude)
+
+
 class Scenario(_Strict):
     """A validated scenario; :meth:`case` turns it into a simulator case."""
 
@@ -186,6 +283,7 @@ class Scenario(_Strict):
     speed: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["shaft.speed"][3])
     parameters: dict[str, float] = Field(default_factory=dict)
     modulations: list[Modulation] = Field(default_factory=list)
+    faults: list[FaultSpec] = Field(default_factory=list)
 
     @field_validator("load_opening")
     @classmethod
@@ -210,13 +308,22 @@ class Scenario(_Strict):
         self.case().validate()
         return self
 
+    def fault_events(self) -> list[FaultEvent]:
+        return [f.event() for f in self.faults]
+
     def modulation_signals(self) -> dict[str, sg.Signal]:
-        """Summed modulation signal per parameter (several entries on one parameter add)."""
+        """Summed modulation signal per parameter: explicit modulations and the physical
+        faults' (several entries on one parameter add)."""
+        parts = [(m.parameter, m.signal.build()) for m in self.modulations]
+        parts += [item for ev in self.fault_events() for item in ev.modulations().items()]
         out: dict[str, sg.Signal] = {}
-        for m in self.modulations:
-            s = m.signal.build()
-            out[m.parameter] = out[m.parameter] + s if m.parameter in out else s
+        for name, s in parts:
+            out[name] = out[name] + s if name in out else s
         return out
+
+    def labels(self, t) -> dict[str, np.ndarray]:
+        """Per-sample ground truth of this scenario's faults at times ``t`` (:mod:`faults.labels`)."""
+        return fault_labels(self.fault_events(), t)
 
     def case(self) -> Case:
         return Case(
@@ -229,9 +336,9 @@ class Scenario(_Strict):
         )
 
     def modulation_windows(self) -> list[tuple[float, float]]:
-        """Time spans [s] in which any modulation is non-zero (for shading plots)."""
+        """Time spans [s] in which any modulation or fault is active (for shading plots)."""
         t = np.linspace(0.0, self.duration, int(self.duration * 2000) + 1)
-        active = np.zeros_like(t, dtype=bool)
+        active = self.labels(t)["active"].any(axis=1)
         for s in self.modulation_signals().values():
             active |= s(t) != 0.0
         return sg.active_spans(t, active)

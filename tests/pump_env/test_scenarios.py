@@ -23,7 +23,7 @@ def test_paper_jamming_is_the_papers_cycle():
     case = sc.case()
     opening = case.inputs["load_circuit.opening"]
     assert opening(0.2) == 1.0 and opening(0.25) == 0.0 and opening(1.24) == 0.0 and opening(1.25) == 1.0
-    jam = case.modulations["compensator.friction.breakaway"]
+    jam = case.modulations["compensator.friction.breakaway"]  # from the jamming fault entry
     assert jam(0.49) == 0.0 and jam(0.5) == 25.0 and jam(1.09) == 25.0 and jam(1.1) == 0.0
     assert sc.duration == 1.5
     assert sc.modulation_windows() == [(pytest.approx(0.5), pytest.approx(1.1))]
@@ -76,7 +76,7 @@ def test_files_load_and_override_their_base(tmp_path, suffix):
     path.write_text(json.dumps(data) if suffix == ".json" else yaml.safe_dump(data))
     sc = scenarios.load(path)
     assert sc.name == "my-jam" and sc.duration == 0.8
-    assert sc.modulations == scenarios.builtin("paper-jamming").modulations
+    assert sc.faults and sc.faults == scenarios.builtin("paper-jamming").faults
     assert sc.parameters == {"leakage.slipper.film": 12e-6}
 
 

@@ -1,0 +1,54 @@
+"""Ground-truth labels on a simulation's output grid, sample for sample.
+
+For each fault group — the physical kinds of :data:`faults.kinds.PHYSICAL` and one
+``sensor`` group for all sensor faults — at every sample time: ``active`` (bool),
+``severity`` (float; 1 for an active sensor fault), ``onset_time`` (the first onset of that
+group [s], NaN before it), and one ``fault_class`` (int): 0 healthy, else the lowest
+class label among the active groups (:data:`faults.kinds.CLASS_NAMES`; jamming first).
+A sample at time t is active when start <= t < end for one of the group's intervals.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .kinds import CLASS_NAMES, PHYSICAL, SENSOR_LABEL
+from .schedules import FaultEvent
+
+#: Label groups in column order of the arrays returned by :func:`labels`.
+GROUPS = tuple(PHYSICAL) + ("sensor",)
+_GROUP_LABEL = {**{k: v.label for k, v in PHYSICAL.items()}, "sensor": SENSOR_LABEL}
+
+
+def _group(event: FaultEvent) -> str:
+    return event.kind if event.physical else "sensor"
+
+
+def labels(events: list[FaultEvent], t: np.ndarray) -> dict[str, np.ndarray]:
+    """Per-sample labels for ``events`` at times ``t`` [s].
+
+    Returns ``active`` (T, G) bool, ``severity`` (T, G) float64, ``onset_time`` (T, G)
+    float64, ``fault_class`` (T,) int64, with G = len(GROUPS).
+    """
+    t = np.asarray(t, dtype=np.float64)
+    n, g = t.size, len(GROUPS)
+    active = np.zeros((n, g), dtype=bool)
+    severity = np.zeros((n, g))
+    first = np.full(g, np.inf)
+    for ev in events:
+        j = GROUPS.index(_group(ev))
+        on = np.zeros(n, dtype=bool)
+        for a, b in ev.intervals():
+            on |= (t >= a) & (t < b)
+            first[j] = min(first[j], a)
+        active[:, j] |= on
+        severity[:, j] += np.where(on, ev.severity_signal()(t) if ev.physical else 1.0, 0.0)
+    onset = np.where(t[:, None] >= first[None, :], first[None, :], np.nan)
+    order = np.array([_GROUP_LABEL[name] for name in GROUPS])
+    ranked = np.where(active, order[None, :], np.iinfo(np.int64).max)
+    cls = ranked.min(axis=1) if g else np.zeros(n, dtype=np.int64)
+    cls = np.where(active.any(axis=1), cls, 0).astype(np.int64)
+    return {"active": active, "severity": severity, "onset_time": onset, "fault_class": cls}
+
+
+__all__ = ["GROUPS", "CLASS_NAMES", "labels"]
