@@ -1,6 +1,7 @@
 """The ``pump-env`` command line.
 
-Subcommands: ``demo`` (the main job), ``simulate``, ``scenarios``, ``architecture``.
+Subcommands: ``demo`` (the main job), ``simulate``, ``scenarios``, ``figures``,
+``architecture``.
 Every subcommand has ``--help``. Output summaries convert SI to bar and L/min, labelled.
 """
 
@@ -100,23 +101,39 @@ def cmd_architecture(args) -> int:
     return 0
 
 
+def cmd_figures(args) -> int:
+    from .figures import all_figures
+
+    for path in all_figures(args.out):
+        print(f"wrote {path}")
+    return 0
+
+
 def cmd_demo(args) -> int:
     from tqdm import tqdm
 
-    from dynamics.simulator import simulate
+    from dynamics.simulator import simulate_batch
 
-    from .plotting import plot_trajectory
+    from .figures import all_figures
     from .scenarios import builtin, builtin_names
 
     out = pathlib.Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    steps = tqdm(total=2, desc="pump-env demo", unit="stage")
+    steps.set_postfix_str("simulating the built-in scenarios")
+    names = builtin_names()
+    by_length: dict[tuple, list[str]] = {}
+    for name in names:
+        sc = builtin(name)
+        by_length.setdefault((sc.duration, sc.output_rate), []).append(name)
     results = {}
-    for name in tqdm(builtin_names(), desc="paper scenarios", unit="scenario"):
-        scenario = builtin(name)
-        traj = simulate(scenario.case())
-        results[name] = traj
-        plot_trajectory(traj, out / f"{name}.png", title=f"{name}: {scenario.description}",
-                        windows=scenario.modulation_windows(), panels=_panels_for(scenario))
+    for group in by_length.values():
+        for name, traj in zip(group, simulate_batch([builtin(n).case() for n in group])):
+            results[name] = traj
+    steps.update()
+    steps.set_postfix_str("drawing the paper's figures 13-15")
+    figures = all_figures(out)
+    steps.update()
+    steps.close()
     rated = results["rated"]
     print("\nRated point (seed paper: 4600 rpm, 160 bar, 27.17 L/min delivered, 0.63 L/min case drain)")
     print(f"  discharge pressure {rated['p_out'][-1] * BAR:8.2f} bar      (reference 160.00)")
@@ -124,10 +141,10 @@ def cmd_demo(args) -> int:
     print(f"  case drain         {rated['q_case'][-1] * LPM:8.3f} L/min    (reference 0.630)")
     print(f"  shaft speed        {rated['speed'][-1] * 60 / (2 * np.pi):8.1f} rpm")
     print()
-    for name in builtin_names():
+    for name in names:
         if name != "rated":
             print(summary(results[name], name))
-    print(f"\nfigures in {out}/")
+    print("\nfigures: " + ", ".join(str(f) for f in figures))
     return 0
 
 
@@ -135,7 +152,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="pump-env", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
-    p = sub.add_parser("demo", help="reproduce the paper's scenarios, save figures, print results")
+    p = sub.add_parser("demo", help="the main job: run the built-in scenarios, redraw the paper's "
+                                    "figures, print the rated point and fault results")
     p.add_argument("--out", default="pump-env-demo", help="folder for the figures (default: %(default)s)")
     p.set_defaults(func=cmd_demo)
 
@@ -149,6 +167,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(func=cmd_scenarios)
+
+    p = sub.add_parser("figures", help="redraw the seed paper's figures 13, 14 and 15 (PNG)")
+    p.add_argument("--out", default="pump-env-figures", help="folder for the figures (default: %(default)s)")
+    p.set_defaults(func=cmd_figures)
 
     p = sub.add_parser("architecture", help="list the model's blocks, ports and bonds")
     p.add_argument("--plot", metavar="FILE.png", help="draw the bond graph by domain")

@@ -87,3 +87,35 @@ def test_malformed_file_gets_a_clear_error(tmp_path):
         scenarios.load(path)
     with pytest.raises(ScenarioError, match="neither a built-in scenario"):
         scenarios.load(tmp_path / "missing.yaml")
+
+
+@pytest.mark.parametrize("fault, message", [
+    ({"kind": "rust", "severity": 0.5}, "unknown fault kind 'rust'"),
+    ({"kind": "jamming", "value": 900.0}, "severity 22.5 out of range 0 .. 12.4975"),
+    ({"kind": "slipper-wear", "severity": 0.5, "value": 10e-6}, "exactly one of 'severity'"),
+    ({"kind": "slipper-wear"}, "exactly one of 'severity'"),
+    ({"kind": "sensor-bias", "magnitude": 1e5}, "needs 'sensor'"),
+    ({"kind": "sensor-bias", "sensor": "p_nope", "magnitude": 1e5}, "is not a signal"),
+    ({"kind": "erosion", "severity": 1.0, "edge": "left"}, "edge 'left': allowed all, supply"),
+    ({"kind": "jamming", "onset": -1.0, "severity": 0.5}, "greater than or equal to 0"),
+])
+def test_bad_fault_entries_are_rejected_with_the_field_and_range(fault, message):
+    with pytest.raises(ScenarioError) as err:
+        scenarios.from_dict({"base": "rated", "faults": [fault]})
+    assert "field 'faults.0" in str(err.value)
+    assert message in str(err.value)
+
+
+def test_fault_entries_become_modulations_and_labels():
+    sc = scenarios.from_dict({"base": "rated", "duration": 2.0, "faults": [
+        {"kind": "slipper-wear", "onset": 0.5, "value": 12e-6},
+        {"kind": "jamming", "episodes": [{"start": 1.0, "duration": 0.2, "value": 10.0},
+                                         {"start": 1.5, "duration": 0.1, "severity": 1.0}]},
+        {"kind": "sensor-drift", "onset": 0.2, "sensor": "p_case", "magnitude": 1e3}]})
+    mods = sc.case().modulations
+    assert mods["leakage.slipper.film"](0.6) == pytest.approx(12e-6 - 7.9e-6)
+    assert mods["compensator.friction.breakaway"](1.1) == pytest.approx(10.0)
+    assert mods["compensator.friction.breakaway"](1.55) == pytest.approx(40.0)
+    lab = sc.labels(np.array([0.1, 0.3, 0.6, 1.1, 1.3]))
+    assert list(lab["fault_class"]) == [0, 6, 3, 1, 3]
+    assert sc.modulation_windows()[0][0] == pytest.approx(0.2)

@@ -1,0 +1,84 @@
+"""The seed paper's figures redrawn from fresh simulations.
+
+* figure 13 — the jamming test: discharge and control pressure, spool position, swash
+  angle, jam window shaded, with the healthy run dashed for reference;
+* figure 14 — the erosion test, global: loading signal, delivered flow and discharge
+  pressure for new (2.5 um) and worn (50 um) metering edges;
+* figure 15 — the same, zoomed on one transient.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from dynamics.simulator import simulate_batch  # noqa: E402
+
+from .scenarios import builtin  # noqa: E402
+
+_JAM_PANELS = (("p_out", 1e-5, "discharge pressure [bar]"), ("p_control", 1e-5, "control pressure [bar]"),
+               ("x_spool", 1e3, "spool position [mm]"), ("swash_angle", 180 / math.pi, "swash angle [deg]"))
+_EROSION_PANELS = (("load_opening", 1.0, "loading valve opening [-]"),
+                   ("q_out", 6e4, "delivered flow [L/min]"), ("p_out", 1e-5, "discharge pressure [bar]"))
+
+
+def _overlay(runs, labels, styles, panels, title, path, windows=(), xlim=None):
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.1 * len(panels) + 0.6), sharex=True)
+    for ax, (name, scale, label) in zip(axes, panels):
+        for tr, tag, style in zip(runs, labels, styles):
+            ax.plot(tr.t, tr[name] * scale, style, lw=1.0, label=tag)
+        for t0, t1 in windows:
+            ax.axvspan(t0, t1, color="gold", alpha=0.3, lw=0)
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    if xlim:
+        axes[-1].set_xlim(*xlim)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def figure13(out: pathlib.Path) -> pathlib.Path:
+    jam, healthy = builtin("paper-jamming"), builtin("paper-jamming-healthy")
+    runs = simulate_batch([jam.case(), healthy.case()])
+    path = out / "figure13-jamming.png"
+    _overlay(runs, ("jammed (+25 N breakaway)", "healthy"), ("-", "--"), _JAM_PANELS,
+             "Figure 13: response to compensator jamming (jam window shaded)", path,
+             windows=jam.modulation_windows())
+    return path
+
+
+def _erosion_runs():
+    return simulate_batch([builtin("paper-erosion-new").case(), builtin("paper-erosion-worn").case()])
+
+
+def figure14(out: pathlib.Path, runs=None) -> pathlib.Path:
+    runs = runs or _erosion_runs()
+    path = out / "figure14-erosion.png"
+    _overlay(runs, ("new edges (2.5 um)", "worn edges (50 um)"), ("-", "--"), _EROSION_PANELS,
+             "Figure 14: erosion of the metering edges, global response", path)
+    return path
+
+
+def figure15(out: pathlib.Path, runs=None) -> pathlib.Path:
+    runs = runs or _erosion_runs()
+    path = out / "figure15-erosion-zoom.png"
+    _overlay(runs, ("new edges (2.5 um)", "worn edges (50 um)"), ("-", "--"), _EROSION_PANELS[1:],
+             "Figure 15: erosion of the metering edges, transient response", path, xlim=(4.4, 5.1))
+    return path
+
+
+def all_figures(out) -> list[pathlib.Path]:
+    """Figures 13, 14 and 15 as PNG files in folder ``out`` (created if needed)."""
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    erosion = _erosion_runs()
+    return [figure13(out), figure14(out, erosion), figure15(out, erosion)]
