@@ -295,11 +295,17 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
 
 @jit_parallel
 def integrate_batch(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out, stats,
-                    y_end):
-    """:func:`integrate` for every pump of a batch (leading axis), spread over threads."""
+                    y_end, active):
+    """:func:`integrate` for every pump of a batch (leading axis), spread over threads.
+
+    ``t_out`` is (N, M): each pump has its own output grid, so pumps at different times
+    (sub-environments after a reset) advance together in one call. Members whose
+    ``active`` flag is False are left untouched.
+    """
     for i in prange(y0.shape[0]):
-        integrate(y0[i], p[i], in_t[i], in_v[i], in_n[i], t_out, rtol, atol, h_max, max_steps,
-                  out[i], stats[i], y_end[i])
+        if active[i]:
+                integrate(y0[i], p[i], in_t[i], in_v[i], in_n[i], t_out[i], rtol, atol, h_max,
+                      max_steps, out[i], stats[i], y_end[i])
 
 
 @jit

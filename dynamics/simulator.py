@@ -158,8 +158,9 @@ def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndar
     out = np.empty((n, 2, N_SIGNALS))
     stats = np.zeros((n, N_STATS), dtype=np.int64)
     y = np.empty_like(y0)
-    integrate_batch(y0, free, in_t, in_v, in_n, np.array([0.0, SETTLE_TIME]), rtol, atol,
-                    np.inf, 10**6, out, stats, y)
+    grid = np.repeat(np.array([[0.0, SETTLE_TIME]]), n, axis=0)
+    integrate_batch(y0, free, in_t, in_v, in_n, grid, rtol, atol, np.inf, 10**6, out, stats, y,
+                    np.ones(n, dtype=np.bool_))
     for i in range(n):
         newton_steady_state(y[i], free[i], u_free[i], atol, 30)
     return y
@@ -184,8 +185,9 @@ def simulate_batch(cases: list[Case], rtol: float = RTOL, atol_factor: float = A
     stats = np.zeros((len(cases), N_STATS), dtype=np.int64)
     steps = max_steps if max_steps is not None else int(2e5 + 2e5 * cases[0].duration)
     y_end = np.empty_like(y0)
-    integrate_batch(y0, params, in_t, in_v, in_n, t_out, rtol_, atol, np.inf, steps, out, stats,
-                    y_end)
+    grid = np.repeat(t_out[None, :], len(cases), axis=0)
+    integrate_batch(y0, params, in_t, in_v, in_n, grid, rtol_, atol, np.inf, steps, out, stats,
+                    y_end, np.ones(len(cases), dtype=np.bool_))
     return [
         Trajectory(t=t_out.copy(), signals={n: out[i, :, g].copy() for g, n in enumerate(SIGNAL_NAMES)},
                    status=STATUS_TEXT[int(stats[i, 0])], steps=int(stats[i, 1]),

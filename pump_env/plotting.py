@@ -89,3 +89,23 @@ def plot_architecture(asm: Assembly, path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def render_window(obs: np.ndarray, t_end: float, rate: float, names, windows) -> np.ndarray:
+    """An RGB image (H, W, 3) of the recent readings ``obs`` (T, C) ending at ``t_end`` [s],
+    fault windows shaded."""
+    t = t_end - (obs.shape[0] - 1 - np.arange(obs.shape[0])) / rate
+    fig, axes = plt.subplots(obs.shape[1], 1, figsize=(6, 1.2 * obs.shape[1] + 0.4), sharex=True)
+    for j, ax in enumerate(np.atleast_1d(axes)):
+        ax.plot(t, obs[:, j], lw=0.8)
+        for t0, t1 in windows:
+            if t1 >= t[0] and t0 <= t[-1]:
+                ax.axvspan(max(t0, t[0]), min(t1, t[-1]), color="gold", alpha=0.3, lw=0)
+        ax.set_ylabel(names[j], fontsize=7)
+        ax.tick_params(labelsize=6)
+    np.atleast_1d(axes)[-1].set_xlabel("time [s]", fontsize=7)
+    fig.tight_layout()
+    fig.canvas.draw()
+    image = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+    plt.close(fig)
+    return image

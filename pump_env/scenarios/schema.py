@@ -8,7 +8,7 @@ file's fields replace the base's, key by key), ``duration`` [s] (0 < d <= 36000)
 values 0 .. 1), ``speed`` (a signal [rad/s], values 0 .. 1500), ``parameters`` (dotted
 parameter name -> SI value, each within its documented range), ``modulations`` (a list:
 ``parameter`` plus a signal whose value is *added* to that modulable parameter), ``faults``
-(a list of fault entries, below).
+(a list of fault entries, below), ``noise_seed`` (int >= 0: seeds the sensor noise).
 
 A fault entry has ``kind`` (one of :data:`faults.kinds.KIND_NAMES`), ``onset`` [s],
 optional ``duration`` [s] (absent: the fault never clears), and either ``severity``
@@ -284,6 +284,7 @@ class Scenario(_Strict):
     parameters: dict[str, float] = Field(default_factory=dict)
     modulations: list[Modulation] = Field(default_factory=list)
     faults: list[FaultSpec] = Field(default_factory=list)
+    noise_seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
 
     @field_validator("load_opening")
     @classmethod

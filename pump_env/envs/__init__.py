@@ -1,0 +1,1 @@
+"""The Gymnasium environments: Detect, Diagnose and Maintain, scalar and natively batched."""

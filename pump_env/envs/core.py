@@ -1,0 +1,122 @@
+"""The batched core shared by every environment: N pumps, each with its own scenario,
+advanced one decision step at a time by one compiled call.
+
+The scalar environments are this core at N = 1, so sub-environment i of a vector env and
+a scalar env given the same scenario compute the same bits.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dynamics.integrator import N_STATS, integrate_batch
+from dynamics.layout import N_INPUTS, N_PARAMETERS, N_SIGNALS, N_STATES, parameter_vector
+from dynamics.simulator import input_tables, steady_states, tolerances
+from faults import labels as fault_labels
+
+from ..noise import normals
+from ..scenarios import Scenario
+from ..sensors import SensorSuite
+
+
+class PumpBatch:
+    """N pumps with their scenarios, sensor readings and per-decision-step labels."""
+
+    def __init__(self, n: int, decision_dt: float, sensors: SensorSuite, physical: bool = False):
+        if n < 1:
+            raise ValueError("num_envs must be >= 1")
+        self.n = n
+        self.dt = float(decision_dt)
+        self.sensors = sensors
+        self.physical = physical
+        self.rtol, self.atol = tolerances()
+        self.params = np.zeros((n, N_PARAMETERS))
+        self.y = np.zeros((n, N_STATES))
+        self.in_t = np.zeros((n, N_INPUTS, 1))
+        self.in_v = np.zeros((n, N_INPUTS, 1))
+        self.in_n = np.ones((n, N_INPUTS), dtype=np.int64)
+        self.k = np.zeros(n, dtype=np.int64)  # sample index reached
+        self.step_index = np.zeros(n, dtype=np.int64)
+        self.rate = np.ones(n)
+        self.total = np.ones(n, dtype=np.int64)
+        self.seeds = np.zeros(n, dtype=np.int64)
+        self.solver_ok = np.ones(n, dtype=bool)
+        self.scenarios: list[Scenario | None] = [None] * n
+        self._labels: list[dict | None] = [None] * n
+        self._sensor_faults: list[list] = [[] for _ in range(n)]
+        self._frozen: list[dict] = [{} for _ in range(n)]
+        self.m = 0
+
+    def _fit_tables(self, k: int) -> None:
+        if k > self.in_t.shape[2]:
+            pad = k - self.in_t.shape[2]
+            self.in_t = np.concatenate([self.in_t, np.repeat(self.in_t[:, :, -1:], pad, 2)], 2)
+            self.in_v = np.concatenate([self.in_v, np.repeat(self.in_v[:, :, -1:], pad, 2)], 2)
+
+    def load(self, i: int, scenario: Scenario) -> None:
+        """Start member ``i`` on ``scenario`` at its t = 0 steady state."""
+        case = scenario.case()
+        m = int(round(self.dt * scenario.output_rate))
+        if abs(m - self.dt * scenario.output_rate) > 1e-9 or m < 1:
+            raise ValueError(f"output_rate {scenario.output_rate} Hz must give a whole number of "
+                             f"samples per {self.dt} s decision step")
+        if self.m and m != self.m:
+            raise ValueError("all sub-environments must share one output rate")
+        self.m = m
+        t_tab, v_tab, n_tab = input_tables([case])
+        self._fit_tables(t_tab.shape[2])
+        kk = self.in_t.shape[2]
+        pad_t = np.concatenate([t_tab[0], np.repeat(t_tab[0][:, -1:], kk - t_tab.shape[2], 1)], 1)
+        pad_v = np.concatenate([v_tab[0], np.repeat(v_tab[0][:, -1:], kk - v_tab.shape[2], 1)], 1)
+        self.in_t[i], self.in_v[i], self.in_n[i] = pad_t, pad_v, n_tab[0]
+        self.params[i] = parameter_vector(case.parameters)
+        u0 = np.array([[s(0.0) for s in case.channel_signals()]])
+        self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol)[0]
+        self.k[i] = 0
+        self.step_index[i] = 0
+        self.rate[i] = scenario.output_rate
+        self.total[i] = int(round(scenario.duration * scenario.output_rate))
+        self.seeds[i] = scenario.noise_seed
+        self.solver_ok[i] = True
+        self.scenarios[i] = scenario
+        steps = int(np.ceil(self.total[i] / m))
+        events = scenario.fault_events()
+        self._labels[i] = fault_labels(events, np.arange(steps + 1) * self.dt)
+        self._sensor_faults[i] = [e for e in events if not e.physical]
+        self._frozen[i] = {}
+
+    def advance(self, active: np.ndarray) -> np.ndarray:
+        """Advance the ``active`` members by one decision step; returns the (N, M, C)
+        observation windows (rows of inactive members are zeros)."""
+        m = self.m
+        grid = (self.k[:, None] + np.arange(m + 1)[None, :]) / self.rate[:, None]
+        out = np.zeros((self.n, m + 1, N_SIGNALS))
+        stats = np.zeros((self.n, N_STATS), dtype=np.int64)
+        y_end = self.y.copy()
+        run = active & self.solver_ok
+        integrate_batch(self.y, self.params, self.in_t, self.in_v, self.in_n, grid, self.rtol,
+                        self.atol, np.inf, 200000, out, stats, y_end, run)
+        failed = run & (stats[:, 0] != 0)
+        self.solver_ok &= ~failed
+        self.y = np.where((run & ~failed)[:, None], y_end, self.y)
+        noise = np.empty((self.n, m, len(self.sensors.names)))
+        normals(self.seeds, self.k + 1, m, noise.shape[2], noise)
+        signals = np.where(np.isfinite(out[:, 1:]), out[:, 1:], 0.0)
+        faults = [f if run[i] else [] for i, f in enumerate(self._sensor_faults)]
+        obs, self.clipped = self.sensors.read(grid[:, 1:], signals, noise, faults, self._frozen,
+                                              self.physical)
+        obs[~run] = 0.0
+        self.k = np.where(active, self.k + m, self.k)
+        self.step_index = np.where(active, self.step_index + 1, self.step_index)
+        self.last_signals = out[:, 1:]
+        return obs
+
+    def label(self, i: int) -> dict:
+        """Labels of member ``i`` at its current decision time."""
+        lab = self._labels[i]
+        j = min(int(self.step_index[i]), lab["fault_class"].size - 1)
+        return {"fault_class": int(lab["fault_class"][j]), "fault_active": lab["active"][j].copy(),
+                "severity": lab["severity"][j].copy(), "onset_time": lab["onset_time"][j].copy()}
+
+    def at_end(self) -> np.ndarray:
+        return self.k >= self.total

@@ -1,0 +1,254 @@
+"""The monitoring environments, Detect and Diagnose: shared episode logic and the scalar
+Gymnasium classes. The vector classes are in :mod:`pump_env.vector`."""
+
+from __future__ import annotations
+
+import pathlib
+
+import gymnasium as gym
+import numpy as np
+
+from faults import GROUPS
+
+from ..sampler import SamplerConfig
+from ..scenarios import Scenario, from_dict, load
+from ..sensors import DEFAULT_CHANNELS, SensorSuite
+from . import tasks
+from .core import PumpBatch
+
+DECISION_DT = 0.1  # s
+#: Flight-control supply minimum [Pa]: a window whose outlet pressure dips below it costs 1.
+P_MIN = 140e5
+
+
+def resolve_scenario(value) -> Scenario:
+    """A scenario from ``options["scenario"]``: a Scenario, a mapping, or a file path/name."""
+    if isinstance(value, Scenario):
+        return value
+    if isinstance(value, dict):
+        return from_dict(value)
+    if isinstance(value, (str, pathlib.Path)):
+        return load(value)
+    raise TypeError("options['scenario'] must be a Scenario, a dict, or a file path")
+
+
+class Episodes:
+    """N monitoring episodes stepped together (the scalar env is N = 1)."""
+
+    def __init__(self, task: str, n: int, sampler: SamplerConfig | None, channels, obs_mode: str):
+        if task not in tasks.TASKS:
+            raise ValueError(f"task {task!r}: allowed {', '.join(tasks.TASKS)}")
+        if obs_mode not in ("scaled", "physical"):
+            raise ValueError(f"obs_mode {obs_mode!r}: allowed 'scaled' or 'physical'")
+        self.task = task
+        self.n_actions, self.reward_fn = tasks.TASKS[task]
+        self.sampler = sampler or SamplerConfig()
+        self.sensors = SensorSuite(channels)
+        self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical")
+        self.window = int(round(DECISION_DT * self.sampler.output_rate))
+        self.batch.m = self.window
+        self.rngs = [np.random.default_rng() for _ in range(n)]
+        self.done = np.zeros(n, dtype=bool)
+
+    def spaces(self):
+        lo, hi = self.sensors.bounds(self.batch.physical)
+        shape = (self.window, len(lo))
+        obs = gym.spaces.Box(np.broadcast_to(lo, shape).astype(np.float32),
+                             np.broadcast_to(hi, shape).astype(np.float32), dtype=np.float32)
+        return obs, gym.spaces.Discrete(self.n_actions)
+
+    def reset_member(self, i: int, seed=None, scenario=None) -> Scenario:
+        if seed is not None:
+            self.rngs[i] = np.random.default_rng(seed)
+        if scenario is None:
+            scenario = self.sampler.sample(int(self.rngs[i].integers(2**62)))
+        else:
+            scenario = resolve_scenario(scenario)
+        self.batch.load(i, scenario)
+        self.done[i] = False
+        return scenario
+
+    def first_observation(self, members) -> np.ndarray:
+        """The window before the first decision: the steady pump, sampled for 0.1 s."""
+        active = np.zeros(self.batch.n, dtype=bool)
+        active[members] = True
+        return self.batch.advance(active)
+
+    def step(self, actions: np.ndarray, active: np.ndarray):
+        obs = self.batch.advance(active)
+        b = self.batch
+        fault_class = np.zeros(b.n, dtype=np.int64)
+        delay = np.full(b.n, np.nan)
+        for i in np.flatnonzero(active):
+            lab = b.label(i)
+            fault_class[i] = lab["fault_class"]
+            if lab["fault_active"].any():
+                t_now = b.k[i] / b.rate[i]
+                delay[i] = t_now - np.nanmin(np.where(lab["fault_active"], lab["onset_time"], np.nan))
+        at_end = b.at_end()
+        reward, terminated = self.reward_fn(actions, fault_class, delay, at_end)
+        failed = ~b.solver_ok
+        terminated = (terminated | failed) & active
+        truncated = at_end & ~terminated & active
+        reward = np.where(active & ~failed, reward, 0.0)
+        cost = (b.last_signals[:, :, 1].min(axis=1) < P_MIN).astype(np.float64)
+        self.done |= terminated | truncated
+        return obs, reward, terminated, truncated, cost
+
+    def info(self, i: int, cost: float) -> dict:
+        lab = self.batch.label(i)
+        # onset_time is -1 before onset here (NaN in faults.labels): Gymnasium's env
+        # checker compares infos with allclose, to which NaN never equals NaN
+        return {"fault_class": lab["fault_class"], "fault_active": lab["fault_active"],
+                "severity": lab["severity"], "onset_time": np.nan_to_num(lab["onset_time"], nan=-1.0),
+                "t": float(self.batch.k[i] / self.batch.rate[i]), "cost": float(cost),
+                "solver_ok": bool(self.batch.solver_ok[i]), "clipped": int(self.batch.clipped[i])}
+
+
+class PumpMonitorEnv(gym.Env):
+    """Base of :class:`DetectEnv` and :class:`DiagnoseEnv` (see their docstrings)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    task = "detect"
+
+    def __init__(self, sampler: SamplerConfig | dict | None = None, channels=DEFAULT_CHANNELS,
+                 obs_mode: str = "scaled", render_mode: str | None = None):
+        if isinstance(sampler, dict):
+            sampler = SamplerConfig(**sampler)
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode {render_mode!r}: allowed None or 'rgb_array'")
+        self._episodes = Episodes(self.task, 1, sampler, tuple(channels), obs_mode)
+        self.observation_space, self.action_space = self._episodes.spaces()
+        self.render_mode = render_mode
+        self._history: list[np.ndarray] = []
+        self._args = dict(sampler=self._episodes.sampler, channels=tuple(channels),
+                          obs_mode=obs_mode, render_mode=render_mode)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        if seed is not None or not hasattr(self, "_seeded"):
+            self._episodes.rngs[0] = self.np_random
+            self._seeded = True
+        scenario = self._episodes.reset_member(0, scenario=(options or {}).get("scenario"))
+        obs = self._episodes.first_observation([0])
+        self._history = [obs[0]]
+        info = self._episodes.info(0, 0.0)
+        info["scenario"] = scenario.model_dump()
+        return obs[0], info
+
+    def step(self, action):
+        if self._episodes.done[0]:
+            raise RuntimeError("step() called after the episode ended; call reset()")
+        if not self.action_space.contains(action):
+            raise ValueError(f"action {action!r} is not in {self.action_space}")
+        obs, reward, terminated, truncated, cost = self._episodes.step(
+            np.array([int(action)]), np.array([True]))
+        self._history = (self._history + [obs[0]])[-50:]
+        return (obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]),
+                self._episodes.info(0, cost[0]))
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from ..plotting import render_window
+
+        b = self._episodes.batch
+        t_end = b.k[0] / b.rate[0]
+        scenario = b.scenarios[0]
+        return render_window(np.concatenate(self._history), t_end, b.rate[0], self._episodes.sensors.names,
+                             scenario.modulation_windows() if scenario else [])
+
+    def __getstate__(self):
+        return {"args": self._args}
+
+    def __setstate__(self, state):
+        self.__init__(**state["args"])
+
+
+class DetectEnv(PumpMonitorEnv):
+    """Raise an alarm as soon as a fault is present, without false alarms.
+
+    ## Description
+    A helicopter's engine-driven, pressure-compensated axial piston pump flies a sampled
+    scenario (load cycle, possibly a fault; :class:`pump_env.sampler.SamplerConfig`). Every
+    0.1 s the agent sees the last 0.1 s of sensor readings and decides whether to alarm.
+
+    ## Action Space
+    ``Discrete(2)``: 0 keep monitoring, 1 raise the alarm (ends the episode).
+
+    ## Observation Space
+    ``Box(float32)`` of shape (100, C): 100 samples at 1 kHz of C channels (default outlet
+    pressure, case pressure, case drain flow, shaft speed), each divided by its nominal
+    value (:data:`pump_env.sensors.CHANNELS`) and clipped to [-20, 20];
+    ``obs_mode="physical"`` gives SI units instead.
+
+    ## Rewards
+    Alarm with a fault present: 1 − 0.9·min(delay / 10 s, 1). False alarm: −1. Reaching
+    the end with a fault present and no alarm (a miss): −1. Otherwise 0.
+
+    ## Starting State
+    The pump at the steady state of the scenario's t = 0 inputs; the first observation is
+    its first 0.1 s.
+
+    ## Episode End
+    Terminated by an alarm or a solver failure (``info["solver_ok"]`` False); truncated at
+    the end of the scenario (60 s by default).
+
+    ## Arguments
+    ``sampler`` (SamplerConfig or dict), ``channels`` (sensor names), ``obs_mode``
+    (``"scaled"`` | ``"physical"``), ``render_mode`` (``"rgb_array"``).
+    ``reset(seed=s)`` draws the scenario from s; ``reset(options={"scenario": x})``
+    replays x (a Scenario, a dict or a file); ``info["scenario"]`` at reset holds it.
+    Step info: ``fault_class``, ``fault_active``, ``severity``, ``onset_time`` (per group of
+    :data:`faults.GROUPS`; −1 before onset), ``t``, ``cost`` (1 when the outlet pressure
+    dipped below 140 bar in the window), ``solver_ok``, ``clipped``.
+
+    ## Vectorized environment
+    ``gymnasium.make_vec("PumpHealth/Detect-v0", num_envs=N)`` steps all N pumps in one
+    compiled call (:class:`pump_env.vector.DetectVectorEnv`); sub-env i seeded s + i equals
+    this env seeded s + i bit for bit.
+
+    ## Version History
+    * v0: first release.
+    """
+
+    task = "detect"
+
+
+class DiagnoseEnv(PumpMonitorEnv):
+    """Keep monitoring, or declare which fault is present.
+
+    ## Description
+    As :class:`DetectEnv`, but the agent names the fault class.
+
+    ## Action Space
+    ``Discrete(8)``: 0 keep monitoring; k = 1..7 declare class k − 1 of
+    :data:`faults.CLASS_NAMES` (healthy, jamming, erosion, slipper-wear, piston-wear,
+    cradle-friction, sensor).
+
+    ## Observation Space
+    As :class:`DetectEnv`.
+
+    ## Rewards
+    Correct declaration +1, wrong −1 (both end the episode); −0.001 per monitoring step.
+
+    ## Starting State
+    As :class:`DetectEnv`.
+
+    ## Episode End
+    Terminated by a declaration or a solver failure; truncated at the scenario's end.
+
+    ## Arguments
+    As :class:`DetectEnv`.
+
+    ## Vectorized environment
+    :class:`pump_env.vector.DiagnoseVectorEnv`, bit-identical per sub-env.
+
+    ## Version History
+    * v0: first release.
+    """
+
+    task = "diagnose"
+
+
+__all__ = ["DetectEnv", "DiagnoseEnv", "GROUPS"]

@@ -1,0 +1,40 @@
+"""Counter-based Gaussian noise: sample k of channel c of a run with seed s is a pure
+function of (s, k, c).
+
+A splitmix64 hash (Steele, Lea & Flood, *Fast splittable pseudorandom number generators*,
+OOPSLA 2014) of the three integers gives two uniforms, and the Box–Muller transform turns
+them into a standard normal. Because nothing is carried from one draw to the next, the
+noise of a sub-environment is the same whether it runs alone or in a batch of 1024, and a
+whole batch is drawn in one compiled loop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, uint64
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+
+
+@njit(cache=True)
+def _mix(z):
+    z = (z ^ (z >> uint64(30))) * uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> uint64(27))) * uint64(0x94D049BB133111EB)
+    return z ^ (z >> uint64(31))
+
+
+@njit(cache=True)
+def normals(seeds, first, m, c, out):
+    """out[i, k, j] = standard normal of (seeds[i], first[i] + k, j) for k < m, j < c."""
+    for i in range(seeds.shape[0]):
+        s = _mix(uint64(seeds[i]) + _GOLDEN)
+        for k in range(m):
+            base = _mix(s ^ (uint64(first[i] + k) * _GOLDEN))
+            for j in range(c):
+                a = _mix(base + uint64(2 * j + 1) * _GOLDEN)
+                b = _mix(a ^ _GOLDEN)
+                u1 = ((a >> uint64(11)) + uint64(1)) * (1.0 / 9007199254740993.0)
+                u2 = (b >> uint64(11)) * (1.0 / 9007199254740992.0)
+                out[i, k, j] = math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)

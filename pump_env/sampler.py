@@ -1,0 +1,114 @@
+"""Scenario samplers: documented distributions over scenarios, drawn from a seed.
+
+:class:`SamplerConfig` is the distribution (serialisable: ``dataclasses.asdict``); its
+:meth:`~SamplerConfig.sample` draws one validated :class:`~pump_env.scenarios.Scenario`
+from an integer seed — same seed, same scenario, in any process. A draw picks a load cycle
+from the allowed families, then with probability ``p_healthy`` no fault, else one fault
+kind (weights ``fault_weights``):
+
+* ``jamming``: Poisson episodes (rate ``jam_rate`` [1/s], log-normal durations with median
+  ``jam_median_duration`` [s]), severities uniform in ``severity_range`` (at least one
+  episode is forced inside the episode);
+* progressive kinds (``erosion``, ``slipper-wear``, ``piston-wear``, ``cradle-friction``):
+  a severity uniform in ``severity_range``, present from an onset uniform in the first
+  ``onset_fraction`` of the episode (0 onset = already worn when the flight starts);
+* sensor faults: one of bias, drift, stuck, dropout on one channel, onset uniform.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from faults import PoissonEpisodes
+
+from . import loads
+from .scenarios import Scenario, from_dict
+from .sensors import CHANNELS, DEFAULT_CHANNELS
+
+_SENSOR_KINDS = ("sensor-bias", "sensor-drift", "sensor-stuck", "sensor-dropout")
+
+
+@dataclass(frozen=True)
+class SamplerConfig:
+    """A distribution over scenarios (see the module docstring for each field's role)."""
+
+    duration: float = 60.0
+    output_rate: float = 1000.0
+    families: tuple[str, ...] = ("basic", "paper", "flight")
+    p_healthy: float = 0.4
+    fault_weights: dict = field(default_factory=lambda: {
+        "jamming": 1.0, "erosion": 1.0, "slipper-wear": 1.0, "piston-wear": 1.0,
+        "cradle-friction": 0.5, "sensor": 1.0})
+    severity_range: tuple[float, float] = (0.3, 1.0)
+    onset_fraction: float = 0.6
+    jam_rate: float = 0.1
+    jam_median_duration: float = 0.5
+    sensor_channels: tuple[str, ...] = DEFAULT_CHANNELS
+
+    def __post_init__(self) -> None:
+        bad = [f for f in self.families if f not in loads.FAMILIES]
+        if bad:
+            raise ValueError(f"families {bad}: allowed {', '.join(loads.FAMILIES)}")
+        if not 0.0 <= self.p_healthy <= 1.0:
+            raise ValueError(f"p_healthy = {self.p_healthy}: allowed 0 .. 1")
+        lo, hi = self.severity_range
+        if not 0.0 <= lo <= hi <= 1.0:
+            raise ValueError(f"severity_range = {self.severity_range}: need 0 <= low <= high <= 1")
+        if not 0.0 < self.onset_fraction <= 1.0:
+            raise ValueError(f"onset_fraction = {self.onset_fraction}: allowed (0, 1]")
+        if not 1.0 <= self.duration <= 3600.0:
+            raise ValueError(f"duration = {self.duration} s: allowed 1 .. 3600 s")
+        unknown = set(self.fault_weights) - {"jamming", "erosion", "slipper-wear", "piston-wear",
+                                             "cradle-friction", "sensor"}
+        if unknown or not any(w > 0 for w in self.fault_weights.values()):
+            raise ValueError(f"fault_weights: unknown kinds {sorted(unknown)} or no positive weight")
+
+    def asdict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def _fault(self, rng: np.random.Generator) -> list[dict]:
+        kinds = [k for k, w in self.fault_weights.items() if w > 0]
+        w = np.array([self.fault_weights[k] for k in kinds], dtype=float)
+        kind = kinds[rng.choice(len(kinds), p=w / w.sum())]
+        lo, hi = self.severity_range
+        if kind == "jamming":
+            proc = PoissonEpisodes("jamming", self.jam_rate, self.jam_median_duration, 1.0, lo, hi)
+            eps = [(e.start, e.duration, e.severity) for e in proc.episodes(rng, self.duration)]
+            if not eps:  # a faulty draw has at least one episode inside the episode
+                eps = [(float(rng.uniform(0.0, self.onset_fraction * self.duration)),
+                        float(self.jam_median_duration * np.exp(rng.standard_normal())),
+                        float(rng.uniform(lo, hi)))]
+            return [{"kind": "jamming", "episodes": [
+                {"start": a, "duration": d, "severity": v} for a, d, v in eps]}]
+        onset = float(rng.uniform(0.0, self.onset_fraction * self.duration))
+        if kind == "sensor":
+            sk = _SENSOR_KINDS[rng.integers(len(_SENSOR_KINDS))]
+            ch = CHANNELS[self.sensor_channels[rng.integers(len(self.sensor_channels))]]
+            mag = float(rng.uniform(0.05, 0.2) * ch.nominal) if sk in ("sensor-bias", "sensor-drift") else 0.0
+            if sk == "sensor-drift":
+                mag /= 10.0  # per second: 0.5 .. 2 % of nominal per second
+            return [{"kind": sk, "onset": onset, "sensor": ch.name, "magnitude": mag}]
+        entry = {"kind": kind, "onset": onset, "severity": float(rng.uniform(lo, hi))}
+        if kind == "erosion":
+            entry["edge"] = "all"
+        return [entry]
+
+    def sample(self, seed: int) -> Scenario:
+        """The scenario of ``seed`` (a non-negative integer)."""
+        if not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        rng = np.random.default_rng([int(seed), 0x5CE7])
+        family = self.families[rng.integers(len(self.families))]
+        cycles = loads.FAMILIES[family]
+        name = cycles[rng.integers(len(cycles))]
+        opening, speed = loads.cycle(name, rng, self.duration)
+        faults = [] if rng.random() < self.p_healthy else self._fault(rng)
+        return from_dict({
+            "name": f"sampled-{seed}", "description": f"{name} load ({family} family), seed {seed}",
+            "duration": self.duration, "output_rate": self.output_rate,
+            "load_opening": opening, "speed": speed, "faults": faults,
+            "noise_seed": int(rng.integers(2**62)),
+        })

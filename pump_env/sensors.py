@@ -1,0 +1,107 @@
+"""Sensor models: what a monitoring system reads from the pump.
+
+A :class:`SensorSuite` samples chosen simulator signals at the simulation output rate,
+adds Gaussian noise, quantises, applies the scenario's sensor faults and scales each
+channel by a documented nominal value. The mean-value model has no content above a few
+hundred hertz, so sampling its 1 kHz output needs no anti-alias filter; the piston-
+resolved model will filter before decimating. A dropped-out reading (sensor-dropout)
+reads 0, like a dead transducer. Scaled readings are clipped to ``[-bound, bound]``.
+
+Default channels are those a helicopter health-monitoring system can have: outlet
+pressure, case drain pressure, case drain flow, shaft speed. Laboratory channels (swash
+angle, spool position, control pressure) are opt-in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dynamics.layout import SIGNAL_NAMES
+from faults import FaultEvent, apply_sensor_fault
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One sensor: the signal it reads, its nominal value and noise/quantum (SI)."""
+
+    name: str
+    signal: str
+    nominal: float
+    noise: float
+    quantum: float
+    description: str
+
+
+CHANNELS = {c.name: c for c in (
+    Channel("p_out", "p_out", 160e5, 0.2e5, 0.01e5, "outlet pressure transducer, 0.2 bar rms noise"),
+    Channel("p_case", "p_case", 2e5, 0.02e5, 0.001e5, "case drain pressure, 0.02 bar rms noise"),
+    Channel("q_case", "q_case", 0.63e-3 / 60, 0.005e-3 / 60, 0.001e-3 / 60,
+            "case drain flow meter, 0.005 L/min rms noise"),
+    Channel("speed", "speed", 481.7, 0.5, 0.01, "shaft speed pickup, 0.5 rad/s rms noise"),
+    Channel("swash_angle", "swash_angle", 0.27, 1e-3, 1e-5, "laboratory: swash angle"),
+    Channel("x_spool", "x_spool", 3e-4, 1e-6, 1e-8, "laboratory: compensator spool position"),
+    Channel("p_control", "p_control", 100e5, 0.2e5, 0.01e5, "laboratory: control pressure"),
+)}
+DEFAULT_CHANNELS = ("p_out", "p_case", "q_case", "speed")
+
+
+class SensorSuite:
+    """Reads (M, G) simulator signals into (M, C) scaled observations."""
+
+    def __init__(self, channels=DEFAULT_CHANNELS, bound: float = 20.0):
+        unknown = [c for c in channels if c not in CHANNELS]
+        if unknown:
+            raise ValueError(f"unknown sensor channel(s) {unknown}; available: {', '.join(CHANNELS)}")
+        if not bound > 0:
+            raise ValueError("bound must be > 0")
+        self.channels = tuple(CHANNELS[c] for c in channels)
+        self.index = np.array([SIGNAL_NAMES.index(c.signal) for c in self.channels])
+        self.nominal = np.array([c.nominal for c in self.channels])
+        self.noise = np.array([c.noise for c in self.channels])
+        self.quantum = np.array([c.quantum for c in self.channels])
+        self.bound = float(bound)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.channels)
+
+    def read(self, t: np.ndarray, signals: np.ndarray, noise: np.ndarray,
+             sensor_faults: list[list[FaultEvent]], frozen: list[dict], physical: bool = False
+             ) -> tuple[np.ndarray, np.ndarray]:
+        """Readings of N runs at sample times ``t`` (N, M) from signals (N, M, G) and
+        standard-normal ``noise`` (N, M, C): returns (N, M, C) float32 readings (scaled, or
+        SI with ``physical``) and the number of clipped values per run (N,).
+
+        ``sensor_faults[i]`` are run i's sensor faults; ``frozen[i]`` carries, between
+        successive windows of one episode, the values its stuck sensors froze at (start
+        each episode with ``{}``).
+        """
+        raw = signals[:, :, self.index] + noise * self.noise
+        raw = np.round(raw / self.quantum) * self.quantum
+        for i, events in enumerate(sensor_faults):
+            for k, ev in enumerate(events):
+                if ev.sensor in self.names:
+                    self._apply(t[i], raw[i], k, ev, frozen[i])
+        raw = np.where(np.isfinite(raw), raw, 0.0)
+        scaled = raw / self.nominal
+        clipped = np.count_nonzero(np.abs(scaled) > self.bound, axis=(1, 2))
+        scaled = np.clip(scaled, -self.bound, self.bound)
+        out = scaled * self.nominal if physical else scaled
+        return out.astype(np.float32), clipped
+
+    def _apply(self, t, raw, k, ev, frozen) -> None:
+        j = self.names.index(ev.sensor)
+        if ev.kind != "sensor-stuck":
+            raw[:, j] = apply_sensor_fault(t, raw[:, j], ev)
+            return
+        for a, b in ev.intervals():
+            on = (t >= a) & (t < b)
+            if on.any():
+                frozen.setdefault((k, a), raw[np.flatnonzero(on)[0], j])
+                raw[on, j] = frozen[(k, a)]
+
+    def bounds(self, physical: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        hi = self.bound * (self.nominal if physical else np.ones_like(self.nominal))
+        return -hi, hi

@@ -1,0 +1,120 @@
+"""Natively batched vector environments: every sub-env's pump advances in one compiled call.
+
+``gymnasium.make_vec(id, num_envs=N)`` (vector_entry_point mode) builds these. They
+support Gymnasium 1.x's three autoreset modes (``metadata["autoreset_mode"]``):
+``NEXT_STEP`` (default: the step after an episode ends resets that sub-env and returns
+its first observation, ignoring its action), ``SAME_STEP`` (reset at once; the last
+observation and info go in ``info["final_obs"]``/``info["final_info"]``) and ``DISABLED``
+(call ``reset(options={"reset_mask": mask})``). ``reset(seed=s)`` seeds sub-env i with
+s + i, which then equals the scalar env seeded s + i bit for bit. Infos are dicts of
+arrays (with ``_key`` masks), never a dict per sub-env.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
+
+from .envs.monitor import Episodes
+from .sampler import SamplerConfig
+from .sensors import DEFAULT_CHANNELS
+
+
+class PumpMonitorVectorEnv(gym.vector.VectorEnv):
+    """Vector version of :class:`pump_env.envs.monitor.PumpMonitorEnv`."""
+
+    task = "detect"
+
+    def __init__(self, num_envs: int = 1, sampler: SamplerConfig | dict | None = None,
+                 channels=DEFAULT_CHANNELS, obs_mode: str = "scaled",
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+                 render_mode: str | None = None):
+        if isinstance(sampler, dict):
+            sampler = SamplerConfig(**sampler)
+        mode = AutoresetMode(autoreset_mode) if isinstance(autoreset_mode, str) else autoreset_mode
+        self.num_envs = int(num_envs)
+        self._ep = Episodes(self.task, self.num_envs, sampler, tuple(channels), obs_mode)
+        self.single_observation_space, self.single_action_space = self._ep.spaces()
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.metadata = {"autoreset_mode": mode, "render_modes": []}
+        self.render_mode = render_mode
+        self._needs_reset = np.zeros(self.num_envs, dtype=bool)
+
+    def _infos(self, members: np.ndarray, cost: np.ndarray) -> dict:
+        infos: dict = {}
+        for i in np.flatnonzero(members):
+            for key, value in self._ep.info(i, cost[i]).items():
+                if key not in infos:
+                    sample = np.asarray(value)
+                    infos[key] = np.zeros((self.num_envs,) + sample.shape, dtype=sample.dtype)
+                    infos["_" + key] = np.zeros(self.num_envs, dtype=bool)
+                infos[key][i] = value
+                infos["_" + key][i] = True
+        return infos
+
+    def _reset_members(self, members: np.ndarray, seeds=None, scenario=None) -> np.ndarray:
+        for i in np.flatnonzero(members):
+            self._ep.reset_member(i, None if seeds is None else seeds[i], scenario)
+        self._needs_reset[members] = False
+        return self._ep.first_observation(np.flatnonzero(members))
+
+    def reset(self, *, seed=None, options=None):
+        options = options or {}
+        mask = np.asarray(options.get("reset_mask", np.ones(self.num_envs, dtype=bool)), dtype=bool)
+        if seed is None:
+            seeds = None
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed list has {len(seeds)} entries for {self.num_envs} sub-envs")
+        obs = self._reset_members(mask, seeds, options.get("scenario"))
+        infos = self._infos(mask, np.zeros(self.num_envs))
+        infos["scenario"] = np.array([self._ep.batch.scenarios[i].model_dump() if mask[i] else None
+                                      for i in range(self.num_envs)], dtype=object)
+        infos["_scenario"] = mask.copy()
+        self._last_obs = obs
+        return obs, infos
+
+    def step(self, actions):
+        actions = np.asarray(actions, dtype=np.int64).reshape(self.num_envs)
+        if np.any((actions < 0) | (actions >= self.single_action_space.n)):
+            raise ValueError(f"actions must lie in 0 .. {self.single_action_space.n - 1}")
+        mode = self.metadata["autoreset_mode"]
+        n = self.num_envs
+        reset_now = self._needs_reset.copy() if mode == AutoresetMode.NEXT_STEP else np.zeros(n, bool)
+        if mode == AutoresetMode.DISABLED and np.any(self._ep.done):
+            raise RuntimeError("autoreset is disabled: reset the finished sub-envs with "
+                               "reset(options={'reset_mask': mask}) before stepping")
+        stepping = ~reset_now
+        obs, reward, terminated, truncated, cost = self._ep.step(actions, stepping)
+        if reset_now.any():
+            obs[reset_now] = self._reset_members(reset_now)[reset_now]
+        infos = self._infos(np.ones(n, dtype=bool), cost)
+        done = terminated | truncated
+        if mode == AutoresetMode.SAME_STEP and done.any():
+            infos["final_obs"] = np.array([obs[i] if done[i] else None for i in range(n)], dtype=object)
+            infos["_final_obs"] = done.copy()
+            infos["final_info"] = self._infos(done, cost)
+            infos["_final_info"] = done.copy()
+            obs[done] = self._reset_members(done)[done]
+        elif mode == AutoresetMode.NEXT_STEP:
+            self._needs_reset = done
+        self._last_obs = obs
+        return obs, reward.astype(np.float64), terminated, truncated, infos
+
+
+class DetectVectorEnv(PumpMonitorVectorEnv):
+    """Vector :class:`pump_env.envs.monitor.DetectEnv` (see the module docstring)."""
+
+    task = "detect"
+
+
+class DiagnoseVectorEnv(PumpMonitorVectorEnv):
+    """Vector :class:`pump_env.envs.monitor.DiagnoseEnv` (see the module docstring)."""
+
+    task = "diagnose"

@@ -1,0 +1,188 @@
+"""The Gymnasium environments: API checks, determinism, vector agreement, autoreset,
+observation bounds, label keys, the SB3 adapter."""
+
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from gymnasium.vector import AutoresetMode
+
+import pump_env  # noqa: F401  (registers the ids)
+from pump_env.sampler import SamplerConfig
+
+IDS = ["PumpHealth/Detect-v0", "PumpHealth/Diagnose-v0"]
+SHORT = {"duration": 3.0}  # short episodes keep the suite fast
+LABEL_KEYS = {"fault_class", "fault_active", "severity", "onset_time", "t", "cost", "solver_ok", "clipped"}
+
+
+def _env(env_id, **kw):
+    return gym.make(env_id, sampler=SamplerConfig(**SHORT), **kw).unwrapped
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_gymnasium_and_sb3_checkers(env_id):
+    check_env(_env(env_id), skip_render_check=True)
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    sb3_check(_env(env_id), warn=True)
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_seeded_rollout_is_reproducible_and_labels_are_stable(env_id):
+    def rollout():
+        env = _env(env_id)
+        rng = np.random.default_rng(0)
+        obs, info = env.reset(seed=42)
+        trace, dtypes = [obs], None
+        for _ in range(1000):
+            a = int(rng.random() < 0.02) if env_id.endswith("Detect-v0") else int(rng.integers(0, 8) if rng.random() < 0.02 else 0)
+            obs, r, term, trunc, info = env.step(a)
+            assert isinstance(r, float) and isinstance(term, bool) and isinstance(trunc, bool)
+            assert set(info) == LABEL_KEYS
+            kinds = {k: (type(v), getattr(v, "dtype", None)) for k, v in info.items()}
+            assert dtypes is None or kinds == dtypes
+            dtypes = kinds
+            assert env.observation_space.contains(obs)
+            trace.append(obs)
+            if term or trunc:
+                obs, info = env.reset()
+                assert "scenario" in info
+                trace.append(obs)
+        return np.stack(trace)
+
+    assert np.array_equal(rollout(), rollout())
+
+
+def test_replay_a_scenario_exactly():
+    env = _env("PumpHealth/Detect-v0")
+    _, info = env.reset(seed=5)
+    first = [env.step(0)[0] for _ in range(10)]
+    env.reset(seed=99)
+    _, info2 = env.reset(options={"scenario": info["scenario"]})
+    assert info2["scenario"] == info["scenario"]
+    assert all(np.array_equal(a, env.step(0)[0]) for a in first)
+
+
+def test_pickle_round_trip():
+    env = _env("PumpHealth/Diagnose-v0")
+    clone = pickle.loads(pickle.dumps(env))
+    a, _ = env.reset(seed=1)
+    b, _ = clone.reset(seed=1)
+    assert np.array_equal(a, b)
+    assert np.array_equal(env.step(0)[0], clone.step(0)[0])
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_native_vector_env_equals_scalar_envs_bit_for_bit(env_id):
+    n, steps = 3, 40
+    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
+                        sampler=SamplerConfig(**SHORT))
+    obs_v, _ = venv.reset(seed=10)
+    scalars = [_env(env_id) for _ in range(n)]
+    obs_s = [e.reset(seed=10 + i)[0] for i, e in enumerate(scalars)]
+    assert all(np.array_equal(obs_v[i], obs_s[i]) for i in range(n))
+    for _ in range(steps):  # NEXT_STEP autoreset mirrors a scalar loop that resets after done
+        obs_v, r_v, te_v, tr_v, _ = venv.step(np.zeros(n, dtype=int))
+        for i, e in enumerate(scalars):
+            if getattr(e, "_pending_reset", False):
+                o, _ = e.reset()
+                e._pending_reset = False
+                assert np.array_equal(obs_v[i], o) and r_v[i] == 0.0
+                continue
+            o, r, te, tr, _ = e.step(0)
+            assert np.array_equal(obs_v[i], o) and r_v[i] == r and te_v[i] == te and tr_v[i] == tr
+            e._pending_reset = te or tr
+
+
+def test_sync_async_and_native_agree():
+    kw = {"sampler": SamplerConfig(**SHORT)}
+    runs = []
+    for mode, extra in (("sync", {}), ("async", {"vector_kwargs": {"context": "spawn"}}),
+                        ("vector_entry_point", {})):
+        venv = gym.make_vec("PumpHealth/Detect-v0", num_envs=2, vectorization_mode=mode, **kw, **extra)
+        obs, _ = venv.reset(seed=3)
+        trace = [obs]
+        for _ in range(35):
+            trace.append(venv.step(np.zeros(2, dtype=int))[0])
+        venv.close()
+        runs.append(np.stack(trace))
+    assert np.array_equal(runs[0], runs[1]) and np.array_equal(runs[0], runs[2])
+
+
+@pytest.mark.parametrize("mode", list(AutoresetMode))
+def test_every_autoreset_mode(mode):
+    from pump_env.vector import DetectVectorEnv
+
+    venv = DetectVectorEnv(num_envs=2, sampler=SamplerConfig(duration=1.0), autoreset_mode=mode)
+    assert venv.metadata["autoreset_mode"] == mode
+    venv.reset(seed=0)
+    actions = np.array([1, 0])  # sub-env 0 alarms at once and ends
+    obs, r, te, tr, info = venv.step(actions)
+    assert te[0] and not te[1]
+    if mode == AutoresetMode.SAME_STEP:
+        assert info["_final_obs"][0] and info["final_obs"][0].shape == obs[0].shape
+        assert venv._ep.batch.step_index[0] == 1  # already restarted
+    elif mode == AutoresetMode.NEXT_STEP:
+        obs2, r2, te2, *_ = venv.step(np.array([1, 0]))
+        assert r2[0] == 0.0 and not te2[0]  # the reset step ignores the action
+    else:
+        with pytest.raises(RuntimeError, match="autoreset is disabled"):
+            venv.step(actions)
+        venv.reset(options={"reset_mask": np.array([True, False])})
+        venv.step(np.array([0, 0]))
+
+
+def test_observations_stay_inside_the_space_over_whole_episodes():
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    @settings(max_examples=6, deadline=None)
+    @given(seed=st.integers(0, 10**6), p_healthy=st.floats(0.0, 1.0),
+           family=st.sampled_from(["basic", "paper", "flight"]))
+    def check(seed, p_healthy, family):
+        env = gym.make("PumpHealth/Detect-v0", sampler=SamplerConfig(
+            duration=2.0, p_healthy=p_healthy, families=(family,))).unwrapped
+        obs, _ = env.reset(seed=seed)
+        done = False
+        while not done:
+            assert env.observation_space.contains(obs) and np.all(np.isfinite(obs))
+            obs, _, te, tr, info = env.step(0)
+            done = te or tr
+            assert info["solver_ok"]
+
+    check()
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_sb3_ppo_runs_through_the_adapter(env_id):
+    from stable_baselines3 import PPO
+
+    from pump_env.sb3 import PumpVecEnv
+
+    venv = PumpVecEnv(env_id, num_envs=4, seed=0, sampler=SamplerConfig(**SHORT))
+    model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=2048)
+    obs = venv.reset()
+    actions, _ = model.predict(obs, deterministic=True)
+    assert actions.shape == (4,)
+
+
+def test_render_returns_an_image():
+    env = gym.make("PumpHealth/Detect-v0", sampler=SamplerConfig(**SHORT), render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(0)
+    frame = env.render()
+    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
+
+
+def test_bad_arguments_are_rejected_clearly():
+    with pytest.raises(ValueError, match="obs_mode 'raw'"):
+        gym.make("PumpHealth/Detect-v0", obs_mode="raw")
+    with pytest.raises(ValueError, match="unknown sensor channel"):
+        gym.make("PumpHealth/Detect-v0", channels=("p_out", "thermo"))
+    env = _env("PumpHealth/Detect-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="not in Discrete"):
+        env.step(5)
