@@ -13,9 +13,10 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import VecEnv
 
-from .vector import DetectVectorEnv, DiagnoseVectorEnv
+from .vector import DetectVectorEnv, DiagnoseVectorEnv, MaintainVectorEnv
 
-_VECTOR = {"PumpHealth/Detect-v0": DetectVectorEnv, "PumpHealth/Diagnose-v0": DiagnoseVectorEnv}
+_VECTOR = {"PumpHealth/Detect-v0": DetectVectorEnv, "PumpHealth/Diagnose-v0": DiagnoseVectorEnv,
+           "PumpHealth/Maintain-v0": MaintainVectorEnv}
 
 
 class PumpVecEnv(VecEnv):

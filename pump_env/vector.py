@@ -17,25 +17,29 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from .envs.monitor import Episodes
-from .sampler import SamplerConfig
-from .sensors import DEFAULT_CHANNELS
+from .envs.maintain import MaintainEnv
+from .envs.monitor import DetectEnv, DiagnoseEnv
 
 
-class PumpMonitorVectorEnv(gym.vector.VectorEnv):
-    """Vector version of :class:`pump_env.envs.monitor.PumpMonitorEnv`."""
+def _objects(items: list) -> np.ndarray:
+    """A 1-D object array holding ``items`` as they are (np.array would stack arrays)."""
+    out = np.empty(len(items), dtype=object)
+    for i, item in enumerate(items):
+        out[i] = item
+    return out
 
-    task = "detect"
 
-    def __init__(self, num_envs: int = 1, sampler: SamplerConfig | dict | None = None,
-                 channels=DEFAULT_CHANNELS, obs_mode: str = "scaled",
+class PumpHealthVectorEnv(gym.vector.VectorEnv):
+    """Vector version of a scalar PumpHealth env (``scalar``): the same batched episodes."""
+
+    scalar = DetectEnv
+
+    def __init__(self, num_envs: int = 1,
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-                 render_mode: str | None = None):
-        if isinstance(sampler, dict):
-            sampler = SamplerConfig(**sampler)
+                 render_mode: str | None = None, **kwargs):
         mode = AutoresetMode(autoreset_mode) if isinstance(autoreset_mode, str) else autoreset_mode
         self.num_envs = int(num_envs)
-        self._ep = Episodes(self.task, self.num_envs, sampler, tuple(channels), obs_mode)
+        self._ep = self.scalar.make_episodes(self.num_envs, **kwargs)
         self.single_observation_space, self.single_action_space = self._ep.spaces()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -45,14 +49,9 @@ class PumpMonitorVectorEnv(gym.vector.VectorEnv):
 
     def _infos(self, members: np.ndarray, cost: np.ndarray) -> dict:
         infos: dict = {}
-        for i in np.flatnonzero(members):
-            for key, value in self._ep.info(i, cost[i]).items():
-                if key not in infos:
-                    sample = np.asarray(value)
-                    infos[key] = np.zeros((self.num_envs,) + sample.shape, dtype=sample.dtype)
-                    infos["_" + key] = np.zeros(self.num_envs, dtype=bool)
-                infos[key][i] = value
-                infos["_" + key][i] = True
+        for key, value in self._ep.infos(cost).items():
+            infos[key] = value
+            infos["_" + key] = members.copy()
         return infos
 
     def _reset_members(self, members: np.ndarray, seeds=None, scenario=None) -> np.ndarray:
@@ -74,8 +73,8 @@ class PumpMonitorVectorEnv(gym.vector.VectorEnv):
                 raise ValueError(f"seed list has {len(seeds)} entries for {self.num_envs} sub-envs")
         obs = self._reset_members(mask, seeds, options.get("scenario"))
         infos = self._infos(mask, np.zeros(self.num_envs))
-        infos["scenario"] = np.array([self._ep.batch.scenarios[i].model_dump() if mask[i] else None
-                                      for i in range(self.num_envs)], dtype=object)
+        infos["scenario"] = _objects([self._ep.record(i) if mask[i] else None
+                                      for i in range(self.num_envs)])
         infos["_scenario"] = mask.copy()
         self._last_obs = obs
         return obs, infos
@@ -97,7 +96,7 @@ class PumpMonitorVectorEnv(gym.vector.VectorEnv):
         infos = self._infos(np.ones(n, dtype=bool), cost)
         done = terminated | truncated
         if mode == AutoresetMode.SAME_STEP and done.any():
-            infos["final_obs"] = np.array([obs[i] if done[i] else None for i in range(n)], dtype=object)
+            infos["final_obs"] = _objects([obs[i].copy() if done[i] else None for i in range(n)])
             infos["_final_obs"] = done.copy()
             infos["final_info"] = self._infos(done, cost)
             infos["_final_info"] = done.copy()
@@ -108,13 +107,19 @@ class PumpMonitorVectorEnv(gym.vector.VectorEnv):
         return obs, reward.astype(np.float64), terminated, truncated, infos
 
 
-class DetectVectorEnv(PumpMonitorVectorEnv):
+class DetectVectorEnv(PumpHealthVectorEnv):
     """Vector :class:`pump_env.envs.monitor.DetectEnv` (see the module docstring)."""
 
-    task = "detect"
+    scalar = DetectEnv
 
 
-class DiagnoseVectorEnv(PumpMonitorVectorEnv):
+class DiagnoseVectorEnv(PumpHealthVectorEnv):
     """Vector :class:`pump_env.envs.monitor.DiagnoseEnv` (see the module docstring)."""
 
-    task = "diagnose"
+    scalar = DiagnoseEnv
+
+
+class MaintainVectorEnv(PumpHealthVectorEnv):
+    """Vector :class:`pump_env.envs.maintain.MaintainEnv` (see the module docstring)."""
+
+    scalar = MaintainEnv

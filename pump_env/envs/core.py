@@ -12,6 +12,7 @@ import numpy as np
 from dynamics.integrator import N_STATS, integrate_batch
 from dynamics.layout import N_INPUTS, N_PARAMETERS, N_SIGNALS, N_STATES, parameter_vector
 from dynamics.simulator import input_tables, steady_states, tolerances
+from faults import GROUPS
 from faults import labels as fault_labels
 
 from ..noise import normals
@@ -42,10 +43,16 @@ class PumpBatch:
         self.seeds = np.zeros(n, dtype=np.int64)
         self.solver_ok = np.ones(n, dtype=bool)
         self.scenarios: list[Scenario | None] = [None] * n
-        self._labels: list[dict | None] = [None] * n
+        groups = len(GROUPS)
+        self.lab_class = np.zeros((n, 1), dtype=np.int64)
+        self.lab_active = np.zeros((n, 1, groups), dtype=bool)
+        self.lab_severity = np.zeros((n, 1, groups))
+        self.lab_onset = np.full((n, groups), np.inf)
         self._sensor_faults: list[list] = [[] for _ in range(n)]
         self._frozen: list[dict] = [{} for _ in range(n)]
         self.m = 0
+        #: Integrator step budget per member and decision step; exhausting it is a solver failure.
+        self.max_steps = 200000
 
     def _fit_tables(self, k: int) -> None:
         if k > self.in_t.shape[2]:
@@ -81,7 +88,18 @@ class PumpBatch:
         self.scenarios[i] = scenario
         steps = int(np.ceil(self.total[i] / m))
         events = scenario.fault_events()
-        self._labels[i] = fault_labels(events, np.arange(steps + 1) * self.dt)
+        lab = fault_labels(events, np.arange(steps + 1) * self.dt)
+        if steps + 1 > self.lab_class.shape[1]:
+            grow = steps + 1 - self.lab_class.shape[1]
+            self.lab_class = np.pad(self.lab_class, ((0, 0), (0, grow)), mode="edge")
+            self.lab_active = np.pad(self.lab_active, ((0, 0), (0, grow), (0, 0)), mode="edge")
+            self.lab_severity = np.pad(self.lab_severity, ((0, 0), (0, grow), (0, 0)), mode="edge")
+        cols = self.lab_class.shape[1]
+        pad = ((0, cols - steps - 1),)
+        self.lab_class[i] = np.pad(lab["fault_class"], pad, mode="edge")
+        self.lab_active[i] = np.pad(lab["active"], pad + ((0, 0),), mode="edge")
+        self.lab_severity[i] = np.pad(lab["severity"], pad + ((0, 0),), mode="edge")
+        self.lab_onset[i] = np.nan_to_num(lab["onset_time"][-1], nan=np.inf)
         self._sensor_faults[i] = [e for e in events if not e.physical]
         self._frozen[i] = {}
 
@@ -95,7 +113,7 @@ class PumpBatch:
         y_end = self.y.copy()
         run = active & self.solver_ok
         integrate_batch(self.y, self.params, self.in_t, self.in_v, self.in_n, grid, self.rtol,
-                        self.atol, np.inf, 200000, out, stats, y_end, run)
+                        self.atol, np.inf, self.max_steps, out, stats, y_end, run)
         failed = run & (stats[:, 0] != 0)
         self.solver_ok &= ~failed
         self.y = np.where((run & ~failed)[:, None], y_end, self.y)
@@ -111,12 +129,15 @@ class PumpBatch:
         self.last_signals = out[:, 1:]
         return obs
 
-    def label(self, i: int) -> dict:
-        """Labels of member ``i`` at its current decision time."""
-        lab = self._labels[i]
-        j = min(int(self.step_index[i]), lab["fault_class"].size - 1)
-        return {"fault_class": int(lab["fault_class"][j]), "fault_active": lab["active"][j].copy(),
-                "severity": lab["severity"][j].copy(), "onset_time": lab["onset_time"][j].copy()}
+    def labels(self) -> dict[str, np.ndarray]:
+        """Labels of every member at its current decision time: ``fault_class`` (N,),
+        ``fault_active``, ``severity``, ``onset_time`` (N, G; −1 before onset), ``t`` (N,)."""
+        j = np.minimum(self.step_index, self.lab_class.shape[1] - 1)
+        rows = np.arange(self.n)
+        t = self.k / self.rate
+        onset = np.where(t[:, None] >= self.lab_onset, self.lab_onset, -1.0)
+        return {"fault_class": self.lab_class[rows, j], "fault_active": self.lab_active[rows, j],
+                "severity": self.lab_severity[rows, j], "onset_time": onset, "t": t}
 
     def at_end(self) -> np.ndarray:
         return self.k >= self.total

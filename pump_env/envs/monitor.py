@@ -68,6 +68,15 @@ class Episodes:
         self.done[i] = False
         return scenario
 
+    def record(self, i: int) -> dict:
+        """The serialisable record of sub-env ``i``'s episode (its scenario)."""
+        return self.batch.scenarios[i].model_dump()
+
+    def render_data(self, i: int):
+        b = self.batch
+        scenario = b.scenarios[i]
+        return b.k[i] / b.rate[i], b.rate[i], scenario.modulation_windows() if scenario else []
+
     def first_observation(self, members) -> np.ndarray:
         """The window before the first decision: the steady pump, sampled for 0.1 s."""
         active = np.zeros(self.batch.n, dtype=bool)
@@ -77,14 +86,10 @@ class Episodes:
     def step(self, actions: np.ndarray, active: np.ndarray):
         obs = self.batch.advance(active)
         b = self.batch
-        fault_class = np.zeros(b.n, dtype=np.int64)
-        delay = np.full(b.n, np.nan)
-        for i in np.flatnonzero(active):
-            lab = b.label(i)
-            fault_class[i] = lab["fault_class"]
-            if lab["fault_active"].any():
-                t_now = b.k[i] / b.rate[i]
-                delay[i] = t_now - np.nanmin(np.where(lab["fault_active"], lab["onset_time"], np.nan))
+        lab = b.labels()
+        fault_class = lab["fault_class"]
+        first = np.where(lab["fault_active"], b.lab_onset, np.inf).min(axis=1)
+        delay = np.where(np.isfinite(first), lab["t"] - first, np.nan)
         at_end = b.at_end()
         reward, terminated = self.reward_fn(actions, fault_class, delay, at_end)
         failed = ~b.solver_ok
@@ -95,45 +100,61 @@ class Episodes:
         self.done |= terminated | truncated
         return obs, reward, terminated, truncated, cost
 
-    def info(self, i: int, cost: float) -> dict:
-        lab = self.batch.label(i)
-        # onset_time is -1 before onset here (NaN in faults.labels): Gymnasium's env
-        # checker compares infos with allclose, to which NaN never equals NaN
-        return {"fault_class": lab["fault_class"], "fault_active": lab["fault_active"],
-                "severity": lab["severity"], "onset_time": np.nan_to_num(lab["onset_time"], nan=-1.0),
-                "t": float(self.batch.k[i] / self.batch.rate[i]), "cost": float(cost),
-                "solver_ok": bool(self.batch.solver_ok[i]), "clipped": int(self.batch.clipped[i])}
+    def infos(self, cost: np.ndarray) -> dict[str, np.ndarray]:
+        """Step labels of every sub-env as arrays. ``onset_time`` is −1 before onset (NaN in
+        :mod:`faults.labels`): Gymnasium's env checker compares infos with ``allclose``,
+        for which NaN never equals NaN."""
+        lab = self.batch.labels()
+        return {**lab, "cost": cost.astype(np.float64), "solver_ok": self.batch.solver_ok.copy(),
+                "clipped": self.batch.clipped.copy()}
+
+    def info(self, i: int, cost: np.ndarray) -> dict:
+        """Sub-env ``i``'s step info with Python scalars (the scalar env's form)."""
+        arrays = self.infos(cost)
+        return {"fault_class": int(arrays["fault_class"][i]),
+                "fault_active": arrays["fault_active"][i].copy(),
+                "severity": arrays["severity"][i].copy(), "onset_time": arrays["onset_time"][i].copy(),
+                "t": float(arrays["t"][i]), "cost": float(arrays["cost"][i]),
+                "solver_ok": bool(arrays["solver_ok"][i]), "clipped": int(arrays["clipped"][i])}
 
 
-class PumpMonitorEnv(gym.Env):
-    """Base of :class:`DetectEnv` and :class:`DiagnoseEnv` (see their docstrings)."""
+def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = None,
+                     channels=DEFAULT_CHANNELS, obs_mode: str = "scaled") -> Episodes:
+    """Build the batched episodes of a monitoring task from the env keyword arguments."""
+    if isinstance(sampler, dict):
+        sampler = SamplerConfig(**sampler)
+    return Episodes(task, n, sampler, tuple(channels), obs_mode)
+
+
+class PumpHealthEnv(gym.Env):
+    """Scalar adapter over batched episodes at N = 1 (base of every PumpHealth env)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
     task = "detect"
 
-    def __init__(self, sampler: SamplerConfig | dict | None = None, channels=DEFAULT_CHANNELS,
-                 obs_mode: str = "scaled", render_mode: str | None = None):
-        if isinstance(sampler, dict):
-            sampler = SamplerConfig(**sampler)
+    @classmethod
+    def make_episodes(cls, n: int, **kwargs):
+        return monitor_episodes(cls.task, n, **kwargs)
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: allowed None or 'rgb_array'")
-        self._episodes = Episodes(self.task, 1, sampler, tuple(channels), obs_mode)
+        self._episodes = self.make_episodes(1, **kwargs)
         self.observation_space, self.action_space = self._episodes.spaces()
         self.render_mode = render_mode
         self._history: list[np.ndarray] = []
-        self._args = dict(sampler=self._episodes.sampler, channels=tuple(channels),
-                          obs_mode=obs_mode, render_mode=render_mode)
+        self._args = dict(kwargs, render_mode=render_mode)
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
         if seed is not None or not hasattr(self, "_seeded"):
             self._episodes.rngs[0] = self.np_random
             self._seeded = True
-        scenario = self._episodes.reset_member(0, scenario=(options or {}).get("scenario"))
+        self._episodes.reset_member(0, scenario=(options or {}).get("scenario"))
         obs = self._episodes.first_observation([0])
         self._history = [obs[0]]
-        info = self._episodes.info(0, 0.0)
-        info["scenario"] = scenario.model_dump()
+        info = self._episodes.info(0, np.zeros(1))
+        info["scenario"] = self._episodes.record(0)
         return obs[0], info
 
     def step(self, action):
@@ -145,18 +166,16 @@ class PumpMonitorEnv(gym.Env):
             np.array([int(action)]), np.array([True]))
         self._history = (self._history + [obs[0]])[-50:]
         return (obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]),
-                self._episodes.info(0, cost[0]))
+                self._episodes.info(0, cost))
 
     def render(self):
         if self.render_mode != "rgb_array":
             return None
         from ..plotting import render_window
 
-        b = self._episodes.batch
-        t_end = b.k[0] / b.rate[0]
-        scenario = b.scenarios[0]
-        return render_window(np.concatenate(self._history), t_end, b.rate[0], self._episodes.sensors.names,
-                             scenario.modulation_windows() if scenario else [])
+        t_end, rate, windows = self._episodes.render_data(0)
+        return render_window(np.concatenate(self._history), t_end, rate, self._episodes.sensors.names,
+                             windows)
 
     def __getstate__(self):
         return {"args": self._args}
@@ -165,7 +184,7 @@ class PumpMonitorEnv(gym.Env):
         self.__init__(**state["args"])
 
 
-class DetectEnv(PumpMonitorEnv):
+class DetectEnv(PumpHealthEnv):
     """Raise an alarm as soon as a fault is present, without false alarms.
 
     ## Description
@@ -215,7 +234,7 @@ class DetectEnv(PumpMonitorEnv):
     task = "detect"
 
 
-class DiagnoseEnv(PumpMonitorEnv):
+class DiagnoseEnv(PumpHealthEnv):
     """Keep monitoring, or declare which fault is present.
 
     ## Description

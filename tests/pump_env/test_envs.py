@@ -12,13 +12,19 @@ from gymnasium.vector import AutoresetMode
 import pump_env  # noqa: F401  (registers the ids)
 from pump_env.sampler import SamplerConfig
 
-IDS = ["PumpHealth/Detect-v0", "PumpHealth/Diagnose-v0"]
+IDS = ["PumpHealth/Detect-v0", "PumpHealth/Diagnose-v0", "PumpHealth/Maintain-v0"]
 SHORT = {"duration": 3.0}  # short episodes keep the suite fast
 LABEL_KEYS = {"fault_class", "fault_active", "severity", "onset_time", "t", "cost", "solver_ok", "clipped"}
 
 
+def _kwargs(env_id):
+    if env_id.endswith("Maintain-v0"):  # fast wear so that failures happen within a few flights
+        return {"config": {"max_flights": 12, "wear_rates": {"slipper-wear": 0.05, "piston-wear": 0.03}}}
+    return {"sampler": SamplerConfig(**SHORT)}
+
+
 def _env(env_id, **kw):
-    return gym.make(env_id, sampler=SamplerConfig(**SHORT), **kw).unwrapped
+    return gym.make(env_id, **_kwargs(env_id), **kw).unwrapped
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -36,8 +42,8 @@ def test_seeded_rollout_is_reproducible_and_labels_are_stable(env_id):
         rng = np.random.default_rng(0)
         obs, info = env.reset(seed=42)
         trace, dtypes = [obs], None
-        for _ in range(1000):
-            a = int(rng.random() < 0.02) if env_id.endswith("Detect-v0") else int(rng.integers(0, 8) if rng.random() < 0.02 else 0)
+        for _ in range(1000 if not env_id.endswith("Maintain-v0") else 60):
+            a = int(rng.integers(0, env.action_space.n)) if rng.random() < 0.05 else 0
             obs, r, term, trunc, info = env.step(a)
             assert isinstance(r, float) and isinstance(term, bool) and isinstance(trunc, bool)
             assert set(info) == LABEL_KEYS
@@ -77,21 +83,20 @@ def test_pickle_round_trip():
 @pytest.mark.parametrize("env_id", IDS)
 def test_native_vector_env_equals_scalar_envs_bit_for_bit(env_id):
     n, steps = 3, 40
-    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
-                        sampler=SamplerConfig(**SHORT))
+    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **_kwargs(env_id))
     obs_v, _ = venv.reset(seed=10)
     scalars = [_env(env_id) for _ in range(n)]
     obs_s = [e.reset(seed=10 + i)[0] for i, e in enumerate(scalars)]
     assert all(np.array_equal(obs_v[i], obs_s[i]) for i in range(n))
-    for _ in range(steps):  # NEXT_STEP autoreset mirrors a scalar loop that resets after done
-        obs_v, r_v, te_v, tr_v, _ = venv.step(np.zeros(n, dtype=int))
+    for k in range(steps):  # NEXT_STEP autoreset mirrors a scalar loop that resets after done
+        obs_v, r_v, te_v, tr_v, _ = venv.step(np.full(n, k % 2, dtype=int))
         for i, e in enumerate(scalars):
             if getattr(e, "_pending_reset", False):
                 o, _ = e.reset()
                 e._pending_reset = False
                 assert np.array_equal(obs_v[i], o) and r_v[i] == 0.0
                 continue
-            o, r, te, tr, _ = e.step(0)
+            o, r, te, tr, _ = e.step(k % 2)
             assert np.array_equal(obs_v[i], o) and r_v[i] == r and te_v[i] == te and tr_v[i] == tr
             e._pending_reset = te or tr
 
@@ -161,7 +166,7 @@ def test_sb3_ppo_runs_through_the_adapter(env_id):
 
     from pump_env.sb3 import PumpVecEnv
 
-    venv = PumpVecEnv(env_id, num_envs=4, seed=0, sampler=SamplerConfig(**SHORT))
+    venv = PumpVecEnv(env_id, num_envs=4, seed=0, **_kwargs(env_id))
     model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, n_epochs=1, seed=0, device="cpu")
     model.learn(total_timesteps=2048)
     obs = venv.reset()
@@ -186,3 +191,13 @@ def test_bad_arguments_are_rejected_clearly():
     env.reset(seed=0)
     with pytest.raises(ValueError, match="not in Discrete"):
         env.step(5)
+
+
+def test_solver_failure_ends_the_episode_with_a_finite_observation():
+    env = _env("PumpHealth/Detect-v0")
+    env.reset(seed=0)
+    env._episodes.batch.max_steps = 3  # starve the integrator
+    obs, reward, terminated, truncated, info = env.step(0)
+    assert terminated and not truncated and info["solver_ok"] is False
+    assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+    assert reward == 0.0

@@ -1,0 +1,224 @@
+"""Maintain-v0: over the pump's service life, choose each flight to continue, inspect or
+replace.
+
+Each step is one flight of :data:`FLIGHT_HOURS`: slipper wear, piston wear and edge
+erosion grow by seeded gamma processes (:class:`faults.GammaDegradation`), and after the
+flight the monitoring system runs a 1 s built-in test (BIT: valve open, closed 0.3 s,
+open) at the pump's current degradation; its readings, block-averaged to 100 Hz, are the
+observation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numpy as np
+
+from faults import GROUPS, PHYSICAL, GammaDegradation
+
+from ..scenarios import from_dict
+from ..sensors import DEFAULT_CHANNELS, SensorSuite
+from .core import PumpBatch
+from .monitor import PumpHealthEnv
+
+FLIGHT_HOURS = 2.0
+BIT_DURATION = 1.0  # s
+BIT_RATE = 1000.0  # Hz
+DECIMATION = 10
+#: The BIT load: open 0.5 s (steady checks on [0.3, 0.5) s), closed 0.3 s, open again.
+BIT_LOAD = {"kind": "steps", "initial": 1.0, "steps": [[0.5, 0.0], [0.8, 1.0]]}
+WEAR_KINDS = ("slipper-wear", "piston-wear", "erosion")
+
+
+@dataclass(frozen=True)
+class MaintainConfig:
+    """Costs [flight units], failure limits (SI) and wear processes of Maintain-v0."""
+
+    max_flights: int = 500
+    inspect_cost: float = 1.0
+    replace_cost: float = 20.0
+    failure_cost: float = 100.0
+    case_drain_limit: float = 1.5e-3 / 60.0  # m^3/s at the BIT's steady rated check
+    pressure_band: tuple[float, float] = (150e5, 172e5)  # Pa, BIT steady regulation
+    wear_rates: dict = field(default_factory=lambda: {
+        "slipper-wear": 1.2e-3, "piston-wear": 8e-4, "erosion": 1.5e-3})  # severity per hour
+    rate_cv: float = 0.4
+    shape_per_hour: float = 0.2
+
+    def __post_init__(self) -> None:
+        if self.max_flights < 1:
+            raise ValueError("max_flights must be >= 1")
+        if set(self.wear_rates) - set(WEAR_KINDS):
+            raise ValueError(f"wear_rates: kinds allowed {', '.join(WEAR_KINDS)}")
+        if min(self.inspect_cost, self.replace_cost, self.failure_cost) < 0:
+            raise ValueError("costs must be >= 0")
+
+
+class MaintainEpisodes:
+    """N pumps' service lives stepped flight by flight (the scalar env is N = 1)."""
+
+    def __init__(self, n: int, config: MaintainConfig | dict | None = None, channels=DEFAULT_CHANNELS,
+                 obs_mode: str = "scaled"):
+        if isinstance(config, dict):
+            config = MaintainConfig(**config)
+        if obs_mode not in ("scaled", "physical"):
+            raise ValueError(f"obs_mode {obs_mode!r}: allowed 'scaled' or 'physical'")
+        self.config = config or MaintainConfig()
+        self.sensors = SensorSuite(tuple(channels))
+        self.batch = PumpBatch(n, BIT_DURATION, self.sensors, physical=obs_mode == "physical")
+        self.processes = {k: GammaDegradation(k, r, self.config.rate_cv, self.config.shape_per_hour)
+                          for k, r in self.config.wear_rates.items()}
+        self.n = n
+        self.rngs = [np.random.default_rng() for _ in range(n)]
+        self.pump_seed = np.zeros(n, dtype=np.int64)
+        self.age = np.zeros(n)
+        self.flights = np.zeros(n, dtype=np.int64)
+        self.inspected = np.zeros(n, dtype=bool)
+        self.severity = np.zeros((n, len(GROUPS)))
+        self.done = np.zeros(n, dtype=bool)
+        self.failed = np.zeros(n, dtype=bool)
+
+    def spaces(self):
+        lo, hi = self.sensors.bounds(self.batch.physical)
+        rows = int(BIT_DURATION * BIT_RATE) // DECIMATION
+        low = np.vstack([np.broadcast_to(lo, (rows, lo.size)), np.zeros((1, lo.size))])
+        high = np.vstack([np.broadcast_to(hi, (rows, hi.size)), np.full((1, hi.size), self.sensors.bound)])
+        return (gym.spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32),
+                gym.spaces.Discrete(3))
+
+    def reset_member(self, i: int, seed=None, scenario=None) -> None:
+        if seed is not None:
+            self.rngs[i] = np.random.default_rng(seed)
+        if scenario is not None:  # replay a recorded service life
+            self.pump_seed[i] = int(scenario["pump_seed"])
+        else:
+            self.pump_seed[i] = int(self.rngs[i].integers(2**62))
+        self.age[i] = 0.0
+        self.flights[i] = 0
+        self.done[i] = False
+        self.failed[i] = False
+        self.inspected[i] = False
+
+    def record(self, i: int) -> dict:
+        return {"pump_seed": int(self.pump_seed[i]), "config": dataclasses.asdict(self.config)}
+
+    def _run_bit(self, members: np.ndarray) -> np.ndarray:
+        for i in np.flatnonzero(members):
+            faults = []
+            for k, proc in self.processes.items():
+                level = float(proc.level(int(self.pump_seed[i]), [self.age[i]])[0])
+                level = min(level, PHYSICAL[k].max_severity)
+                self.severity[i, GROUPS.index(k)] = level
+                if level > 0:
+                    faults.append({"kind": k, "onset": 0.0, "severity": level})
+            self.batch.load(i, from_dict({
+                "name": f"bit-{self.pump_seed[i]}-{self.flights[i]}", "duration": BIT_DURATION,
+                "output_rate": BIT_RATE, "load_opening": BIT_LOAD, "faults": faults,
+                "noise_seed": (int(self.pump_seed[i]) * 1_000_003 + int(self.flights[i])) % 2**62}))
+        window = self.batch.advance(members)
+        n, m, c = window.shape
+        obs = np.zeros((n, m // DECIMATION + 1, c), dtype=np.float32)
+        obs[:, :-1] = window.reshape(n, m // DECIMATION, DECIMATION, c).mean(axis=2)
+        shown = members & self.inspected
+        obs[shown, -1, :3] = np.clip(self.severity[shown][:, [GROUPS.index(k) for k in WEAR_KINDS]],
+                                     0.0, self.sensors.bound)
+        obs[shown, -1, 3:] = 1.0
+        sig = self.batch.last_signals
+        steady = slice(int(0.3 * BIT_RATE), int(0.5 * BIT_RATE))
+        q_case = sig[:, steady, 10].mean(axis=1)
+        p_out = sig[:, steady, 1].mean(axis=1)
+        lo, hi = self.config.pressure_band
+        self.failed = members & ((q_case > self.config.case_drain_limit) | (p_out < lo) | (p_out > hi)
+                                 | ~self.batch.solver_ok)
+        return obs
+
+    def first_observation(self, members) -> np.ndarray:
+        active = np.zeros(self.n, dtype=bool)
+        active[members] = True
+        self.inspected[active] = False
+        return self._run_bit(active)
+
+    def step(self, actions: np.ndarray, active: np.ndarray):
+        cfg = self.config
+        replace = active & (actions == 2)
+        cost = np.where(replace, cfg.replace_cost, 0.0) + np.where(active & (actions == 1), cfg.inspect_cost, 0.0)
+        for i in np.flatnonzero(replace):
+            self.pump_seed[i] = int(self.rngs[i].integers(2**62))
+            self.age[i] = 0.0
+        self.inspected = active & (actions == 1)
+        self.age = np.where(active, self.age + FLIGHT_HOURS, self.age)
+        self.flights = np.where(active, self.flights + 1, self.flights)
+        obs = self._run_bit(active)
+        cost = cost + np.where(self.failed, cfg.failure_cost, 0.0)
+        terminated = self.failed & active
+        truncated = active & ~terminated & (self.flights >= cfg.max_flights)
+        self.done |= terminated | truncated
+        return obs, -cost, terminated, truncated, cost
+
+    def infos(self, cost: np.ndarray) -> dict[str, np.ndarray]:
+        """``fault_class`` is the most worn component's class once its severity passes 0.5."""
+        worst = self.severity.argmax(axis=1)
+        labels = np.array([PHYSICAL[g].label if g in PHYSICAL else 0 for g in GROUPS])
+        cls = np.where(self.severity.max(axis=1) > 0.5, labels[worst], 0).astype(np.int64)
+        return {"fault_class": cls, "fault_active": self.severity > 0.0, "severity": self.severity.copy(),
+                "onset_time": np.where(self.severity > 0.0, 0.0, -1.0), "t": self.age * 3600.0,
+                "cost": cost.astype(np.float64), "solver_ok": self.batch.solver_ok.copy(),
+                "clipped": self.batch.clipped.copy()}
+
+    def info(self, i: int, cost: np.ndarray) -> dict:
+        a = self.infos(cost)
+        return {"fault_class": int(a["fault_class"][i]), "fault_active": a["fault_active"][i].copy(),
+                "severity": a["severity"][i].copy(), "onset_time": a["onset_time"][i].copy(),
+                "t": float(a["t"][i]), "cost": float(a["cost"][i]),
+                "solver_ok": bool(a["solver_ok"][i]), "clipped": int(a["clipped"][i])}
+
+    def render_data(self, i: int):
+        return BIT_DURATION, BIT_RATE / DECIMATION, []
+
+
+class MaintainEnv(PumpHealthEnv):
+    """Over the pump's service life, choose each flight whether to continue, inspect or replace.
+
+    ## Description
+    One episode is one pump's service life (:class:`MaintainConfig`): slipper wear, piston
+    wear and edge erosion grow flight by flight (2 h each) along seeded gamma processes.
+    After each flight a 1 s built-in test runs at the current degradation.
+
+    ## Action Space
+    ``Discrete(3)``: 0 continue, 1 inspect (costs ``inspect_cost``; the next observation's
+    last row reveals the true wear severities), 2 replace (costs ``replace_cost``; a new pump).
+
+    ## Observation Space
+    ``Box(float32)`` of shape (101, C): the BIT readings block-averaged to 100 Hz (scaled
+    as in :class:`pump_env.envs.monitor.DetectEnv`), then a row holding the slipper, piston
+    and erosion severities and a flag 1 after an inspection (zeros otherwise).
+
+    ## Rewards
+    Minus the flight's cost: inspection, replacement, and ``failure_cost`` when the BIT
+    finds the pump failed (case drain above ``case_drain_limit`` or regulation outside
+    ``pressure_band``), which grounds the aircraft.
+
+    ## Starting State
+    A new pump (age 0 h); the first observation is its first BIT.
+
+    ## Episode End
+    Terminated by a failure (or a solver failure); truncated after ``max_flights``.
+
+    ## Arguments
+    ``config`` (MaintainConfig or dict), ``channels``, ``obs_mode``, ``render_mode``.
+    ``reset(options={"scenario": info["scenario"]})`` replays a recorded service life.
+
+    ## Vectorized environment
+    :class:`pump_env.vector.MaintainVectorEnv`, bit-identical per sub-env.
+
+    ## Version History
+    * v0: first release.
+    """
+
+    task = "maintain"
+
+    @classmethod
+    def make_episodes(cls, n: int, **kwargs):
+        return MaintainEpisodes(n, **kwargs)
