@@ -227,25 +227,13 @@ class FaultSpec(_Strict):
     sensor: str | None = None
     magnitude: Finite = 0.0
 
-    @field_validator("kind")
+    @field_validator("kind", "edge", "sensor")
     @classmethod
-    def _known(cls, v):
-        if v not in KIND_NAMES:
-            raise ValueError(f"unknown fault kind {v!r}; allowed: {', '.join(KIND_NAMES)}")
-        return v
-
-    @field_validator("edge")
-    @classmethod
-    def _edge(cls, v):
-        if v not in EROSION_EDGES:
-            raise ValueError(f"edge {v!r}: allowed {', '.join(EROSION_EDGES)}")
-        return v
-
-    @field_validator("sensor")
-    @classmethod
-    def _sensor(cls, v):
-        if v is not None and v not in SIGNAL_NAMES:
-            raise ValueError(f"sensor {v!r} is not a signal; signals: {', '.join(SIGNAL_NAMES)}")
+    def _one_of(cls, v, info):
+        allowed, what = {"kind": (KIND_NAMES, "unknown fault kind"), "edge": (EROSION_EDGES, "edge"),
+                         "sensor": (SIGNAL_NAMES, "sensor")}[info.field_name]
+        if v is not None and v not in allowed:
+            raise ValueError(f"{what} {v!r} is not allowed; allowed: {', '.join(allowed)}")
         return v
 
     @model_validator(mode="after")

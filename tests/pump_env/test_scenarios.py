@@ -95,8 +95,8 @@ def test_malformed_file_gets_a_clear_error(tmp_path):
     ({"kind": "slipper-wear", "severity": 0.5, "value": 10e-6}, "exactly one of 'severity'"),
     ({"kind": "slipper-wear"}, "exactly one of 'severity'"),
     ({"kind": "sensor-bias", "magnitude": 1e5}, "needs 'sensor'"),
-    ({"kind": "sensor-bias", "sensor": "p_nope", "magnitude": 1e5}, "is not a signal"),
-    ({"kind": "erosion", "severity": 1.0, "edge": "left"}, "edge 'left': allowed all, supply"),
+    ({"kind": "sensor-bias", "sensor": "p_nope", "magnitude": 1e5}, "sensor 'p_nope' is not allowed"),
+    ({"kind": "erosion", "severity": 1.0, "edge": "left"}, "edge 'left' is not allowed; allowed: all, supply"),
     ({"kind": "jamming", "onset": -1.0, "severity": 0.5}, "greater than or equal to 0"),
 ])
 def test_bad_fault_entries_are_rejected_with_the_field_and_range(fault, message):
