@@ -9,9 +9,11 @@ piecewise-linear inputs. L-stability damps the fast modes (microsecond chamber a
 contact time constants, the spool's stick band) at steps set by accuracy alone, so the
 step grows to the output interval wherever the pump is quiet.
 
-Steps never cross an output time or an input breakpoint: outputs are exact states (no
-interpolation), and steps or kinks in the inputs fall on step boundaries, where the
-inputs switch segment (right limit from then on).
+Steps never cross an input breakpoint: steps or kinks in the inputs fall on step
+boundaries, where the inputs switch segment (right limit from then on). Output samples
+inside a step come from the method's own second-order continuous extension,
+y(t + s·h) = y + h·[s(1−s)·k1 + s(s−2d)·k2]/(1−2d) (Shampine & Reichelt 1997), so quiet
+phases take steps much longer than the output interval.
 
 Each pump of a batch is integrated on its own, with its own step sizes, by the same
 compiled function: member i of a batch gives the same bits as the same pump alone. The
@@ -175,7 +177,7 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
     n_rej = 0
     status = OK
     while k_out < m:
-        t_stop = t_out[k_out]
+        t_stop = t_out[m - 1]
         if t_break < t_stop:
             t_stop = t_break
         # Jacobian and time derivative at (t, y)
@@ -256,6 +258,17 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
             break
         factor = 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err ** (-1.0 / 3.0)))
         h_prop = min(hs * factor, h_max)
+        # output samples strictly inside the step, from the method's interpolant
+        t_new = t_stop if last else t + hs
+        while k_out < m and t_out[k_out] < t_new:
+            s = (t_out[k_out] - t) / hs
+            c1 = s * (1.0 - s) / (1.0 - 2.0 * _D)
+            c2 = s * (s - 2.0 * _D) / (1.0 - 2.0 * _D)
+            for i in range(ns):
+                ytmp[i] = y[i] + hs * (c1 * k1[i] + c2 * k2[i])
+            inputs_at(t_out[k_out], in_t, in_v, in_n, seg, us, slope)
+            evaluate(ytmp, p, us, fj, out[k_out])
+            k_out += 1
         for i in range(ns):
             y[i] = ynew[i]
         if last:

@@ -25,9 +25,10 @@ def test_jam_runs_open_loop_sticks_slips_and_opens_the_relief(builtin_run):
     assert jam.ok
     t, p = jam.t, jam["p_out"]
     window = (t >= JAM_START) & (t < JAM_END)
-    # identical until the jam starts
+    # the same run until the jam starts (to integration accuracy: the jam's breakpoint
+    # shortens the step that reaches it)
     before = t < JAM_START
-    assert np.array_equal(jam["p_out"][before], healthy["p_out"][before])
+    assert np.abs(jam["p_out"][before] - healthy["p_out"][before]).max() < 0.05e5
     # stuck within 2 ms, the spool holds while the pump runs open loop and the pressure
     # climbs, until the pilot force beats the extra 25 N (25 N / 4 mm^2 = 62 bar)
     x = jam["x_spool"]
