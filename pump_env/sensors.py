@@ -2,9 +2,9 @@
 
 A :class:`SensorSuite` samples chosen simulator signals at the simulation output rate,
 adds Gaussian noise, quantises, applies the scenario's sensor faults and scales each
-channel by a documented nominal value. The mean-value model has no content above a few
-hundred hertz, so sampling its 1 kHz output needs no anti-alias filter; the piston-
-resolved model will filter before decimating. A dropped-out reading (sensor-dropout)
+channel by a documented nominal value. :func:`decimate` then brings the readings to the
+sensor sample rate through a boxcar anti-alias filter (the mean of each block of samples:
+a moving-average FIR whose first zero sits at the new sample rate). A dropped-out reading (sensor-dropout)
 reads 0, like a dead transducer. Scaled readings are clipped to ``[-bound, bound]``.
 
 Default channels are those a helicopter health-monitoring system can have: outlet
@@ -45,6 +45,16 @@ CHANNELS = {c.name: c for c in (
     Channel("p_control", "p_control", 100e5, 0.2e5, 0.01e5, "laboratory: control pressure"),
 )}
 DEFAULT_CHANNELS = ("p_out", "p_case", "q_case", "speed")
+
+
+def decimate(window: np.ndarray, factor: int) -> np.ndarray:
+    """Block means of ``factor`` samples along axis 1 of (N, M, C) readings (M % factor == 0)."""
+    if factor == 1:
+        return window
+    n, m, c = window.shape
+    if m % factor:
+        raise ValueError(f"{m} samples do not split into blocks of {factor}")
+    return window.reshape(n, m // factor, factor, c).mean(axis=2, dtype=np.float64).astype(window.dtype)
 
 
 class SensorSuite:

@@ -19,7 +19,7 @@ import numpy as np
 from faults import GROUPS, PHYSICAL, GammaDegradation
 
 from ..scenarios import from_dict
-from ..sensors import DEFAULT_CHANNELS, SensorSuite
+from ..sensors import DEFAULT_CHANNELS, SensorSuite, decimate
 from .core import PumpBatch
 from .monitor import PumpHealthEnv
 
@@ -117,10 +117,10 @@ class MaintainEpisodes:
                 "name": f"bit-{self.pump_seed[i]}-{self.flights[i]}", "duration": BIT_DURATION,
                 "output_rate": BIT_RATE, "load_opening": BIT_LOAD, "faults": faults,
                 "noise_seed": (int(self.pump_seed[i]) * 1_000_003 + int(self.flights[i])) % 2**62}))
-        window = self.batch.advance(members)
+        window = decimate(self.batch.advance(members), DECIMATION)
         n, m, c = window.shape
-        obs = np.zeros((n, m // DECIMATION + 1, c), dtype=np.float32)
-        obs[:, :-1] = window.reshape(n, m // DECIMATION, DECIMATION, c).mean(axis=2)
+        obs = np.zeros((n, m + 1, c), dtype=np.float32)
+        obs[:, :-1] = window
         shown = members & self.inspected
         obs[shown, -1, :3] = np.clip(self.severity[shown][:, [GROUPS.index(k) for k in WEAR_KINDS]],
                                      0.0, self.sensors.bound)

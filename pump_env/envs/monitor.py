@@ -12,7 +12,7 @@ from faults import GROUPS
 
 from ..sampler import SamplerConfig
 from ..scenarios import Scenario, from_dict, load
-from ..sensors import DEFAULT_CHANNELS, SensorSuite
+from ..sensors import DEFAULT_CHANNELS, SensorSuite, decimate
 from . import tasks
 from .core import PumpBatch
 
@@ -35,7 +35,8 @@ def resolve_scenario(value) -> Scenario:
 class Episodes:
     """N monitoring episodes stepped together (the scalar env is N = 1)."""
 
-    def __init__(self, task: str, n: int, sampler: SamplerConfig | None, channels, obs_mode: str):
+    def __init__(self, task: str, n: int, sampler: SamplerConfig | None, channels, obs_mode: str,
+                 sample_rate: float | None = None):
         if task not in tasks.TASKS:
             raise ValueError(f"task {task!r}: allowed {', '.join(tasks.TASKS)}")
         if obs_mode not in ("scaled", "physical"):
@@ -45,8 +46,17 @@ class Episodes:
         self.sampler = sampler or SamplerConfig()
         self.sensors = SensorSuite(channels)
         self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical")
-        self.window = int(round(DECISION_DT * self.sampler.output_rate))
-        self.batch.m = self.window
+        rate = self.sampler.output_rate if sample_rate is None else float(sample_rate)
+        factor = self.sampler.output_rate / rate
+        if not (rate > 0 and factor >= 1 and abs(factor - round(factor)) < 1e-9
+                and abs(DECISION_DT * rate - round(DECISION_DT * rate)) < 1e-9):
+            raise ValueError(f"sample_rate {sample_rate!r} Hz: must divide the output rate "
+                             f"({self.sampler.output_rate:g} Hz) and give whole samples per "
+                             f"{DECISION_DT} s step")
+        self.factor = int(round(factor))
+        self.sample_rate = rate
+        self.window = int(round(DECISION_DT * rate))
+        self.batch.m = self.window * self.factor
         self.rngs = [np.random.default_rng() for _ in range(n)]
         self.done = np.zeros(n, dtype=bool)
 
@@ -75,16 +85,16 @@ class Episodes:
     def render_data(self, i: int):
         b = self.batch
         scenario = b.scenarios[i]
-        return b.k[i] / b.rate[i], b.rate[i], scenario.modulation_windows() if scenario else []
+        return b.k[i] / b.rate[i], self.sample_rate, scenario.modulation_windows() if scenario else []
 
     def first_observation(self, members) -> np.ndarray:
         """The window before the first decision: the steady pump, sampled for 0.1 s."""
         active = np.zeros(self.batch.n, dtype=bool)
         active[members] = True
-        return self.batch.advance(active)
+        return decimate(self.batch.advance(active), self.factor)
 
     def step(self, actions: np.ndarray, active: np.ndarray):
-        obs = self.batch.advance(active)
+        obs = decimate(self.batch.advance(active), self.factor)
         b = self.batch
         lab = b.labels()
         fault_class = lab["fault_class"]
@@ -119,11 +129,12 @@ class Episodes:
 
 
 def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = None,
-                     channels=DEFAULT_CHANNELS, obs_mode: str = "scaled") -> Episodes:
+                     channels=DEFAULT_CHANNELS, obs_mode: str = "scaled",
+                     sample_rate: float | None = None) -> Episodes:
     """Build the batched episodes of a monitoring task from the env keyword arguments."""
     if isinstance(sampler, dict):
         sampler = SamplerConfig(**sampler)
-    return Episodes(task, n, sampler, tuple(channels), obs_mode)
+    return Episodes(task, n, sampler, tuple(channels), obs_mode, sample_rate)
 
 
 class PumpHealthEnv(gym.Env):
@@ -215,7 +226,9 @@ class DetectEnv(PumpHealthEnv):
 
     ## Arguments
     ``sampler`` (SamplerConfig or dict), ``channels`` (sensor names), ``obs_mode``
-    (``"scaled"`` | ``"physical"``), ``render_mode`` (``"rgb_array"``).
+    (``"scaled"`` | ``"physical"``), ``sample_rate`` (Hz, a divisor of the 1 kHz output
+    rate: readings are block-averaged down to it, which shortens the window),
+    ``render_mode`` (``"rgb_array"``).
     ``reset(seed=s)`` draws the scenario from s; ``reset(options={"scenario": x})``
     replays x (a Scenario, a dict or a file); ``info["scenario"]`` at reset holds it.
     Step info: ``fault_class``, ``fault_active``, ``severity``, ``onset_time`` (per group of

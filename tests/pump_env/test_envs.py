@@ -201,3 +201,14 @@ def test_solver_failure_ends_the_episode_with_a_finite_observation():
     assert terminated and not truncated and info["solver_ok"] is False
     assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
     assert reward == 0.0
+
+
+def test_sensor_sample_rate_decimates_through_block_means():
+    fast = _env("PumpHealth/Detect-v0")
+    slow = _env("PumpHealth/Detect-v0", sample_rate=200.0)
+    a, _ = fast.reset(seed=4)
+    b, _ = slow.reset(seed=4)
+    assert a.shape == (100, 4) and b.shape == (20, 4)
+    assert np.allclose(b, a.reshape(20, 5, 4).mean(axis=1), atol=1e-6)
+    with pytest.raises(ValueError, match="sample_rate 300"):
+        _env("PumpHealth/Detect-v0", sample_rate=300.0)
