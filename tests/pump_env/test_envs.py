@@ -71,8 +71,9 @@ def test_replay_a_scenario_exactly():
     assert all(np.array_equal(a, env.step(0)[0]) for a in first)
 
 
-def test_pickle_round_trip():
-    env = _env("PumpHealth/Diagnose-v0")
+@pytest.mark.parametrize("env_id", IDS)
+def test_pickle_round_trip(env_id):
+    env = _env(env_id)
     clone = pickle.loads(pickle.dumps(env))
     a, _ = env.reset(seed=1)
     b, _ = clone.reset(seed=1)
@@ -101,15 +102,16 @@ def test_native_vector_env_equals_scalar_envs_bit_for_bit(env_id):
             e._pending_reset = te or tr
 
 
-def test_sync_async_and_native_agree():
-    kw = {"sampler": SamplerConfig(**SHORT)}
+@pytest.mark.parametrize("env_id", IDS)
+def test_sync_async_and_native_agree(env_id):
+    kw = _kwargs(env_id)
     runs = []
     for mode, extra in (("sync", {}), ("async", {"vector_kwargs": {"context": "spawn"}}),
                         ("vector_entry_point", {})):
-        venv = gym.make_vec("PumpHealth/Detect-v0", num_envs=2, vectorization_mode=mode, **kw, **extra)
+        venv = gym.make_vec(env_id, num_envs=2, vectorization_mode=mode, **kw, **extra)
         obs, _ = venv.reset(seed=3)
         trace = [obs]
-        for _ in range(35):
+        for _ in range(35 if not env_id.endswith("Maintain-v0") else 8):
             trace.append(venv.step(np.zeros(2, dtype=int))[0])
         venv.close()
         runs.append(np.stack(trace))
