@@ -1,0 +1,1 @@
+"""The benchmark: metrics now; suites, the evaluation runner and the leaderboard next."""
