@@ -74,6 +74,12 @@ class Episodes:
             scenario = self.sampler.sample(int(self.rngs[i].integers(2**62)))
         else:
             scenario = resolve_scenario(scenario)
+        mine = {"channels": list(self.sensors.names), "sample_rate": self.sample_rate}
+        if scenario.sensors is None:
+            scenario = from_dict({**scenario.model_dump(exclude={"sensors"}), "sensors": mine})
+        elif scenario.sensors.model_dump() != mine:
+            raise ValueError(f"scenario {scenario.name!r} was recorded with sensors "
+                             f"{scenario.sensors.model_dump()}; this environment reads {mine}")
         self.batch.load(i, scenario)
         self.done[i] = False
         return scenario

@@ -8,7 +8,9 @@ file's fields replace the base's, key by key), ``duration`` [s] (0 < d <= 36000)
 values 0 .. 1), ``speed`` (a signal [rad/s], values 0 .. 1500), ``parameters`` (dotted
 parameter name -> SI value, each within its documented range), ``modulations`` (a list:
 ``parameter`` plus a signal whose value is *added* to that modulable parameter), ``faults``
-(a list of fault entries, below), ``noise_seed`` (int >= 0: seeds the sensor noise).
+(a list of fault entries, below), ``noise_seed`` (int >= 0: seeds the sensor noise),
+``sensors`` (``channels`` and ``sample_rate`` [Hz] of the sensor suite; an environment
+fills it in with its own, and refuses to replay a scenario recorded with another).
 
 A fault entry has ``kind`` (one of :data:`faults.kinds.KIND_NAMES`), ``onset`` [s],
 optional ``duration`` [s] (absent: the fault never clears), and either ``severity``
@@ -258,6 +260,23 @@ class FaultSpec(_Strict):
                           sensor=self.sensor, magnitude=self.magnitude)
 
 
+class SensorSpec(_Strict):
+    """The sensor suite a scenario was recorded with (:mod:`pump_env.sensors`)."""
+
+    channels: list[str] = Field(min_length=1)
+    sample_rate: Annotated[float, Field(gt=0.0, le=1e6)] | None = None
+
+    @field_validator("channels")
+    @classmethod
+    def _known_channels(cls, v):
+        from ..sensors import CHANNELS
+
+        bad = [c for c in v if c not in CHANNELS]
+        if bad:
+            raise ValueError(f"unknown sensor channel(s) {bad}; allowed: {', '.join(CHANNELS)}")
+        return v
+
+
 class Scenario(_Strict):
     """A validated scenario; :meth:`case` turns it into a simulator case."""
 
@@ -273,6 +292,7 @@ class Scenario(_Strict):
     modulations: list[Modulation] = Field(default_factory=list)
     faults: list[FaultSpec] = Field(default_factory=list)
     noise_seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
+    sensors: SensorSpec | None = None
 
     @field_validator("load_opening")
     @classmethod

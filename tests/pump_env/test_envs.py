@@ -214,3 +214,13 @@ def test_sensor_sample_rate_decimates_through_block_means():
     assert np.allclose(b, a.reshape(20, 5, 4).mean(axis=1), atol=1e-6)
     with pytest.raises(ValueError, match="sample_rate 300"):
         _env("PumpHealth/Detect-v0", sample_rate=300.0)
+
+
+def test_the_scenario_record_names_its_sensors_and_a_mismatch_is_refused():
+    env = _env("PumpHealth/Detect-v0")
+    _, info = env.reset(seed=2)
+    assert info["scenario"]["sensors"] == {"channels": ["p_out", "p_case", "q_case", "speed"],
+                                           "sample_rate": 1000.0}
+    other = _env("PumpHealth/Detect-v0", channels=("p_out", "swash_angle"))
+    with pytest.raises(ValueError, match="was recorded with sensors"):
+        other.reset(options={"scenario": info["scenario"]})
