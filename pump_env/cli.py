@@ -1,7 +1,7 @@
 """The ``pump-env`` command line.
 
 Subcommands: ``demo`` (the main job), ``simulate``, ``scenarios``, ``figures``,
-``architecture``.
+``architecture``, ``evaluate``.
 Every subcommand has ``--help``. Output summaries convert SI to bar and L/min, labelled.
 """
 
@@ -101,6 +101,34 @@ def cmd_architecture(args) -> int:
     return 0
 
 
+def _metrics_line(metrics: dict) -> str:
+    keys = ("detection_rate", "false_alarms_per_flight_hour", "median_detection_delay_s",
+            "accuracy", "macro_f1", "mean_time_to_diagnosis_s", "cost_per_flight_hour",
+            "unscheduled_failures_per_1000_fh", "mean_useful_life_thrown_away_h")
+    return ", ".join(f"{k} {metrics[k]:.3g}" for k in keys if k in metrics)
+
+
+def cmd_evaluate(args) -> int:
+    import json
+
+    from .benchmark.runner import evaluate
+
+    if args.json and not pathlib.Path(args.json).parent.exists():
+        raise SystemExit(f"pump-env: folder of {args.json} does not exist")
+    try:
+        result = evaluate(args.agent, args.suite, args.split, num_envs=args.num_envs)
+    except ValueError as err:
+        raise SystemExit(f"pump-env: {err}") from None
+    print(f"{args.agent} on {args.suite}/{args.split} (suite {result['suite_hash']}, "
+          f"{result['episodes']} episodes): {_metrics_line(result['metrics'])}")
+    if args.json:
+        tmp = pathlib.Path(str(args.json) + ".tmp")
+        tmp.write_text(json.dumps(result, indent=1, default=float))
+        tmp.replace(args.json)
+        print(f"wrote {args.json}")
+    return 0
+
+
 def cmd_figures(args) -> int:
     from .figures import all_figures
 
@@ -145,6 +173,17 @@ def cmd_demo(args) -> int:
         if name != "rated":
             print(summary(results[name], name))
     print("\nfigures: " + ", ".join(str(f) for f in figures))
+    if not args.no_baselines:
+        from .benchmark.runner import evaluate
+        from .benchmark.suites import suite
+
+        print("\nLeaderboard, quick splits (`pump-env evaluate AGENT --suite S --split quick`):")
+        for agent, suite_name in (("never", "detect-v0"), ("threshold", "detect-v0"),
+                                  ("threshold", "diagnose-v0"), ("run-to-failure", "maintain-v0"),
+                                  ("condition-based", "maintain-v0")):
+            result = evaluate(agent, suite_name, "quick", progress=False)
+            print(f"  {suite_name} [{suite(suite_name).version_hash()}] {agent:16s} "
+                  f"{_metrics_line(result['metrics'])}")
     return 0
 
 
@@ -155,7 +194,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("demo", help="the main job: run the built-in scenarios, redraw the paper's "
                                     "figures, print the rated point and fault results")
     p.add_argument("--out", default="pump-env-demo", help="folder for the figures (default: %(default)s)")
+    p.add_argument("--no-baselines", action="store_true", help="skip the baseline leaderboard")
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("evaluate", help="score an agent on a benchmark suite split (metrics as JSON)")
+    p.add_argument("agent", help="a built-in baseline (threshold, never, run-to-failure, "
+                                 "fixed-interval, condition-based) or module:callable")
+    p.add_argument("--suite", required=True, help="detect-v0, diagnose-v0 or maintain-v0")
+    p.add_argument("--split", default="quick", help="train, val, test or quick (default: %(default)s)")
+    p.add_argument("--num-envs", type=int, default=8, help="sub-envs stepped together (default: %(default)s)")
+    p.add_argument("--json", metavar="FILE", help="write the suite hash, metrics and per-episode records")
+    p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("simulate", help="run a built-in scenario or a scenario file (YAML/JSON)")
     p.add_argument("scenario", help="built-in name (see `pump-env scenarios`) or path to a file")

@@ -54,7 +54,7 @@ def test_figures_and_demo_write_the_papers_figures(tmp_path, capsys):
     assert main(["figures", "--out", str(tmp_path / "f")]) == 0
     names = sorted(p.name for p in (tmp_path / "f").iterdir())
     assert names == ["figure13-jamming.png", "figure14-erosion.png", "figure15-erosion-zoom.png"]
-    assert main(["demo", "--out", str(tmp_path / "d")]) == 0
+    assert main(["demo", "--out", str(tmp_path / "d"), "--no-baselines"]) == 0
     out = capsys.readouterr().out
     assert "Rated point" in out and "160.00 bar" in out and "27.170 L/min" in out
     assert len(list((tmp_path / "d").glob("figure1*.png"))) == 3

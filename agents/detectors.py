@@ -1,0 +1,75 @@
+"""Classical baselines for Detect and Diagnose: thresholds on window statistics.
+
+The observation is a window of scaled readings (outlet pressure, case pressure, case
+drain flow, shaft speed; 1 = nominal). A reading that stops moving (its noise vanishes),
+drops to zero or jumps is a sensor fault; case drain far above nominal is internal wear;
+a large outlet-pressure excursion is a jam.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+P_OUT, P_CASE, Q_CASE, SPEED = range(4)
+
+
+class ThresholdDetector:
+    """Alarm (Detect) or declare (Diagnose) when a window statistic crosses a threshold.
+
+    ``pressure_band`` [scaled] around 1 for the outlet-pressure mean, ``drain_limit``
+    [scaled] for the case drain mean, ``excursion`` [scaled] peak-to-peak outlet pressure,
+    ``persistence`` windows in a row before acting (load transients pass, faults stay),
+    ``healthy_after`` [s]: Diagnose declares healthy once this long has passed quietly.
+    """
+
+    def __init__(self, env_id: str, pressure_band: float = 0.1, drain_limit: float = 1.3,
+                 excursion: float = 0.5, persistence: int = 5, healthy_after: float = 8.0):
+        self.diagnose = env_id.endswith("Diagnose-v0")
+        self.pressure_band, self.drain_limit = pressure_band, drain_limit
+        self.excursion, self.healthy_after = excursion, healthy_after
+        self.persistence = persistence
+        self._run = None
+        self._last = None
+
+    def classify(self, obs: np.ndarray) -> np.ndarray:
+        """Class per sub-env: 0 healthy, 1 jamming, 3 wear (slipper), 6 sensor."""
+        mean = obs.mean(axis=1)
+        std = obs.std(axis=1)
+        frozen = (std[:, [P_OUT, P_CASE, SPEED]] < 1e-6).any(axis=1)
+        lost = (np.abs(mean[:, [P_OUT, P_CASE, SPEED]]) < 1e-3).any(axis=1)
+        sensor = frozen | lost | (np.abs(mean[:, SPEED] - 1.0) > 0.1)
+        wear = mean[:, Q_CASE] > self.drain_limit
+        jam = np.ptp(obs[:, :, P_OUT], axis=1) > self.excursion
+        off = np.abs(mean[:, P_OUT] - 1.0) > self.pressure_band
+        cls = np.zeros(obs.shape[0], dtype=np.int64)
+        cls[off] = 6
+        cls[jam] = 1
+        cls[wear] = 3
+        cls[sensor] = 6
+        return cls
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        raw = self.classify(obs)
+        t = np.asarray(info["t"])
+        if self._run is None or self._run.size != raw.size:
+            self._run = np.zeros(raw.size, dtype=np.int64)
+            self._last = np.zeros(raw.size, dtype=np.int64)
+        new_episode = t <= 0.15
+        same = (raw == self._last) & (raw > 0) & ~new_episode
+        self._run = np.where(same, self._run + 1, np.where(raw > 0, 1, 0))
+        self._last = raw
+        cls = np.where(self._run >= self.persistence, raw, 0)
+        if not self.diagnose:
+            return (cls > 0).astype(np.int64)
+        quiet_long = t >= self.healthy_after
+        return np.where(cls > 0, cls + 1, np.where(quiet_long, 1, 0)).astype(np.int64)
+
+
+class NeverAlarm:
+    """Always keeps monitoring: the floor any detector must beat."""
+
+    def __init__(self, env_id: str):
+        pass
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        return np.zeros(obs.shape[0], dtype=np.int64)

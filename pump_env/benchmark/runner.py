@@ -1,0 +1,133 @@
+"""The evaluation runner: an agent on a suite split, scored by :mod:`.metrics`.
+
+Agents are objects with ``act(obs, info) -> actions`` over a batch of sub-envs (``obs``
+(N, ...) and the vector env's info arrays). They are found by name among the built-in
+baselines (:data:`BASELINES`) or loaded from ``"module:callable"``, a factory called with
+the env id, so a user scores their own agent without editing pump-env.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+
+import numpy as np
+from tqdm import tqdm
+
+from faults import CLASS_NAMES, PHYSICAL, GammaDegradation
+
+from ..envs.maintain import FLIGHT_HOURS, MaintainConfig
+from ..scenarios import from_dict
+from ..vector import DetectVectorEnv, DiagnoseVectorEnv, MaintainVectorEnv
+from . import metrics
+from .suites import suite as get_suite
+
+BASELINES = {
+    "threshold": "agents.detectors:ThresholdDetector",
+    "never": "agents.detectors:NeverAlarm",
+    "run-to-failure": "agents.maintenance:RunToFailure",
+    "fixed-interval": "agents.maintenance:FixedInterval",
+    "condition-based": "agents.maintenance:ConditionBased",
+}
+_VECTOR = {"PumpHealth/Detect-v0": DetectVectorEnv, "PumpHealth/Diagnose-v0": DiagnoseVectorEnv,
+           "PumpHealth/Maintain-v0": MaintainVectorEnv}
+#: Wear severity at which the Maintain BIT's case drain passes its 1.5 L/min limit (from
+#: the fault-signature table: slipper 1.14 L/min at 0.5 and 1.96 at 1; piston 1.56 at 1).
+FAILURE_SEVERITY = {"slipper-wear": 0.72, "piston-wear": 0.95}
+
+
+def load_agent(name: str, env_id: str):
+    """A built-in baseline by name, or ``module:callable`` called with ``env_id``."""
+    target = BASELINES.get(name, name)
+    if ":" not in target:
+        raise ValueError(f"unknown agent {name!r}: built-ins are {', '.join(BASELINES)}, "
+                         "or give module:callable")
+    module, attr = target.split(":", 1)
+    try:
+        factory = getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as err:
+        raise ValueError(f"cannot load agent {target!r}: {err}") from None
+    return factory(env_id)
+
+
+def _first_onset(record: dict) -> float:
+    starts = [a for ev in from_dict(record).fault_events() for a, _ in ev.intervals()]
+    return min(starts) if starts else math.nan
+
+
+def _useful_life_left(config: MaintainConfig, pump_seed: int, age_h: float) -> float:
+    """Hours the replaced pump still had before its wear would have failed the BIT."""
+    horizon = np.arange(age_h, age_h + 20_000.0, 10.0)
+    left = []
+    for kind, limit in FAILURE_SEVERITY.items():
+        rate = config.wear_rates.get(kind)
+        if rate:
+            level = GammaDegradation(kind, rate, config.rate_cv, config.shape_per_hour).level(pump_seed, horizon)
+            hit = np.flatnonzero(level >= min(limit, PHYSICAL[kind].max_severity))
+            left.append(horizon[hit[0]] - age_h if hit.size else horizon[-1] - age_h)
+    return float(min(left)) if left else 0.0
+
+
+def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 8,
+             progress: bool = True) -> dict:
+    """Run ``agent_name`` over every episode of a split; metrics and per-episode records."""
+    suite = get_suite(suite_name)
+    split = suite.split(split_name)
+    agent = load_agent(agent_name, suite.env_id)
+    seeds = list(split.seeds)
+    n = max(1, min(num_envs, len(seeds)))
+    venv = _VECTOR[suite.env_id](num_envs=n, **split.env_kwargs())
+    records = []
+    bar = tqdm(total=len(seeds), desc=f"{agent_name} on {suite_name}/{split_name}", unit="episode",
+               disable=not progress)
+    for lo in range(0, len(seeds), n):
+        chunk = seeds[lo:lo + n]
+        chunk_seeds = chunk + [chunk[-1]] * (n - len(chunk))
+        obs, info = venv.reset(seed=chunk_seeds)
+        recs = [{"seed": s, "scenario": info["scenario"][i], "return": 0.0, "steps": 0,
+                 "replacements": []} for i, s in enumerate(chunk_seeds)]
+        done = np.zeros(n, dtype=bool)
+        while not done[:len(chunk)].all():
+            actions = np.where(done, 0, agent.act(obs, info))
+            age_before = np.asarray(info["t"]) / 3600.0
+            obs, reward, term, trunc, info = venv.step(actions)
+            for i in np.flatnonzero(~done):
+                rec = recs[i]
+                rec["return"] += float(reward[i])
+                rec["steps"] += 1
+                if suite.env_id.endswith("Maintain-v0") and actions[i] == 2:
+                    rec["replacements"].append(float(age_before[i]))
+                if term[i] or trunc[i]:
+                    rec.update(terminated=bool(term[i]), action=int(actions[i]), t=float(info["t"][i]),
+                               fault_class=int(info["fault_class"][i]))
+                    done[i] = True
+        records += recs[:len(chunk)]
+        bar.update(len(chunk))
+    bar.close()
+    return {"agent": agent_name, "suite": suite_name, "split": split_name,
+            "suite_hash": suite.version_hash(), "episodes": len(records),
+            "metrics": _score(suite.env_id, split, records), "records": _plain(records)}
+
+
+def _score(env_id: str, split, records: list[dict]) -> dict:
+    if env_id.endswith("Detect-v0"):
+        onset = [_first_onset(r["scenario"]) for r in records]
+        alarm = [r["t"] if r["terminated"] and r["action"] == 1 else math.nan for r in records]
+        return metrics.detection_metrics(onset, alarm, [r["t"] for r in records])
+    if env_id.endswith("Diagnose-v0"):
+        declared = [r["action"] - 1 if r["terminated"] and r["action"] >= 1 else -1 for r in records]
+        ttd = [r["t"] if d >= 0 else math.nan for r, d in zip(records, declared)]
+        return metrics.diagnosis_metrics([r["fault_class"] for r in records], declared, ttd, len(CLASS_NAMES))
+    cfg = split.config
+    thrown = []
+    for r in records:
+        seed = r["scenario"]["pump_seed"]
+        thrown.append([_useful_life_left(cfg, seed, age) for age in r["replacements"]])
+    return metrics.maintenance_metrics([-r["return"] for r in records],
+                                       [r["steps"] * FLIGHT_HOURS for r in records],
+                                       [int(r["terminated"]) for r in records], thrown)
+
+
+def _plain(records: list[dict]) -> list[dict]:
+    return [{k: v for k, v in r.items() if k != "scenario"} | {"scenario_name": r["scenario"].get("name", "")}
+            for r in records]
