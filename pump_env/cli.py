@@ -1,7 +1,7 @@
 """The ``pump-env`` command line.
 
 Subcommands: ``demo`` (the main job), ``simulate``, ``scenarios``, ``figures``,
-``architecture``, ``evaluate``.
+``architecture``, ``evaluate``, ``dataset``.
 Every subcommand has ``--help``. Output summaries convert SI to bar and L/min, labelled.
 """
 
@@ -129,6 +129,17 @@ def cmd_evaluate(args) -> int:
     return 0
 
 
+def cmd_dataset(args) -> int:
+    from .datasets import write_dataset
+
+    try:
+        path = write_dataset(args.suite, args.split, args.out, workers=args.workers, limit=args.limit)
+    except ValueError as err:
+        raise SystemExit(f"pump-env: {err}") from None
+    print(f"wrote {path}")
+    return 0
+
+
 def cmd_figures(args) -> int:
     from .figures import all_figures
 
@@ -205,6 +216,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--num-envs", type=int, default=8, help="sub-envs stepped together (default: %(default)s)")
     p.add_argument("--json", metavar="FILE", help="write the suite hash, metrics and per-episode records")
     p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("dataset", help="write a labelled dataset (HDF5) of a suite split")
+    p.add_argument("suite", help="detect-v0 or diagnose-v0")
+    p.add_argument("--split", default="quick", help="train, val, test or quick (default: %(default)s)")
+    p.add_argument("--out", required=True, metavar="FILE.h5", help="output file (written atomically)")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default: %(default)s)")
+    p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")
+    p.set_defaults(func=cmd_dataset)
 
     p = sub.add_parser("simulate", help="run a built-in scenario or a scenario file (YAML/JSON)")
     p.add_argument("scenario", help="built-in name (see `pump-env scenarios`) or path to a file")
