@@ -73,3 +73,62 @@ class NeverAlarm:
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         return np.zeros(obs.shape[0], dtype=np.int64)
+
+
+class CusumDetector:
+    """Model-based detection: CUSUM on the residual between the measured case drain and a
+    healthy model of the pump at the measured outlet pressure (the paper's argument for
+    physics models in monitoring).
+
+    The healthy model is the simulator's steady state of a new pump over loading-valve
+    openings 0..1 (computed once), interpolated at each window's mean outlet pressure;
+    the residuals of case drain flow and case pressure, relative to their nominal values
+    and divided by ``sigma``, feed one-sided CUSUMs g <- max(0, g + r - ``drift``) over the
+    quasi-steady windows (outlet pressure peak-to-peak under ``steady_ptp``, scaled, and
+    inside the model's pressure range); the alarm goes up when either passes ``threshold``. Implausible readings (frozen, zero)
+    alarm at once, as in :class:`ThresholdDetector`. Detect-v0 only.
+    """
+
+    _map = None
+
+    def __init__(self, env_id: str, sigma: float = 0.05, drift: float = 1.5, threshold: float = 10.0,
+                 steady_ptp: float = 0.03):
+        if not env_id.endswith("Detect-v0"):
+            raise ValueError("the CUSUM detector is a Detect-v0 baseline")
+        self.sigma, self.drift, self.threshold = sigma, drift, threshold
+        self.steady_ptp = steady_ptp
+        self._g = None
+        if CusumDetector._map is None:
+            CusumDetector._map = _healthy_map()
+        self.sensor_check = ThresholdDetector(env_id)
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        from pump_env.sensors import CHANNELS
+
+        n = obs.shape[0]
+        if self._g is None or self._g.shape[0] != n:
+            self._g = np.zeros((n, 2))
+        self._g[np.asarray(info["t"]) <= 0.15] = 0.0
+        mean = obs.mean(axis=1)
+        p_meas = mean[:, P_OUT] * CHANNELS["p_out"].nominal
+        p_grid, q_grid, pc_grid = self._map
+        order = np.argsort(p_grid)
+        q_model = np.interp(p_meas, p_grid[order], q_grid[order]) / CHANNELS["q_case"].nominal
+        pc_model = np.interp(p_meas, p_grid[order], pc_grid[order]) / CHANNELS["p_case"].nominal
+        r = np.stack([mean[:, Q_CASE] - q_model, mean[:, P_CASE] - pc_model], axis=1) / self.sigma
+        # the model is static: only quasi-steady windows inside its pressure range count
+        steady = ((np.ptp(obs[:, :, P_OUT], axis=1) < self.steady_ptp)
+                  & (p_meas > p_grid.min() - 2e5) & (p_meas < p_grid.max() + 2e5))
+        self._g = np.where(steady[:, None], np.maximum(0.0, self._g + r - self.drift), self._g)
+        implausible = self.sensor_check.classify(obs) == 6
+        return ((self._g > self.threshold).any(axis=1) | implausible).astype(np.int64)
+
+
+def _healthy_map():
+    """(p_out [Pa], q_case [m^3/s], p_case [Pa]) of a new pump at steady state, openings 0..1."""
+    from dynamics import signals as sg
+    from dynamics.simulator import Case, simulate_batch
+
+    runs = simulate_batch([Case(duration=0.5, inputs={"load_circuit.opening": sg.constant(o)})
+                           for o in np.linspace(0.0, 1.0, 11)])
+    return tuple(np.array([r[k][-1] for r in runs]) for k in ("p_out", "q_case", "p_case"))

@@ -189,7 +189,7 @@ def cmd_demo(args) -> int:
         from .benchmark.suites import suite
 
         print("\nLeaderboard, quick splits (`pump-env evaluate AGENT --suite S --split quick`):")
-        for agent, suite_name in (("never", "detect-v0"), ("threshold", "detect-v0"),
+        for agent, suite_name in (("never", "detect-v0"), ("threshold", "detect-v0"), ("cusum", "detect-v0"),
                                   ("threshold", "diagnose-v0"), ("run-to-failure", "maintain-v0"),
                                   ("condition-based", "maintain-v0")):
             result = evaluate(agent, suite_name, "quick", progress=False)

@@ -24,6 +24,7 @@ from .suites import suite as get_suite
 
 BASELINES = {
     "threshold": "agents.detectors:ThresholdDetector",
+    "cusum": "agents.detectors:CusumDetector",
     "never": "agents.detectors:NeverAlarm",
     "run-to-failure": "agents.maintenance:RunToFailure",
     "fixed-interval": "agents.maintenance:FixedInterval",

@@ -25,7 +25,7 @@ def test_suites_have_their_splits_and_stable_hashes():
 
 
 @pytest.mark.parametrize("agent, suite_name", [
-    ("never", "detect-v0"), ("threshold", "detect-v0"), ("threshold", "diagnose-v0"),
+    ("never", "detect-v0"), ("threshold", "detect-v0"), ("cusum", "detect-v0"), ("threshold", "diagnose-v0"),
     ("run-to-failure", "maintain-v0"), ("fixed-interval", "maintain-v0"), ("condition-based", "maintain-v0")])
 def test_every_baseline_runs_on_the_quick_split(agent, suite_name):
     result = evaluate(agent, suite_name, "quick", num_envs=4, progress=False)
@@ -75,3 +75,11 @@ def test_evaluate_cli_writes_json(tmp_path, capsys):
     assert "detection_rate" in capsys.readouterr().out
     with pytest.raises(SystemExit, match="unknown suite 'x'"):
         main(["evaluate", "threshold", "--suite", "x"])
+
+
+def test_cusum_healthy_model_matches_the_rated_point():
+    from agents.detectors import _healthy_map
+
+    p, q, pc = _healthy_map()
+    assert p[-1] == pytest.approx(160e5, abs=2e5) and q[-1] * 6e4 == pytest.approx(0.63, abs=0.03)
+    assert np.all(np.diff(q) < 0)  # case drain falls as the valve opens and pressure droops
