@@ -19,7 +19,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from dynamics import signals as sg  # noqa: E402
 from dynamics.simulator import Case, simulate_batch  # noqa: E402
 from faults import PHYSICAL, FaultEvent, FaultSet, apply_sensor_fault  # noqa: E402
 from pump_env import scenarios  # noqa: E402

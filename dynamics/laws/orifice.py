@@ -72,7 +72,7 @@ def flow_force(q: float, opening: float, width: float, clearance: float, radius:
 
     Momentum flux of the vena contracta projected on the spool axis, ρ·Q²·cos(θ)/(Cd·A),
     which equals the textbook 2·Cd·A·Δp·cos θ in the turbulent regime (Merritt 1967,
-    section 4.5). It always pulls toward closing the edge that produces it.
+    on spool-valve flow forces). It always pulls toward closing the edge that produces it.
     """
     area = width * rounded_edge_gap(opening, clearance, radius)
     return rho * q * q * math.cos(jet_angle) / (cd * area)

@@ -42,7 +42,7 @@ def test_seeded_rollout_is_reproducible_and_labels_are_stable(env_id):
         rng = np.random.default_rng(0)
         obs, info = env.reset(seed=42)
         trace, dtypes = [obs], None
-        for _ in range(1000 if not env_id.endswith("Maintain-v0") else 60):
+        for _ in range(1000):
             a = int(rng.integers(0, env.action_space.n)) if rng.random() < 0.05 else 0
             obs, r, term, trunc, info = env.step(a)
             assert isinstance(r, float) and isinstance(term, bool) and isinstance(trunc, bool)
