@@ -140,6 +140,34 @@ def cmd_dataset(args) -> int:
     return 0
 
 
+def cmd_train(args) -> int:
+    import tempfile
+
+    import torch
+
+    from agents.classifiers import train_cnn
+
+    from .datasets import WindowDataset, write_dataset
+
+    if not pathlib.Path(args.out).parent.exists():
+        raise SystemExit(f"pump-env: folder of {args.out} does not exist")
+    try:
+        if args.data:
+            data_path = pathlib.Path(args.data)
+        else:
+            data_path = pathlib.Path(tempfile.mkdtemp()) / "train.h5"
+            write_dataset(args.suite, args.split, data_path, workers=args.workers, limit=args.limit)
+        ckpt = train_cnn(WindowDataset(data_path, args.split), epochs=args.epochs, seed=args.seed)
+    except (ValueError, KeyError, OSError) as err:
+        raise SystemExit(f"pump-env: {err}") from None
+    tmp = pathlib.Path(str(args.out) + ".tmp")
+    torch.save(ckpt, tmp)
+    tmp.replace(args.out)
+    print(f"wrote {args.out} (trained on {ckpt['suite']} [{ckpt['suite_hash']}] {args.split}); "
+          f"score it with: pump-env evaluate cnn={args.out} --suite diagnose-v0 --split test")
+    return 0
+
+
 def cmd_figures(args) -> int:
     from .figures import all_figures
 
@@ -216,6 +244,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--num-envs", type=int, default=8, help="sub-envs stepped together (default: %(default)s)")
     p.add_argument("--json", metavar="FILE", help="write the suite hash, metrics and per-episode records")
     p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("train", help="train a baseline (cnn: the 1-D CNN fault classifier)")
+    p.add_argument("agent", choices=("cnn",), help="what to train")
+    p.add_argument("--suite", default="diagnose-v0", help="suite of the training data (default: %(default)s)")
+    p.add_argument("--split", default="train", help="split to train on (default: %(default)s)")
+    p.add_argument("--data", metavar="FILE.h5", help="an existing dataset file instead of writing one")
+    p.add_argument("--out", required=True, metavar="MODEL.pt", help="checkpoint to write")
+    p.add_argument("--epochs", type=int, default=5)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--workers", type=int, default=1, help="processes writing the dataset")
+    p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")
+    p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("dataset", help="write a labelled dataset (HDF5) of a suite split")
     p.add_argument("suite", help="detect-v0 or diagnose-v0")

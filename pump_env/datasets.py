@@ -157,6 +157,8 @@ class WindowDataset:
             self.fault_class = grp["fault_class"][:]
             self.severity = grp["severity"][:]
             self.scenarios = [s.decode() if isinstance(s, bytes) else s for s in grp["scenarios"][:]]
+            self.suite = str(grp.attrs["suite"])
+            self.suite_hash = str(grp.attrs["suite_hash"])
 
     def __len__(self) -> int:
         return self.obs.shape[0]

@@ -38,7 +38,14 @@ FAILURE_SEVERITY = {"slipper-wear": 0.72, "piston-wear": 0.95}
 
 
 def load_agent(name: str, env_id: str):
-    """A built-in baseline by name, or ``module:callable`` called with ``env_id``."""
+    """A built-in baseline by name, ``cnn=CHECKPOINT`` (a trained classifier, Diagnose), or
+    ``module:callable`` called with ``env_id``."""
+    if name.startswith("cnn="):
+        if not env_id.endswith("Diagnose-v0"):
+            raise ValueError("the cnn agent is a Diagnose-v0 baseline")
+        from agents.classifiers import CnnDiagnoser
+
+        return CnnDiagnoser(name.split("=", 1)[1])
     target = BASELINES.get(name, name)
     if ":" not in target:
         raise ValueError(f"unknown agent {name!r}: built-ins are {', '.join(BASELINES)}, "

@@ -1,0 +1,86 @@
+"""A torch 1-D CNN fault classifier trained on a suite's dataset, and its Diagnose agent.
+
+Checkpoint format (``torch.save`` of a dict, loaded with ``weights_only=True``):
+``state_dict`` (the :class:`WindowCNN` weights), ``config`` (``channels``, ``window``,
+``n_classes``, ``width``), ``suite`` and ``suite_hash`` (what it was trained on),
+``class_names``, and the per-channel ``mean``/``std`` used to standardise inputs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+
+from faults import CLASS_NAMES
+
+
+class WindowCNN(nn.Module):
+    """Conv1d over time (channels = sensors) -> global average pool -> class logits."""
+
+    def __init__(self, channels: int, n_classes: int, width: int = 32):
+        super().__init__()
+        self.net = nn.Sequential(
+            nn.Conv1d(channels, width, 7, padding=3), nn.ReLU(),
+            nn.Conv1d(width, width, 5, padding=2, stride=2), nn.ReLU(),
+            nn.Conv1d(width, width, 5, padding=2, stride=2), nn.ReLU(),
+            nn.AdaptiveAvgPool1d(1), nn.Flatten(), nn.Linear(width, n_classes))
+
+    def forward(self, x):  # x: (B, window, channels)
+        return self.net(x.transpose(1, 2))
+
+
+def train_cnn(dataset, epochs: int = 5, batch_size: int = 256, lr: float = 2e-3, seed: int = 0,
+              width: int = 32, progress: bool = True) -> dict:
+    """Train on a :class:`pump_env.datasets.WindowDataset`; returns the checkpoint dict."""
+    from tqdm import tqdm
+
+    torch.manual_seed(seed)
+    x = torch.from_numpy(dataset.obs)
+    y = torch.from_numpy(dataset.fault_class)
+    mean = x.mean(dim=(0, 1))
+    std = x.std(dim=(0, 1)).clamp_min(1e-6)
+    model = WindowCNN(x.shape[2], len(CLASS_NAMES), width)
+    opt = torch.optim.Adam(model.parameters(), lr=lr)
+    counts = torch.bincount(y, minlength=len(CLASS_NAMES)).float()
+    weight = (counts.sum() / counts.clamp_min(1.0)) / len(CLASS_NAMES)
+    loss_fn = nn.CrossEntropyLoss(weight=weight)
+    gen = torch.Generator().manual_seed(seed)
+    for _ in tqdm(range(epochs), desc="training cnn", unit="epoch", disable=not progress):
+        for idx in torch.randperm(x.shape[0], generator=gen).split(batch_size):
+            opt.zero_grad()
+            loss = loss_fn(model((x[idx] - mean) / std), y[idx])
+            loss.backward()
+            opt.step()
+    return {"state_dict": model.state_dict(),
+            "config": {"channels": int(x.shape[2]), "window": int(x.shape[1]),
+                       "n_classes": len(CLASS_NAMES), "width": width},
+            "class_names": list(CLASS_NAMES), "mean": mean, "std": std,
+            "suite": dataset.suite, "suite_hash": dataset.suite_hash}
+
+
+class CnnDiagnoser:
+    """Diagnose-v0 agent: declares the CNN's class once it is ``confidence`` sure for
+    ``persistence`` windows in a row."""
+
+    def __init__(self, checkpoint: str, confidence: float = 0.9, persistence: int = 3):
+        ckpt = torch.load(checkpoint, weights_only=True)
+        cfg = ckpt["config"]
+        self.model = WindowCNN(cfg["channels"], cfg["n_classes"], cfg["width"])
+        self.model.load_state_dict(ckpt["state_dict"])
+        self.model.eval()
+        self.mean, self.std = ckpt["mean"], ckpt["std"]
+        self.confidence, self.persistence = confidence, persistence
+        self._run = self._last = None
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        with torch.no_grad():
+            p = torch.softmax(self.model((torch.from_numpy(obs) - self.mean) / self.std), dim=1).numpy()
+        cls, conf = p.argmax(axis=1), p.max(axis=1)
+        if self._run is None or self._run.size != cls.size:
+            self._run, self._last = np.zeros(cls.size, np.int64), np.full(cls.size, -1)
+        sure = conf >= self.confidence
+        fresh = np.asarray(info["t"]) <= 0.15
+        self._run = np.where(sure & (cls == self._last) & ~fresh, self._run + 1, np.where(sure, 1, 0))
+        self._last = cls
+        return np.where(self._run >= self.persistence, cls + 1, 0).astype(np.int64)
