@@ -147,10 +147,23 @@ def cmd_train(args) -> int:
 
     from agents.classifiers import train_cnn
 
+    from .benchmark.suites import suite as get_suite
     from .datasets import WindowDataset, write_dataset
 
     if not pathlib.Path(args.out).parent.exists():
         raise SystemExit(f"pump-env: folder of {args.out} does not exist")
+    if args.agent == "ppo":
+        from agents.rl import train_ppo
+
+        try:
+            s = get_suite(args.suite)
+            split = s.split(args.split)
+        except ValueError as err:
+            raise SystemExit(f"pump-env: {err}") from None
+        train_ppo(s.env_id, split.env_kwargs(), args.timesteps, seed=args.seed, out=args.out)
+        print(f"wrote {args.out} (PPO on {args.suite} [{s.version_hash()}] {args.split}); score it "
+              f"with: pump-env evaluate ppo={args.out} --suite {args.suite} --split test")
+        return 0
     try:
         if args.data:
             data_path = pathlib.Path(args.data)
@@ -245,13 +258,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="FILE", help="write the suite hash, metrics and per-episode records")
     p.set_defaults(func=cmd_evaluate)
 
-    p = sub.add_parser("train", help="train a baseline (cnn: the 1-D CNN fault classifier)")
-    p.add_argument("agent", choices=("cnn",), help="what to train")
+    p = sub.add_parser("train", help="train a baseline (cnn: 1-D CNN classifier; ppo: SB3 PPO policy)")
+    p.add_argument("agent", choices=("cnn", "ppo"), help="what to train")
     p.add_argument("--suite", default="diagnose-v0", help="suite of the training data (default: %(default)s)")
     p.add_argument("--split", default="train", help="split to train on (default: %(default)s)")
     p.add_argument("--data", metavar="FILE.h5", help="an existing dataset file instead of writing one")
     p.add_argument("--out", required=True, metavar="MODEL.pt", help="checkpoint to write")
-    p.add_argument("--epochs", type=int, default=5)
+    p.add_argument("--epochs", type=int, default=5, help="cnn: training epochs")
+    p.add_argument("--timesteps", type=int, default=100_000, help="ppo: environment steps")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=int, default=1, help="processes writing the dataset")
     p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")

@@ -38,8 +38,12 @@ FAILURE_SEVERITY = {"slipper-wear": 0.72, "piston-wear": 0.95}
 
 
 def load_agent(name: str, env_id: str):
-    """A built-in baseline by name, ``cnn=CHECKPOINT`` (a trained classifier, Diagnose), or
-    ``module:callable`` called with ``env_id``."""
+    """A built-in baseline by name, ``cnn=CHECKPOINT`` (a trained classifier, Diagnose),
+    ``ppo=MODEL.zip`` (a trained PPO policy), or ``module:callable`` called with ``env_id``."""
+    if name.startswith("ppo="):
+        from agents.rl import PpoAgent
+
+        return PpoAgent(name.split("=", 1)[1])
     if name.startswith("cnn="):
         if not env_id.endswith("Diagnose-v0"):
             raise ValueError("the cnn agent is a Diagnose-v0 baseline")

@@ -1,4 +1,4 @@
-"""The CNN baseline: train on a small dataset, checkpoint round trip, score on Diagnose."""
+"""The learned baselines: CNN (train, checkpoint, score on Diagnose) and PPO (train, save, score)."""
 
 import torch
 
@@ -28,3 +28,12 @@ def test_training_is_seeded(tmp_path):
     a = train_cnn(data, epochs=1, seed=3, progress=False)["state_dict"]
     b = train_cnn(data, epochs=1, seed=3, progress=False)["state_dict"]
     assert all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_ppo_trains_saves_and_scores(tmp_path, capsys):
+    model = tmp_path / "ppo.zip"
+    assert main(["train", "ppo", "--suite", "detect-v0", "--split", "quick", "--timesteps", "512",
+                 "--out", str(model)]) == 0
+    assert model.exists() and "pump-env evaluate ppo=" in capsys.readouterr().out
+    result = evaluate(f"ppo={model}", "detect-v0", "quick", progress=False)
+    assert result["episodes"] == 16 and 0.0 <= result["metrics"]["detection_rate"] <= 1.0
