@@ -6,8 +6,7 @@ with its embedded third-order error estimate. Each step solves three linear syst
 one LU factorisation of W = I − h·d·J, d = 1/(2+√2), where J is a forward-difference
 Jacobian of the model at the step's start and T = ∂f/∂t comes from the slopes of the
 piecewise-linear inputs. L-stability damps the fast modes (microsecond chamber and
-contact time constants, the spool's stick band) at steps set by accuracy alone, so the
-step grows to the output interval wherever the pump is quiet.
+contact time constants, the spool's stick band) at steps set by accuracy alone.
 
 Steps never cross an input breakpoint: steps or kinks in the inputs fall on step
 boundaries, where the inputs switch segment (right limit from then on). Output samples
