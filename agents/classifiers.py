@@ -14,6 +14,8 @@ from torch import nn
 
 from faults import CLASS_NAMES
 
+from .detectors import Persistence
+
 
 class WindowCNN(nn.Module):
     """Conv1d over time (channels = sensors) -> global average pool -> class logits."""
@@ -71,16 +73,11 @@ class CnnDiagnoser:
         self.model.eval()
         self.mean, self.std = ckpt["mean"], ckpt["std"]
         self.confidence, self.persistence = confidence, persistence
-        self._run = self._last = None
+        self._runs = Persistence()
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         with torch.no_grad():
             p = torch.softmax(self.model((torch.from_numpy(obs) - self.mean) / self.std), dim=1).numpy()
         cls, conf = p.argmax(axis=1), p.max(axis=1)
-        if self._run is None or self._run.size != cls.size:
-            self._run, self._last = np.zeros(cls.size, np.int64), np.full(cls.size, -1)
-        sure = conf >= self.confidence
-        fresh = np.asarray(info["t"]) <= 0.15
-        self._run = np.where(sure & (cls == self._last) & ~fresh, self._run + 1, np.where(sure, 1, 0))
-        self._last = cls
-        return np.where(self._run >= self.persistence, cls + 1, 0).astype(np.int64)
+        run = self._runs.update(cls, conf >= self.confidence, info["t"])
+        return np.where(run >= self.persistence, cls + 1, 0).astype(np.int64)

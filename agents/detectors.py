@@ -13,6 +13,24 @@ import numpy as np
 P_OUT, P_CASE, Q_CASE, SPEED = range(4)
 
 
+class Persistence:
+    """Per sub-env, how many windows in a row the same valid verdict has come (restarting
+    with each episode, recognised by its first decision time t <= 0.15 s)."""
+
+    def __init__(self):
+        self._run = None
+        self._last = None
+
+    def update(self, verdict: np.ndarray, valid: np.ndarray, t) -> np.ndarray:
+        if self._run is None or self._run.size != verdict.size:
+            self._run = np.zeros(verdict.size, dtype=np.int64)
+            self._last = np.full(verdict.size, -1, dtype=np.int64)
+        same = valid & (verdict == self._last) & (np.asarray(t) > 0.15)
+        self._run = np.where(same, self._run + 1, np.where(valid, 1, 0))
+        self._last = verdict
+        return self._run
+
+
 class ThresholdDetector:
     """Alarm (Detect) or declare (Diagnose) when a window statistic crosses a threshold.
 
@@ -28,8 +46,7 @@ class ThresholdDetector:
         self.pressure_band, self.drain_limit = pressure_band, drain_limit
         self.excursion, self.healthy_after = excursion, healthy_after
         self.persistence = persistence
-        self._run = None
-        self._last = None
+        self._runs = Persistence()
 
     def classify(self, obs: np.ndarray) -> np.ndarray:
         """Class per sub-env: 0 healthy, 1 jamming, 3 wear (slipper), 6 sensor."""
@@ -51,14 +68,7 @@ class ThresholdDetector:
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         raw = self.classify(obs)
         t = np.asarray(info["t"])
-        if self._run is None or self._run.size != raw.size:
-            self._run = np.zeros(raw.size, dtype=np.int64)
-            self._last = np.zeros(raw.size, dtype=np.int64)
-        new_episode = t <= 0.15
-        same = (raw == self._last) & (raw > 0) & ~new_episode
-        self._run = np.where(same, self._run + 1, np.where(raw > 0, 1, 0))
-        self._last = raw
-        cls = np.where(self._run >= self.persistence, raw, 0)
+        cls = np.where(self._runs.update(raw, raw > 0, t) >= self.persistence, raw, 0)
         if not self.diagnose:
             return (cls > 0).astype(np.int64)
         quiet_long = t >= self.healthy_after

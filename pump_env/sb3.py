@@ -13,19 +13,16 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import VecEnv
 
-from .vector import DetectVectorEnv, DiagnoseVectorEnv, MaintainVectorEnv
-
-_VECTOR = {"PumpHealth/Detect-v0": DetectVectorEnv, "PumpHealth/Diagnose-v0": DiagnoseVectorEnv,
-           "PumpHealth/Maintain-v0": MaintainVectorEnv}
+from .vector import VECTOR_ENVS
 
 
 class PumpVecEnv(VecEnv):
     """``PumpVecEnv("PumpHealth/Detect-v0", num_envs=8, seed=0, **env_kwargs)``."""
 
     def __init__(self, env_id: str, num_envs: int = 1, seed: int | None = None, **kwargs):
-        if env_id not in _VECTOR:
-            raise ValueError(f"env_id {env_id!r}: allowed {', '.join(_VECTOR)}")
-        self.venv = _VECTOR[env_id](num_envs=num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+        if env_id not in VECTOR_ENVS:
+            raise ValueError(f"env_id {env_id!r}: allowed {', '.join(VECTOR_ENVS)}")
+        self.venv = VECTOR_ENVS[env_id](num_envs=num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
         super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
         self._seed = seed
         self._actions = None

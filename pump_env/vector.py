@@ -123,3 +123,8 @@ class MaintainVectorEnv(PumpHealthVectorEnv):
     """Vector :class:`pump_env.envs.maintain.MaintainEnv` (see the module docstring)."""
 
     scalar = MaintainEnv
+
+
+#: The native vector class of each registered id.
+VECTOR_ENVS = {"PumpHealth/Detect-v0": DetectVectorEnv, "PumpHealth/Diagnose-v0": DiagnoseVectorEnv,
+               "PumpHealth/Maintain-v0": MaintainVectorEnv}

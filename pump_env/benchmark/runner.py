@@ -18,7 +18,7 @@ from faults import CLASS_NAMES, PHYSICAL, GammaDegradation
 
 from ..envs.maintain import FLIGHT_HOURS, MaintainConfig
 from ..scenarios import from_dict
-from ..vector import DetectVectorEnv, DiagnoseVectorEnv, MaintainVectorEnv
+from ..vector import VECTOR_ENVS
 from . import metrics
 from .suites import suite as get_suite
 
@@ -30,8 +30,6 @@ BASELINES = {
     "fixed-interval": "agents.maintenance:FixedInterval",
     "condition-based": "agents.maintenance:ConditionBased",
 }
-_VECTOR = {"PumpHealth/Detect-v0": DetectVectorEnv, "PumpHealth/Diagnose-v0": DiagnoseVectorEnv,
-           "PumpHealth/Maintain-v0": MaintainVectorEnv}
 #: Wear severity at which the Maintain BIT's case drain passes its 1.5 L/min limit (from
 #: the fault-signature table: slipper 1.14 L/min at 0.5 and 1.96 at 1; piston 1.56 at 1).
 FAILURE_SEVERITY = {"slipper-wear": 0.72, "piston-wear": 0.95}
@@ -88,7 +86,7 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
     agent = load_agent(agent_name, suite.env_id)
     seeds = list(split.seeds)
     n = max(1, min(num_envs, len(seeds)))
-    venv = _VECTOR[suite.env_id](num_envs=n, **split.env_kwargs())
+    venv = VECTOR_ENVS[suite.env_id](num_envs=n, **split.env_kwargs())
     records = []
     bar = tqdm(total=len(seeds), desc=f"{agent_name} on {suite_name}/{split_name}", unit="episode",
                disable=not progress)

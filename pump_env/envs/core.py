@@ -20,6 +20,14 @@ from ..scenarios import Scenario
 from ..sensors import SensorSuite
 
 
+def row_info(arrays: dict[str, np.ndarray], i: int) -> dict:
+    """Sub-env ``i``'s row of batched step infos, with Python scalars (the scalar env's form)."""
+    return {"fault_class": int(arrays["fault_class"][i]), "fault_active": arrays["fault_active"][i].copy(),
+            "severity": arrays["severity"][i].copy(), "onset_time": arrays["onset_time"][i].copy(),
+            "t": float(arrays["t"][i]), "cost": float(arrays["cost"][i]),
+            "solver_ok": bool(arrays["solver_ok"][i]), "clipped": int(arrays["clipped"][i])}
+
+
 class PumpBatch:
     """N pumps with their scenarios, sensor readings and per-decision-step labels."""
 

@@ -16,11 +16,12 @@ from dataclasses import dataclass, field
 import gymnasium as gym
 import numpy as np
 
+from dynamics.layout import G
 from faults import GROUPS, PHYSICAL, GammaDegradation
 
 from ..scenarios import from_dict
 from ..sensors import DEFAULT_CHANNELS, SensorSuite, decimate
-from .core import PumpBatch
+from .core import PumpBatch, row_info
 from .monitor import PumpHealthEnv
 
 FLIGHT_HOURS = 2.0
@@ -127,8 +128,8 @@ class MaintainEpisodes:
         obs[shown, -1, 3:] = 1.0
         sig = self.batch.last_signals
         steady = slice(int(0.3 * BIT_RATE), int(0.5 * BIT_RATE))
-        q_case = sig[:, steady, 10].mean(axis=1)
-        p_out = sig[:, steady, 1].mean(axis=1)
+        q_case = sig[:, steady, G.q_case].mean(axis=1)
+        p_out = sig[:, steady, G.p_out].mean(axis=1)
         lo, hi = self.config.pressure_band
         self.failed = members & ((q_case > self.config.case_drain_limit) | (p_out < lo) | (p_out > hi)
                                  | ~self.batch.solver_ok)
@@ -168,11 +169,7 @@ class MaintainEpisodes:
                 "clipped": self.batch.clipped.copy()}
 
     def info(self, i: int, cost: np.ndarray) -> dict:
-        a = self.infos(cost)
-        return {"fault_class": int(a["fault_class"][i]), "fault_active": a["fault_active"][i].copy(),
-                "severity": a["severity"][i].copy(), "onset_time": a["onset_time"][i].copy(),
-                "t": float(a["t"][i]), "cost": float(a["cost"][i]),
-                "solver_ok": bool(a["solver_ok"][i]), "clipped": int(a["clipped"][i])}
+        return row_info(self.infos(cost), i)
 
     def render_data(self, i: int):
         return BIT_DURATION, BIT_RATE / DECIMATION, []

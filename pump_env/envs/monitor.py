@@ -8,13 +8,14 @@ import pathlib
 import gymnasium as gym
 import numpy as np
 
+from dynamics.layout import G
 from faults import GROUPS
 
 from ..sampler import SamplerConfig
 from ..scenarios import Scenario, from_dict, load
 from ..sensors import DEFAULT_CHANNELS, SensorSuite, decimate
 from . import tasks
-from .core import PumpBatch
+from .core import PumpBatch, row_info
 
 DECISION_DT = 0.1  # s
 #: Flight-control supply minimum [Pa]: a window whose outlet pressure dips below it costs 1.
@@ -112,7 +113,7 @@ class Episodes:
         terminated = (terminated | failed) & active
         truncated = at_end & ~terminated & active
         reward = np.where(active & ~failed, reward, 0.0)
-        cost = (b.last_signals[:, :, 1].min(axis=1) < P_MIN).astype(np.float64)
+        cost = (b.last_signals[:, :, G.p_out].min(axis=1) < P_MIN).astype(np.float64)
         self.done |= terminated | truncated
         return obs, reward, terminated, truncated, cost
 
@@ -126,12 +127,7 @@ class Episodes:
 
     def info(self, i: int, cost: np.ndarray) -> dict:
         """Sub-env ``i``'s step info with Python scalars (the scalar env's form)."""
-        arrays = self.infos(cost)
-        return {"fault_class": int(arrays["fault_class"][i]),
-                "fault_active": arrays["fault_active"][i].copy(),
-                "severity": arrays["severity"][i].copy(), "onset_time": arrays["onset_time"][i].copy(),
-                "t": float(arrays["t"][i]), "cost": float(arrays["cost"][i]),
-                "solver_ok": bool(arrays["solver_ok"][i]), "clipped": int(arrays["clipped"][i])}
+        return row_info(self.infos(cost), i)
 
 
 def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = None,
