@@ -1,7 +1,7 @@
 """The ``pump-env`` command line.
 
 Subcommands: ``demo`` (the main job), ``simulate``, ``scenarios``, ``figures``,
-``architecture``, ``evaluate``, ``dataset``.
+``architecture``, ``evaluate``, ``dataset``, ``train``.
 Every subcommand has ``--help``. Output summaries convert SI to bar and L/min, labelled.
 """
 
@@ -130,9 +130,22 @@ def cmd_evaluate(args) -> int:
 
 
 def cmd_dataset(args) -> int:
-    from .datasets import write_dataset
-
     try:
+        if args.format == "minari":
+            from .minari_export import record_minari
+
+            if args.workers != 1:
+                raise ValueError("--workers applies to --format hdf5; Minari episodes are recorded "
+                                 "in one batched vector env")
+            path = record_minari(args.suite, args.split, args.out, agent_name=args.agent, limit=args.limit)
+            print(f"wrote {path}; load it with MINARI_DATASETS_PATH={args.out} and "
+                  f"minari.load_dataset({path.relative_to(args.out).as_posix()!r})")
+            return 0
+        from .datasets import write_dataset
+
+        if args.agent is not None:
+            raise ValueError("--agent applies to --format minari; HDF5 windows are recorded while "
+                             "only monitoring")
         path = write_dataset(args.suite, args.split, args.out, workers=args.workers, limit=args.limit)
     except ValueError as err:
         raise SystemExit(f"pump-env: {err}") from None
@@ -271,10 +284,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")
     p.set_defaults(func=cmd_train)
 
-    p = sub.add_parser("dataset", help="write a labelled dataset (HDF5) of a suite split")
-    p.add_argument("suite", help="detect-v0 or diagnose-v0")
+    p = sub.add_parser("dataset", help="write a labelled dataset of a suite split (HDF5 windows, "
+                                       "or env episodes as a Minari dataset)")
+    p.add_argument("suite", help="detect-v0 or diagnose-v0 (hdf5); any suite (minari)")
     p.add_argument("--split", default="quick", help="train, val, test or quick (default: %(default)s)")
-    p.add_argument("--out", required=True, metavar="FILE.h5", help="output file (written atomically)")
+    p.add_argument("--format", choices=("hdf5", "minari"), default="hdf5",
+                   help="hdf5: labelled windows in FILE.h5; minari: episodes as a Minari dataset "
+                        "pump-env/SUITE-SPLIT-AGENT-v0 in the Minari datasets folder --out")
+    p.add_argument("--out", required=True, metavar="FILE.h5|DIR",
+                   help="output file (hdf5) or an existing Minari datasets folder (minari); written atomically")
+    p.add_argument("--agent", default=None, help="minari: behaviour policy, any agent of `pump-env evaluate` "
+                                                 "(default: never for Detect/Diagnose, run-to-failure for Maintain)")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default: %(default)s)")
     p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")
     p.set_defaults(func=cmd_dataset)

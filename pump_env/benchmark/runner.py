@@ -78,6 +78,38 @@ def _useful_life_left(config: MaintainConfig, pump_seed: int, age_h: float) -> f
     return float(min(left)) if left else 0.0
 
 
+def drive(venv, agent, seeds, on_reset, on_step, bar=None) -> None:
+    """Run one episode per seed through ``venv``, ``venv.num_envs`` at a time, ``agent``
+    acting; finished sub-envs are held at action 0 and left out of the callbacks.
+
+    ``on_reset(first, obs, info)`` gets each chunk's reset (sub-env i is episode
+    ``first + i``); ``on_step(first, live, actions, obs, reward, terminated, truncated,
+    info, info_before)`` every step, ``live`` the sub-envs still in their episode.
+    """
+    seeds = list(seeds)
+    n = venv.num_envs
+    for first in range(0, len(seeds), n):
+        chunk = seeds[first:first + n]
+        obs, info = venv.reset(seed=chunk + [chunk[-1]] * (n - len(chunk)))
+        on_reset(first, obs, info)
+        done = np.arange(n) >= len(chunk)
+        while not done.all():
+            actions = np.where(done, 0, agent.act(obs, info))
+            info_before = info
+            obs, reward, term, trunc, info = venv.step(actions)
+            live = np.flatnonzero(~done)
+            on_step(first, live, actions, obs, reward, term, trunc, info, info_before)
+            done[live] |= term[live] | trunc[live]
+        if bar is not None:
+            bar.update(len(chunk))
+
+
+def make_vector_env(suite, split, num_envs: int):
+    """The native vector env of ``suite`` on ``split``, at most one sub-env per episode."""
+    n = max(1, min(num_envs, split.count))
+    return VECTOR_ENVS[suite.env_id](num_envs=n, **split.env_kwargs())
+
+
 def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 8,
              progress: bool = True) -> dict:
     """Run ``agent_name`` over every episode of a split; metrics and per-episode records."""
@@ -85,35 +117,28 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
     split = suite.split(split_name)
     agent = load_agent(agent_name, suite.env_id)
     seeds = list(split.seeds)
-    n = max(1, min(num_envs, len(seeds)))
-    venv = VECTOR_ENVS[suite.env_id](num_envs=n, **split.env_kwargs())
-    records = []
-    bar = tqdm(total=len(seeds), desc=f"{agent_name} on {suite_name}/{split_name}", unit="episode",
-               disable=not progress)
-    for lo in range(0, len(seeds), n):
-        chunk = seeds[lo:lo + n]
-        chunk_seeds = chunk + [chunk[-1]] * (n - len(chunk))
-        obs, info = venv.reset(seed=chunk_seeds)
-        recs = [{"seed": s, "scenario": info["scenario"][i], "return": 0.0, "steps": 0,
-                 "replacements": []} for i, s in enumerate(chunk_seeds)]
-        done = np.zeros(n, dtype=bool)
-        while not done[:len(chunk)].all():
-            actions = np.where(done, 0, agent.act(obs, info))
-            age_before = np.asarray(info["t"]) / 3600.0
-            obs, reward, term, trunc, info = venv.step(actions)
-            for i in np.flatnonzero(~done):
-                rec = recs[i]
-                rec["return"] += float(reward[i])
-                rec["steps"] += 1
-                if suite.env_id.endswith("Maintain-v0") and actions[i] == 2:
-                    rec["replacements"].append(float(age_before[i]))
-                if term[i] or trunc[i]:
-                    rec.update(terminated=bool(term[i]), action=int(actions[i]), t=float(info["t"][i]),
-                               fault_class=int(info["fault_class"][i]))
-                    done[i] = True
-        records += recs[:len(chunk)]
-        bar.update(len(chunk))
-    bar.close()
+    venv = make_vector_env(suite, split, num_envs)
+    maintain = suite.env_id.endswith("Maintain-v0")
+    records: list[dict] = []
+
+    def on_reset(first, obs, info):
+        records.extend({"seed": s, "scenario": info["scenario"][i], "return": 0.0, "steps": 0,
+                        "replacements": []} for i, s in enumerate(seeds[first:first + venv.num_envs]))
+
+    def on_step(first, live, actions, obs, reward, term, trunc, info, info_before):
+        for i in live:
+            rec = records[first + i]
+            rec["return"] += float(reward[i])
+            rec["steps"] += 1
+            if maintain and actions[i] == 2:
+                rec["replacements"].append(float(info_before["t"][i]) / 3600.0)
+            if term[i] or trunc[i]:
+                rec.update(terminated=bool(term[i]), action=int(actions[i]), t=float(info["t"][i]),
+                           fault_class=int(info["fault_class"][i]))
+
+    with tqdm(total=len(seeds), desc=f"{agent_name} on {suite_name}/{split_name}", unit="episode",
+              disable=not progress) as bar:
+        drive(venv, agent, seeds, on_reset, on_step, bar)
     return {"agent": agent_name, "suite": suite_name, "split": split_name,
             "suite_hash": suite.version_hash(), "episodes": len(records),
             "metrics": _score(suite.env_id, split, records), "records": _plain(records)}

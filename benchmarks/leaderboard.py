@@ -1,0 +1,119 @@
+"""The README's leaderboard: trains the learned baselines, scores every baseline on a
+split (default ``test``) and writes the table.
+
+Each row runs exactly the ``pump-env`` command printed beside it, so a single row can be
+reproduced by hand. Trained models go to ``benchmarks/models/`` and results (the runner's
+JSON: suite hash, metrics, per-episode records) to ``benchmarks/results/``; both are
+skipped when already there (a result only when its suite hash is today's), so an
+interrupted run resumes. The table is printed and written to
+``benchmarks/results/leaderboard-SPLIT.md``.
+
+Usage: ``python benchmarks/leaderboard.py [--split test] [--only SUITE ...] [--retrain]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import shlex
+
+from pump_env.benchmark.suites import suite as get_suite
+from pump_env.cli import main as pump_env
+
+HERE = pathlib.Path(__file__).parent
+MODELS = HERE / "models"
+RESULTS = HERE / "results"
+
+#: Learned baselines: model file -> the ``pump-env train`` arguments that make it. The CNN
+#: trains on the first 400 episodes of the train split (240 000 windows).
+TRAINING = {
+    "cnn-diagnose-v0.pt": ["train", "cnn", "--suite", "diagnose-v0", "--split", "train", "--limit", "400",
+                           "--epochs", "10", "--workers", "2"],
+    "ppo-detect-v0.zip": ["train", "ppo", "--suite", "detect-v0", "--split", "train", "--timesteps", "200000"],
+    "ppo-diagnose-v0.zip": ["train", "ppo", "--suite", "diagnose-v0", "--split", "train",
+                            "--timesteps", "200000"],
+}
+
+#: (suite, agent) rows of the leaderboard, in order.
+ROWS = [
+    ("detect-v0", "never"), ("detect-v0", "threshold"), ("detect-v0", "cusum"),
+    ("detect-v0", "ppo=benchmarks/models/ppo-detect-v0.zip"),
+    ("diagnose-v0", "threshold"), ("diagnose-v0", "cnn=benchmarks/models/cnn-diagnose-v0.pt"),
+    ("diagnose-v0", "ppo=benchmarks/models/ppo-diagnose-v0.zip"),
+    ("maintain-v0", "run-to-failure"), ("maintain-v0", "fixed-interval"), ("maintain-v0", "condition-based"),
+]
+
+
+def _tag(agent: str) -> str:
+    """Short agent name for files and the table: ``ppo=path`` -> ``ppo``."""
+    return agent.split("=", 1)[0]
+
+
+def _evaluate_args(suite: str, agent: str, split: str, out: pathlib.Path) -> list[str]:
+    return ["evaluate", agent, "--suite", suite, "--split", split, "--num-envs", "16", "--json", str(out)]
+
+
+def _command(args: list[str]) -> str:
+    return "pump-env " + " ".join(shlex.quote(a) for a in args)
+
+
+def _result_line(metrics: dict) -> str:
+    """The table's result cell, in the units people read (%, per flight hour, s, h)."""
+    if "detection_rate" in metrics:
+        return (f"detection {100 * metrics['detection_rate']:.0f} %, "
+                f"{metrics['false_alarms_per_flight_hour']:.1f} false alarms/FH "
+                f"({metrics['false_alarms']} in {metrics['episodes']} episodes), "
+                f"median delay {metrics['median_detection_delay_s']:.2f} s")
+    if "accuracy" in metrics:
+        return (f"accuracy {100 * metrics['accuracy']:.0f} %, macro-F1 {metrics['macro_f1']:.2f}, "
+                f"mean time to diagnosis {metrics['mean_time_to_diagnosis_s']:.1f} s")
+    return (f"{metrics['cost_per_flight_hour']:.2f} cost/FH, "
+            f"{metrics['unscheduled_failures_per_1000_fh']:.1f} failures/1000 FH, "
+            f"{metrics['mean_useful_life_thrown_away_h']:.0f} h of life thrown away per replacement")
+
+
+def train_models(retrain: bool = False) -> None:
+    """Train every learned baseline that is missing (or all with ``retrain``)."""
+    MODELS.mkdir(exist_ok=True)
+    for name, args in TRAINING.items():
+        path = MODELS / name
+        if retrain or not path.exists():
+            print(f"$ {_command(args + ['--out', str(path.relative_to(HERE.parent))])}")
+            pump_env(args + ["--out", str(path)])
+
+
+def run(split: str = "test", only: tuple[str, ...] = ()) -> list[str]:
+    """Score every row on ``split``; returns the markdown table's lines."""
+    RESULTS.mkdir(exist_ok=True)
+    lines = ["| suite [hash] | agent | result | command |", "|---|---|---|---|"]
+    for suite, agent in ROWS:
+        if only and suite not in only:
+            continue
+        out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
+        args = _evaluate_args(suite, agent, split, out.relative_to(HERE.parent))
+        digest = get_suite(suite).version_hash()
+        if not (out.exists() and json.loads(out.read_text())["suite_hash"] == digest):
+            print(f"$ {_command(args)}")
+            pump_env(_evaluate_args(suite, agent, split, out))
+        result = json.loads(out.read_text())
+        lines.append(f"| {suite} [{digest}] | {_tag(agent)} | {_result_line(result['metrics'])} | "
+                     f"`{_command(args[:-2])}` |")
+    return lines
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--split", default="test")
+    parser.add_argument("--only", nargs="*", default=(), help="suites to score (default: all)")
+    parser.add_argument("--retrain", action="store_true", help="train the learned baselines again")
+    args = parser.parse_args(argv)
+    train_models(args.retrain)
+    lines = run(args.split, tuple(args.only))
+    table = "\n".join(lines) + "\n"
+    (RESULTS / f"leaderboard-{args.split}.md").write_text(table)
+    print(table)
+
+
+if __name__ == "__main__":
+    main()
