@@ -62,8 +62,9 @@ def train_cnn(dataset, epochs: int = 5, batch_size: int = 256, lr: float = 2e-3,
 
 
 class CnnDiagnoser:
-    """Diagnose-v0 agent: declares the CNN's class once it is ``confidence`` sure for
-    ``persistence`` windows in a row."""
+    """Diagnose-v0 agent: declares the CNN's fault class once it is ``confidence`` sure of
+    it for ``persistence`` windows in a row; it never declares healthy early (monitoring
+    to the end is the healthy call, and a fault may still appear)."""
 
     def __init__(self, checkpoint: str, confidence: float = 0.9, persistence: int = 3):
         ckpt = torch.load(checkpoint, weights_only=True)
@@ -79,5 +80,5 @@ class CnnDiagnoser:
         with torch.no_grad():
             p = torch.softmax(self.model((torch.from_numpy(obs) - self.mean) / self.std), dim=1).numpy()
         cls, conf = p.argmax(axis=1), p.max(axis=1)
-        run = self._runs.update(cls, conf >= self.confidence, info["t"])
+        run = self._runs.update(cls, (conf >= self.confidence) & (cls > 0), info["t"])
         return np.where(run >= self.persistence, cls + 1, 0).astype(np.int64)

@@ -36,15 +36,15 @@ class ThresholdDetector:
 
     ``pressure_band`` [scaled] around 1 for the outlet-pressure mean, ``drain_limit``
     [scaled] for the case drain mean, ``excursion`` [scaled] peak-to-peak outlet pressure,
-    ``persistence`` windows in a row before acting (load transients pass, faults stay),
-    ``healthy_after`` [s]: Diagnose declares healthy once this long has passed quietly.
+    ``persistence`` windows in a row before acting (load transients pass, faults stay).
+    In Diagnose it only ever declares faults: monitoring to the end is its healthy call.
     """
 
     def __init__(self, env_id: str, pressure_band: float = 0.1, drain_limit: float = 1.3,
-                 excursion: float = 0.5, persistence: int = 5, healthy_after: float = 8.0):
+                 excursion: float = 0.5, persistence: int = 5):
         self.diagnose = env_id.endswith("Diagnose-v0")
         self.pressure_band, self.drain_limit = pressure_band, drain_limit
-        self.excursion, self.healthy_after = excursion, healthy_after
+        self.excursion = excursion
         self.persistence = persistence
         self._runs = Persistence()
 
@@ -71,8 +71,7 @@ class ThresholdDetector:
         cls = np.where(self._runs.update(raw, raw > 0, t) >= self.persistence, raw, 0)
         if not self.diagnose:
             return (cls > 0).astype(np.int64)
-        quiet_long = t >= self.healthy_after
-        return np.where(cls > 0, cls + 1, np.where(quiet_long, 1, 0)).astype(np.int64)
+        return np.where(cls > 0, cls + 1, 0).astype(np.int64)
 
 
 class NeverAlarm:

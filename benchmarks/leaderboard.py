@@ -73,23 +73,25 @@ def _result_line(metrics: dict) -> str:
             f"{metrics['mean_useful_life_thrown_away_h']:.0f} h of life thrown away per replacement")
 
 
-def train_models(retrain: bool = False) -> None:
-    """Train every learned baseline that is missing (or all with ``retrain``)."""
-    MODELS.mkdir(exist_ok=True)
-    for name, args in TRAINING.items():
-        path = MODELS / name
-        if retrain or not path.exists():
-            print(f"$ {_command(args + ['--out', str(path.relative_to(HERE.parent))])}")
-            pump_env(args + ["--out", str(path)])
+def train_model(agent: str, retrain: bool = False) -> None:
+    """Train the model a learned agent (``ppo=benchmarks/models/NAME``) names, if missing."""
+    name = pathlib.Path(agent.split("=", 1)[1]).name
+    path = MODELS / name
+    if retrain or not path.exists():
+        MODELS.mkdir(exist_ok=True)
+        print(f"$ {_command(TRAINING[name] + ['--out', str(path.relative_to(HERE.parent))])}")
+        pump_env(TRAINING[name] + ["--out", str(path)])
 
 
-def run(split: str = "test", only: tuple[str, ...] = ()) -> list[str]:
-    """Score every row on ``split``; returns the markdown table's lines."""
+def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False) -> list[str]:
+    """Score every row on ``split`` (training what a row needs first); the table's lines."""
     RESULTS.mkdir(exist_ok=True)
     lines = ["| suite [hash] | agent | result | command |", "|---|---|---|---|"]
     for suite, agent in ROWS:
         if only and suite not in only:
             continue
+        if "=" in agent:
+            train_model(agent, retrain)
         out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
         args = _evaluate_args(suite, agent, split, out.relative_to(HERE.parent))
         digest = get_suite(suite).version_hash()
@@ -108,8 +110,7 @@ def main(argv=None) -> None:
     parser.add_argument("--only", nargs="*", default=(), help="suites to score (default: all)")
     parser.add_argument("--retrain", action="store_true", help="train the learned baselines again")
     args = parser.parse_args(argv)
-    train_models(args.retrain)
-    lines = run(args.split, tuple(args.only))
+    lines = run(args.split, tuple(args.only), args.retrain)
     table = "\n".join(lines) + "\n"
     (RESULTS / f"leaderboard-{args.split}.md").write_text(table)
     print(table)

@@ -9,11 +9,11 @@ physical element it degrades (the seed paper's method).
 """
 
 from .kinds import CLASS_NAMES, KIND_NAMES, PHYSICAL, SENSOR
-from .labels import GROUPS, labels
+from .labels import GROUPS, episode_class, labels
 from .onset import GammaDegradation, PoissonEpisodes
 from .schedules import Episode, FaultEvent, FaultSet
 from .sensor import apply_sensor_fault
 
-__all__ = ["CLASS_NAMES", "KIND_NAMES", "PHYSICAL", "SENSOR", "GROUPS", "labels",
+__all__ = ["CLASS_NAMES", "KIND_NAMES", "PHYSICAL", "SENSOR", "GROUPS", "labels", "episode_class",
            "GammaDegradation", "PoissonEpisodes", "Episode", "FaultEvent", "FaultSet",
            "apply_sensor_fault"]

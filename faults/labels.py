@@ -6,6 +6,8 @@ For each fault group — the physical kinds of :data:`faults.kinds.PHYSICAL` and
 group [s], NaN before it), and one ``fault_class`` (int): 0 healthy, else the lowest
 class label among the active groups (:data:`faults.kinds.CLASS_NAMES`; jamming first).
 A sample at time t is active when start <= t < end for one of the group's intervals.
+:func:`episode_class` is the class a whole episode carries, by the same rule over every
+group active at any time of it (what Diagnose scores a declaration against).
 """
 
 from __future__ import annotations
@@ -51,4 +53,12 @@ def labels(events: list[FaultEvent], t: np.ndarray) -> dict[str, np.ndarray]:
     return {"active": active, "severity": severity, "onset_time": onset, "fault_class": cls}
 
 
-__all__ = ["GROUPS", "CLASS_NAMES", "labels"]
+def episode_class(events: list[FaultEvent], duration: float) -> int:
+    """The class of an episode of ``duration`` [s]: 0 if no fault is active at any time in
+    [0, duration), else the lowest class label among the groups that are."""
+    present = [_GROUP_LABEL[_group(ev)] for ev in events
+               if any(a < min(b, duration) for a, b in ev.intervals())]
+    return min(present, default=0)
+
+
+__all__ = ["GROUPS", "CLASS_NAMES", "labels", "episode_class"]

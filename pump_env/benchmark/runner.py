@@ -14,7 +14,7 @@ import math
 import numpy as np
 from tqdm import tqdm
 
-from faults import CLASS_NAMES, PHYSICAL, GammaDegradation
+from faults import CLASS_NAMES, PHYSICAL, GammaDegradation, episode_class
 
 from ..envs.maintain import FLIGHT_HOURS, MaintainConfig
 from ..scenarios import from_dict
@@ -63,6 +63,11 @@ def load_agent(name: str, env_id: str):
 def _first_onset(record: dict) -> float:
     starts = [a for ev in from_dict(record).fault_events() for a, _ in ev.intervals()]
     return min(starts) if starts else math.nan
+
+
+def _episode_class(record: dict) -> int:
+    scenario = from_dict(record)
+    return episode_class(scenario.fault_events(), scenario.duration)
 
 
 def _useful_life_left(config: MaintainConfig, pump_seed: int, age_h: float) -> float:
@@ -150,9 +155,13 @@ def _score(env_id: str, split, records: list[dict]) -> dict:
         alarm = [r["t"] if r["terminated"] and r["action"] == 1 else math.nan for r in records]
         return metrics.detection_metrics(onset, alarm, [r["t"] for r in records])
     if env_id.endswith("Diagnose-v0"):
-        declared = [r["action"] - 1 if r["terminated"] and r["action"] >= 1 else -1 for r in records]
+        # a declaration ends the episode; monitoring to the end is the healthy call; a solver
+        # failure leaves no declaration
+        declared = [r["action"] - 1 if r["terminated"] and r["action"] >= 1 else -1 if r["terminated"] else 0
+                    for r in records]
         ttd = [r["t"] if d >= 0 else math.nan for r, d in zip(records, declared)]
-        return metrics.diagnosis_metrics([r["fault_class"] for r in records], declared, ttd, len(CLASS_NAMES))
+        truth = [_episode_class(r["scenario"]) for r in records]
+        return metrics.diagnosis_metrics(truth, declared, ttd, len(CLASS_NAMES))
     cfg = split.config
     thrown = []
     for r in records:

@@ -108,7 +108,7 @@ class Episodes:
         first = np.where(lab["fault_active"], b.lab_onset, np.inf).min(axis=1)
         delay = np.where(np.isfinite(first), lab["t"] - first, np.nan)
         at_end = b.at_end()
-        reward, terminated = self.reward_fn(actions, fault_class, delay, at_end)
+        reward, terminated = self.reward_fn(actions, fault_class, b.episode_class, delay, at_end)
         failed = ~b.solver_ok
         terminated = (terminated | failed) & active
         truncated = at_end & ~terminated & active
@@ -265,6 +265,10 @@ class DiagnoseEnv(PumpHealthEnv):
 
     ## Rewards
     Correct declaration +1, wrong −1 (both end the episode); −0.001 per monitoring step.
+    A declaration is judged against the class of the whole episode
+    (:func:`faults.episode_class`): "healthy" is right only when no fault appears in the
+    episode at all, so declaring it before a fault's onset is wrong. Reaching the end
+    without a declaration is the healthy call: +1 if the episode was healthy, −1 if not.
 
     ## Starting State
     As :class:`DetectEnv`.

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from faults import (GROUPS, PHYSICAL, Episode, FaultEvent, FaultSet, GammaDegradation,
-                    PoissonEpisodes, apply_sensor_fault, labels)
+                    PoissonEpisodes, apply_sensor_fault, episode_class, labels)
 
 
 def test_each_kind_modulates_its_own_parameter():
@@ -77,6 +77,19 @@ def test_labels_line_up_with_the_schedule_sample_for_sample():
     assert np.all(cls[(t >= 0.5) & (t < 1.0)] == PHYSICAL["slipper-wear"].label)
     assert np.all(cls[(t >= 1.0) & (t < 1.5)] == PHYSICAL["jamming"].label)  # priority
     assert cls.dtype == np.int64 and lab["severity"].dtype == np.float64
+
+
+def test_episode_class_is_the_highest_priority_fault_of_the_whole_episode():
+    wear = FaultEvent("slipper-wear", onset=0.5, severity=0.4)
+    jam = FaultEvent("jamming", onset=1.0, duration=0.5, severity=0.6)
+    late = FaultEvent("piston-wear", onset=5.0, severity=0.4)
+    assert episode_class([], 3.0) == 0
+    assert episode_class([wear], 3.0) == PHYSICAL["slipper-wear"].label  # healthy at t = 0 all the same
+    assert episode_class([wear, jam], 3.0) == PHYSICAL["jamming"].label  # priority, though the jam ends
+    assert episode_class([late], 3.0) == 0  # starts after the episode
+    assert episode_class([late], 6.0) == PHYSICAL["piston-wear"].label
+    t = np.arange(0, 3.0, 0.001)
+    assert episode_class([wear, jam], 3.0) == labels([wear, jam], t)["fault_class"][labels([wear, jam], t)["fault_class"] > 0].min()
 
 
 def test_sensor_faults_act_on_the_reading():

@@ -176,6 +176,30 @@ def test_sb3_ppo_runs_through_the_adapter(env_id):
     assert actions.shape == (4,)
 
 
+def test_diagnose_judges_a_declaration_against_the_whole_episode():
+    """Declaring healthy before a fault's onset is wrong; monitoring a healthy episode to
+    its end is the healthy call and earns +1."""
+    from faults import CLASS_NAMES
+
+    env = _env("PumpHealth/Diagnose-v0")
+    late_wear = {"base": "rated", "name": "late-wear", "duration": 1.0,
+                 "faults": [{"kind": "slipper-wear", "onset": 0.6, "severity": 0.5}]}
+    env.reset(options={"scenario": late_wear})
+    _, reward, terminated, _, info = env.step(1)  # "healthy" at 0.1 s, true at that moment
+    assert terminated and info["fault_class"] == 0 and reward == -1.0
+    env.reset(options={"scenario": late_wear})
+    _, reward, *_ = env.step(1 + CLASS_NAMES.index("slipper-wear"))
+    assert reward == 1.0
+    env.reset(options={"scenario": {"base": "rated", "name": "quiet", "duration": 1.0}})
+    rewards, truncated = [], False
+    while not truncated:
+        _, reward, terminated, truncated, _ = env.step(0)
+        rewards.append(reward)
+        assert not terminated
+    assert len(rewards) == 9 and rewards[-1] == pytest.approx(1.0 - 0.001)  # reset holds 0.1 s
+    assert all(r == -0.001 for r in rewards[:-1])
+
+
 def test_render_returns_an_image():
     env = gym.make("PumpHealth/Detect-v0", sampler=SamplerConfig(**SHORT), render_mode="rgb_array")
     env.reset(seed=0)
