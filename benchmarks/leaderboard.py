@@ -6,7 +6,8 @@ reproduced by hand. Trained models go to ``benchmarks/models/`` and results (the
 JSON: suite hash, metrics, per-episode records) to ``benchmarks/results/``; both are
 skipped when already there (a result only when its suite hash is today's), so an
 interrupted run resumes. The table is printed and written to
-``benchmarks/results/leaderboard-SPLIT.md``.
+``benchmarks/results/leaderboard-SPLIT.md``; the Diagnose agents' confusion matrices are
+drawn to ``docs/diagnose-confusion-SPLIT.png``.
 
 Usage: ``python benchmarks/leaderboard.py [--split test] [--only SUITE ...] [--retrain]``
 """
@@ -104,6 +105,22 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False) 
     return lines
 
 
+def draw_confusion(split: str) -> None:
+    """The Diagnose rows' confusion matrices, from their results, in one figure."""
+    from faults import CLASS_NAMES
+    from pump_env.plotting import plot_confusion
+
+    matrices = {}
+    for suite, agent in ROWS:
+        out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
+        if suite == "diagnose-v0" and out.exists():
+            matrices[_tag(agent)] = json.loads(out.read_text())["metrics"]["confusion_matrix"]
+    if matrices:
+        plot_confusion(matrices, CLASS_NAMES, HERE.parent / "docs" / f"diagnose-confusion-{split}.png",
+                       title=f"diagnose-v0 [{get_suite('diagnose-v0').version_hash()}], {split} split: "
+                             "episodes by true and declared class")
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--split", default="test")
@@ -111,6 +128,7 @@ def main(argv=None) -> None:
     parser.add_argument("--retrain", action="store_true", help="train the learned baselines again")
     args = parser.parse_args(argv)
     lines = run(args.split, tuple(args.only), args.retrain)
+    draw_confusion(args.split)
     table = "\n".join(lines) + "\n"
     (RESULTS / f"leaderboard-{args.split}.md").write_text(table)
     print(table)

@@ -48,18 +48,13 @@ class Signal:
 
     def __add__(self, other: "Signal") -> "Signal":
         """Sum of two signals (faults that modulate one parameter compose by addition)."""
-        times = sorted(set(self.times) | set(other.times))
-        pts_t, pts_v = [], []
-        for tb in times:
-            left = _left_limit(self, tb) + _left_limit(other, tb)
-            right = float(self(tb)) + float(other(tb))
-            if left != right:
-                pts_t += [tb, tb]
-                pts_v += [left, right]
-            else:
-                pts_t.append(tb)
-                pts_v.append(right)
-        return Signal(tuple(pts_t), tuple(pts_v))
+        times = np.union1d(self.times, other.times)
+        left = _left_limits(self, times) + _left_limits(other, times)
+        right = self(times) + other(times)
+        step = left != right
+        pts_t = np.repeat(times, np.where(step, 2, 1))
+        pts_v = np.column_stack([left, right])[np.column_stack([step, np.ones_like(step)])]
+        return Signal(tuple(pts_t.tolist()), tuple(pts_v.tolist()))
 
     @property
     def low(self) -> float:
@@ -70,12 +65,18 @@ class Signal:
         return float(max(self.values))
 
 
-def _left_limit(sig: Signal, t: float) -> float:
-    times = sig.times
-    for i in range(len(times) - 1):
-        if times[i] == t == times[i + 1]:
-            return float(sig.values[i])
-    return float(sig(t))
+def _left_limits(sig: Signal, t: np.ndarray) -> np.ndarray:
+    """Values just before times ``t``: the first value of a step, else the value itself."""
+    times = np.asarray(sig.times)
+    values = np.asarray(sig.values)
+    j = np.searchsorted(times, t, side="left")  # first breakpoint at or after t
+    hi = np.minimum(j, len(times) - 1)
+    lo = np.maximum(j - 1, 0)
+    t0, t1 = times[lo], times[hi]
+    span = np.where(t1 > t0, t1 - t0, 1.0)
+    inner = values[lo] + (t - t0) / span * (values[hi] - values[lo])
+    out = np.where(t == t1, values[hi], inner)
+    return np.where(j == 0, values[0], np.where(j >= len(times), values[-1], out))
 
 
 def active_spans(t, active) -> list[tuple[float, float]]:

@@ -109,3 +109,27 @@ def render_window(obs: np.ndarray, t_end: float, rate: float, names, windows) ->
     image = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
     plt.close(fig)
     return image
+
+
+def plot_confusion(matrices: dict[str, list[list[int]]], class_names, path, title: str = "") -> None:
+    """Confusion matrices side by side, one per agent (rows true class, columns declared
+    class, last column "none"), each row as a share of its episodes."""
+    fig, axes = plt.subplots(1, len(matrices), figsize=(4.6 * len(matrices), 4.4), squeeze=False)
+    cols = list(class_names) + ["none"]
+    for ax, (agent, matrix) in zip(axes[0], matrices.items()):
+        m = np.asarray(matrix, dtype=float)
+        share = m / np.maximum(m.sum(axis=1, keepdims=True), 1.0)
+        ax.imshow(share, vmin=0.0, vmax=1.0, cmap="Blues")
+        for (r, c), n in np.ndenumerate(m):
+            if n:
+                ax.text(c, r, f"{int(n)}", ha="center", va="center", fontsize=7,
+                        color="white" if share[r, c] > 0.6 else "black")
+        ax.set_xticks(range(len(cols)), cols, rotation=60, ha="right", fontsize=7)
+        ax.set_yticks(range(len(class_names)), class_names, fontsize=7)
+        ax.set_xlabel("declared class")
+        ax.set_title(agent, fontsize=9)
+    axes[0][0].set_ylabel("true class of the episode")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -4,6 +4,10 @@ Agents are objects with ``act(obs, info) -> actions`` over a batch of sub-envs (
 (N, ...) and the vector env's info arrays). They are found by name among the built-in
 baselines (:data:`BASELINES`) or loaded from ``"module:callable"``, a factory called with
 the env id, so a user scores their own agent without editing pump-env.
+
+Diagnose is scored against the class of each whole episode (:func:`faults.episode_class`);
+an episode monitored to its end counts as declared healthy, one ended by a solver
+failure as undeclared (wrong).
 """
 
 from __future__ import annotations

@@ -67,6 +67,31 @@ def test_a_user_agent_loads_from_module_callable(tmp_path, monkeypatch):
     assert set(BASELINES) >= {"threshold", "never", "run-to-failure", "fixed-interval", "condition-based"}
 
 
+def test_declaring_healthy_at_once_earns_only_the_healthy_share(monkeypatch):
+    """Diagnose is scored against each whole episode: "healthy" at 0.1 s (right by the
+    label of that moment) scores exactly as monitoring to the end, the share of healthy
+    episodes, not the near-100 % a label-of-the-moment rule would give."""
+    module = types.ModuleType("my_diagnosers")
+
+    class HealthyAtOnce:
+        def __init__(self, env_id):
+            pass
+
+        def act(self, obs, info):
+            return np.ones(obs.shape[0], dtype=np.int64)
+
+    module.HealthyAtOnce = HealthyAtOnce
+    monkeypatch.setitem(sys.modules, "my_diagnosers", module)
+    at_once = evaluate("my_diagnosers:HealthyAtOnce", "diagnose-v0", "quick", progress=False)
+    to_end = evaluate("never", "diagnose-v0", "quick", progress=False)
+    healthy = [r["fault_class"] == 0 for r in at_once["records"]]
+    assert all(healthy)  # every declaration was right by the label of its moment ...
+    share = sum(at_once["metrics"]["confusion_matrix"][0]) / at_once["episodes"]  # truly healthy
+    assert at_once["metrics"]["accuracy"] == pytest.approx(share) < 0.8  # ... but not by the episode
+    assert to_end["metrics"]["accuracy"] == pytest.approx(share)
+    assert all(r["steps"] == 1 for r in at_once["records"])
+
+
 def test_evaluate_cli_writes_json(tmp_path, capsys):
     out = tmp_path / "m.json"
     assert main(["evaluate", "threshold", "--suite", "detect-v0", "--split", "quick", "--json", str(out)]) == 0
