@@ -3,10 +3,10 @@ split (default ``test``) and writes the table.
 
 Each row runs exactly the ``pump-env`` command printed beside it, so a single row can be
 reproduced by hand. Trained models go to ``benchmarks/models/`` and results (the runner's
-JSON: suite hash, metrics, per-episode records) to ``benchmarks/results/``; both are
+JSON: suite hash, metrics, per-episode records) to ``benchmarks/leaderboard/``; both are
 skipped when already there (a result only when its suite hash is today's), so an
 interrupted run resumes. The table is printed and written to
-``benchmarks/results/leaderboard-SPLIT.md``; the Diagnose agents' confusion matrices are
+``benchmarks/leaderboard/leaderboard-SPLIT.md``; the Diagnose agents' confusion matrices are
 drawn to ``docs/diagnose-confusion-SPLIT.png``.
 
 Usage: ``python benchmarks/leaderboard.py [--split test] [--only SUITE ...] [--retrain]``
@@ -24,7 +24,7 @@ from pump_env.cli import main as pump_env
 
 HERE = pathlib.Path(__file__).parent
 MODELS = HERE / "models"
-RESULTS = HERE / "results"
+RESULTS = HERE / "leaderboard"
 
 #: Learned baselines: model file -> the ``pump-env train`` arguments that make it. The CNN
 #: trains on the first 400 episodes of the train split (240 000 windows).
@@ -37,8 +37,9 @@ TRAINING = {
 }
 
 #: (suite, agent) rows of the leaderboard, in order.
+#: (``never``, the floor, is left out: 0 detections and 0 false alarms by construction.)
 ROWS = [
-    ("detect-v0", "never"), ("detect-v0", "threshold"), ("detect-v0", "cusum"),
+    ("detect-v0", "threshold"), ("detect-v0", "cusum"),
     ("detect-v0", "ppo=benchmarks/models/ppo-detect-v0.zip"),
     ("diagnose-v0", "threshold"), ("diagnose-v0", "cnn=benchmarks/models/cnn-diagnose-v0.pt"),
     ("diagnose-v0", "ppo=benchmarks/models/ppo-diagnose-v0.zip"),
