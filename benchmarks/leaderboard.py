@@ -27,13 +27,15 @@ MODELS = HERE / "models"
 RESULTS = HERE / "leaderboard"
 
 #: Learned baselines: model file -> the ``pump-env train`` arguments that make it. The CNN
-#: trains on the first 400 episodes of the train split (240 000 windows).
+#: trains on the first 400 episodes of the train split (240 000 windows). Diagnose PPO gets
+#: fewer steps: its first policies declare at once, so its episodes are one step long and
+#: the steps cost resets (about 70 steps/s against 700 for Detect).
 TRAINING = {
     "cnn-diagnose-v0.pt": ["train", "cnn", "--suite", "diagnose-v0", "--split", "train", "--limit", "400",
                            "--epochs", "10", "--workers", "2"],
     "ppo-detect-v0.zip": ["train", "ppo", "--suite", "detect-v0", "--split", "train", "--timesteps", "200000"],
     "ppo-diagnose-v0.zip": ["train", "ppo", "--suite", "diagnose-v0", "--split", "train",
-                            "--timesteps", "200000"],
+                            "--timesteps", "50000"],
 }
 
 #: (suite, agent) rows of the leaderboard, in order.
