@@ -124,6 +124,58 @@ def draw_confusion(split: str) -> None:
                              "episodes by true and declared class")
 
 
+def episode_scenarios(suite_name: str, split_name: str) -> list[dict]:
+    """Every episode's scenario record, drawn by resetting the split's env on its seeds."""
+    from pump_env.benchmark.runner import make_vector_env
+
+    suite = get_suite(suite_name)
+    split = suite.split(split_name)
+    venv = make_vector_env(suite, split, split.count)
+    _, info = venv.reset(seed=list(split.seeds))
+    return list(info["scenario"])
+
+
+def _kind(scenario: dict) -> str:
+    kinds = sorted({f["kind"].split("-")[0] if f["kind"].startswith("sensor") else f["kind"]
+                    for f in scenario["faults"]})
+    return "+".join(kinds) or "healthy"
+
+
+def by_kind(split: str) -> list[str]:
+    """Per fault kind and agent: Detect's share of episodes detected (healthy: share with a
+    false alarm) and Diagnose's share declared right; a markdown table's lines."""
+    from pump_env.benchmark.runner import episode_class_of, first_onset
+
+    columns, cells, kinds = [], {}, set()
+    for suite in ("detect-v0", "diagnose-v0"):
+        scenarios = None
+        for s, agent in ROWS:
+            out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
+            if s != suite or not out.exists():
+                continue
+            scenarios = scenarios or episode_scenarios(suite, split)
+            column = f"{suite.split('-')[0]} {_tag(agent)}"
+            columns.append(column)
+            for rec, sc in zip(json.loads(out.read_text())["records"], scenarios):
+                kind = _kind(sc)
+                kinds.add(kind)
+                if suite == "detect-v0":
+                    alarm = rec["terminated"] and rec["action"] == 1
+                    onset = first_onset(sc)
+                    hit = alarm and (rec["t"] >= onset if onset == onset else True)
+                else:
+                    declared = rec["action"] - 1 if rec["terminated"] else 0
+                    hit = declared == episode_class_of(sc)
+                cells.setdefault((kind, column), []).append(hit)
+    lines = ["| fault in the episode (episodes) | " + " | ".join(columns) + " |",
+             "|---" * (len(columns) + 1) + "|"]
+    for kind in sorted(kinds, key=lambda k: (k != "healthy", k)):
+        row = [f"{100 * sum(v) / len(v):.0f} %" if (v := cells.get((kind, c))) else "-" for c in columns]
+        count = max(len(cells.get((kind, c), [])) for c in columns)
+        lines.append(f"| {kind} ({count}) | " + " | ".join(row) + " |")
+    return lines
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--split", default="test")
@@ -132,6 +184,8 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     lines = run(args.split, tuple(args.only), args.retrain)
     draw_confusion(args.split)
+    lines += ["", "Per fault kind: Detect, share of episodes alarmed after the onset (healthy row: share "
+              "with a false alarm); Diagnose, share declared right.", ""] + by_kind(args.split)
     table = "\n".join(lines) + "\n"
     (RESULTS / f"leaderboard-{args.split}.md").write_text(table)
     print(table)

@@ -64,12 +64,14 @@ def load_agent(name: str, env_id: str):
     return factory(env_id)
 
 
-def _first_onset(record: dict) -> float:
+def first_onset(record: dict) -> float:
+    """The first fault onset [s] of a scenario record (NaN if healthy)."""
     starts = [a for ev in from_dict(record).fault_events() for a, _ in ev.intervals()]
     return min(starts) if starts else math.nan
 
 
-def _episode_class(record: dict) -> int:
+def episode_class_of(record: dict) -> int:
+    """The class of the whole episode of a scenario record (:func:`faults.episode_class`)."""
     scenario = from_dict(record)
     return episode_class(scenario.fault_events(), scenario.duration)
 
@@ -155,7 +157,7 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
 
 def _score(env_id: str, split, records: list[dict]) -> dict:
     if env_id.endswith("Detect-v0"):
-        onset = [_first_onset(r["scenario"]) for r in records]
+        onset = [first_onset(r["scenario"]) for r in records]
         alarm = [r["t"] if r["terminated"] and r["action"] == 1 else math.nan for r in records]
         return metrics.detection_metrics(onset, alarm, [r["t"] for r in records])
     if env_id.endswith("Diagnose-v0"):
@@ -164,7 +166,7 @@ def _score(env_id: str, split, records: list[dict]) -> dict:
         declared = [r["action"] - 1 if r["terminated"] and r["action"] >= 1 else -1 if r["terminated"] else 0
                     for r in records]
         ttd = [r["t"] if d >= 0 else math.nan for r, d in zip(records, declared)]
-        truth = [_episode_class(r["scenario"]) for r in records]
+        truth = [episode_class_of(r["scenario"]) for r in records]
         return metrics.diagnosis_metrics(truth, declared, ttd, len(CLASS_NAMES))
     cfg = split.config
     thrown = []

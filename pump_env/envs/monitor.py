@@ -13,6 +13,7 @@ from faults import GROUPS
 
 from ..sampler import SamplerConfig
 from ..scenarios import Scenario, from_dict, load
+from ..scenarios.schema import SensorSpec
 from ..sensors import DEFAULT_CHANNELS, SensorSuite, decimate
 from . import tasks
 from .core import PumpBatch, row_info
@@ -76,8 +77,8 @@ class Episodes:
         else:
             scenario = resolve_scenario(scenario)
         mine = {"channels": list(self.sensors.names), "sample_rate": self.sample_rate}
-        if scenario.sensors is None:
-            scenario = from_dict({**scenario.model_dump(exclude={"sensors"}), "sensors": mine})
+        if scenario.sensors is None:  # the rest is validated already: no second validation
+            scenario = scenario.model_copy(update={"sensors": SensorSpec(**mine)})
         elif scenario.sensors.model_dump() != mine:
             raise ValueError(f"scenario {scenario.name!r} was recorded with sensors "
                              f"{scenario.sensors.model_dump()}; this environment reads {mine}")
