@@ -87,7 +87,7 @@ def test_declaring_healthy_at_once_earns_only_the_healthy_share(monkeypatch):
     healthy = [r["fault_class"] == 0 for r in at_once["records"]]
     assert all(healthy)  # every declaration was right by the label of its moment ...
     share = sum(at_once["metrics"]["confusion_matrix"][0]) / at_once["episodes"]  # truly healthy
-    assert at_once["metrics"]["accuracy"] == pytest.approx(share) < 0.8  # ... but not by the episode
+    assert at_once["metrics"]["accuracy"] == pytest.approx(share) and share < 0.8  # ... not by the episode
     assert to_end["metrics"]["accuracy"] == pytest.approx(share)
     assert all(r["steps"] == 1 for r in at_once["records"])
 
