@@ -9,7 +9,8 @@ interrupted run resumes. The table is printed and written to
 ``benchmarks/leaderboard/leaderboard-SPLIT.md``; the Diagnose agents' confusion matrices are
 drawn to ``docs/diagnose-confusion-SPLIT.png``.
 
-Usage: ``python benchmarks/leaderboard.py [--split test] [--only SUITE ...] [--retrain]``
+Usage: ``python benchmarks/leaderboard.py [--split test] [--only SUITE ...] [--retrain]
+[--table-only]`` (``--table-only``: format the results already there, run nothing).
 """
 
 from __future__ import annotations
@@ -87,19 +88,25 @@ def train_model(agent: str, retrain: bool = False) -> None:
         pump_env(TRAINING[name] + ["--out", str(path)])
 
 
-def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False) -> list[str]:
-    """Score every row on ``split`` (training what a row needs first); the table's lines."""
+def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
+        table_only: bool = False) -> list[str]:
+    """Score every row on ``split`` (training what a row needs first); the table's lines.
+    With ``table_only`` nothing runs and rows without a result are left out."""
     RESULTS.mkdir(exist_ok=True)
     lines = ["| suite [hash] | agent | result | command |", "|---|---|---|---|"]
     for suite, agent in ROWS:
         if only and suite not in only:
             continue
-        if "=" in agent:
-            train_model(agent, retrain)
         out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
         args = _evaluate_args(suite, agent, split, out.relative_to(HERE.parent))
         digest = get_suite(suite).version_hash()
-        if not (out.exists() and json.loads(out.read_text())["suite_hash"] == digest):
+        fresh = out.exists() and json.loads(out.read_text())["suite_hash"] == digest
+        if table_only and not fresh:
+            print(f"no {split} result for {agent} on {suite}: run {_command(args)}")
+            continue
+        if "=" in agent and not table_only:
+            train_model(agent, retrain)
+        if not fresh:
             print(f"$ {_command(args)}")
             pump_env(_evaluate_args(suite, agent, split, out))
         result = json.loads(out.read_text())
@@ -167,6 +174,8 @@ def by_kind(split: str) -> list[str]:
                     declared = rec["action"] - 1 if rec["terminated"] else 0
                     hit = declared == episode_class_of(sc)
                 cells.setdefault((kind, column), []).append(hit)
+    if not columns:
+        return []
     lines = ["| fault in the episode (episodes) | " + " | ".join(columns) + " |",
              "|---" * (len(columns) + 1) + "|"]
     for kind in sorted(kinds, key=lambda k: (k != "healthy", k)):
@@ -181,11 +190,14 @@ def main(argv=None) -> None:
     parser.add_argument("--split", default="test")
     parser.add_argument("--only", nargs="*", default=(), help="suites to score (default: all)")
     parser.add_argument("--retrain", action="store_true", help="train the learned baselines again")
+    parser.add_argument("--table-only", action="store_true", help="format existing results, run nothing")
     args = parser.parse_args(argv)
-    lines = run(args.split, tuple(args.only), args.retrain)
+    lines = run(args.split, tuple(args.only), args.retrain, args.table_only)
     draw_confusion(args.split)
-    lines += ["", "Per fault kind: Detect, share of episodes alarmed after the onset (healthy row: share "
-              "with a false alarm); Diagnose, share declared right.", ""] + by_kind(args.split)
+    kinds = by_kind(args.split)
+    if kinds:
+        lines += ["", "Per fault kind: Detect, share of episodes alarmed after the onset (healthy row: "
+                  "share with a false alarm); Diagnose, share declared right.", ""] + kinds
     table = "\n".join(lines) + "\n"
     (RESULTS / f"leaderboard-{args.split}.md").write_text(table)
     print(table)

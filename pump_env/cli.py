@@ -249,6 +249,8 @@ def cmd_demo(args) -> int:
             result = evaluate(agent, suite_name, "quick", progress=False)
             print(f"  {suite_name} [{suite(suite_name).version_hash()}] {agent:16s} "
                   f"{_metrics_line(result['metrics'])}")
+        print("Test-split scores of every baseline, learned ones included: the README's leaderboard "
+              "(python benchmarks/leaderboard.py reproduces it).")
     return 0
 
 
