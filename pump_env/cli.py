@@ -294,7 +294,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="hdf5: labelled windows in FILE.h5; minari: episodes as a Minari dataset "
                         "pump-env/SUITE-SPLIT-AGENT-v0 in the Minari datasets folder --out")
     p.add_argument("--out", required=True, metavar="FILE.h5|DIR",
-                   help="output file (hdf5) or an existing Minari datasets folder (minari); written atomically")
+                   help="output file (hdf5) or a Minari datasets folder (minari); written atomically")
     p.add_argument("--agent", default=None, help="minari: behaviour policy, any agent of `pump-env evaluate` "
                                                  "(default: never for Detect/Diagnose, run-to-failure for Maintain)")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default: %(default)s)")

@@ -11,7 +11,7 @@ the reset). Each episode's seed and scenario go in its metadata (``seed``,
 replays it; the dataset's env spec carries the split's sampler, so
 ``dataset.recover_environment()`` builds the env that drew the episodes.
 
-``root`` is a Minari datasets folder: load with ``MINARI_DATASETS_PATH=root`` and
+``root`` is a Minari datasets folder (made if missing): load with ``MINARI_DATASETS_PATH=root`` and
 ``minari.load_dataset(dataset_id)``. The dataset is built in a hidden folder beside its
 final place and moved there only when complete; an existing dataset is never touched.
 """
@@ -117,8 +117,8 @@ def record_minari(suite_name: str, split_name: str, root, agent_name: str | None
     if limit is not None and not 1 <= limit <= split.count:
         raise ValueError(f"limit must be in 1 .. {split.count} (episodes in {suite_name}/{split_name})")
     root = pathlib.Path(root)
-    if not root.is_dir():
-        raise ValueError(f"Minari datasets folder {root} does not exist")
+    if not root.parent.is_dir():
+        raise ValueError(f"the folder holding {root} does not exist")
     ident = dataset_id(suite_name, split_name, agent_name)
     final = root / ident
     if final.exists():
@@ -130,6 +130,7 @@ def record_minari(suite_name: str, split_name: str, root, agent_name: str | None
     with tqdm(total=len(seeds), desc=f"recording {agent_name} on {suite_name}/{split_name}",
               unit="episode", disable=not progress) as bar:
         drive(venv, agent, seeds, episodes.on_reset, episodes.on_step, bar)
+    root.mkdir(exist_ok=True)
     staging = root / f".{ident.replace('/', '_')}.partial"
     shutil.rmtree(staging, ignore_errors=True)
     staging.mkdir()

@@ -70,4 +70,6 @@ def test_cli_minari_maintain_and_refusals(tmp_path, monkeypatch, capsys):
         main(["dataset", "maintain-v0", "--format", "minari", "--out", str(tmp_path), "--limit", "9"])
     with pytest.raises(SystemExit, match="--workers applies to --format hdf5"):
         main(["dataset", "detect-v0", "--format", "minari", "--out", str(tmp_path), "--workers", "2"])
+    with pytest.raises(SystemExit, match="does not exist"):
+        main(["dataset", "maintain-v0", "--format", "minari", "--out", str(tmp_path / "no" / "such")])
     assert sorted(p.name for p in tmp_path.rglob("*")) == before  # nothing written or removed
