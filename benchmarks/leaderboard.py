@@ -5,7 +5,8 @@ Each row runs exactly the ``pump-env`` command printed beside it, so a single ro
 reproduced by hand. Trained models go to ``benchmarks/models/`` and results (the runner's
 JSON: suite hash, metrics, per-episode records) to ``benchmarks/leaderboard/``; both are
 skipped when already there (a result only when its suite hash is today's), so an
-interrupted run resumes. The table is printed and written to
+interrupted run resumes. The table is printed, written to the README between its
+``<!-- leaderboard:SPLIT -->`` and ``<!-- /leaderboard:SPLIT -->`` markers (if there) and to
 ``benchmarks/leaderboard/leaderboard-SPLIT.md``; the Diagnose agents' confusion matrices are
 drawn to ``docs/diagnose-confusion-SPLIT.png``.
 
@@ -66,10 +67,11 @@ def _command(args: list[str]) -> str:
 def _result_line(metrics: dict) -> str:
     """The table's result cell, in the units people read (%, per flight hour, s, h)."""
     if "detection_rate" in metrics:
+        delay = metrics["median_detection_delay_s"]
         return (f"detection {100 * metrics['detection_rate']:.0f} %, "
                 f"{metrics['false_alarms_per_flight_hour']:.1f} false alarms/FH "
                 f"({metrics['false_alarms']} in {metrics['episodes']} episodes), "
-                f"median delay {metrics['median_detection_delay_s']:.2f} s")
+                + (f"median delay {delay:.2f} s" if delay == delay else "no detection"))
     if "accuracy" in metrics:
         return (f"accuracy {100 * metrics['accuracy']:.0f} %, macro-F1 {metrics['macro_f1']:.2f}, "
                 f"mean time to diagnosis {metrics['mean_time_to_diagnosis_s']:.1f} s")
@@ -200,6 +202,12 @@ def main(argv=None) -> None:
                   "share with a false alarm); Diagnose, share declared right.", ""] + kinds
     table = "\n".join(lines) + "\n"
     (RESULTS / f"leaderboard-{args.split}.md").write_text(table)
+    readme = HERE.parent / "README.md"
+    start, end = f"<!-- leaderboard:{args.split} -->\n", f"<!-- /leaderboard:{args.split} -->"
+    text = readme.read_text()
+    if start in text and end in text:
+        head, rest = text.split(start, 1)
+        readme.write_text(head + start + table + end + rest.split(end, 1)[1])
     print(table)
 
 

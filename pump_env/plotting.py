@@ -114,7 +114,7 @@ def render_window(obs: np.ndarray, t_end: float, rate: float, names, windows) ->
 def plot_confusion(matrices: dict[str, list[list[int]]], class_names, path, title: str = "") -> None:
     """Confusion matrices side by side, one per agent (rows true class, columns declared
     class, last column "none"), each row as a share of its episodes."""
-    fig, axes = plt.subplots(1, len(matrices), figsize=(4.6 * len(matrices), 4.4), squeeze=False)
+    fig, axes = plt.subplots(1, len(matrices), figsize=(4.6 * len(matrices), 4.9), squeeze=False)
     cols = list(class_names) + ["none"]
     for ax, (agent, matrix) in zip(axes[0], matrices.items()):
         m = np.asarray(matrix, dtype=float)
