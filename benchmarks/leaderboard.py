@@ -75,9 +75,10 @@ def _result_line(metrics: dict) -> str:
     if "accuracy" in metrics:
         return (f"accuracy {100 * metrics['accuracy']:.0f} %, macro-F1 {metrics['macro_f1']:.2f}, "
                 f"mean time to diagnosis {metrics['mean_time_to_diagnosis_s']:.1f} s")
-    return (f"{metrics['cost_per_flight_hour']:.2f} cost/FH, "
-            f"{metrics['unscheduled_failures_per_1000_fh']:.1f} failures/1000 FH, "
-            f"{metrics['mean_useful_life_thrown_away_h']:.0f} h of life thrown away per replacement")
+    return (f"{metrics['cost_per_flight_hour']:.3f} cost/FH, "
+            f"{metrics['unscheduled_failures_per_1000_fh']:.2f} failures/1000 FH, "
+            + (f"{metrics['replacements']} replacements, {metrics['mean_useful_life_thrown_away_h']:.0f} h "
+               "of life thrown away each" if metrics["replacements"] else "no replacement"))
 
 
 def train_model(agent: str, retrain: bool = False) -> None:
