@@ -265,8 +265,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("evaluate", help="score an agent on a benchmark suite split (metrics as JSON)")
-    p.add_argument("agent", help="a built-in baseline (threshold, never, run-to-failure, "
-                                 "fixed-interval, condition-based) or module:callable")
+    p.add_argument("agent", help="a built-in baseline (threshold, cusum, never, run-to-failure, "
+                                 "fixed-interval, condition-based), cnn=MODEL.pt, ppo=MODEL.zip, "
+                                 "or module:callable")
     p.add_argument("--suite", required=True, help="detect-v0, diagnose-v0 or maintain-v0")
     p.add_argument("--split", default="quick", help="train, val, test or quick (default: %(default)s)")
     p.add_argument("--num-envs", type=int, default=8, help="sub-envs stepped together (default: %(default)s)")
