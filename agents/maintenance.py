@@ -8,18 +8,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from .detectors import NeverAlarm
+
 Q_CASE = 2
 STEADY = slice(30, 50)
 
 
-class RunToFailure:
-    """Never inspects or replaces."""
-
-    def __init__(self, env_id: str):
-        pass
-
-    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
-        return np.zeros(obs.shape[0], dtype=np.int64)
+class RunToFailure(NeverAlarm):
+    """Never inspects or replaces: action 0 every flight, as :class:`NeverAlarm`."""
 
 
 class FixedInterval:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import pathlib
 import shlex
 
@@ -171,8 +172,8 @@ def by_kind(split: str) -> list[str]:
                 kinds.add(kind)
                 if suite == "detect-v0":
                     alarm = rec["terminated"] and rec["action"] == 1
-                    onset = first_onset(sc)
-                    hit = alarm and (rec["t"] >= onset if onset == onset else True)
+                    onset = first_onset(sc)  # NaN in a healthy episode: any alarm is false
+                    hit = alarm and (math.isnan(onset) or rec["t"] >= onset)
                 else:
                     declared = rec["action"] - 1 if rec["terminated"] else 0
                     hit = declared == episode_class_of(sc)
