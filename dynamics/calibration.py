@@ -5,8 +5,8 @@ delivered, 0.63 L/min case drain. Three defaults are not measured but set so the
 meets it at steady state, with every other default fixed:
 
 * ``compensator.spring.preload`` -> 160 bar discharge pressure at the rated opening;
-* ``leakage.valve_plate.film`` -> 0.63 L/min case drain (pump-model.md: "calibrated");
-* ``case.drain.resistance`` -> 2 bar case pressure (pump-model.md, guess).
+* ``leakage.valve_plate.film`` -> 0.63 L/min case drain;
+* ``case.drain.filter.permeance`` -> 2 bar case pressure at the rated case drain.
 
 Run ``python -m dynamics.calibration`` to recompute them after changing another default,
 and copy the printed values into the blocks' parameter tables.
@@ -17,14 +17,14 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import fsolve
 
-from .layout import INPUT_NAMES, INPUT_SPECS, PARAMETER_NAMES, default_parameters
+from .layout import G, INPUT_NAMES, INPUT_SPECS, N_SIGNALS, PARAMETER_NAMES, S, default_parameters
+from .model import evaluate
 from .simulator import Case, steady_states, tolerances
-from .layout import S
 
 RATED_PRESSURE = 160.0e5  # Pa
 RATED_CASE_DRAIN = 0.63e-3 / 60.0  # m^3/s
 RATED_CASE_PRESSURE = 2.0e5  # Pa
-CALIBRATED = ("compensator.spring.preload", "leakage.valve_plate.film", "case.drain.resistance")
+CALIBRATED = ("compensator.spring.preload", "leakage.valve_plate.film", "case.drain.filter.permeance")
 
 
 def rated_steady_state(params: np.ndarray) -> np.ndarray:
@@ -35,7 +35,10 @@ def rated_steady_state(params: np.ndarray) -> np.ndarray:
 
 
 def _case_drain(y: np.ndarray, params: np.ndarray) -> float:
-    return y[S.case_pressure] / params[PARAMETER_NAMES.index("case.drain.resistance")]
+    u0 = np.array([Case(duration=1.0).channel_signals()[c](0.0) for c in range(len(INPUT_NAMES))])
+    sig = np.empty(N_SIGNALS)
+    evaluate(y, params, u0, np.empty(y.size), sig)
+    return sig[G.q_case]
 
 
 def calibrate() -> dict[str, float]:

@@ -1,38 +1,71 @@
-"""Fluid block: density, viscosity and effective bulk modulus of the hydraulic oil.
+"""Fluid block: density, viscosity and effective bulk modulus of the hydraulic oil, with
+the oil temperature as an input.
 
-Defaults are MIL-PRF-83282 (the synthetic hydrocarbon of military aircraft hydraulics) at
-60 °C: 813 kg/m³ and 8.2 cSt, so μ = ρ·ν = 6.65 mPa·s (pump-model.md). The effective
-bulk modulus mixes the liquid with entrained air that compresses polytropically, the
-usual two-phase model (see Gholizadeh, Burton & Schoenau, *Fluid bulk modulus: a
-literature survey*, Int. J. Fluid Power 12(3), 2011): the air volume per unit liquid
-volume is r = a₀/(1−a₀)·(p_atm/p_abs)^(1/n), and the mixture compliance is
-1/E = (1/(1+r))/E_liquid + (r/(1+r))/(n·p_abs). Low absolute pressure makes the mixture
-very soft, which keeps node pressures from crossing the vapour pressure, used as floor.
+The oil is MIL-PRF-83282, the synthetic hydrocarbon (PAO) of military aircraft hydraulics.
+
+* **Viscosity** follows Walther's equation, the form of ASTM D341 (*Standard Practice for
+  Viscosity-Temperature Equations for Liquid Petroleum or Hydrocarbon Products*):
+  log₁₀ log₁₀(ν + 0.7) = A − B·log₁₀ T, with ν in mm²/s (cSt) and T in kelvin. A and B
+  are fitted through two points, typical of qualified fluids: 14.5 mm²/s at 40 °C and
+  3.6 mm²/s at 100 °C (MIL-PRF-83282D, table I, requires at least 14.0 and 3.45, and at
+  most 2200 at −40 °C). The fit gives 8.18 mm²/s at 60 °C, the default operating
+  temperature, and about 2400 mm²/s at −40 °C: below 0 °C it is an extrapolation that
+  slightly overstates the specification's cold limit.
+* **Density** falls linearly with temperature, ρ = ρ₆₀·(1 − α·(T − 60 °C)), from
+  813 kg/m³ at 60 °C with the cubic expansion coefficient α ≈ 7e-4 1/K typical of
+  hydrocarbon hydraulic fluids (about 0.07 %/°C).
+* **Bulk modulus**: the liquid's modulus is held at its 60 °C value (no temperature law
+  is used: none with a source for this fluid is in hand); the effective modulus mixes the
+  liquid with entrained air that compresses polytropically, the usual two-phase model
+  (Gholizadeh, Burton & Schoenau, *Fluid bulk modulus: a literature survey*, Int. J.
+  Fluid Power 12(3), 2011): the air volume per unit liquid volume is
+  r = a₀/(1−a₀)·(p_atm/p_abs)^(1/n), and the mixture compliance is
+  1/E = (1/(1+r))/E_liquid + (r/(1+r))/(n·p_abs). Low absolute pressure makes the mixture
+  very soft, which keeps node pressures from crossing the vapour pressure, used as floor.
+
+The temperature arrives as the input channel ``fluid.temperature`` [°C] (the scenario's
+``oil_temperature`` signal); every viscous law of the model (leakage gaps, laminar
+orifice branches, metering lands, spool film, drain filter) reads μ = ρ·ν at that
+temperature.
 """
 
 from __future__ import annotations
 
+import math
+
 from ._jit import jit
 from .bondgraph import Block, Domain, Parameter, Port
 
+#: Default oil temperature [°C] and the range a scenario may set.
+DEFAULT_TEMPERATURE = 60.0
+TEMPERATURE_RANGE = (-40.0, 135.0)
+_KELVIN = 273.15
+_T40, _T100 = 40.0 + _KELVIN, 100.0 + _KELVIN
+
 
 def block(name: str = "fluid") -> Block:
-    """The fluid block: a parameter source for every hydraulic block (no ports)."""
+    """The fluid block: a parameter source for every hydraulic block."""
     return Block(
         name=name,
         kind="Fluid",
-        content="fluid properties: density, viscosity, bulk modulus with entrained air",
-        ports=(Port("properties", Domain.SIGNAL, "property source read by every hydraulic block"),),
+        content="fluid properties vs temperature: density, viscosity (Walther), bulk "
+                "modulus with entrained air",
+        ports=(Port("properties", Domain.SIGNAL, "property source read by every hydraulic block"),
+               Port("temperature", Domain.SIGNAL, "oil temperature [degC] (input fluid.temperature)")),
         spare_ports=("properties",),
         parameters=(
             Parameter("density", 813.0, "kg/m^3", 600.0, 1100.0,
-                      "MIL-PRF-83282 at 60 degC (pump-model.md)"),
-            Parameter("viscosity", 6.65e-3, "Pa s", 1e-4, 1.0,
-                      "8.2 cSt x 813 kg/m^3, MIL-PRF-83282 at 60 degC"),
+                      "density at 60 degC, MIL-PRF-83282 typical"),
+            Parameter("expansion", 7.0e-4, "1/K", 0.0, 2e-3,
+                      "cubic thermal expansion coefficient (typical of hydrocarbon fluids)"),
+            Parameter("viscosity_40", 14.5e-6, "m^2/s", 1e-6, 1e-3,
+                      "kinematic viscosity at 40 degC, 14.5 cSt (MIL-PRF-83282D: >= 14.0)"),
+            Parameter("viscosity_100", 3.6e-6, "m^2/s", 5e-7, 1e-4,
+                      "kinematic viscosity at 100 degC, 3.6 cSt (MIL-PRF-83282D: >= 3.45)"),
             Parameter("bulk_modulus", 1.5e9, "Pa", 2e8, 3e9,
-                      "liquid (air-free) tangent modulus, pump-model.md"),
+                      "liquid (air-free) tangent modulus at 60 degC, held at all temperatures"),
             Parameter("air_fraction", 0.005, "1", 0.0, 0.2,
-                      "entrained air volume fraction at atmospheric pressure (guess, pump-model.md)"),
+                      "entrained air volume fraction at atmospheric pressure (guess)"),
             Parameter("polytropic_index", 1.4, "1", 1.0, 1.4,
                       "air compression law: 1 isothermal, 1.4 adiabatic (fast transients)"),
             Parameter("atmospheric_pressure", 101325.0, "Pa", 5e4, 1.2e5,
@@ -41,6 +74,29 @@ def block(name: str = "fluid") -> Block:
                       "absolute floor used in the air law (order of the oil's vapour pressure)"),
         ),
     )
+
+
+@jit
+def _walther(nu):
+    """log₁₀ log₁₀(ν + 0.7) of a kinematic viscosity ν [m²/s]."""
+    return math.log10(math.log10(nu * 1e6 + 0.7))
+
+
+@jit
+def kinematic_viscosity(temperature_c: float, nu_40: float, nu_100: float) -> float:
+    """Kinematic viscosity [m²/s] at ``temperature_c`` [°C] by Walther's equation through
+    ``nu_40`` at 40 °C and ``nu_100`` at 100 °C [m²/s]."""
+    z40 = _walther(nu_40)
+    z100 = _walther(nu_100)
+    slope = (z40 - z100) / (math.log10(_T100) - math.log10(_T40))
+    z = z40 - slope * (math.log10(temperature_c + _KELVIN) - math.log10(_T40))
+    return (10.0 ** (10.0 ** z) - 0.7) * 1e-6
+
+
+@jit
+def density(temperature_c: float, rho_60: float, expansion: float) -> float:
+    """Density [kg/m³] at ``temperature_c`` [°C]."""
+    return rho_60 * (1.0 - expansion * (temperature_c - 60.0))
 
 
 @jit

@@ -4,8 +4,8 @@ Every parameter, state, input channel and output signal gets a fixed index. The 
 tables are namedtuples (``P``, ``S``, ``U``, ``G``) whose field names are the dotted names
 with dots replaced by underscores; numba reads them as compile-time constants.
 
-Input channels are time signals: ``load_circuit.opening`` [1] and ``shaft.speed`` [rad/s]
-carry absolute values; every modulable parameter has a channel carrying an amount *added*
+Input channels are time signals: ``load_circuit.opening`` [1], ``shaft.speed`` [rad/s]
+and ``fluid.temperature`` [°C] carry absolute values; every modulable parameter has a channel carrying an amount *added*
 to that parameter (the paper's modulated elements), 0 when unmodulated.
 """
 
@@ -16,6 +16,7 @@ from collections import namedtuple
 import numpy as np
 
 from .blocks.shaft import RATED_SPEED
+from .fluid import DEFAULT_TEMPERATURE, TEMPERATURE_RANGE
 from .pump import build_pump
 
 PUMP = build_pump()
@@ -31,6 +32,8 @@ MODULATED = tuple(name for name, spec in PARAMETERS if spec.modulable)
 INPUT_SPECS = {
     "load_circuit.opening": ("1", 0.0, 1.0, 1.0, "loading valve opening, 0 closed .. 1 open"),
     "shaft.speed": ("rad/s", 0.0, 1500.0, RATED_SPEED, "shaft speed (rated 4600 rpm)"),
+    "fluid.temperature": ("degC", *TEMPERATURE_RANGE, DEFAULT_TEMPERATURE,
+                          "oil temperature (sets viscosity and density)"),
 }
 INPUT_NAMES = tuple(INPUT_SPECS) + MODULATED
 
@@ -49,6 +52,7 @@ SIGNAL_SPECS = {
     "q_case": ("m^3/s", "case drain flow to the reservoir"),
     "torque": ("N m", "shaft torque"),
     "load_opening": ("1", "loading valve opening"),
+    "oil_temperature": ("degC", "oil temperature"),
     "p_annulus": ("Pa", "compensator annular chamber pressure"),
     "swash_rate": ("rad/s", "swashplate tilt rate"),
     "q_geometric": ("m^3/s", "geometric flow of the piston bank"),
@@ -58,7 +62,9 @@ SIGNAL_SPECS = {
     "q_pilot": ("m^3/s", "compensator supply-edge flow taken from the outlet"),
     "q_return": ("m^3/s", "compensator return-edge flow into the case"),
     "spool_friction": ("N", "friction force on the spool"),
-    "breakaway_force": ("N", "effective spool breakaway force (with modulation)"),
+    "breakaway_force": ("N", "breakaway force of the spool's contaminated contact (0: clean)"),
+    "relief_lift": ("m", "relief valve poppet lift"),
+    "viscosity": ("Pa s", "dynamic viscosity of the oil"),
 }
 SIGNAL_NAMES = tuple(SIGNAL_SPECS)
 

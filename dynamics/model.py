@@ -12,11 +12,12 @@ from __future__ import annotations
 import math
 
 from ._jit import jit
-from .blocks import leakage_gaps, piston_bank, rate_piston, relief_valve, shaft, stroking_piston, swashplate
-from .fluid import bulk_modulus
+from .blocks import (case_volume, leakage_gaps, piston_bank, rate_piston, relief_valve, shaft,
+                     stroking_piston, swashplate)
+from .fluid import bulk_modulus, density, kinematic_viscosity
 from .laws.contact import end_stop_force
-from .laws.friction import karnopp_friction
-from .laws.orifice import critical_pressure, flow_force, metering_edge_flow, orifice_flow
+from .laws.friction import spool_friction
+from .laws.orifice import critical_pressure, notched_edge, orifice_flow
 from .layout import G, P, S, U
 
 TWO_PI = 2.0 * math.pi
@@ -28,8 +29,9 @@ def evaluate(y, p, u, dy, sig):
 
     ``p``: parameters, ``u``: input channel values at the current time.
     """
-    rho = p[P.fluid_density]
-    mu = p[P.fluid_viscosity]
+    temperature = u[U.fluid_temperature]
+    rho = density(temperature, p[P.fluid_density], p[P.fluid_expansion])
+    mu = rho * kinematic_viscosity(temperature, p[P.fluid_viscosity_40], p[P.fluid_viscosity_100])
     e_liq = p[P.fluid_bulk_modulus]
     air = p[P.fluid_air_fraction]
     n_poly = p[P.fluid_polytropic_index]
@@ -48,6 +50,8 @@ def evaluate(y, p, u, dy, sig):
     v = y[S.compensator_spool_velocity]
     beta = y[S.swashplate_angle]
     rate = y[S.swashplate_rate]
+    lift = y[S.relief_lift]
+    v_lift = y[S.relief_velocity]
     p_in = 0.0  # suction kidney at reservoir pressure
 
     # --- piston bank (mean value) ---
@@ -102,12 +106,16 @@ def evaluate(y, p, u, dy, sig):
     o1 = x - p[P.compensator_edge_supply_lap]
     o2 = x - p[P.compensator_edge_feed_lap]
     o3 = -x - p[P.compensator_edge_return_lap]
-    q1 = metering_edge_flow(o1, w1, c_rad, r1, p_out - p_ann, cd, re_cr, rho, mu)
-    q2 = metering_edge_flow(o2, w2, c_rad, r2, p_ann - p_ctl, cd, re_cr, rho, mu)
-    q3 = metering_edge_flow(o3, w3, c_rad, r3, p_ctl - p_case, cd, re_cr, rho, mu)
-    f_flow = (-flow_force(q1, o1, w1, c_rad, r1, cd, rho, jet)
-              - flow_force(q2, o2, w2, c_rad, r2, cd, rho, jet)
-              + flow_force(q3, o3, w3, c_rad, r3, cd, rho, jet))
+    q1, f1 = notched_edge(o1, w1, p[P.compensator_edge_supply_notch_width],
+                          p[P.compensator_edge_supply_notch_length], c_rad, r1, p_out - p_ann, cd,
+                          re_cr, rho, mu, jet)
+    q2, f2 = notched_edge(o2, w2, p[P.compensator_edge_feed_notch_width],
+                          p[P.compensator_edge_feed_notch_length], c_rad, r2, p_ann - p_ctl, cd,
+                          re_cr, rho, mu, jet)
+    q3, f3 = notched_edge(o3, w3, p[P.compensator_edge_return_notch_width],
+                          p[P.compensator_edge_return_notch_length], c_rad, r3, p_ctl - p_case, cd,
+                          re_cr, rho, mu, jet)
+    f_flow = -f1 - f2 + f3
     stroke = p[P.compensator_spool_stroke]
     mass = p[P.compensator_spool_mass]
     f_applied = (p[P.compensator_sensing_area] * (p_out - p_case)
@@ -118,10 +126,12 @@ def evaluate(y, p, u, dy, sig):
     f_stop = end_stop_force(x, v, -stroke, stroke, p[P.compensator_stop_stiffness],
                             p[P.compensator_stop_damping], p[P.compensator_stop_depth])
     f_break = p[P.compensator_friction_breakaway] + u[U.compensator_friction_breakaway]
-    f_fric = karnopp_friction(v, f_applied, mass, f_break, p[P.compensator_friction_coulomb],
-                              p[P.compensator_friction_stribeck_velocity],
-                              p[P.compensator_friction_stick_velocity],
-                              p[P.compensator_friction_stick_time])
+    f_fric = spool_friction(v, f_applied, mass, p[P.compensator_friction_coulomb],
+                            p[P.compensator_friction_smooth_velocity], f_break,
+                            p[P.compensator_friction_kinetic_ratio],
+                            p[P.compensator_friction_stribeck_velocity],
+                            p[P.compensator_friction_stick_velocity],
+                            p[P.compensator_friction_stick_time])
     e_ann = bulk_modulus(p_ann, e_liq, air, n_poly, p_atm, p_vap)
 
     # --- stroking piston, rate piston, swashplate ---
@@ -145,13 +155,29 @@ def evaluate(y, p, u, dy, sig):
 
     # --- case, load circuit, relief valve ---
     e_case = bulk_modulus(p_case, e_liq, air, n_poly, p_atm, p_vap)
-    q_drain = p_case / p[P.case_drain_resistance]
+    q_drain = case_volume.drain_flow(p_case, p[P.case_drain_return_pressure],
+                                     p[P.case_drain_check_cracking], p[P.case_drain_check_transition],
+                                     p[P.case_drain_check_area],
+                                     p[P.case_drain_check_discharge_coefficient],
+                                     p[P.case_drain_filter_permeance], p[P.case_drain_line_length],
+                                     p[P.case_drain_line_diameter], mu, rho)
     cd_load = p[P.load_circuit_valve_discharge_coefficient]
     q_load = orifice_flow(cd_load, p[P.load_circuit_valve_area] * opening, p_out, rho,
                           critical_pressure(re_cr, mu, rho, cd_load,
                                             p[P.load_circuit_valve_hydraulic_diameter]))
-    q_relief = relief_valve.flow(p_out, p[P.relief_cracking_pressure], p[P.relief_override],
-                                 p[P.relief_full_flow], p[P.relief_transition])
+    d_seat = p[P.relief_seat_diameter]
+    cone = p[P.relief_cone_angle]
+    cd_relief = p[P.relief_discharge_coefficient]
+    a_relief = relief_valve.seat_area(lift, d_seat, cone)
+    q_relief = orifice_flow(cd_relief, a_relief, p_out, rho,
+                            critical_pressure(re_cr, mu, rho, cd_relief, 2.0 * max(lift, 0.0) * math.sin(cone)))
+    f_poppet = (relief_valve.pressure_force(p_out, lift, d_seat, p[P.relief_pop_area_ratio],
+                                            p[P.relief_pop_lift])
+                - p[P.relief_spring_preload] - p[P.relief_spring_stiffness] * lift
+                - relief_valve.flow_force(p_out, a_relief, cd_relief, cone, p[P.relief_flow_force_fraction])
+                - p[P.relief_damping] * v_lift
+                + end_stop_force(lift, v_lift, 0.0, p[P.relief_max_lift], p[P.relief_stop_stiffness],
+                                 p[P.relief_stop_damping], p[P.relief_stop_depth]))
     c_outlet = p[P.outlet_volume] / e_out
     c_load = p[P.load_circuit_volume] / e_out
     q_pump = q_geo - q_pre - q_hp - q1  # into the supply node from the pump side
@@ -159,7 +185,10 @@ def evaluate(y, p, u, dy, sig):
     # --- junction balances ---
     dp_out = (q_pump - q_load - q_relief) / (c_outlet + c_load)
     dy[S.outlet_pressure] = dp_out
-    q_bleed = p[P.stroking_piston_bleed_conductance] * (p_ctl - p_case)
+    d_bleed = p[P.stroking_piston_bleed_diameter]
+    cd_bleed = p[P.stroking_piston_bleed_discharge_coefficient]
+    q_bleed = orifice_flow(cd_bleed, 0.25 * math.pi * d_bleed * d_bleed, p_ctl - p_case, rho,
+                           critical_pressure(re_cr, mu, rho, cd_bleed, max(d_bleed, 1e-6)))
     dy[S.stroking_piston_pressure] = e_ctl / v_ctl * (q2 - q3 - q_bleed + a_sp * lever * rate / cos2)
     dy[S.compensator_annulus_pressure] = e_ann / p[P.compensator_annulus_volume] * (q1 - q2)
     dy[S.case_pressure] = e_case / p[P.case_volume] * (q_hp + q_lp + q3 + q_bleed - q_drain)
@@ -167,6 +196,8 @@ def evaluate(y, p, u, dy, sig):
     dy[S.compensator_spool_velocity] = (f_applied + f_stop - f_fric) / mass
     dy[S.swashplate_angle] = rate
     dy[S.swashplate_rate] = (m_pistons + m_rate - m_stroking - m_cradle + m_stop) / p[P.swashplate_inertia]
+    dy[S.relief_lift] = v_lift
+    dy[S.relief_velocity] = f_poppet / p[P.relief_mass]
 
     if sig.size > 0:
         sig[G.speed] = omega
@@ -193,3 +224,6 @@ def evaluate(y, p, u, dy, sig):
         sig[G.q_return] = q3
         sig[G.spool_friction] = f_fric
         sig[G.breakaway_force] = f_break
+        sig[G.oil_temperature] = temperature
+        sig[G.relief_lift] = lift
+        sig[G.viscosity] = mu

@@ -1,7 +1,7 @@
 """The helicopter supply pump as an assembly of bonded blocks (structure by topology).
 
 ``build_pump()`` returns the :class:`~dynamics.bondgraph.Assembly`: the blocks of
-pump-model.md, the 0-junctions (common pressure nodes) and 1-junctions (common motion)
+the pump, the 0-junctions (common pressure nodes) and 1-junctions (common motion)
 that join them, and the bonds. The compiled equations in :mod:`dynamics.model` follow
 this structure block by block.
 """
@@ -47,6 +47,7 @@ def build_pump() -> Assembly:
         ("swashplate.tilt", "tilt"), ("piston_bank.swash", "tilt"),
         ("stroking_piston.tilt", "tilt"), ("rate_piston.tilt", "tilt"),
         ("bench.opening", "load_circuit.opening"), ("bench.speed", "shaft.speed_command"),
+        ("bench.temperature", "fluid.temperature"),
         ("bench.friction", "compensator.friction_modulation"),
         ("bench.edges", "compensator.edge_modulation"),
         ("bench.wear", "leakage.wear_modulation"),

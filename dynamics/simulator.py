@@ -4,7 +4,7 @@ A :class:`Case` is what the dynamics layer needs to know about one run: duration
 rate, the input signals (loading valve opening, shaft speed), the parameter modulations
 (signals added to modulable parameters) and parameter overrides. Scenarios and faults,
 higher up, compile to cases. Every run starts from the steady state of its inputs at
-t = 0 (friction released, so the equilibrium is unique).
+t = 0 (a jam's stiction released, so the equilibrium is unique).
 """
 
 from __future__ import annotations
@@ -136,11 +136,12 @@ def _initial_guess() -> np.ndarray:
     y[S.compensator_annulus_pressure] = 107e5
     y[S.case_pressure] = 2e5
     y[S.swashplate_angle] = 0.25
+    y[S.relief_lift] = -2.9e-6  # seated: the preload presses the poppet into its seat
     return y
 
 
 def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndarray) -> np.ndarray:
-    """Equilibrium of each pump with its t = 0 inputs held, friction released (N, S).
+    """Equilibrium of each pump with its t = 0 inputs held, any jam released (N, S).
 
     The released pump is run for :data:`SETTLE_TIME` from a generic guess, then polished
     by Newton's method on f(y) = 0.
@@ -148,7 +149,6 @@ def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndar
     n, nc = u0.shape
     free = params.copy()
     free[:, P.compensator_friction_breakaway] = 0.0
-    free[:, P.compensator_friction_coulomb] = 0.0
     u_free = u0.copy()
     u_free[:, U.compensator_friction_breakaway] = 0.0
     in_t = np.zeros((n, nc, 1))

@@ -17,14 +17,15 @@ def reservoir(name: str = "reservoir") -> Block:
 
 
 def signal_sources(name: str = "bench") -> Block:
-    """The test bench's inputs: load cycle, shaft speed, and the fault modulation signals."""
+    """The test bench's inputs: load cycle, shaft speed, oil temperature and the fault modulation signals."""
     return Block(
         name=name,
         kind="SignalSources",
-        content="scenario signals: load-valve opening, shaft speed, parameter modulations",
+        content="scenario signals: load-valve opening, shaft speed, oil temperature, parameter modulations",
         ports=(
             Port("opening", Domain.SIGNAL, "loading valve opening"),
             Port("speed", Domain.SIGNAL, "shaft speed command"),
+            Port("temperature", Domain.SIGNAL, "oil temperature"),
             Port("friction", Domain.SIGNAL, "compensator breakaway modulation"),
             Port("edges", Domain.SIGNAL, "compensator edge-radius modulation"),
             Port("wear", Domain.SIGNAL, "leakage gap modulation"),

@@ -43,7 +43,7 @@ def block(name: str = "leakage") -> Block:
             Parameter("slipper.outer_radius", 5.2e-3, "m", 2e-4, 0.05, "land outer radius (pump-model.md)"),
             Parameter("slipper.pocket_ratio", 0.9, "1", 0.0, 1.0,
                       "pocket over chamber pressure (pump-model.md)"),
-            Parameter("valve_plate.film", 8.01253e-6, "m", 1e-6, 1e-4,
+            Parameter("valve_plate.film", 4.31026e-6, "m", 1e-6, 1e-4,
                       "barrel/valve plate film; calibrated: 0.63 L/min case drain at rated "
                       "(dynamics.calibration)"),
             Parameter("valve_plate.r1", 14.5e-3, "m", 1e-3, 0.1, "inner land, inner radius (guess)"),

@@ -30,7 +30,10 @@ def block(name: str = "load_circuit") -> Block:
                                            "(input load_circuit.opening)"),
         ),
         parameters=(
-            Parameter("volume", 5.0e-4, "m^3", 1e-6, 1e-1, "equivalent circuit volume 0.5 L (guess)"),
+            Parameter("volume", 3.5e-4, "m^3", 1e-6, 1e-1,
+                      "equivalent circuit volume 0.35 L (guess): with it the healthy closure "
+                      "spike stays below the relief cracking and the dead-head regulation is "
+                      "damped within half a second"),
             Parameter("valve.area", RATED_AREA, "m^2", 1e-8, 1e-3,
                       "27.17 L/min at 160 bar with Cd 0.62, opening 1 (pump-model.md)"),
             Parameter("valve.discharge_coefficient", _CD, "1", 0.1, 1.0, "sharp orifice"),

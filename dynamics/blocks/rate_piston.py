@@ -20,10 +20,15 @@ def block(name: str = "rate_piston") -> Block:
         content="C spring (preload) + R damper + TF + MTF lever",
         ports=(Port("tilt", Domain.ROTATION, "stroking moment on the swashplate"),),
         parameters=(
-            Parameter("preload", 400.0, "N", 0.0, 5e3, "spring force at beta_max (pump-model.md, guess)"),
-            Parameter("stiffness", 40.0e3, "N/m", 0.0, 1e6, "40 N/mm (pump-model.md, guess)"),
+            Parameter("preload", 500.0, "N", 0.0, 5e3,
+                      "spring force at beta_max (guess): with the soft spring, a control "
+                      "pressure of about 50 bar at full stroke"),
+            Parameter("stiffness", 10.0e3, "N/m", 0.0, 1e6,
+                      "10 N/mm (guess): a soft, preload-dominated spring keeps the control "
+                      "pressure within 50..70 bar over the whole stroke, so the spool meters "
+                      "on a narrow band of its notches and the droop stays near 2.5 bar"),
             Parameter("lever", 50.0e-3, "m", 5e-3, 100e-3, "as the stroking piston's lever (guess)"),
-            Parameter("damping", 130.0, "N s/m", 0.0, 1e4, "pump-model.md (guess)"),
+            Parameter("damping", 130.0, "N s/m", 0.0, 1e4, "(guess)"),
         ),
     )
 

@@ -2,7 +2,11 @@
 
 The piston sits at lever arm L from the tilt axis, parallel to the shaft, so its travel
 is L·(tan β_max − tan β) and the transformer modulus is L/cos²β (virtual work). Fed by
-the compensator's load port, it pushes the swashplate toward zero displacement.
+the compensator's load port, it pushes the swashplate toward zero displacement. A small
+fixed bleed orifice drains the chamber to the case, so the compensator always feeds it a
+little flow: the spool then regulates on its pressure-to-load edges, on one side of its
+null at every operating point (a common design; without it, the spool's operating range
+straddles the null and erosion moves the characteristic both ways).
 """
 
 from __future__ import annotations
@@ -29,8 +33,12 @@ def block(name: str = "stroking_piston") -> Block:
                       "guess (pump-model.md says 30 mm): 50 mm damps the dead-head regulation"),
             Parameter("dead_volume", 1.5e-6, "m^3", 1e-8, 1e-4,
                       "chamber volume at full stroke (guess, pump-model.md)"),
-            Parameter("bleed_conductance", 0.0, "m^3/(s Pa)", 0.0, 1e-9,
-                      "laminar bleed from the control chamber to the case"),
+            Parameter("bleed.diameter", 0.25e-3, "m", 0.0, 2e-3,
+                      "bleed orifice from the control chamber to the case (0: none). It keeps "
+                      "a small flow through the compensator, so the spool meters on its "
+                      "pressure-to-load edges at every flow instead of straddling its null "
+                      "(guess: 0.25 mm, 0.2 to 0.3 L/min)"),
+            Parameter("bleed.discharge_coefficient", 0.7, "1", 0.1, 1.0, "short bleed orifice"),
         ),
     )
 

@@ -50,16 +50,19 @@ def metering_edge_flow(opening: float, width: float, clearance: float, radius: f
                        dp: float, cd: float, re_cr: float, rho: float, mu: float) -> float:
     """Flow [m^3/s] through one rounded metering edge of ``width`` [m] under ``dp`` [Pa].
 
-    In overlap the laminar annular-land resistance 12·μ·|x|/(w·c³) acts in series with the
-    edge; the two are combined as series conductances at the same pressure drop, which is
-    exact in either limit and smooth in between.
+    In overlap the laminar resistance 12·μ·l/(w·c³) of the land that is left acts in
+    series with the edge. The rounding eats into the land: the gap reaches the plain
+    clearance only at x = −r, so the land length is l = max(0, −x − r), not the whole
+    overlap |x| (a worn edge with r larger than the lap has no land at all). Edge and land
+    are combined as series conductances at the same pressure drop, which is exact in either
+    limit and smooth in between; both are continuous at x = −r, where l = 0 and the gap is c.
     """
     gap = rounded_edge_gap(opening, clearance, radius)
     area = width * gap
     q = orifice_flow(cd, area, dp, rho, critical_pressure(re_cr, mu, rho, cd, 2.0 * gap))
-    if opening < 0.0:
-        g_land = width * clearance ** 3 / (12.0 * mu * (-opening))
-        q_land = g_land * abs(dp)
+    land = -opening - radius
+    if land > 0.0:
+        q_land = width * clearance ** 3 / (12.0 * mu * land) * abs(dp)
         if q_land > 0.0:
             q = q / (1.0 + abs(q) / q_land)
     return q
@@ -76,3 +79,24 @@ def flow_force(q: float, opening: float, width: float, clearance: float, radius:
     """
     area = width * rounded_edge_gap(opening, clearance, radius)
     return rho * q * q * math.cos(jet_angle) / (cd * area)
+
+
+@jit
+def notched_edge(opening: float, width: float, notch_width: float, notch_length: float,
+                 clearance: float, radius: float, dp: float, cd: float, re_cr: float, rho: float,
+                 mu: float, jet_angle: float):
+    """Flow [m^3/s] and steady flow-force magnitude [N] of a metering edge with notches.
+
+    Metering notches of total ``notch_width`` [m] cut ``notch_length`` [m] into the land
+    open first; the full-``width`` annulus opens ``notch_length`` later. They are two
+    rounded edges in parallel under the same drop, both eroded to ``radius``. The notch
+    gives a fine flow gain near the operating point, the annulus a large flow area for
+    fast strokes (the usual two-stage metering of compensator spools).
+    """
+    q = metering_edge_flow(opening - notch_length, width, clearance, radius, dp, cd, re_cr, rho, mu)
+    force = flow_force(q, opening - notch_length, width, clearance, radius, cd, rho, jet_angle)
+    if notch_width > 0.0:
+        q_notch = metering_edge_flow(opening, notch_width, clearance, radius, dp, cd, re_cr, rho, mu)
+        force += flow_force(q_notch, opening, notch_width, clearance, radius, cd, rho, jet_angle)
+        q += q_notch
+    return q, force
