@@ -13,6 +13,14 @@ kind (weights ``fault_weights``):
   a severity uniform in ``severity_range``, present from an onset uniform in the first
   ``onset_fraction`` of the episode (0 onset = already worn when the flight starts);
 * sensor faults: one of bias, drift, stuck, dropout on one channel, onset uniform.
+
+Every draw also has an oil temperature (its own random stream, so the load and fault of a
+seed do not depend on it): for the ``basic`` and ``paper`` families a constant uniform in
+``temperature_range`` [°C]; for ``flight`` a warm-up from cold soak, the oil starting at a
+temperature uniform in ``cold_soak_range`` and approaching an operating temperature
+uniform in ``temperature_range`` exponentially, with a time constant uniform in
+``warmup_time_range`` [s], the episode starting a time uniform in ``flight_time_range`` [s]
+after engine start (so an episode sees any part of the warm-up).
 """
 
 from __future__ import annotations
@@ -47,6 +55,10 @@ class SamplerConfig:
     jam_rate: float = 0.1
     jam_median_duration: float = 0.5
     sensor_channels: tuple[str, ...] = DEFAULT_CHANNELS
+    temperature_range: tuple[float, float] = (40.0, 100.0)
+    cold_soak_range: tuple[float, float] = (-10.0, 40.0)
+    warmup_time_range: tuple[float, float] = (300.0, 900.0)
+    flight_time_range: tuple[float, float] = (0.0, 2400.0)
 
     def __post_init__(self) -> None:
         bad = [f for f in self.families if f not in loads.FAMILIES]
@@ -61,6 +73,14 @@ class SamplerConfig:
             raise ValueError(f"onset_fraction = {self.onset_fraction}: allowed (0, 1]")
         if not 1.0 <= self.duration <= 3600.0:
             raise ValueError(f"duration = {self.duration} s: allowed 1 .. 3600 s")
+        for name in ("temperature_range", "cold_soak_range"):
+            lo, hi = getattr(self, name)
+            if not -40.0 <= lo <= hi <= 135.0:
+                raise ValueError(f"{name} = {(lo, hi)} degC: need -40 <= low <= high <= 135")
+        for name in ("warmup_time_range", "flight_time_range"):
+            lo, hi = getattr(self, name)
+            if not 0.0 <= lo <= hi <= 36000.0 or (name == "warmup_time_range" and lo <= 0.0):
+                raise ValueError(f"{name} = {(lo, hi)} s: need 0 < low <= high <= 36000")
         unknown = set(self.fault_weights) - {"jamming", "erosion", "slipper-wear", "piston-wear",
                                              "cradle-friction", "sensor"}
         if unknown or not any(w > 0 for w in self.fault_weights.values()):
@@ -96,6 +116,19 @@ class SamplerConfig:
             entry["edge"] = "all"
         return [entry]
 
+    def _temperature(self, seed: int, family: str) -> dict:
+        """The oil temperature signal [°C] of ``seed`` (see the module docstring)."""
+        rng = np.random.default_rng([int(seed), 0x7E4D])
+        t_op = float(rng.uniform(*self.temperature_range))
+        if family != "flight":
+            return {"kind": "constant", "value": round(t_op, 3)}
+        t_cold = float(rng.uniform(*self.cold_soak_range))
+        tau = float(rng.uniform(*self.warmup_time_range))
+        start = float(rng.uniform(*self.flight_time_range))
+        times = np.linspace(0.0, self.duration, 7)
+        temp = t_op + (t_cold - t_op) * np.exp(-(start + times) / tau)
+        return {"kind": "piecewise", "points": [[float(a), round(float(b), 3)] for a, b in zip(times, temp)]}
+
     def sample(self, seed: int) -> Scenario:
         """The scenario of ``seed`` (a non-negative integer)."""
         if not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -110,5 +143,6 @@ class SamplerConfig:
             "name": f"sampled-{seed}", "description": f"{name} load ({family} family), seed {seed}",
             "duration": self.duration, "output_rate": self.output_rate,
             "load_opening": opening, "speed": speed, "faults": faults,
+            "oil_temperature": self._temperature(seed, family),
             "noise_seed": int(rng.integers(2**62)),
         })

@@ -9,7 +9,7 @@ reads 0, like a dead transducer. Scaled readings are clipped to ``[-bound, bound
 
 Default channels are those a helicopter health-monitoring system can have: outlet
 pressure, case drain pressure, case drain flow, shaft speed. Laboratory channels (swash
-angle, spool position, control pressure) are opt-in.
+angle, spool position, control pressure) and the oil temperature probe are opt-in.
 """
 
 from __future__ import annotations
@@ -43,6 +43,8 @@ CHANNELS = {c.name: c for c in (
     Channel("swash_angle", "swash_angle", 0.27, 1e-3, 1e-5, "laboratory: swash angle"),
     Channel("x_spool", "x_spool", 3e-4, 1e-6, 1e-8, "laboratory: compensator spool position"),
     Channel("p_control", "p_control", 100e5, 0.2e5, 0.01e5, "laboratory: control pressure"),
+    Channel("oil_temperature", "oil_temperature", 60.0, 0.2, 0.1,
+            "opt-in: hydraulic fluid temperature probe [degC], 0.2 degC rms noise"),
 )}
 DEFAULT_CHANNELS = ("p_out", "p_case", "q_case", "speed")
 

@@ -5,7 +5,8 @@ A scenario is the unit of reproducibility: everything that makes a run. Fields (
 ``name`` (str), ``description`` (str), ``base`` (a built-in scenario to start from; the
 file's fields replace the base's, key by key), ``duration`` [s] (0 < d <= 36000),
 ``output_rate`` [Hz] (1 .. 1e6), ``fidelity`` (``mean``), ``load_opening`` (a signal,
-values 0 .. 1), ``speed`` (a signal [rad/s], values 0 .. 1500), ``parameters`` (dotted
+values 0 .. 1), ``speed`` (a signal [rad/s], values 0 .. 1500), ``oil_temperature`` (a
+signal [°C], values −40 .. 135, default 60: sets the oil's viscosity and density), ``parameters`` (dotted
 parameter name -> SI value, each within its documented range), ``modulations`` (a list:
 ``parameter`` plus a signal whose value is *added* to that modulable parameter), ``faults``
 (a list of fault entries, below), ``noise_seed`` (int >= 0: seeds the sensor noise),
@@ -288,6 +289,7 @@ class Scenario(_Strict):
     fidelity: Literal["mean"] = "mean"
     load_opening: SignalSpec = Constant(kind="constant", value=1.0)
     speed: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["shaft.speed"][3])
+    oil_temperature: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["fluid.temperature"][3])
     parameters: dict[str, float] = Field(default_factory=dict)
     modulations: list[Modulation] = Field(default_factory=list)
     faults: list[FaultSpec] = Field(default_factory=list)
@@ -304,6 +306,12 @@ class Scenario(_Strict):
     @classmethod
     def _speed_range(cls, v):
         check_input("shaft.speed", v.build())
+        return v
+
+    @field_validator("oil_temperature")
+    @classmethod
+    def _temperature_range(cls, v):
+        check_input("fluid.temperature", v.build())
         return v
 
     @field_validator("parameters")
@@ -339,7 +347,8 @@ class Scenario(_Strict):
             duration=self.duration,
             output_rate=self.output_rate,
             inputs={"load_circuit.opening": self.load_opening.build(),
-                    "shaft.speed": self.speed.build()},
+                    "shaft.speed": self.speed.build(),
+                    "fluid.temperature": self.oil_temperature.build()},
             modulations=self.modulation_signals(),
             parameters=dict(self.parameters),
         )

@@ -1,12 +1,29 @@
-"""The paper's qualitative jamming behaviour (section 3.2.2 (a), figure 13)."""
+"""Jamming (seed paper, section 3.2.2 (a), figure 13) with a clean spool that does not hunt.
+
+A jam is friction only: it holds the spool where it is. A jam that catches a settled
+pump at a steady load therefore has no symptom until the load changes; one that catches
+the spool at rated flow before the loading valve closes leaves the pump open loop, the
+pressure climbs until the pilot force beats the breakaway force, and the story is the
+same whatever the onset.
+"""
 
 import numpy as np
+import pytest
 
-JAM_START, JAM_END = 0.5, 1.1
+from pump_env import scenarios
+
+A_SENSE = 4e-6  # compensator.sensing_area [m^2]
 
 
 def _relief_open(tr):
     return tr["q_relief"] > 1e-7
+
+
+def _jam(onset, force=25.0, duration=0.6):
+    data = scenarios.builtin("paper-jamming-healthy").model_dump()
+    data.pop("base", None)
+    data["faults"] = [{"kind": "jamming", "onset": onset, "duration": duration, "value": force}]
+    return scenarios.from_dict(data).case()
 
 
 def test_healthy_cycle_regulates_without_relief(builtin_run):
@@ -20,55 +37,46 @@ def test_healthy_cycle_regulates_without_relief(builtin_run):
     assert np.all(np.abs(p[settled] - 160e5) < 5e5)  # back to regulation after reopening
 
 
-def test_jam_runs_open_loop_sticks_slips_and_opens_the_relief(builtin_run):
-    jam, healthy = builtin_run("paper-jamming"), builtin_run("paper-jamming-healthy")
-    assert jam.ok
-    t, p = jam.t, jam["p_out"]
-    window = (t >= JAM_START) & (t < JAM_END)
-    # the same run until the jam starts (to integration accuracy: the jam's breakpoint
-    # shortens the step that reaches it)
-    before = t < JAM_START
-    assert np.abs(jam["p_out"][before] - healthy["p_out"][before]).max() < 0.05e5
-    # stuck within 2 ms, the spool holds while the pump runs open loop and the pressure
-    # climbs, until the pilot force beats the extra 25 N (25 N / 4 mm^2 = 62 bar)
-    x = jam["x_spool"]
-    i0 = np.searchsorted(t, JAM_START + 0.002)
-    moved = np.flatnonzero(np.abs(x[i0:] - x[i0]) > 10e-6)[0] + i0
-    assert t[moved] - JAM_START > 0.02
-    assert p[moved] - p[i0] > 40e5
-    assert p[i0:moved].argmax() >= moved - i0 - 2  # the climb peaks where the spool lets go
-    # stick-slip: the spool is mostly stuck, with several distinct slips
-    dx = np.abs(np.diff(x[window]))
-    stuck = dx < 1e-7
-    assert stuck.mean() > 0.8
-    slips = np.count_nonzero(np.diff(stuck.astype(int)) == -1)
-    assert slips >= 2
-    # far larger pressure excursions than the healthy pump in the same window
-    assert p[window].max() - healthy["p_out"][window].max() > 30e5
-    # brief relief openings, only while jammed
-    relief = _relief_open(jam)
-    assert relief[window].any()
-    assert not relief[~((t >= JAM_START) & (t < JAM_END + 0.05))].any()
-    open_time = relief.sum() / 1000.0  # output at 1 kHz
-    assert 0.001 < open_time < 0.1  # a few tens of ms at most
-
-
-def test_regulation_is_normal_after_the_jam_clears(builtin_run):
+def test_a_jam_on_a_settled_pump_holds_the_spool_and_shows_nothing(builtin_run):
     jam, healthy = builtin_run("paper-jamming"), builtin_run("paper-jamming-healthy")
     t = jam.t
+    window = (t >= 0.5) & (t < 1.1)
+    assert np.ptp(jam["x_spool"][window]) < 1e-6  # stuck
+    assert np.abs(jam["p_out"][window] - healthy["p_out"][window]).max() < 1.5e5
+    assert not _relief_open(jam).any()
     after = t > 1.4
     assert np.all(np.abs(jam["p_out"][after] - 160e5) < 5e5)
-    # the reopening at 1.25 s gets the healthy response: same dip depth (10 %) and the
-    # same recovery time to within 5 bar of 160 bar (10 ms)
-    dip = (t > 1.25) & (t < 1.4)
 
-    def response(tr):
-        p = tr["p_out"][dip]
-        recovered = t[dip][np.flatnonzero(np.abs(p - 160e5) < 5e5)]
-        return 160e5 - p.min(), recovered[recovered > t[dip][np.argmin(p)]][0]
 
-    depth_jam, back_jam = response(jam)
-    depth_ok, back_ok = response(healthy)
-    assert depth_ok > 20e5
-    assert abs(depth_jam - depth_ok) < 0.1 * depth_ok
-    assert abs(back_jam - back_ok) < 0.01
+@pytest.mark.parametrize("force", [25.0])
+def test_a_jam_caught_before_the_closure_tells_the_same_story_at_every_onset(force):
+    from dynamics.simulator import simulate_batch
+
+    onsets = (0.20, 0.21, 0.22, 0.23, 0.24)
+    runs = simulate_batch([_jam(o, force) for o in onsets])
+    for onset, tr in zip(onsets, runs):
+        assert tr.ok
+        t, p, x = tr.t, tr["p_out"], tr["x_spool"]
+        i0 = np.searchsorted(t, 0.25)
+        moved = np.flatnonzero(np.abs(x[i0:] - x[i0]) > 10e-6)[0] + i0
+        # open loop: the pressure climbs until the pilot force beats the jam
+        climb = p[moved] - p[i0]
+        assert climb * A_SENSE == pytest.approx(force, rel=0.25)
+        assert 0.25 < t[moved] < 0.26
+        relief = _relief_open(tr)
+        assert relief[(t > 0.25) & (t < 0.27)].any()  # the relief valve opens, briefly
+        assert 0.0 < relief.sum() / 1000.0 < 0.02
+        assert not relief[t > 0.3].any()
+    peaks = [tr["p_out"].max() for tr in runs]
+    assert np.ptp(peaks) < 0.5e5  # the same story: it does not depend on the onset
+
+
+def test_a_large_jam_holds_the_relief_open_until_it_clears():
+    from dynamics.simulator import simulate
+
+    tr = simulate(_jam(0.2, force=40.0))
+    t = tr.t
+    relief = _relief_open(tr)
+    assert relief[(t > 0.3) & (t < 0.75)].mean() > 0.9  # 40 N needs 100 bar: above cracking
+    assert not relief[t > 0.9].any()
+    assert np.all(np.abs(tr["p_out"][t > 1.4] - 160e5) < 5e5)
