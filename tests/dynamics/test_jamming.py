@@ -1,7 +1,7 @@
 """Jamming (seed paper, section 3.2.2 (a), figure 13) with a clean spool that does not hunt.
 
-A jam is friction only: it holds the spool where it is. A jam that catches a settled
-pump at a steady load therefore has no symptom until the load changes; one that catches
+A jam is friction only: it holds the spool where it is. A jam that catches a pump at
+rest at a steady load therefore shows little until the load changes; one that catches
 the spool at rated flow before the loading valve closes leaves the pump open loop, the
 pressure climbs until the pilot force beats the breakaway force, and the story is the
 same whatever the onset.
@@ -37,12 +37,15 @@ def test_healthy_cycle_regulates_without_relief(builtin_run):
     assert np.all(np.abs(p[settled] - 160e5) < 5e5)  # back to regulation after reopening
 
 
-def test_a_jam_on_a_settled_pump_holds_the_spool_and_shows_nothing(builtin_run):
-    jam, healthy = builtin_run("paper-jamming"), builtin_run("paper-jamming-healthy")
+def test_a_jam_on_a_nearly_settled_pump_holds_the_spool_and_never_slips(builtin_run):
+    """Caught at dead head, the spool stays where the last of the closure transient left
+    it: the pump drifts open loop toward the frozen valve's own equilibrium, which is
+    short of the 62 bar the pilot force needs to break a 25 N jam."""
+    jam = builtin_run("paper-jamming")
     t = jam.t
     window = (t >= 0.5) & (t < 1.1)
-    assert np.ptp(jam["x_spool"][window]) < 1e-6  # stuck
-    assert np.abs(jam["p_out"][window] - healthy["p_out"][window]).max() < 1.5e5
+    assert np.ptp(jam["x_spool"][window]) < 1e-6  # stuck, never slips
+    assert np.ptp(jam["p_out"][window]) < 25.0 / A_SENSE
     assert not _relief_open(jam).any()
     after = t > 1.4
     assert np.all(np.abs(jam["p_out"][after] - 160e5) < 5e5)
