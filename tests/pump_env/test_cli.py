@@ -12,7 +12,7 @@ CONTRACT = ("t", "speed", "p_out", "p_control", "p_case", "x_spool", "v_spool", 
 
 def test_simulate_writes_npz_and_plot(tmp_path, capsys):
     npz, png = tmp_path / "jam.npz", tmp_path / "jam.png"
-    assert main(["simulate", "paper-jamming", "--out", str(npz), "--plot", str(png)]) == 0
+    assert main(["simulate", "jam-at-closure", "--out", str(npz), "--plot", str(png)]) == 0
     data = np.load(npz, allow_pickle=False)
     for name in CONTRACT:
         assert name in data.files, name
