@@ -37,7 +37,7 @@ INPUT_SPECS = {
 }
 INPUT_NAMES = tuple(INPUT_SPECS) + MODULATED
 
-#: Output signals, SI: name -> (unit, description). The first ones are product.md's contract.
+#: Output signals, SI: name -> (unit, description). The first ones are the public signal contract.
 SIGNAL_SPECS = {
     "speed": ("rad/s", "shaft speed"),
     "p_out": ("Pa", "pump discharge pressure (gauge)"),

@@ -53,14 +53,14 @@ PHYSICAL = {
     k.name: k for k in (
         FaultKind("jamming", ("compensator.friction.breakaway",), 0.0, 40.0, "N",
                   "compensator spool/sleeve jamming: added breakaway friction, 0 .. +40 N "
-                  "(environments.md: +5 to +40 N)", 1),
+                  "(+5 to +40 N)", 1),
         FaultKind("erosion", _EDGES, 2.5e-6, 50e-6, "m",
                   "metering-edge erosion: edge radius 2.5 um (new) .. 50 um (worn, seed "
                   "paper section 3.2.2), all three edges or one", 2),
         FaultKind("slipper-wear", ("leakage.slipper.film",), 7.9e-6, 16e-6, "m",
-                  "slipper/swashplate film 7.9 .. 16 um (environments.md)", 3),
+                  "slipper/swashplate film 7.9 .. 16 um", 3),
         FaultKind("piston-wear", ("leakage.piston.clearance",), 10e-6, 20e-6, "m",
-                  "piston/bore radial clearance 10 .. 20 um (environments.md)", 4),
+                  "piston/bore radial clearance 10 .. 20 um", 4),
         FaultKind("cradle-friction", ("swashplate.cradle.coulomb",), 0.2, 2.0, "N m",
                   "swashplate cradle bearing friction 0.2 .. 2 N m (guess: ten times the "
                   "healthy value)", 5),

@@ -75,15 +75,15 @@ def block(name: str = "compensator") -> Block:
         parameters=(
             Parameter("sensing_area", 4.0e-6, "m^2", 1e-7, 1e-4,
                       "spool end area under outlet pressure: +25 N breakaway ~ 60 bar error "
-                      "(pump-model.md)"),
+                      "(default set)"),
             Parameter("spring.preload", 59.2581, "N", 0.0, 2e3,
                       "calibrated: 160 bar at the rated point (dynamics.calibration)"),
             Parameter("spring.stiffness", 6.5e4, "N/m", 0.0, 1e6,
                       "65 N/mm (guess): sets the regulation loop gain and the droop; with the "
                       "notches it puts the worn (50 um) static characteristic 2 bar below the "
                       "new one, as the seed paper reports (section 3.2.2 (b))"),
-            Parameter("spool.mass", 4.0e-3, "kg", 1e-4, 0.1, "4 g spool (pump-model.md)"),
-            Parameter("spool.stroke", 0.3e-3, "m", 1e-5, 5e-3, "end stops at +/-0.3 mm (pump-model.md)"),
+            Parameter("spool.mass", 4.0e-3, "kg", 1e-4, 0.1, "4 g spool"),
+            Parameter("spool.stroke", 0.3e-3, "m", 1e-5, 5e-3, "end stops at +/-0.3 mm"),
             Parameter("friction.breakaway", 0.0, "N", 0.0, 500.0,
                       "breakaway force of solid contact through contamination (0 for a clean "
                       "spool, which floats on its film: dynamics.laws.friction); raised by "
@@ -107,7 +107,7 @@ def block(name: str = "compensator") -> Block:
             Parameter("stop.damping", 200.0, "N s/m", 0.0, 1e5,
                       "stop damping: about half critical with the spool mass"),
             Parameter("stop.depth", 1.0e-6, "m", 1e-9, 1e-4, "penetration of full contact damping"),
-            Parameter("clearance", 4.0e-6, "m", 1e-7, 5e-5, "spool/sleeve radial clearance (pump-model.md)"),
+            Parameter("clearance", 4.0e-6, "m", 1e-7, 5e-5, "spool/sleeve radial clearance"),
             *_edge_parameters("edge_supply", "P -> annulus (alpha)", _NOTCHES, 12.0e-3),
             *_edge_parameters("edge_feed", "annulus -> A (beta)", _NOTCHES, 12.0e-3),
             *_edge_parameters("edge_return", "A -> T"),

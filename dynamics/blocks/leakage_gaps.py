@@ -1,6 +1,6 @@
 """Leakage gaps: modulated R elements from the pistons' high- and low-pressure sides to the case.
 
-Laminar gap flows (pump-model.md; Ivantysyn & Ivantysynova, *Hydrostatic Pumps and
+Laminar gap flows (Ivantysyn & Ivantysynova, *Hydrostatic Pumps and
 Motors*, 2001, ch. 5):
 
 * piston/bore, per piston: Q = π·d·c³·Δp·(1 + 1.5ε²)/(12·μ·L) (eccentric annulus);
@@ -32,17 +32,17 @@ def block(name: str = "leakage") -> Block:
         ),
         parameters=(
             Parameter("piston.clearance", 10.0e-6, "m", 1e-6, 1e-4,
-                      "piston/bore radial clearance (pump-model.md); piston wear grows it",
+                      "piston/bore radial clearance; piston wear grows it",
                       modulable=True),
-            Parameter("piston.length", 16.0e-3, "m", 1e-3, 0.1, "guided length (pump-model.md)"),
-            Parameter("piston.eccentricity", 0.6, "1", 0.0, 1.0, "relative eccentricity (pump-model.md)"),
+            Parameter("piston.length", 16.0e-3, "m", 1e-3, 0.1, "guided length"),
+            Parameter("piston.eccentricity", 0.6, "1", 0.0, 1.0, "relative eccentricity"),
             Parameter("slipper.film", 7.9e-6, "m", 1e-6, 1e-4,
-                      "slipper/swashplate film (pump-model.md); slipper wear grows it",
+                      "slipper/swashplate film; slipper wear grows it",
                       modulable=True),
-            Parameter("slipper.pocket_radius", 2.6e-3, "m", 1e-4, 0.05, "pump-model.md"),
-            Parameter("slipper.outer_radius", 5.2e-3, "m", 2e-4, 0.05, "land outer radius (pump-model.md)"),
+            Parameter("slipper.pocket_radius", 2.6e-3, "m", 1e-4, 0.05, "default pump geometry"),
+            Parameter("slipper.outer_radius", 5.2e-3, "m", 2e-4, 0.05, "land outer radius"),
             Parameter("slipper.pocket_ratio", 0.9, "1", 0.0, 1.0,
-                      "pocket over chamber pressure (pump-model.md)"),
+                      "pocket over chamber pressure"),
             Parameter("valve_plate.film", 4.31026e-6, "m", 1e-6, 1e-4,
                       "barrel/valve plate film; calibrated: 0.63 L/min case drain at rated "
                       "(dynamics.calibration)"),

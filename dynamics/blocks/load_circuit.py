@@ -35,7 +35,7 @@ def block(name: str = "load_circuit") -> Block:
                       "spike stays below the relief cracking and the dead-head regulation is "
                       "damped within half a second"),
             Parameter("valve.area", RATED_AREA, "m^2", 1e-8, 1e-3,
-                      "27.17 L/min at 160 bar with Cd 0.62, opening 1 (pump-model.md)"),
+                      "27.17 L/min at 160 bar with Cd 0.62, opening 1"),
             Parameter("valve.discharge_coefficient", _CD, "1", 0.1, 1.0, "sharp orifice"),
             Parameter("valve.hydraulic_diameter", 2.0e-3, "m", 1e-5, 0.05,
                       "sets the laminar branch near zero flow"),

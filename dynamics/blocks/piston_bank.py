@@ -2,7 +2,7 @@
 
 Per piston the bond graph has a chamber C (volume modulated by stroke), a TF (piston
 area) and MTFs to the shaft and the swashplate; at mean-value fidelity their cycle
-averages are used (pump-model.md, "Equations (mean-value fidelity)"):
+averages are used"):
 
 * geometric flow Q_geo = N·A_p·2R·tan β·n (n shaft speed in rev/s);
 * pre-compression loss Q_c = N·n·V_BDC·(p_out − p_in)/E: each chamber's fluid at bottom
@@ -34,11 +34,11 @@ def block(name: str = "piston_bank") -> Block:
         ),
         parameters=(
             Parameter("count", 9.0, "1", 1.0, 15.0,
-                      "number of pistons N (pump-model.md); any integer, odd in practice"),
-            Parameter("piston_diameter", 9.0e-3, "m", 2e-3, 40e-3, "pump-model.md kinematics"),
-            Parameter("pitch_radius", 20.0e-3, "m", 5e-3, 100e-3, "pump-model.md kinematics"),
+                      "number of pistons N; any integer, odd in practice"),
+            Parameter("piston_diameter", 9.0e-3, "m", 2e-3, 40e-3, "kinematics of the default pump"),
+            Parameter("pitch_radius", 20.0e-3, "m", 5e-3, 100e-3, "kinematics of the default pump"),
             Parameter("dead_volume", 0.35e-6, "m^3", 0.0, 2e-5,
-                      "chamber volume at top dead centre (guess, pump-model.md)"),
+                      "chamber volume at top dead centre (guess)"),
             Parameter("timing_offset_1", 0.105, "rad", -0.3, 0.3,
                       "valve-plate timing offset at TDC, 6 deg (guess; its destroking moment damps regulation)"),
             Parameter("timing_offset_2", 0.105, "rad", -0.3, 0.3,

@@ -28,11 +28,11 @@ def block(name: str = "stroking_piston") -> Block:
         ),
         states=(StateVar("pressure", "Pa", 1e6, "control pressure p_control (gauge)"),),
         parameters=(
-            Parameter("diameter", 10.0e-3, "m", 2e-3, 50e-3, "pump-model.md (guess)"),
+            Parameter("diameter", 10.0e-3, "m", 2e-3, 50e-3, "(guess)"),
             Parameter("lever", 50.0e-3, "m", 5e-3, 100e-3,
-                      "guess (pump-model.md says 30 mm): 50 mm damps the dead-head regulation"),
+                      "guess: 50 mm damps the dead-head regulation"),
             Parameter("dead_volume", 1.5e-6, "m^3", 1e-8, 1e-4,
-                      "chamber volume at full stroke (guess, pump-model.md)"),
+                      "chamber volume at full stroke (guess)"),
             Parameter("bleed.diameter", 0.25e-3, "m", 0.0, 2e-3,
                       "bleed orifice from the control chamber to the case (0: none). It keeps "
                       "a small flow through the compensator, so the spool meters on its "

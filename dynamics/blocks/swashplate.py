@@ -1,6 +1,6 @@
 """Swashplate: tilt inertia (I), cradle friction (R) and end stops (C).
 
-J·β̈ = M_pistons + M_rate − M_stroking − M_friction + M_stop (pump-model.md). The cradle
+J·β̈ = M_pistons + M_rate − M_stroking − M_friction + M_stop. The cradle
 friction is a smooth Coulomb plus viscous law; the stops at 0 and β_max are stiff damped
 contacts (:mod:`dynamics.laws.contact`).
 """
@@ -27,12 +27,12 @@ def block(name: str = "swashplate") -> Block:
             StateVar("rate", "rad/s", 10.0, "tilt rate d(beta)/dt"),
         ),
         parameters=(
-            Parameter("inertia", 2.6e-4, "kg m^2", 1e-6, 1e-1, "tilt inertia J (pump-model.md)"),
+            Parameter("inertia", 2.6e-4, "kg m^2", 1e-6, 1e-1, "tilt inertia J"),
             Parameter("max_angle", 0.2705260, "rad", 0.05, 0.45,
-                      "15.5 deg: 6.35 cm^3/rev with 9 x 9 mm pistons on 20 mm (pump-model.md)"),
+                      "15.5 deg: 6.35 cm^3/rev with 9 x 9 mm pistons on 20 mm"),
             Parameter("min_angle", 0.0, "rad", -0.1, 0.05, "destroke stop"),
             Parameter("cradle.coulomb", 0.2, "N m", 0.0, 20.0,
-                      "cradle bearing Coulomb moment (guess, pump-model.md)", modulable=True),
+                      "cradle bearing Coulomb moment (guess)", modulable=True),
             Parameter("cradle.viscous", 1.0e-3, "N m s/rad", 0.0, 1.0, "cradle film drag (guess)"),
             Parameter("cradle.velocity_scale", 10.0, "rad/s", 1e-5, 100.0,
                       "tilt rate over which the Coulomb moment is smoothed: the pistons' force "

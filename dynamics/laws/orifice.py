@@ -36,7 +36,7 @@ def rounded_edge_gap(opening: float, clearance: float, radius: float) -> float:
     ``opening`` [m] is the axial edge travel past the zero-lap position (negative = overlap).
     The edge is an arc of ``radius``; the narrowest section from the arc to the opposite
     corner is sqrt((x + r)² + (c + r)²) − r for x > −r and the plain clearance c beyond
-    (pump-model.md; the paper models erosion by growing this radius, section 3.2.1).
+   .
     """
     if opening > -radius:
         a = opening + radius

@@ -1,4 +1,4 @@
-"""Benchmark metrics, one module, on plain per-episode records (environments.md).
+"""Benchmark metrics, one module, on plain per-episode records.
 
 Detection (:func:`detection_metrics`), per episode: an episode is *faulty* if a fault
 started (``onset`` finite); an alarm at or after the onset detects it, an alarm before the

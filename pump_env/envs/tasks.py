@@ -1,6 +1,6 @@
 """Task logic shared by the scalar and vector environments, vectorised over sub-envs.
 
-Rewards (environments.md):
+Rewards:
 
 * Detect — action 1 raises the alarm and ends the episode: with a fault present it earns
   1 − 0.9·min(delay / 10 s, 1) (delay since the first onset of an active fault), without

@@ -65,7 +65,7 @@ def test_leakage_is_cubic_in_the_gap():
     q1 = leakage_gaps.slipper_flow(1.4e7, 7.9e-6, 2.6e-3, 5.2e-3, MU)
     q2 = leakage_gaps.slipper_flow(1.4e7, 12e-6, 2.6e-3, 5.2e-3, MU)
     assert q2 / q1 == pytest.approx((12 / 7.9) ** 3, rel=1e-9)
-    assert q2 / q1 == pytest.approx(3.5, abs=0.05)  # pump-model.md: "about 3.5 times"
+    assert q2 / q1 == pytest.approx(3.5, abs=0.05)  # "about 3.5 times"
     p1 = leakage_gaps.piston_bore_flow(1.58e7, 9e-3, 10e-6, 16e-3, 0.6, MU)
     p2 = leakage_gaps.piston_bore_flow(1.58e7, 9e-3, 20e-6, 16e-3, 0.6, MU)
     assert p2 / p1 == pytest.approx(8.0, rel=1e-9)
@@ -73,7 +73,7 @@ def test_leakage_is_cubic_in_the_gap():
 
 def test_displacement_matches_the_datasheet_and_scales_with_piston_count():
     d9 = piston_bank.displacement(math.radians(15.5), 9.0, 9e-3, 20e-3)
-    assert d9 == pytest.approx(6.35e-6, rel=2e-3)  # 6.35 cm^3/rev (pump-model.md)
+    assert d9 == pytest.approx(6.35e-6, rel=2e-3)  # 6.35 cm^3/rev
     d7 = piston_bank.displacement(math.radians(15.5), 7.0, 9e-3, 20e-3)
     assert d7 / d9 == pytest.approx(7 / 9)
 

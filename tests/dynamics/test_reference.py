@@ -1,4 +1,4 @@
-"""The compiled integrator against scipy's Radau at rtol 1e-8 (pump-model.md):
+"""The compiled integrator against scipy's Radau at rtol 1e-8:
 outlet pressure within 0.5 bar RMS and swash angle within 0.1 deg."""
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Volume balance of the pump over a dynamic run (pump-model.md: within 0.5 %).
+"""Volume balance of the pump over a dynamic run.
 
 Control volume: the pump (piston bank, outlet gallery, compensator, control chamber,
 case). In: geometric flow drawn from the inlet and suction-side leakage; out: delivered
