@@ -91,7 +91,7 @@ def test_malformed_file_gets_a_clear_error(tmp_path):
 
 @pytest.mark.parametrize("fault, message", [
     ({"kind": "rust", "severity": 0.5}, "unknown fault kind 'rust'"),
-    ({"kind": "jamming", "value": 900.0}, "severity 22.5 out of range 0 .. 12.4975"),
+    ({"kind": "jamming", "value": 900.0}, "severity 22.5 out of range 0 .. 12.5 (value 0 .. 500 N)"),
     ({"kind": "slipper-wear", "severity": 0.5, "value": 10e-6}, "exactly one of 'severity'"),
     ({"kind": "slipper-wear"}, "exactly one of 'severity'"),
     ({"kind": "sensor-bias", "magnitude": 1e5}, "needs 'sensor'"),
