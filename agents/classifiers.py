@@ -62,7 +62,7 @@ def train_cnn(dataset, epochs: int = 5, batch_size: int = 256, lr: float = 2e-3,
 
 
 class CnnDiagnoser:
-    """Diagnose-v0 agent: declares the CNN's fault class once it is ``confidence`` sure of
+    """Diagnose-v1 agent: declares the CNN's fault class once it is ``confidence`` sure of
     it for ``persistence`` windows in a row; it never declares healthy early (monitoring
     to the end is the healthy call, and a fault may still appear)."""
 

@@ -42,7 +42,7 @@ class ThresholdDetector:
 
     def __init__(self, env_id: str, pressure_band: float = 0.1, drain_limit: float = 1.3,
                  excursion: float = 0.5, persistence: int = 5):
-        self.diagnose = env_id.endswith("Diagnose-v0")
+        self.diagnose = env_id.endswith("Diagnose-v1")
         self.pressure_band, self.drain_limit = pressure_band, drain_limit
         self.excursion = excursion
         self.persistence = persistence
@@ -95,15 +95,15 @@ class CusumDetector:
     and divided by ``sigma``, feed one-sided CUSUMs g <- max(0, g + r - ``drift``) over the
     quasi-steady windows (outlet pressure peak-to-peak under ``steady_ptp``, scaled, and
     inside the model's pressure range); the alarm goes up when either passes ``threshold``. Implausible readings (frozen, zero)
-    alarm at once, as in :class:`ThresholdDetector`. Detect-v0 only.
+    alarm at once, as in :class:`ThresholdDetector`. Detect-v1 only.
     """
 
     _map = None
 
     def __init__(self, env_id: str, sigma: float = 0.05, drift: float = 1.5, threshold: float = 10.0,
                  steady_ptp: float = 0.03):
-        if not env_id.endswith("Detect-v0"):
-            raise ValueError("the CUSUM detector is a Detect-v0 baseline")
+        if not env_id.endswith("Detect-v1"):
+            raise ValueError("the CUSUM detector is a Detect-v1 baseline")
         self.sigma, self.drift, self.threshold = sigma, drift, threshold
         self.steady_ptp = steady_ptp
         self._g = None

@@ -1,4 +1,4 @@
-"""Maintenance policies for Maintain-v0: run to failure, fixed interval, condition based.
+"""Maintenance policies for Maintain-v1: run to failure, fixed interval, condition based.
 
 The observation is the flight's built-in test at 100 Hz (rows 0..99; the valve is open
 and the pump steady on rows 30..49) and an inspection row.

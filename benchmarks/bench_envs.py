@@ -21,7 +21,7 @@ import numpy as np
 import pump_env  # noqa: F401
 from pump_env.sampler import SamplerConfig
 
-ENV_ID = "PumpHealth/Detect-v0"
+ENV_ID = "PumpHealth/Detect-v1"
 
 
 def _rate(venv, n: int, steps: int) -> float:

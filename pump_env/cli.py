@@ -190,7 +190,7 @@ def cmd_train(args) -> int:
     torch.save(ckpt, tmp)
     tmp.replace(args.out)
     print(f"wrote {args.out} (trained on {ckpt['suite']} [{ckpt['suite_hash']}] {args.split}); "
-          f"score it with: pump-env evaluate cnn={args.out} --suite diagnose-v0 --split test")
+          f"score it with: pump-env evaluate cnn={args.out} --suite diagnose-v1 --split test")
     return 0
 
 
@@ -243,9 +243,9 @@ def cmd_demo(args) -> int:
         from .benchmark.suites import suite
 
         print("\nLeaderboard, quick splits (`pump-env evaluate AGENT --suite S --split quick`):")
-        for agent, suite_name in (("never", "detect-v0"), ("threshold", "detect-v0"), ("cusum", "detect-v0"),
-                                  ("threshold", "diagnose-v0"), ("run-to-failure", "maintain-v0"),
-                                  ("condition-based", "maintain-v0")):
+        for agent, suite_name in (("never", "detect-v1"), ("threshold", "detect-v1"), ("cusum", "detect-v1"),
+                                  ("threshold", "diagnose-v1"), ("run-to-failure", "maintain-v1"),
+                                  ("condition-based", "maintain-v1")):
             result = evaluate(agent, suite_name, "quick", progress=False)
             print(f"  {suite_name} [{suite(suite_name).version_hash()}] {agent:16s} "
                   f"{_metrics_line(result['metrics'])}")
@@ -268,7 +268,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("agent", help="a built-in baseline (threshold, cusum, never, run-to-failure, "
                                  "fixed-interval, condition-based), cnn=MODEL.pt, ppo=MODEL.zip, "
                                  "or module:callable")
-    p.add_argument("--suite", required=True, help="detect-v0, diagnose-v0 or maintain-v0")
+    p.add_argument("--suite", required=True, help="detect-v1, diagnose-v1 or maintain-v1")
     p.add_argument("--split", default="quick", help="train, val, test or quick (default: %(default)s)")
     p.add_argument("--num-envs", type=int, default=8, help="sub-envs stepped together (default: %(default)s)")
     p.add_argument("--json", metavar="FILE", help="write the suite hash, metrics and per-episode records")
@@ -276,7 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("train", help="train a baseline (cnn: 1-D CNN classifier; ppo: SB3 PPO policy)")
     p.add_argument("agent", choices=("cnn", "ppo"), help="what to train")
-    p.add_argument("--suite", default="diagnose-v0", help="suite of the training data (default: %(default)s)")
+    p.add_argument("--suite", default="diagnose-v1", help="suite of the training data (default: %(default)s)")
     p.add_argument("--split", default="train", help="split to train on (default: %(default)s)")
     p.add_argument("--data", metavar="FILE.h5", help="an existing dataset file instead of writing one")
     p.add_argument("--out", required=True, metavar="MODEL.pt", help="checkpoint to write")
@@ -289,7 +289,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("dataset", help="write a labelled dataset of a suite split (HDF5 windows, "
                                        "or env episodes as a Minari dataset)")
-    p.add_argument("suite", help="detect-v0 or diagnose-v0 (hdf5); any suite (minari)")
+    p.add_argument("suite", help="detect-v1 or diagnose-v1 (hdf5); any suite (minari)")
     p.add_argument("--split", default="quick", help="train, val, test or quick (default: %(default)s)")
     p.add_argument("--format", choices=("hdf5", "minari"), default="hdf5",
                    help="hdf5: labelled windows in FILE.h5; minari: episodes as a Minari dataset "

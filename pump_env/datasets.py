@@ -66,8 +66,8 @@ def write_dataset(suite_name: str, split_name: str, path, workers: int = 1,
 
     suite = get_suite(suite_name)
     split = suite.split(split_name)
-    if suite.env_id.endswith("Maintain-v0"):
-        raise ValueError("datasets are written for the monitoring suites (detect-v0, diagnose-v0)")
+    if suite.env_id.endswith("Maintain-v1"):
+        raise ValueError("datasets are written for the monitoring suites (detect-v1, diagnose-v1)")
     if workers < 1:
         raise ValueError(f"workers = {workers}: must be >= 1")
     path = pathlib.Path(path)

@@ -33,8 +33,8 @@ from .benchmark.suites import suite as get_suite
 
 NAMESPACE = "pump-env"
 #: Behaviour policy by default: monitor only (Detect/Diagnose) or never maintain.
-DEFAULT_AGENT = {"PumpHealth/Detect-v0": "never", "PumpHealth/Diagnose-v0": "never",
-                 "PumpHealth/Maintain-v0": "run-to-failure"}
+DEFAULT_AGENT = {"PumpHealth/Detect-v1": "never", "PumpHealth/Diagnose-v1": "never",
+                 "PumpHealth/Maintain-v1": "run-to-failure"}
 
 
 def dataset_id(suite_name: str, split_name: str, agent_name: str) -> str:

@@ -126,5 +126,5 @@ class MaintainVectorEnv(PumpHealthVectorEnv):
 
 
 #: The native vector class of each registered id.
-VECTOR_ENVS = {"PumpHealth/Detect-v0": DetectVectorEnv, "PumpHealth/Diagnose-v0": DiagnoseVectorEnv,
-               "PumpHealth/Maintain-v0": MaintainVectorEnv}
+VECTOR_ENVS = {"PumpHealth/Detect-v1": DetectVectorEnv, "PumpHealth/Diagnose-v1": DiagnoseVectorEnv,
+               "PumpHealth/Maintain-v1": MaintainVectorEnv}

@@ -47,8 +47,8 @@ def load_agent(name: str, env_id: str):
 
         return PpoAgent(name.split("=", 1)[1])
     if name.startswith("cnn="):
-        if not env_id.endswith("Diagnose-v0"):
-            raise ValueError("the cnn agent is a Diagnose-v0 baseline")
+        if not env_id.endswith("Diagnose-v1"):
+            raise ValueError("the cnn agent is a Diagnose-v1 baseline")
         from agents.classifiers import CnnDiagnoser
 
         return CnnDiagnoser(name.split("=", 1)[1])
@@ -129,7 +129,7 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
     agent = load_agent(agent_name, suite.env_id)
     seeds = list(split.seeds)
     venv = make_vector_env(suite, split, num_envs)
-    maintain = suite.env_id.endswith("Maintain-v0")
+    maintain = suite.env_id.endswith("Maintain-v1")
     records: list[dict] = []
 
     def on_reset(first, obs, info):
@@ -156,11 +156,11 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
 
 
 def _score(env_id: str, split, records: list[dict]) -> dict:
-    if env_id.endswith("Detect-v0"):
+    if env_id.endswith("Detect-v1"):
         onset = [first_onset(r["scenario"]) for r in records]
         alarm = [r["t"] if r["terminated"] and r["action"] == 1 else math.nan for r in records]
         return metrics.detection_metrics(onset, alarm, [r["t"] for r in records])
-    if env_id.endswith("Diagnose-v0"):
+    if env_id.endswith("Diagnose-v1"):
         # a declaration ends the episode; monitoring to the end is the healthy call; a solver
         # failure leaves no declaration
         declared = [r["action"] - 1 if r["terminated"] and r["action"] >= 1 else -1 if r["terminated"] else 0

@@ -73,13 +73,22 @@ def _maintain_splits() -> dict:
 
 
 SUITES = {s.name: s for s in (
-    Suite("detect-v0", "PumpHealth/Detect-v0", _monitor_splits()),
-    Suite("diagnose-v0", "PumpHealth/Diagnose-v0", _monitor_splits()),
-    Suite("maintain-v0", "PumpHealth/Maintain-v0", _maintain_splits()),
+    Suite("detect-v1", "PumpHealth/Detect-v1", _monitor_splits()),
+    Suite("diagnose-v1", "PumpHealth/Diagnose-v1", _monitor_splits()),
+    Suite("maintain-v1", "PumpHealth/Maintain-v1", _maintain_splits()),
 )}
 
 
+#: Suites retired with the second physics revision (their observations came from the old
+#: model), and what replaced them.
+RETIRED = {"detect-v0": "detect-v1", "diagnose-v0": "diagnose-v1", "maintain-v0": "maintain-v1"}
+
+
 def suite(name: str) -> Suite:
+    """The suite called ``name``; a clear error for an unknown or retired name."""
+    if name in RETIRED:
+        raise ValueError(f"suite {name!r} was retired with the second physics revision (its results "
+                         f"are not comparable with today's model); use {RETIRED[name]!r}")
     if name not in SUITES:
         raise ValueError(f"unknown suite {name!r}; suites: {', '.join(SUITES)}")
     return SUITES[name]

@@ -1,4 +1,4 @@
-"""Maintain-v0: over the pump's service life, choose each flight to continue, inspect or
+"""Maintain-v1: over the pump's service life, choose each flight to continue, inspect or
 replace.
 
 Each step is one flight of :data:`FLIGHT_HOURS`: slipper wear, piston wear and edge
@@ -35,7 +35,7 @@ WEAR_KINDS = ("slipper-wear", "piston-wear", "erosion")
 
 @dataclass(frozen=True)
 class MaintainConfig:
-    """Costs [flight units], failure limits (SI) and wear processes of Maintain-v0."""
+    """Costs [flight units], failure limits (SI) and wear processes of Maintain-v1."""
 
     max_flights: int = 500
     inspect_cost: float = 1.0

@@ -239,7 +239,7 @@ class DetectEnv(PumpHealthEnv):
     dipped below 140 bar in the window), ``solver_ok``, ``clipped``.
 
     ## Vectorized environment
-    ``gymnasium.make_vec("PumpHealth/Detect-v0", num_envs=N)`` steps all N pumps in one
+    ``gymnasium.make_vec("PumpHealth/Detect-v1", num_envs=N)`` steps all N pumps in one
     compiled call (:class:`pump_env.vector.DetectVectorEnv`); sub-env i seeded s + i equals
     this env seeded s + i bit for bit.
 

@@ -8,13 +8,13 @@ from pump_env.cli import main
 
 def test_train_checkpoint_and_evaluate(tmp_path, capsys):
     ckpt = tmp_path / "cnn.pt"
-    assert main(["train", "cnn", "--suite", "diagnose-v0", "--split", "quick", "--limit", "4",
+    assert main(["train", "cnn", "--suite", "diagnose-v1", "--split", "quick", "--limit", "4",
                  "--epochs", "3", "--out", str(ckpt)]) == 0
     data = torch.load(ckpt, weights_only=True)
     assert data["config"] == {"channels": 4, "window": 100, "n_classes": 7, "width": 32}
-    assert data["suite"] == "diagnose-v0" and len(data["suite_hash"]) == 12
+    assert data["suite"] == "diagnose-v1" and len(data["suite_hash"]) == 12
     assert data["class_names"][0] == "healthy"
-    result = evaluate(f"cnn={ckpt}", "diagnose-v0", "quick", progress=False)
+    result = evaluate(f"cnn={ckpt}", "diagnose-v1", "quick", progress=False)
     assert result["episodes"] == 16 and 0.0 <= result["metrics"]["accuracy"] <= 1.0
     assert "pump-env evaluate cnn=" in capsys.readouterr().out
 
@@ -23,7 +23,7 @@ def test_training_is_seeded(tmp_path):
     from agents.classifiers import train_cnn
     from pump_env.datasets import WindowDataset, write_dataset
 
-    path = write_dataset("diagnose-v0", "quick", tmp_path / "d.h5", limit=2, progress=False)
+    path = write_dataset("diagnose-v1", "quick", tmp_path / "d.h5", limit=2, progress=False)
     data = WindowDataset(path, "quick")
     a = train_cnn(data, epochs=1, seed=3, progress=False)["state_dict"]
     b = train_cnn(data, epochs=1, seed=3, progress=False)["state_dict"]
@@ -32,8 +32,8 @@ def test_training_is_seeded(tmp_path):
 
 def test_ppo_trains_saves_and_scores(tmp_path, capsys):
     model = tmp_path / "ppo.zip"
-    assert main(["train", "ppo", "--suite", "detect-v0", "--split", "quick", "--timesteps", "512",
+    assert main(["train", "ppo", "--suite", "detect-v1", "--split", "quick", "--timesteps", "512",
                  "--out", str(model)]) == 0
     assert model.exists() and "pump-env evaluate ppo=" in capsys.readouterr().out
-    result = evaluate(f"ppo={model}", "detect-v0", "quick", progress=False)
+    result = evaluate(f"ppo={model}", "detect-v1", "quick", progress=False)
     assert result["episodes"] == 16 and 0.0 <= result["metrics"]["detection_rate"] <= 1.0

@@ -20,8 +20,8 @@ def _same(a, b):
 
 
 def test_dataset_contents_and_worker_independence(tmp_path):
-    one = ds.write_dataset("detect-v0", "quick", tmp_path / "a.h5", workers=1, limit=4, progress=False)
-    two = ds.write_dataset("detect-v0", "quick", tmp_path / "b.h5", workers=2, limit=4, progress=False)
+    one = ds.write_dataset("detect-v1", "quick", tmp_path / "a.h5", workers=1, limit=4, progress=False)
+    two = ds.write_dataset("detect-v1", "quick", tmp_path / "b.h5", workers=2, limit=4, progress=False)
     a, b = _read(one), _read(two)
     assert _same(a, b)
     assert a["obs"].shape[1:] == (100, 4) and a["obs"].dtype == np.float32
@@ -30,11 +30,11 @@ def test_dataset_contents_and_worker_independence(tmp_path):
     scenario = json.loads(a["scenarios"][2])
     assert scenario["sensors"]["channels"] == ["p_out", "p_case", "q_case", "speed"]
     with h5py.File(one, "r") as f:
-        assert f["quick"].attrs["suite"] == "detect-v0" and len(f["quick"].attrs["suite_hash"]) == 12
+        assert f["quick"].attrs["suite"] == "detect-v1" and len(f["quick"].attrs["suite_hash"]) == 12
 
 
 def test_interrupted_writer_leaves_no_file_and_resumes_to_the_same_contents(tmp_path, monkeypatch):
-    reference = _read(ds.write_dataset("detect-v0", "quick", tmp_path / "ref.h5", limit=3, progress=False))
+    reference = _read(ds.write_dataset("detect-v1", "quick", tmp_path / "ref.h5", limit=3, progress=False))
     real = ds.episode_windows
     calls = {"n": 0}
 
@@ -47,10 +47,10 @@ def test_interrupted_writer_leaves_no_file_and_resumes_to_the_same_contents(tmp_
     target = tmp_path / "out.h5"
     monkeypatch.setattr(ds, "episode_windows", dies_on_third)
     with pytest.raises(KeyboardInterrupt):
-        ds.write_dataset("detect-v0", "quick", target, limit=3, progress=False)
+        ds.write_dataset("detect-v1", "quick", target, limit=3, progress=False)
     assert not target.exists() and (tmp_path / "out.h5.partial").exists()
     monkeypatch.setattr(ds, "episode_windows", real)
-    ds.write_dataset("detect-v0", "quick", target, limit=3, progress=False)
+    ds.write_dataset("detect-v1", "quick", target, limit=3, progress=False)
     assert _same(_read(target), reference)
     assert not (tmp_path / "out.h5.partial").exists()
 
@@ -58,7 +58,7 @@ def test_interrupted_writer_leaves_no_file_and_resumes_to_the_same_contents(tmp_
 def test_torch_reader(tmp_path):
     import torch
 
-    path = ds.write_dataset("diagnose-v0", "quick", tmp_path / "d.h5", limit=2, progress=False)
+    path = ds.write_dataset("diagnose-v1", "quick", tmp_path / "d.h5", limit=2, progress=False)
     data = ds.WindowDataset(path, "quick")
     x, y = data[5]
     assert x.shape == (100, 4) and x.dtype == torch.float32 and y.dtype == torch.int64
@@ -69,14 +69,14 @@ def test_torch_reader(tmp_path):
 
 def test_bad_requests_are_refused(tmp_path):
     with pytest.raises(ValueError, match="monitoring suites"):
-        ds.write_dataset("maintain-v0", "quick", tmp_path / "m.h5", progress=False)
+        ds.write_dataset("maintain-v1", "quick", tmp_path / "m.h5", progress=False)
     with pytest.raises(ValueError, match="does not exist"):
-        ds.write_dataset("detect-v0", "quick", tmp_path / "no" / "x.h5", progress=False)
+        ds.write_dataset("detect-v1", "quick", tmp_path / "no" / "x.h5", progress=False)
 
 
 def test_dataset_cli(tmp_path, capsys):
     from pump_env.cli import main
 
-    assert main(["dataset", "detect-v0", "--split", "quick", "--out", str(tmp_path / "c.h5"),
+    assert main(["dataset", "detect-v1", "--split", "quick", "--out", str(tmp_path / "c.h5"),
                  "--limit", "1"]) == 0
     assert (tmp_path / "c.h5").exists() and "wrote" in capsys.readouterr().out

@@ -12,13 +12,13 @@ from gymnasium.vector import AutoresetMode
 import pump_env  # noqa: F401  (registers the ids)
 from pump_env.sampler import SamplerConfig
 
-IDS = ["PumpHealth/Detect-v0", "PumpHealth/Diagnose-v0", "PumpHealth/Maintain-v0"]
+IDS = ["PumpHealth/Detect-v1", "PumpHealth/Diagnose-v1", "PumpHealth/Maintain-v1"]
 SHORT = {"duration": 3.0}  # short episodes keep the suite fast
 LABEL_KEYS = {"fault_class", "fault_active", "severity", "onset_time", "t", "cost", "solver_ok", "clipped"}
 
 
 def _kwargs(env_id):
-    if env_id.endswith("Maintain-v0"):  # fast wear so that failures happen within a few flights
+    if env_id.endswith("Maintain-v1"):  # fast wear so that failures happen within a few flights
         return {"config": {"max_flights": 12, "wear_rates": {"slipper-wear": 0.05, "piston-wear": 0.03}}}
     return {"sampler": SamplerConfig(**SHORT)}
 
@@ -62,7 +62,7 @@ def test_seeded_rollout_is_reproducible_and_labels_are_stable(env_id):
 
 
 def test_replay_a_scenario_exactly():
-    env = _env("PumpHealth/Detect-v0")
+    env = _env("PumpHealth/Detect-v1")
     _, info = env.reset(seed=5)
     first = [env.step(0)[0] for _ in range(10)]
     env.reset(seed=99)
@@ -111,7 +111,7 @@ def test_sync_async_and_native_agree(env_id):
         venv = gym.make_vec(env_id, num_envs=2, vectorization_mode=mode, **kw, **extra)
         obs, _ = venv.reset(seed=3)
         trace = [obs]
-        for _ in range(35 if not env_id.endswith("Maintain-v0") else 8):
+        for _ in range(35 if not env_id.endswith("Maintain-v1") else 8):
             trace.append(venv.step(np.zeros(2, dtype=int))[0])
         venv.close()
         runs.append(np.stack(trace))
@@ -149,7 +149,7 @@ def test_observations_stay_inside_the_space_over_whole_episodes():
     @given(seed=st.integers(0, 10**6), p_healthy=st.floats(0.0, 1.0),
            family=st.sampled_from(["basic", "paper", "flight"]))
     def check(seed, p_healthy, family):
-        env = gym.make("PumpHealth/Detect-v0", sampler=SamplerConfig(
+        env = gym.make("PumpHealth/Detect-v1", sampler=SamplerConfig(
             duration=2.0, p_healthy=p_healthy, families=(family,))).unwrapped
         obs, _ = env.reset(seed=seed)
         done = False
@@ -181,7 +181,7 @@ def test_diagnose_judges_a_declaration_against_the_whole_episode():
     its end is the healthy call and earns +1."""
     from faults import CLASS_NAMES
 
-    env = _env("PumpHealth/Diagnose-v0")
+    env = _env("PumpHealth/Diagnose-v1")
     late_wear = {"base": "rated", "name": "late-wear", "duration": 1.0,
                  "faults": [{"kind": "slipper-wear", "onset": 0.6, "severity": 0.5}]}
     env.reset(options={"scenario": late_wear})
@@ -201,7 +201,7 @@ def test_diagnose_judges_a_declaration_against_the_whole_episode():
 
 
 def test_render_returns_an_image():
-    env = gym.make("PumpHealth/Detect-v0", sampler=SamplerConfig(**SHORT), render_mode="rgb_array")
+    env = gym.make("PumpHealth/Detect-v1", sampler=SamplerConfig(**SHORT), render_mode="rgb_array")
     env.reset(seed=0)
     env.step(0)
     frame = env.render()
@@ -210,17 +210,17 @@ def test_render_returns_an_image():
 
 def test_bad_arguments_are_rejected_clearly():
     with pytest.raises(ValueError, match="obs_mode 'raw'"):
-        gym.make("PumpHealth/Detect-v0", obs_mode="raw")
+        gym.make("PumpHealth/Detect-v1", obs_mode="raw")
     with pytest.raises(ValueError, match="unknown sensor channel"):
-        gym.make("PumpHealth/Detect-v0", channels=("p_out", "thermo"))
-    env = _env("PumpHealth/Detect-v0")
+        gym.make("PumpHealth/Detect-v1", channels=("p_out", "thermo"))
+    env = _env("PumpHealth/Detect-v1")
     env.reset(seed=0)
     with pytest.raises(ValueError, match="not in Discrete"):
         env.step(5)
 
 
 def test_solver_failure_ends_the_episode_with_a_finite_observation():
-    env = _env("PumpHealth/Detect-v0")
+    env = _env("PumpHealth/Detect-v1")
     env.reset(seed=0)
     env._episodes.batch.max_steps = 3  # starve the integrator
     obs, reward, terminated, truncated, info = env.step(0)
@@ -230,21 +230,21 @@ def test_solver_failure_ends_the_episode_with_a_finite_observation():
 
 
 def test_sensor_sample_rate_decimates_through_block_means():
-    fast = _env("PumpHealth/Detect-v0")
-    slow = _env("PumpHealth/Detect-v0", sample_rate=200.0)
+    fast = _env("PumpHealth/Detect-v1")
+    slow = _env("PumpHealth/Detect-v1", sample_rate=200.0)
     a, _ = fast.reset(seed=4)
     b, _ = slow.reset(seed=4)
     assert a.shape == (100, 4) and b.shape == (20, 4)
     assert np.allclose(b, a.reshape(20, 5, 4).mean(axis=1), atol=1e-6)
     with pytest.raises(ValueError, match="sample_rate 300"):
-        _env("PumpHealth/Detect-v0", sample_rate=300.0)
+        _env("PumpHealth/Detect-v1", sample_rate=300.0)
 
 
 def test_the_scenario_record_names_its_sensors_and_a_mismatch_is_refused():
-    env = _env("PumpHealth/Detect-v0")
+    env = _env("PumpHealth/Detect-v1")
     _, info = env.reset(seed=2)
     assert info["scenario"]["sensors"] == {"channels": ["p_out", "p_case", "q_case", "speed"],
                                            "sample_rate": 1000.0}
-    other = _env("PumpHealth/Detect-v0", channels=("p_out", "swash_angle"))
+    other = _env("PumpHealth/Detect-v1", channels=("p_out", "swash_angle"))
     with pytest.raises(ValueError, match="was recorded with sensors"):
         other.reset(options={"scenario": info["scenario"]})

@@ -16,7 +16,7 @@ def test_suites_have_their_splits_and_stable_hashes():
     for s in SUITES.values():
         assert set(s.splits) == {"train", "val", "test", "quick"}
         assert s.version_hash() == s.version_hash() and len(s.version_hash()) == 12
-    detect = SUITES["detect-v0"]
+    detect = SUITES["detect-v1"]
     assert "flight" not in detect.split("train").config.families  # held out for test
     assert detect.split("test").config.families == ("flight",)
     assert detect.split("test").config.severity_range[0] >= detect.split("train").config.severity_range[1]
@@ -25,8 +25,8 @@ def test_suites_have_their_splits_and_stable_hashes():
 
 
 @pytest.mark.parametrize("agent, suite_name", [
-    ("never", "detect-v0"), ("threshold", "detect-v0"), ("cusum", "detect-v0"), ("threshold", "diagnose-v0"),
-    ("run-to-failure", "maintain-v0"), ("fixed-interval", "maintain-v0"), ("condition-based", "maintain-v0")])
+    ("never", "detect-v1"), ("threshold", "detect-v1"), ("cusum", "detect-v1"), ("threshold", "diagnose-v1"),
+    ("run-to-failure", "maintain-v1"), ("fixed-interval", "maintain-v1"), ("condition-based", "maintain-v1")])
 def test_every_baseline_runs_on_the_quick_split(agent, suite_name):
     result = evaluate(agent, suite_name, "quick", num_envs=4, progress=False)
     assert result["episodes"] == SUITES[suite_name].split("quick").count
@@ -35,14 +35,14 @@ def test_every_baseline_runs_on_the_quick_split(agent, suite_name):
     m = result["metrics"]
     if agent == "never":
         assert m["detection_rate"] == 0.0 and m["false_alarms"] == 0
-    if suite_name == "maintain-v0":
+    if suite_name == "maintain-v1":
         assert m["cost_per_flight_hour"] >= 0.0
     json.dumps(result, default=float)
 
 
 def test_condition_based_beats_run_to_failure():
-    rtf = evaluate("run-to-failure", "maintain-v0", "quick", progress=False)["metrics"]
-    cbm = evaluate("condition-based", "maintain-v0", "quick", progress=False)["metrics"]
+    rtf = evaluate("run-to-failure", "maintain-v1", "quick", progress=False)["metrics"]
+    cbm = evaluate("condition-based", "maintain-v1", "quick", progress=False)["metrics"]
     assert cbm["unscheduled_failures_per_1000_fh"] < rtf["unscheduled_failures_per_1000_fh"]
     assert cbm["cost_per_flight_hour"] < rtf["cost_per_flight_hour"]
 
@@ -59,11 +59,11 @@ def test_a_user_agent_loads_from_module_callable(tmp_path, monkeypatch):
 
     module.AlarmAtOnce = AlarmAtOnce
     monkeypatch.setitem(sys.modules, "my_agents", module)
-    result = evaluate("my_agents:AlarmAtOnce", "detect-v0", "quick", progress=False)
+    result = evaluate("my_agents:AlarmAtOnce", "detect-v1", "quick", progress=False)
     healthy_at_start = sum(1 for r in result["records"] if r["fault_class"] == 0)
     assert result["metrics"]["false_alarms"] >= healthy_at_start > 0
     with pytest.raises(ValueError, match="unknown agent 'nobody'"):
-        evaluate("nobody", "detect-v0", "quick", progress=False)
+        evaluate("nobody", "detect-v1", "quick", progress=False)
     assert set(BASELINES) >= {"threshold", "never", "run-to-failure", "fixed-interval", "condition-based"}
 
 
@@ -82,8 +82,8 @@ def test_declaring_healthy_at_once_earns_only_the_healthy_share(monkeypatch):
 
     module.HealthyAtOnce = HealthyAtOnce
     monkeypatch.setitem(sys.modules, "my_diagnosers", module)
-    at_once = evaluate("my_diagnosers:HealthyAtOnce", "diagnose-v0", "quick", progress=False)
-    to_end = evaluate("never", "diagnose-v0", "quick", progress=False)
+    at_once = evaluate("my_diagnosers:HealthyAtOnce", "diagnose-v1", "quick", progress=False)
+    to_end = evaluate("never", "diagnose-v1", "quick", progress=False)
     healthy = [r["fault_class"] == 0 for r in at_once["records"]]
     assert all(healthy)  # every declaration was right by the label of its moment ...
     share = sum(at_once["metrics"]["confusion_matrix"][0]) / at_once["episodes"]  # truly healthy
@@ -94,12 +94,14 @@ def test_declaring_healthy_at_once_earns_only_the_healthy_share(monkeypatch):
 
 def test_evaluate_cli_writes_json(tmp_path, capsys):
     out = tmp_path / "m.json"
-    assert main(["evaluate", "threshold", "--suite", "detect-v0", "--split", "quick", "--json", str(out)]) == 0
+    assert main(["evaluate", "threshold", "--suite", "detect-v1", "--split", "quick", "--json", str(out)]) == 0
     data = json.loads(out.read_text())
-    assert data["suite_hash"] == SUITES["detect-v0"].version_hash() and "detection_rate" in data["metrics"]
+    assert data["suite_hash"] == SUITES["detect-v1"].version_hash() and "detection_rate" in data["metrics"]
     assert "detection_rate" in capsys.readouterr().out
     with pytest.raises(SystemExit, match="unknown suite 'x'"):
         main(["evaluate", "threshold", "--suite", "x"])
+    with pytest.raises(SystemExit, match="'detect-v0' was retired .* use 'detect-v1'"):
+        main(["evaluate", "threshold", "--suite", "detect-v0"])
 
 
 def test_cusum_healthy_model_matches_the_rated_point():
