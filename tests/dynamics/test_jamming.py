@@ -41,11 +41,13 @@ def test_a_jam_on_a_nearly_settled_pump_holds_the_spool_and_never_slips(builtin_
     """Caught at dead head, the spool stays where the last of the closure transient left
     it: the pump drifts open loop toward the frozen valve's own equilibrium, which is
     short of the 62 bar the pilot force needs to break a 25 N jam."""
-    jam = builtin_run("paper-jamming")
+    jam, healthy = builtin_run("paper-jamming"), builtin_run("paper-jamming-healthy")
     t = jam.t
     window = (t >= 0.5) & (t < 1.1)
     assert np.ptp(jam["x_spool"][window]) < 1e-6  # stuck, never slips
     assert np.ptp(jam["p_out"][window]) < 25.0 / A_SENSE
+    rise = (jam["p_out"] - healthy["p_out"])[window].max()
+    assert 30e5 < rise < 40e5  # the README: "about 35 bar above the healthy run"
     assert not _relief_open(jam).any()
     after = t > 1.4
     assert np.all(np.abs(jam["p_out"][after] - 160e5) < 5e5)
