@@ -58,7 +58,7 @@ def main(argv=None) -> dict:
     wall_batch, batch = _timed(lambda: simulate_batch(cases), max(1, args.repeats // 2))
 
     t0 = time.perf_counter()
-    ref = solve_reference(case, rtol=1e-8, atol_factor=1e-8)
+    ref = solve_reference(case, rtol=1e-8)
     wall_ref = time.perf_counter() - t0
 
     result = {

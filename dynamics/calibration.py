@@ -30,7 +30,7 @@ CALIBRATED = ("compensator.spring.preload", "leakage.valve_plate.film", "case.dr
 def rated_steady_state(params: np.ndarray) -> np.ndarray:
     """Steady state (S,) at rated speed and opening 1 for parameter vector ``params``."""
     u0 = np.array([[Case(duration=1.0).channel_signals()[c](0.0) for c in range(len(INPUT_NAMES))]])
-    rtol, atol = tolerances(1e-8, 1e-8)
+    rtol, atol = tolerances(1e-8)
     return steady_states(params[None, :], u0, rtol, atol)[0]
 
 

@@ -3,9 +3,10 @@
 Method: the L-stable second-order Rosenbrock (linearly implicit) method of Shampine &
 Reichelt, *The MATLAB ODE Suite* (SIAM J. Sci. Comput. 18, 1997) — MATLAB's ``ode23s`` —
 with its embedded third-order error estimate. Each step solves three linear systems with
-one LU factorisation of W = I − h·d·J, d = 1/(2+√2), where J is a forward-difference
-Jacobian of the model at the step's start and T = ∂f/∂t comes from the slopes of the
-piecewise-linear inputs. L-stability damps the fast modes (microsecond chamber and
+one LU factorisation of W = I − h·d·J, d = 1/(2+√2), where J is the exact Jacobian of
+the model at the step's start (generated from the model's source by
+:mod:`dynamics.autodiff`) and T = ∂f/∂t comes from the slopes of the piecewise-linear
+inputs. L-stability damps the fast modes (microsecond chamber and
 contact time constants, the spool's stick band) at steps set by accuracy alone.
 
 Steps never cross an input breakpoint: steps or kinks in the inputs fall on step
@@ -29,6 +30,7 @@ from numba import prange
 from ._jit import jit, jit_parallel
 from .layout import N_SIGNALS, N_STATES
 from .model import evaluate
+from .model_jacobian import jacobian
 
 #: Status codes written to ``stats[:, 0]``.
 OK, STEP_COLLAPSE, TOO_MANY_STEPS, NON_FINITE = 0, 1, 2, 3
@@ -179,15 +181,8 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
         t_stop = t_out[m - 1]
         if t_break < t_stop:
             t_stop = t_break
-        # Jacobian and time derivative at (t, y)
-        for j in range(ns):
-            yj = y[j]
-            dj = _SQRT_EPS * max(abs(yj), atol[j] / rtol)
-            y[j] = yj + dj
-            evaluate(y, p, u, fj, nosig)
-            y[j] = yj
-            for i in range(ns):
-                jac[i, j] = (fj[i] - f0[i]) / dj
+        # Jacobian (analytic, generated) and time derivative at (t, y)
+        jacobian(y, p, u, fj, jac)
         moving = False
         for c in range(nc):
             if slope[c] != 0.0:
@@ -325,30 +320,21 @@ def newton_steady_state(y, p, u, atol, iterations):
     """Polish ``y`` in place toward f(y) = 0 with constant inputs; returns the scaled residual."""
     ns = y.size
     f0 = np.empty(ns)
-    fj = np.empty(ns)
+    step = np.empty(ns)
     jac = np.empty((ns, ns))
     piv = np.zeros(ns, dtype=np.int64)
-    nosig = np.empty(0)
     res = np.inf
     for _ in range(iterations):
-        evaluate(y, p, u, f0, nosig)
-        for j in range(ns):
-            yj = y[j]
-            dj = _SQRT_EPS * max(abs(yj), atol[j] * 1e3)
-            y[j] = yj + dj
-            evaluate(y, p, u, fj, nosig)
-            y[j] = yj
-            for i in range(ns):
-                jac[i, j] = (fj[i] - f0[i]) / dj
+        jacobian(y, p, u, f0, jac)
         if not lu_factor(jac, piv):
             return np.inf
         for i in range(ns):
-            fj[i] = -f0[i]
-        lu_solve(jac, piv, fj)
+            step[i] = -f0[i]
+        lu_solve(jac, piv, step)
         res = 0.0
         for i in range(ns):
-            y[i] += fj[i]
-            res = max(res, abs(fj[i]) / (atol[i] * 1e3))
+            y[i] += step[i]
+            res = max(res, abs(step[i]) / (atol[i] * 1e3))
         if res < 1e-9:
             break
     return res

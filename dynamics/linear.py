@@ -47,7 +47,7 @@ def equilibrium(opening: float, parameters: dict | None = None, temperature: flo
     case.validate()
     u = np.array([s(0.0) for s in case.channel_signals()])
     p = parameter_vector(case.parameters)
-    y = steady_states(p[None], u[None], *tolerances(1e-10, 1e-10))[0]
+    y = steady_states(p[None], u[None], *tolerances(1e-10))[0]
     return y, p, u
 
 

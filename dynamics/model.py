@@ -169,8 +169,10 @@ def evaluate(y, p, u, dy, sig):
     cone = p[P.relief_cone_angle]
     cd_relief = p[P.relief_discharge_coefficient]
     a_relief = relief_valve.seat_area(lift, d_seat, cone)
+    # hydraulic diameter of the seat gap, floored at 1 nm so the shut valve's critical
+    # pressure stays finite (its flow is 0 either way; the analytic Jacobian needs no 0 x inf)
     q_relief = orifice_flow(cd_relief, a_relief, p_out, rho,
-                            critical_pressure(re_cr, mu, rho, cd_relief, 2.0 * max(lift, 0.0) * math.sin(cone)))
+                            critical_pressure(re_cr, mu, rho, cd_relief, max(2.0 * lift * math.sin(cone), 1e-9)))
     f_poppet = (relief_valve.pressure_force(p_out, lift, d_seat, p[P.relief_pop_area_ratio],
                                             p[P.relief_pop_lift])
                 - p[P.relief_spring_preload] - p[P.relief_spring_stiffness] * lift

@@ -4,7 +4,7 @@ The equations are the single compiled right-hand side :func:`dynamics.model.eval
 (one source of truth: no second copy of the physics to drift apart); what is independent
 is the integrator — scipy's fifth-order implicit Runge–Kutta ``Radau`` (or ``LSODA``) at a
 tight tolerance, restarted at every input breakpoint so that steps in the inputs are
-exact. Slow, and meant only to check the compiled Rosenbrock integrator.
+exact. The generated analytic Jacobian only speeds up its Newton iterations. Slow, and meant only to check the compiled Rosenbrock integrator.
 """
 
 from __future__ import annotations
@@ -15,12 +15,13 @@ from scipy.integrate import solve_ivp
 from .integrator import advance_segments, inputs_at
 from .layout import N_INPUTS, N_SIGNALS, N_STATES, SIGNAL_NAMES, parameter_vector
 from .model import evaluate
+from .model_jacobian import jacobian
 from .simulator import Case, Trajectory, input_tables, steady_states, tolerances
 
 _NOSIG = np.empty(0)
 
 
-def solve_reference(case: Case, rtol: float = 1e-8, atol_factor: float = 1e-8,
+def solve_reference(case: Case, rtol: float = 1e-8,
                     method: str = "Radau", y0: np.ndarray | None = None) -> Trajectory:
     """Integrate ``case`` with scipy ``solve_ivp``; signals on the case's output grid.
 
@@ -31,7 +32,7 @@ def solve_reference(case: Case, rtol: float = 1e-8, atol_factor: float = 1e-8,
     case.validate()
     params = parameter_vector(case.parameters)
     in_t, in_v, in_n = (a[0] for a in input_tables([case]))
-    rtol_, atol = tolerances(rtol, atol_factor)
+    rtol_, atol = tolerances(rtol)
     u = np.empty(N_INPUTS)
     slope = np.empty(N_INPUTS)
     seg = np.full(N_INPUTS, -1, dtype=np.int64)
@@ -39,7 +40,7 @@ def solve_reference(case: Case, rtol: float = 1e-8, atol_factor: float = 1e-8,
     advance_segments(0.0, in_t, in_n, seg)
     inputs_at(0.0, in_t, in_v, in_n, seg, u, slope)
     if y0 is None:
-        y = steady_states(params[None, :], u[None, :].copy(), *tolerances(1e-10, 1e-10))[0]
+        y = steady_states(params[None, :], u[None, :].copy(), *tolerances(1e-10))[0]
     else:
         y = np.asarray(y0, dtype=np.float64).copy()
     breaks = np.unique(in_t[in_n[:, None] > np.arange(in_t.shape[1])[None, :]])
@@ -53,12 +54,21 @@ def solve_reference(case: Case, rtol: float = 1e-8, atol_factor: float = 1e-8,
         evaluate(np.ascontiguousarray(state), params, u, dy, _NOSIG)
         return dy.copy()
 
+    jac = np.empty((N_STATES, N_STATES))
+
+    def rhs_jacobian(t, state):
+        # only speeds up Radau's Newton iterations: the solution is set by rhs alone
+        inputs_at(t, in_t, in_v, in_n, seg, u, slope)
+        jacobian(np.ascontiguousarray(state), params, u, dy, jac)
+        return jac.copy()
+
     for k, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
         advance_segments(a, in_t, in_n, seg)
         last = k == len(edges) - 2
         mask = (t_out >= a) & ((t_out <= b) if last else (t_out < b))
         t_eval = np.append(t_out[mask], b) if not last else t_out[mask]
-        sol = solve_ivp(rhs, (a, b), y, method=method, rtol=rtol_, atol=atol, t_eval=t_eval)
+        sol = solve_ivp(rhs, (a, b), y, method=method, rtol=rtol_, atol=atol, t_eval=t_eval,
+                        jac=rhs_jacobian)
         steps += sol.nfev
         if not sol.success:
             status = f"reference solver failed: {sol.message}"

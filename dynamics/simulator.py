@@ -18,11 +18,12 @@ from .integrator import N_STATS, STATUS_TEXT, integrate_batch, newton_steady_sta
 from .layout import (INPUT_NAMES, INPUT_SPECS, MODULATED, N_SIGNALS, P, PARAMETER_SPECS,
                      SIGNAL_NAMES, STATE_NAMES, STATE_SCALES, S, U, parameter_vector)
 
-#: Default relative tolerance of the compiled integrator and absolute tolerance factor
-#: (times each state's typical magnitude). Chosen from the convergence study in
-#: tests/dynamics/test_reference.py: well inside 0.5 bar RMS and 0.1 deg of the reference.
+#: Default relative tolerance of the compiled integrator (the absolute tolerance follows
+#: it, see :func:`tolerances`). The accuracy target it is chosen for, checked by
+#: tests/dynamics/test_reference.py: outlet pressure within 0.5 bar RMS and swash angle
+#: within 0.1 deg RMS of scipy's Radau at rtol 1e-8, on every built-in scenario and on
+#: jammed flight episodes.
 RTOL = 1e-4
-ATOL_FACTOR = 1e-4
 #: Time the released-friction pump is run with its t = 0 inputs before the Newton polish.
 SETTLE_TIME = 1.0
 
@@ -106,8 +107,10 @@ class Trajectory:
         np.savez_compressed(path, t=self.t, **self.signals)
 
 
-def tolerances(rtol: float = RTOL, atol_factor: float = ATOL_FACTOR):
-    return float(rtol), (atol_factor * STATE_SCALES).astype(np.float64)
+def tolerances(rtol: float = RTOL):
+    """The one tolerance policy: relative ``rtol`` and absolute ``rtol`` x each state's
+    scale (:data:`dynamics.layout.STATE_SCALES`), so tightening rtol tightens both."""
+    return float(rtol), (rtol * STATE_SCALES).astype(np.float64)
 
 
 def input_tables(cases: list[Case]):
@@ -166,7 +169,7 @@ def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndar
     return y
 
 
-def simulate_batch(cases: list[Case], rtol: float = RTOL, atol_factor: float = ATOL_FACTOR,
+def simulate_batch(cases: list[Case], rtol: float = RTOL,
                    max_steps: int | None = None) -> list[Trajectory]:
     """Simulate cases that share a duration and output rate in one compiled call."""
     if not cases:
@@ -176,7 +179,7 @@ def simulate_batch(cases: list[Case], rtol: float = RTOL, atol_factor: float = A
     t_out = cases[0].output_times()
     if any(c.duration != cases[0].duration or c.output_rate != cases[0].output_rate for c in cases):
         raise ValueError("a batch shares one duration and output rate")
-    rtol_, atol = tolerances(rtol, atol_factor)
+    rtol_, atol = tolerances(rtol)
     params = np.stack([parameter_vector(c.parameters) for c in cases])
     in_t, in_v, in_n = input_tables(cases)
     u0 = np.array([[s(0.0) for s in c.channel_signals()] for c in cases], dtype=np.float64)

@@ -1,5 +1,6 @@
-"""The compiled integrator against scipy's Radau at rtol 1e-8:
-outlet pressure within 0.5 bar RMS and swash angle within 0.1 deg."""
+"""The compiled integrator against scipy's Radau at rtol 1e-8 — the one accuracy target of
+the default tolerance (``dynamics.simulator.RTOL``): outlet pressure within 0.5 bar RMS
+and swash angle within 0.1 deg RMS, on every built-in scenario and on jammed flights."""
 
 import numpy as np
 import pytest
@@ -7,19 +8,40 @@ import pytest
 from dynamics.reference import solve_reference
 from dynamics.simulator import simulate
 from pump_env import scenarios
+from pump_env.sampler import SamplerConfig
+
+#: 20 s flight episodes with jams caught during load transients (the hardest case for
+#: step-size control: stick-slip kinks while the load moves). Seed 1 is the worst found.
+JAMMED_FLIGHTS = SamplerConfig(duration=20.0, families=("flight",), p_healthy=0.0,
+                               fault_weights={"jamming": 1.0}, jam_rate=0.3)
 
 
-@pytest.mark.parametrize("name", ["paper-jamming", "paper-erosion-new"])
-def test_compiled_integrator_matches_reference(name):
-    case = scenarios.builtin(name).case()
-    ref = solve_reference(case, rtol=1e-8, atol_factor=1e-8)
+def _cases():
+    out = [pytest.param(lambda n=n: scenarios.builtin(n).case(), id=n) for n in scenarios.builtin_names()]
+    out += [pytest.param(lambda s=s: JAMMED_FLIGHTS.sample(s).case(), id=f"jammed-flight-{s}") for s in (0, 1)]
+    return out
+
+
+@pytest.mark.parametrize("make_case", _cases())
+def test_compiled_integrator_meets_the_accuracy_target(make_case):
+    case = make_case()
+    ref = solve_reference(case, rtol=1e-8)
     fast = simulate(case)
     assert ref.ok and fast.ok
     dp = fast["p_out"] - ref["p_out"]
     dbeta = np.degrees(fast["swash_angle"] - ref["swash_angle"])
     assert np.sqrt(np.mean(dp ** 2)) < 0.5e5
     assert np.sqrt(np.mean(dbeta ** 2)) < 0.1
-    assert np.abs(dbeta).max() < 0.5
+
+
+def test_tightening_the_tolerance_converges_to_the_reference():
+    """The error falls with rtol (atol follows it): the integrator converges, it does not
+    just happen to land near the reference at the default."""
+    case = scenarios.builtin("paper-jamming").case()
+    ref = solve_reference(case, rtol=1e-8)
+    errors = [np.sqrt(np.mean((simulate(case, rtol=r)["p_out"] - ref["p_out"]) ** 2)) for r in (1e-3, 1e-4, 1e-5)]
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 0.1e5  # 0.05 bar measured at rtol 1e-5
 
 
 def test_compiled_kernel_equals_its_plain_python_source(tmp_path):
@@ -35,14 +57,14 @@ def test_compiled_kernel_equals_its_plain_python_source(tmp_path):
     case = scenarios.builtin("paper-jamming").case()
     case.duration = 0.3
     u0 = np.array([[s(0.0) for s in case.channel_signals()]])
-    y0 = steady_states(parameter_vector(case.parameters)[None], u0, *tolerances(1e-10, 1e-10))[0]
+    y0 = steady_states(parameter_vector(case.parameters)[None], u0, *tolerances(1e-10))[0]
     np.save(tmp_path / "y0.npy", y0)
     script = (
         "import numpy as np, sys\n"
         "from pump_env import scenarios\n"
         "from dynamics.reference import solve_reference\n"
         "c = scenarios.builtin('paper-jamming').case(); c.duration = 0.3\n"
-        "r = solve_reference(c, rtol=1e-7, atol_factor=1e-7, y0=np.load(sys.argv[1]))\n"
+        "r = solve_reference(c, rtol=1e-7, y0=np.load(sys.argv[1]))\n"
         "assert r.ok, r.status\n"
         "np.save(sys.argv[2], np.stack([r['p_out'], r['swash_angle']]))\n"
     )

@@ -86,7 +86,7 @@ def test_jam_pressure_excursion_grows_with_the_jam_and_a_large_one_holds_the_rel
 
 def test_erosion_moves_the_static_characteristic_by_a_few_bar_at_most():
     worn = {f"compensator.edge_{e}.radius": 50e-6 for e in ("supply", "feed", "return")}
-    rtol, atol = tolerances(1e-8, 1e-8)
+    rtol, atol = tolerances(1e-8)
     for opening in (1.0, 0.5, 0.1):
         p_new, p_worn = (
             steady_states(parameter_vector(over)[None],
