@@ -335,11 +335,64 @@ def newton_steady_state(y, p, u, atol, iterations):
         for i in range(ns):
             y[i] += step[i]
             res = max(res, abs(step[i]) / (atol[i] * 1e3))
+        if not np.isfinite(res):
+            return np.inf
         if res < 1e-9:
             break
     return res
 
 
+#: Newton has converged when its last step is below this, in units of 1000 x atol.
+NEWTON_TOLERANCE = 1e-6
+
+
+@jit
+def continue_steady_state(y, p_from, u_from, p_to, u_to, atol, max_halvings):
+    """Follow an equilibrium from (``p_from``, ``u_from``), where ``y`` is one, to
+    (``p_to``, ``u_to``) by natural-parameter continuation: parameters and inputs move
+    along the straight line between the two, each point solved by Newton from the last.
+    The first try is the whole way at once; a point where Newton fails is retried at half
+    the distance (at most ``max_halvings`` times in all). ``y`` receives the equilibrium;
+    returns Newton's last scaled step (``inf`` if the continuation gave up)."""
+    p = p_from.copy()
+    u = u_from.copy()
+    good = y.copy()
+    s = 0.0
+    ds = 1.0
+    halvings = 0
+    while s < 1.0:
+        s_try = min(1.0, s + ds)
+        if s_try == 1.0:
+            p[:] = p_to
+            u[:] = u_to
+        else:
+            for i in range(p.size):
+                p[i] = p_from[i] + s_try * (p_to[i] - p_from[i])
+            for i in range(u.size):
+                u[i] = u_from[i] + s_try * (u_to[i] - u_from[i])
+        res = newton_steady_state(y, p, u, atol, 12)
+        if res < NEWTON_TOLERANCE:
+            s = s_try
+            good[:] = y
+            ds = min(2.0 * ds, 1.0)
+        else:
+            y[:] = good
+            ds *= 0.5
+            halvings += 1
+            if halvings > max_halvings:
+                return np.inf
+    return newton_steady_state(y, p_to, u_to, atol, 30)
+
+
+@jit_parallel
+def continue_steady_states(y, p_from, u_from, p_to, u_to, atol, res):
+    """:func:`continue_steady_state` for every member of a batch (``y``, ``p_to``, ``u_to``
+    with a leading axis, all starting from the one equilibrium at ``p_from``, ``u_from``);
+    ``res`` (N,) receives each member's last scaled Newton step."""
+    for i in prange(y.shape[0]):
+        res[i] = continue_steady_state(y[i], p_from, u_from, p_to[i], u_to[i], atol, 8)
+
+
 N_STATS = 4
-__all__ = ["integrate", "integrate_batch", "newton_steady_state", "N_SIGNALS", "N_STATES",
+__all__ = ["integrate", "integrate_batch", "newton_steady_state", "continue_steady_state", "continue_steady_states", "N_SIGNALS", "N_STATES",
            "STATUS_TEXT", "N_STATS"]

@@ -10,11 +10,13 @@ t = 0 (a jam's stiction released, so the equilibrium is unique).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
 from . import signals as sg
-from .integrator import N_STATS, STATUS_TEXT, integrate_batch, newton_steady_state
+from .integrator import (NEWTON_TOLERANCE, N_STATS, STATUS_TEXT, continue_steady_states, integrate_batch,
+                         newton_steady_state)
 from .layout import (INPUT_NAMES, INPUT_SPECS, MODULATED, N_SIGNALS, P, PARAMETER_SPECS,
                      SIGNAL_NAMES, STATE_NAMES, STATE_SCALES, S, U, parameter_vector)
 
@@ -143,29 +145,68 @@ def _initial_guess() -> np.ndarray:
     return y
 
 
-def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndarray) -> np.ndarray:
-    """Equilibrium of each pump with its t = 0 inputs held, any jam released (N, S).
+#: How :func:`steady_states` found each member's state.
+CONTINUED, SETTLED, NOT_CONVERGED = 0, 1, 2
+#: A trajectory's status when its t = 0 state is not an equilibrium (it is still integrated
+#: from the settled state; only degenerate inputs, a stopped shaft in cold oil, get here).
+NO_STEADY_STATE = "no steady state at t = 0 (Newton did not converge)"
 
-    The released pump is run for :data:`SETTLE_TIME` from a generic guess, then polished
-    by Newton's method on f(y) = 0.
-    """
+
+def _settle(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Run each pump for :data:`SETTLE_TIME` with its inputs held from a generic guess, then
+    Newton; the state and Newton's last scaled step per member."""
     n, nc = u0.shape
-    free = params.copy()
-    free[:, P.compensator_friction_breakaway] = 0.0
-    u_free = u0.copy()
-    u_free[:, U.compensator_friction_breakaway] = 0.0
     in_t = np.zeros((n, nc, 1))
-    in_v = u_free[:, :, None].copy()
+    in_v = u0[:, :, None].copy()
     in_n = np.ones((n, nc), dtype=np.int64)
     y0 = np.repeat(_initial_guess()[None, :], n, axis=0)
     out = np.empty((n, 2, N_SIGNALS))
     stats = np.zeros((n, N_STATS), dtype=np.int64)
     y = np.empty_like(y0)
     grid = np.repeat(np.array([[0.0, SETTLE_TIME]]), n, axis=0)
-    integrate_batch(y0, free, in_t, in_v, in_n, grid, rtol, atol, np.inf, 10**6, out, stats, y,
+    integrate_batch(y0, params, in_t, in_v, in_n, grid, rtol, atol, np.inf, 10**6, out, stats, y,
                     np.ones(n, dtype=np.bool_))
-    for i in range(n):
-        newton_steady_state(y[i], free[i], u_free[i], atol, 30)
+    res = np.array([newton_steady_state(y[i], params[i], u0[i], atol, 30) for i in range(n)])
+    return y, res
+
+
+@lru_cache(maxsize=1)
+def reference_equilibrium() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(state, parameters, inputs) of the default pump at its default inputs (the rated
+    point), found once per process by settling at a fixed tight tolerance, so that every
+    process starts its continuations from the same bits."""
+    p = parameter_vector({})[None, :]
+    u = np.array([[s(0.0) for s in Case(duration=1.0).channel_signals()]], dtype=np.float64)
+    y, _ = _settle(p, u, *tolerances(1e-8))
+    return y[0], p[0], u[0]
+
+
+def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndarray,
+                  how: np.ndarray | None = None) -> np.ndarray:
+    """Equilibrium of each pump with its t = 0 inputs held, any jam released (N, S).
+
+    Continued from the rated equilibrium (:func:`reference_equilibrium`) by Newton's method
+    (:func:`dynamics.integrator.continue_steady_state`, no time integration); a member
+    whose continuation fails is settled by a :data:`SETTLE_TIME` run and Newton instead.
+    ``how`` (N,), if given, receives :data:`CONTINUED`, :data:`SETTLED` or
+    :data:`NOT_CONVERGED` (Newton did not converge even after settling) per member.
+    """
+    n = u0.shape[0]
+    free = params.copy()
+    free[:, P.compensator_friction_breakaway] = 0.0
+    u_free = u0.copy()
+    u_free[:, U.compensator_friction_breakaway] = 0.0
+    y_ref, p_ref, u_ref = reference_equilibrium()
+    y = np.repeat(y_ref[None, :], n, axis=0)
+    res = np.empty(n)
+    continue_steady_states(y, p_ref, u_ref, free, u_free, atol, res)
+    found = np.full(n, CONTINUED, dtype=np.int64)
+    failed = np.flatnonzero(~(res < NEWTON_TOLERANCE))
+    if failed.size:
+        y[failed], res_settled = _settle(free[failed], u_free[failed], rtol, atol)
+        found[failed] = np.where(res_settled < NEWTON_TOLERANCE, SETTLED, NOT_CONVERGED)
+    if how is not None:
+        how[:] = found
     return y
 
 
@@ -183,7 +224,8 @@ def simulate_batch(cases: list[Case], rtol: float = RTOL,
     params = np.stack([parameter_vector(c.parameters) for c in cases])
     in_t, in_v, in_n = input_tables(cases)
     u0 = np.array([[s(0.0) for s in c.channel_signals()] for c in cases], dtype=np.float64)
-    y0 = steady_states(params, u0, rtol_, atol)
+    how = np.empty(len(cases), dtype=np.int64)
+    y0 = steady_states(params, u0, rtol_, atol, how)
     out = np.empty((len(cases), t_out.size, N_SIGNALS))
     stats = np.zeros((len(cases), N_STATS), dtype=np.int64)
     steps = max_steps if max_steps is not None else int(2e5 + 2e5 * cases[0].duration)
@@ -193,7 +235,8 @@ def simulate_batch(cases: list[Case], rtol: float = RTOL,
                     y_end, np.ones(len(cases), dtype=np.bool_))
     return [
         Trajectory(t=t_out.copy(), signals={n: out[i, :, g].copy() for g, n in enumerate(SIGNAL_NAMES)},
-                   status=STATUS_TEXT[int(stats[i, 0])], steps=int(stats[i, 1]),
+                   status=NO_STEADY_STATE if how[i] == NOT_CONVERGED else STATUS_TEXT[int(stats[i, 0])],
+                   steps=int(stats[i, 1]),
                    rejected=int(stats[i, 2]), n_valid=int(stats[i, 3]))
         for i in range(len(cases))
     ]

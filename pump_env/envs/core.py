@@ -11,7 +11,7 @@ import numpy as np
 
 from dynamics.integrator import N_STATS, integrate_batch
 from dynamics.layout import N_INPUTS, N_PARAMETERS, N_SIGNALS, N_STATES, parameter_vector
-from dynamics.simulator import input_tables, steady_states, tolerances
+from dynamics.simulator import NOT_CONVERGED, input_tables, steady_states, tolerances
 from faults import GROUPS, episode_class
 from faults import labels as fault_labels
 
@@ -88,13 +88,14 @@ class PumpBatch:
         self.in_t[i], self.in_v[i], self.in_n[i] = pad_t, pad_v, n_tab[0]
         self.params[i] = parameter_vector(case.parameters)
         u0 = np.array([[s(0.0) for s in case.channel_signals()]])
-        self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol)[0]
+        how = np.empty(1, dtype=np.int64)
+        self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
         self.k[i] = 0
         self.step_index[i] = 0
         self.rate[i] = scenario.output_rate
         self.total[i] = int(round(scenario.duration * scenario.output_rate))
         self.seeds[i] = scenario.noise_seed
-        self.solver_ok[i] = True
+        self.solver_ok[i] = how[0] != NOT_CONVERGED
         self.scenarios[i] = scenario
         steps = int(np.ceil(self.total[i] / m))
         events = scenario.fault_events()
