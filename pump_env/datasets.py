@@ -7,9 +7,13 @@ that only monitors, and stores, in one group named after the split:
 * ``fault_class`` (W,) int64, ``severity`` (W, groups) float64, ``t`` (W,) float64 — the
   labels at the end of each window (:mod:`faults.labels`);
 * ``episode`` (W,) int64 — which episode each window belongs to;
+* ``cost`` (W,) float64, ``solver_ok`` (W,) bool, ``clipped`` (W,) int64 — the step
+  info the labels do not give, so that the file can stand in for the simulator
+  (``gym.make(id, episodes=PATH)``, :class:`Recording`);
 * ``scenarios`` (E,) JSON strings — every episode's scenario, so any sample can be
   regenerated with ``env.reset(options={"scenario": json.loads(...)})``;
-* attributes ``suite``, ``suite_hash``, ``split``, ``env_id``, ``groups``, ``channels``.
+* attributes ``suite``, ``suite_hash``, ``split``, ``env_id``, ``groups``, ``sampler``
+  (the split's sampler config, JSON), ``format`` (2).
 
 Writing is atomic and resumable: episodes go to ``PATH.partial`` (flushed after each one,
 with the count of complete episodes in an attribute); only a complete file is renamed to
@@ -33,6 +37,12 @@ from faults import GROUPS
 from .benchmark.suites import suite as get_suite
 
 
+#: File format written today (2: with ``cost``, ``solver_ok``, ``clipped``, ``sampler``).
+FORMAT = 2
+#: The per-window columns of a split's group.
+COLUMNS = ("obs", "fault_class", "severity", "t", "episode", "cost", "solver_ok", "clipped")
+
+
 def episode_windows(env_id: str, env_kwargs: dict, seed: int) -> dict:
     """Every window and label of the episode of ``seed`` under a monitoring-only policy."""
     import gymnasium as gym
@@ -48,11 +58,17 @@ def episode_windows(env_id: str, env_kwargs: dict, seed: int) -> dict:
         obs, _, terminated, truncated, info = env.step(0)
         rows.append((obs, info))
         done = terminated or truncated
+    column = {"fault_class": np.int64, "t": np.float64, "cost": np.float64, "solver_ok": np.bool_,
+              "clipped": np.int64}
     return {"obs": np.stack([o for o, _ in rows]).astype(np.float32),
-            "fault_class": np.array([i["fault_class"] for _, i in rows], dtype=np.int64),
             "severity": np.stack([i["severity"] for _, i in rows]).astype(np.float64),
-            "t": np.array([i["t"] for _, i in rows], dtype=np.float64),
-            "scenario": json.dumps(scenario, sort_keys=True)}
+            **{k: np.array([i[k] for _, i in rows], dtype=dtype) for k, dtype in column.items()},
+            "scenario": scenario_key(scenario)}
+
+
+def scenario_key(record: dict) -> str:
+    """The canonical JSON of a scenario record: how a file stores and finds an episode."""
+    return json.dumps(record, sort_keys=True)
 
 
 def _work(args):
@@ -81,7 +97,8 @@ def write_dataset(suite_name: str, split_name: str, path, workers: int = 1,
     with h5py.File(partial, "a") as f:
         grp = f.require_group(split_name)
         grp.attrs.update(suite=suite_name, suite_hash=suite.version_hash(), split=split_name,
-                         env_id=suite.env_id, groups=json.dumps(GROUPS))
+                         env_id=suite.env_id, groups=json.dumps(GROUPS), format=FORMAT,
+                         sampler=json.dumps(split.config.asdict()))  # key order: draw order
         bar = tqdm(total=len(seeds), initial=done, desc=f"dataset {suite_name}/{split_name}",
                    unit="episode", disable=not progress)
         pool = mp.get_context("spawn").Pool(workers) if workers > 1 else None
@@ -113,7 +130,9 @@ def _resume_point(partial: pathlib.Path, suite_hash: str, split: str) -> int:
                 raise ValueError("another suite version")
             done = int(grp.attrs.get("episodes_done", 0))
             keep = int(np.count_nonzero(grp["episode"][:] < done)) if "episode" in grp else 0
-            for name in ("obs", "fault_class", "severity", "t", "episode"):
+            if int(grp.attrs.get("format", 1)) != FORMAT:
+                raise ValueError("another file format")
+            for name in COLUMNS:
                 if name in grp:
                     grp[name].resize(keep, axis=0)
             if "scenarios" in grp:
@@ -128,8 +147,7 @@ def _append(grp, ep: dict, index: int) -> None:
     import h5py
 
     n = ep["obs"].shape[0]
-    columns = {"obs": ep["obs"], "fault_class": ep["fault_class"], "severity": ep["severity"],
-               "t": ep["t"], "episode": np.full(n, index, dtype=np.int64)}
+    columns = {**{k: ep[k] for k in COLUMNS if k != "episode"}, "episode": np.full(n, index, dtype=np.int64)}
     for name, data in columns.items():
         if name not in grp:
             grp.create_dataset(name, data=data, maxshape=(None,) + data.shape[1:], chunks=True)
@@ -167,3 +185,58 @@ class WindowDataset:
         import torch
 
         return torch.from_numpy(self.obs[i]), torch.tensor(self.fault_class[i], dtype=torch.int64)
+
+
+class Recording:
+    """A split's recorded episodes in memory, for replay (``gym.make(id, episodes=PATH)``).
+
+    ``Recording.open("data.h5")`` reads the file's only split, ``"data.h5::train"`` a named
+    one. Holds every window (the train split of 2000 one-minute episodes is about 2 GB of
+    float32), the step info, and an index from each scenario's JSON to its rows.
+    """
+
+    def __init__(self, obs, cost, solver_ok, clipped, episode, scenarios, sampler: dict,
+                 source: str):
+        from .sampler import SamplerConfig
+        from .sensors import DEFAULT_CHANNELS
+
+        self.obs, self.cost, self.solver_ok, self.clipped = obs, cost, solver_ok, clipped
+        starts = np.searchsorted(episode, np.arange(len(scenarios) + 1))
+        self._rows = {key: (int(starts[e]), int(starts[e + 1])) for e, key in enumerate(scenarios)}
+        self.sampler = SamplerConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in sampler.items()})
+        self.channels, self.obs_mode, self.sample_rate = DEFAULT_CHANNELS, "scaled", None
+        self.source = source
+
+    @classmethod
+    def open(cls, spec) -> "Recording":
+        import h5py
+
+        path, _, split = str(spec).partition("::")
+        if not pathlib.Path(path).is_file():
+            raise ValueError(f"episodes: no dataset file {path!r}")
+        with h5py.File(path, "r") as f:
+            splits = list(f)
+            if not split:
+                if len(splits) != 1:
+                    raise ValueError(f"episodes: {path} holds splits {splits}; name one as {path}::SPLIT")
+                split = splits[0]
+            if split not in f:
+                raise ValueError(f"episodes: {path} has no split {split!r}; splits: {splits}")
+            grp = f[split]
+            if int(grp.attrs.get("format", 1)) != FORMAT:
+                raise ValueError(f"episodes: {path} is dataset format {int(grp.attrs.get('format', 1))}; "
+                                 f"replay needs format {FORMAT}: write it again with pump-env dataset")
+            episode = grp["episode"][:]
+            if np.any(np.diff(episode) < 0):
+                raise ValueError(f"episodes: {path} has its windows out of episode order")
+            scenarios = [x.decode() if isinstance(x, bytes) else x for x in grp["scenarios"][:]]
+            return cls(grp["obs"][:], grp["cost"][:], grp["solver_ok"][:], grp["clipped"][:], episode,
+                       scenarios, json.loads(grp.attrs["sampler"]), f"{path}::{split}")
+
+    def rows_of(self, scenario) -> tuple[int, int]:
+        """The [first, end) rows of a scenario's episode; ``ValueError`` if not recorded."""
+        key = scenario_key(scenario.model_dump())
+        if key not in self._rows:
+            raise ValueError(f"episodes: scenario {scenario.name!r} is not recorded in {self.source} "
+                             f"({len(self._rows)} episodes): replay serves only the recorded split")
+        return self._rows[key]

@@ -54,9 +54,12 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
             infos["_" + key] = members.copy()
         return infos
 
-    def _reset_members(self, members: np.ndarray, seeds=None, scenario=None) -> np.ndarray:
+    def _reset_members(self, members: np.ndarray, seeds=None, scenario=None, auto=False) -> np.ndarray:
         for i in np.flatnonzero(members):
-            self._ep.reset_member(i, None if seeds is None else seeds[i], scenario)
+            if auto:
+                self._ep.autoreset_member(i)
+            else:
+                self._ep.reset_member(i, None if seeds is None else seeds[i], scenario)
         self._needs_reset[members] = False
         return self._ep.first_observation(np.flatnonzero(members))
 
@@ -92,7 +95,7 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
         stepping = ~reset_now
         obs, reward, terminated, truncated, cost = self._ep.step(actions, stepping)
         if reset_now.any():
-            obs[reset_now] = self._reset_members(reset_now)[reset_now]
+            obs[reset_now] = self._reset_members(reset_now, auto=True)[reset_now]
         infos = self._infos(np.ones(n, dtype=bool), cost)
         done = terminated | truncated
         if mode == AutoresetMode.SAME_STEP and done.any():
@@ -100,7 +103,7 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
             infos["_final_obs"] = done.copy()
             infos["final_info"] = self._infos(done, cost)
             infos["_final_info"] = done.copy()
-            obs[done] = self._reset_members(done)[done]
+            obs[done] = self._reset_members(done, auto=True)[done]
         elif mode == AutoresetMode.NEXT_STEP:
             self._needs_reset = done
         self._last_obs = obs

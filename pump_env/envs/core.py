@@ -70,8 +70,9 @@ class PumpBatch:
             self.in_t = np.concatenate([self.in_t, np.repeat(self.in_t[:, :, -1:], pad, 2)], 2)
             self.in_v = np.concatenate([self.in_v, np.repeat(self.in_v[:, :, -1:], pad, 2)], 2)
 
-    def load(self, i: int, scenario: Scenario) -> None:
-        """Start member ``i`` on ``scenario`` at its t = 0 steady state."""
+    def load(self, i: int, scenario: Scenario, settle: bool = True) -> None:
+        """Start member ``i`` on ``scenario`` at its t = 0 steady state (``settle=False``:
+        tables and labels only, for an episode replayed from a recording)."""
         case = scenario.case()
         m = int(round(self.dt * scenario.output_rate))
         if abs(m - self.dt * scenario.output_rate) > 1e-9 or m < 1:
@@ -88,8 +89,9 @@ class PumpBatch:
         self.in_t[i], self.in_v[i], self.in_n[i] = pad_t, pad_v, n_tab[0]
         self.params[i] = parameter_vector(case.parameters)
         u0 = np.array([[s(0.0) for s in case.channel_signals()]])
-        how = np.empty(1, dtype=np.int64)
-        self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
+        how = np.zeros(1, dtype=np.int64)
+        if settle:
+            self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
         self.k[i] = 0
         self.step_index[i] = 0
         self.rate[i] = scenario.output_rate

@@ -89,6 +89,10 @@ class MaintainEpisodes:
         return (gym.spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32),
                 gym.spaces.Discrete(3))
 
+    def autoreset_member(self, i: int) -> None:
+        """A vector env's automatic reset of member ``i``: the next life of its stream."""
+        self.reset_member(i)
+
     def reset_member(self, i: int, seed=None, scenario=None) -> None:
         if seed is not None:
             self.rngs[i] = np.random.default_rng(seed)
@@ -211,6 +215,7 @@ class MaintainEnv(PumpHealthEnv):
     :class:`pump_env.vector.MaintainVectorEnv`, bit-identical per sub-env.
 
     ## Version History
+    * v1: second physics revision, as :class:`pump_env.envs.monitor.DetectEnv`.
     * v0: first release.
     """
 

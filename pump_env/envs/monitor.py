@@ -82,9 +82,17 @@ class Episodes:
         elif scenario.sensors.model_dump() != mine:
             raise ValueError(f"scenario {scenario.name!r} was recorded with sensors "
                              f"{scenario.sensors.model_dump()}; this environment reads {mine}")
-        self.batch.load(i, scenario)
+        self.load(i, scenario)
         self.done[i] = False
         return scenario
+
+    def autoreset_member(self, i: int) -> None:
+        """A vector env's automatic reset of member ``i``: the next scenario of its stream."""
+        self.reset_member(i)
+
+    def load(self, i: int, scenario: Scenario) -> None:
+        """Start member ``i`` on ``scenario`` (its t = 0 steady state and labels)."""
+        self.batch.load(i, scenario)
 
     def record(self, i: int) -> dict:
         """The serialisable record of sub-env ``i``'s episode (its scenario)."""
@@ -99,10 +107,18 @@ class Episodes:
         """The window before the first decision: the steady pump, sampled for 0.1 s."""
         active = np.zeros(self.batch.n, dtype=bool)
         active[members] = True
+        return self.advance(active)
+
+    def advance(self, active: np.ndarray) -> np.ndarray:
+        """Simulate the ``active`` members one decision step; their observation windows."""
         return decimate(self.batch.advance(active), self.factor)
 
+    def window_cost(self) -> np.ndarray:
+        """1 where the outlet pressure dipped below :data:`P_MIN` in the last window."""
+        return (self.batch.last_signals[:, :, G.p_out].min(axis=1) < P_MIN).astype(np.float64)
+
     def step(self, actions: np.ndarray, active: np.ndarray):
-        obs = decimate(self.batch.advance(active), self.factor)
+        obs = self.advance(active)
         b = self.batch
         lab = b.labels()
         fault_class = lab["fault_class"]
@@ -114,7 +130,7 @@ class Episodes:
         terminated = (terminated | failed) & active
         truncated = at_end & ~terminated & active
         reward = np.where(active & ~failed, reward, 0.0)
-        cost = (b.last_signals[:, :, G.p_out].min(axis=1) < P_MIN).astype(np.float64)
+        cost = self.window_cost()
         self.done |= terminated | truncated
         return obs, reward, terminated, truncated, cost
 
@@ -131,10 +147,82 @@ class Episodes:
         return row_info(self.infos(cost), i)
 
 
+class ReplayEpisodes(Episodes):
+    """Episodes read from a dataset file instead of simulated (``episodes=PATH``).
+
+    Detect and Diagnose observations do not depend on the actions, so an episode recorded
+    by ``pump-env dataset`` (:func:`pump_env.datasets.write_dataset`) replays exactly: the
+    scenario is drawn as the live env draws it (same random stream), found in the file by
+    its JSON, and its stored windows, solver flags, clip counts and window costs are
+    served step by step; labels and rewards are computed from the scenario as live. A
+    reset to a scenario the file does not hold is an error, except a vector env's
+    automatic reset (after the recorded episode of that sub-env ended): the sub-env is then
+    *exhausted*, its windows are zeros and every step ends it at once with
+    ``solver_ok`` False and no reward, so a runner that ignores finished sub-envs (as
+    :func:`pump_env.benchmark.runner.drive` does) replays a split exactly.
+    """
+
+    def __init__(self, task: str, n: int, recording):
+        super().__init__(task, n, recording.sampler, recording.channels, recording.obs_mode,
+                         recording.sample_rate)
+        self.recording = recording
+        self.row = np.zeros(n, dtype=np.int64)  # next stored window of each member
+        self.end = np.zeros(n, dtype=np.int64)
+        self.exhausted = np.zeros(n, dtype=bool)
+        self._cost = np.zeros(n)
+
+    def reset_member(self, i: int, seed=None, scenario=None) -> Scenario:
+        scenario = super().reset_member(i, seed, scenario)
+        self.row[i], self.end[i] = self.recording.rows_of(scenario)
+        self.exhausted[i] = False
+        return scenario
+
+    def autoreset_member(self, i: int) -> None:
+        try:
+            self.reset_member(i)
+        except ValueError:  # not recorded: nothing to serve after this sub-env's episode
+            self.exhausted[i] = True
+            self.row[i] = self.end[i] = 0
+
+    def load(self, i: int, scenario: Scenario) -> None:
+        self.batch.load(i, scenario, settle=False)
+
+    def advance(self, active: np.ndarray) -> np.ndarray:
+        rec, b = self.recording, self.batch
+        obs = np.zeros((b.n, self.window, len(self.sensors.names)), dtype=np.float32)
+        b.solver_ok &= ~self.exhausted
+        members = np.flatnonzero(active & b.solver_ok)
+        rows = self.row[members]
+        if np.any(rows >= self.end[members]):
+            raise RuntimeError("the recorded episode has no more windows")
+        obs[members] = rec.obs[rows]
+        b.clipped = np.zeros(b.n, dtype=np.int64)
+        b.clipped[members] = rec.clipped[rows]
+        b.solver_ok[members] = rec.solver_ok[rows]
+        self._cost = np.zeros(b.n)
+        self._cost[members] = rec.cost[rows]
+        self.row[members] += 1
+        b.k = np.where(active, b.k + b.m, b.k)
+        b.step_index = np.where(active, b.step_index + 1, b.step_index)
+        return obs
+
+    def window_cost(self) -> np.ndarray:
+        return self._cost.copy()
+
+
 def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = None,
                      channels=DEFAULT_CHANNELS, obs_mode: str = "scaled",
-                     sample_rate: float | None = None) -> Episodes:
-    """Build the batched episodes of a monitoring task from the env keyword arguments."""
+                     sample_rate: float | None = None, episodes=None) -> Episodes:
+    """Build the batched episodes of a monitoring task from the env keyword arguments;
+    with ``episodes`` (a dataset file, optionally ``PATH::SPLIT``) they are replayed from it."""
+    if episodes is not None:
+        from ..datasets import Recording
+
+        if sampler is not None or tuple(channels) != DEFAULT_CHANNELS or obs_mode != "scaled" \
+                or sample_rate is not None:
+            raise ValueError("episodes=PATH replays the environment the file was recorded with: "
+                             "do not pass sampler, channels, obs_mode or sample_rate with it")
+        return ReplayEpisodes(task, n, Recording.open(episodes))
     if isinstance(sampler, dict):
         sampler = SamplerConfig(**sampler)
     return Episodes(task, n, sampler, tuple(channels), obs_mode, sample_rate)
@@ -231,7 +319,10 @@ class DetectEnv(PumpHealthEnv):
     ``sampler`` (SamplerConfig or dict), ``channels`` (sensor names), ``obs_mode``
     (``"scaled"`` | ``"physical"``), ``sample_rate`` (Hz, a divisor of the 1 kHz output
     rate: readings are block-averaged down to it, which shortens the window),
-    ``render_mode`` (``"rgb_array"``).
+    ``render_mode`` (``"rgb_array"``), ``episodes`` (a dataset file written by ``pump-env
+    dataset``, ``PATH`` or ``PATH::SPLIT``: replay its recorded episodes instead of
+    simulating, bit for bit the same, see :class:`ReplayEpisodes`; the other arguments
+    then come from the file).
     ``reset(seed=s)`` draws the scenario from s; ``reset(options={"scenario": x})``
     replays x (a Scenario, a dict or a file); ``info["scenario"]`` at reset holds it.
     Step info: ``fault_class``, ``fault_active``, ``severity``, ``onset_time`` (per group of
@@ -244,6 +335,8 @@ class DetectEnv(PumpHealthEnv):
     this env seeded s + i bit for bit.
 
     ## Version History
+    * v1: second physics revision (no hunting of the healthy spool, fixed metering edges,
+      relief poppet, case drain law, oil temperature); replay mode.
     * v0: first release.
     """
 
@@ -284,6 +377,7 @@ class DiagnoseEnv(PumpHealthEnv):
     :class:`pump_env.vector.DiagnoseVectorEnv`, bit-identical per sub-env.
 
     ## Version History
+    * v1: second physics revision, as :class:`DetectEnv`.
     * v0: first release.
     """
 

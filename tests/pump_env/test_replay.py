@@ -1,0 +1,90 @@
+"""Replay mode: an env reading a recorded split gives what the live env gives, bit for bit."""
+
+import gymnasium as gym
+import h5py
+import numpy as np
+import pytest
+
+import pump_env  # noqa: F401
+from pump_env.benchmark.suites import suite
+from pump_env.datasets import write_dataset
+
+SPLIT = suite("detect-v1").split("quick")
+SEEDS = list(SPLIT.seeds)[:5]
+
+
+@pytest.fixture(scope="module")
+def recording(tmp_path_factory):
+    return write_dataset("detect-v1", "quick", tmp_path_factory.mktemp("replay") / "quick.h5",
+                         limit=len(SEEDS), progress=False)
+
+
+def _same_info(a: dict, b: dict):
+    assert set(a) == set(b)
+    for k in a:
+        if k != "scenario":
+            assert np.array_equal(np.asarray(a[k]), np.asarray(b[k])), k
+
+
+@pytest.mark.parametrize("env_id", ["PumpHealth/Detect-v1", "PumpHealth/Diagnose-v1"])
+def test_scalar_replay_equals_the_live_env(recording, env_id):
+    live = gym.make(env_id, **SPLIT.env_kwargs())
+    replay = gym.make(env_id, episodes=str(recording))
+    rng = np.random.default_rng(1)
+    steps = 0
+    for seed in SEEDS:
+        (o1, i1), (o2, i2) = live.reset(seed=seed), replay.reset(seed=seed)
+        assert np.array_equal(o1, o2) and o1.dtype == o2.dtype and i1["scenario"] == i2["scenario"]
+        _same_info(i1, i2)
+        done = False
+        while not done:
+            action = int(rng.integers(live.action_space.n)) if rng.random() < 0.03 else 0
+            a, b = live.step(action), replay.step(action)
+            assert np.array_equal(a[0], b[0]) and a[1:4] == b[1:4]
+            _same_info(a[4], b[4])
+            done = a[2] or a[3]
+            steps += 1
+    assert steps > 50
+
+
+def test_vector_replay_equals_the_live_vector_env(recording):
+    kwargs = dict(num_envs=len(SEEDS), vectorization_mode="vector_entry_point")
+    live = gym.make_vec("PumpHealth/Detect-v1", **kwargs, **SPLIT.env_kwargs())
+    replay = gym.make_vec("PumpHealth/Detect-v1", **kwargs, episodes=str(recording))
+    (o1, _), (o2, _) = live.reset(seed=SEEDS), replay.reset(seed=SEEDS)
+    assert np.array_equal(o1, o2)
+    done = np.zeros(len(SEEDS), dtype=bool)
+    rng = np.random.default_rng(2)
+    while not done.all():  # as the benchmark runner drives a split: finished sub-envs ignored
+        actions = np.where(done | (rng.random(len(SEEDS)) > 0.02), 0, 1)
+        a, b = live.step(actions), replay.step(actions)
+        live_members = ~done
+        for x, y in zip(a[:4], b[:4]):
+            assert np.array_equal(x[live_members], y[live_members])
+        for k in a[4]:
+            if not k.startswith("_") and k != "scenario":
+                assert np.array_equal(np.asarray(a[4][k])[live_members], np.asarray(b[4][k])[live_members]), k
+        done |= a[2] | a[3]
+    # past the recording: every sub-env is exhausted (zero windows, no reward, ended at once)
+    after = [replay.step(np.zeros(len(SEEDS), dtype=np.int64)) for _ in range(2)]
+    assert all(not b[0].any() and not b[1].any() for b in after)
+    ended = after[0][2] | after[1][2]
+    assert ended.all() and not any(b[4]["solver_ok"][b[2]].any() for b in after)
+
+
+def test_replay_refuses_what_it_cannot_serve(recording, tmp_path):
+    replay = gym.make("PumpHealth/Detect-v1", episodes=str(recording))
+    with pytest.raises(ValueError, match="not recorded in"):
+        replay.reset(seed=SEEDS[-1] + 1)  # a seed of the split beyond the recorded ones
+    with pytest.raises(ValueError, match="do not pass sampler"):
+        gym.make("PumpHealth/Detect-v1", episodes=str(recording), sampler={"duration": 5.0})
+    with pytest.raises(ValueError, match="no dataset file"):
+        gym.make("PumpHealth/Detect-v1", episodes=str(tmp_path / "nope.h5"))
+    with pytest.raises(ValueError, match="no split 'train'"):
+        gym.make("PumpHealth/Detect-v1", episodes=f"{recording}::train")
+    old = tmp_path / "old.h5"
+    with h5py.File(recording, "r") as src, h5py.File(old, "w") as dst:
+        src.copy("quick", dst)
+        dst["quick"].attrs["format"] = 1
+    with pytest.raises(ValueError, match="format 1"):
+        gym.make("PumpHealth/Detect-v1", episodes=str(old))
