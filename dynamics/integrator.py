@@ -344,6 +344,8 @@ def newton_steady_state(y, p, u, atol, iterations):
 
 #: Newton has converged when its last step is below this, in units of 1000 x atol.
 NEWTON_TOLERANCE = 1e-6
+#: How many times a continuation may halve its step before it gives up.
+CONTINUATION_HALVINGS = 8
 
 
 @jit
@@ -390,7 +392,7 @@ def continue_steady_states(y, p_from, u_from, p_to, u_to, atol, res):
     with a leading axis, all starting from the one equilibrium at ``p_from``, ``u_from``);
     ``res`` (N,) receives each member's last scaled Newton step."""
     for i in prange(y.shape[0]):
-        res[i] = continue_steady_state(y[i], p_from, u_from, p_to[i], u_to[i], atol, 8)
+        res[i] = continue_steady_state(y[i], p_from, u_from, p_to[i], u_to[i], atol, CONTINUATION_HALVINGS)
 
 
 N_STATS = 4

@@ -8,6 +8,8 @@ integrator lands a step on every breakpoint, so steps and kinks are exact.
 
 from __future__ import annotations
 
+import bisect
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,19 +23,23 @@ class Signal:
     values: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        if len(self.times) != len(self.values) or not self.times:
+        # plain Python: most signals have a handful of points, and this runs at every reset
+        t, v = self.times, self.values
+        if len(t) != len(v) or not t:
             raise ValueError("a signal needs as many times as values, at least one")
-        t = np.asarray(self.times, dtype=float)
-        v = np.asarray(self.values, dtype=float)
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+        if not all(map(math.isfinite, t)) or not all(map(math.isfinite, v)):
             raise ValueError("signal times and values must be finite")
-        if np.any(np.diff(t) < 0):
-            raise ValueError("signal times must not decrease")
-        if len(t) > 2 and np.any((t[2:] == t[1:-1]) & (t[1:-1] == t[:-2])):
-            raise ValueError("at most two breakpoints may share a time (one step)")
+        for a, b in zip(t, t[1:]):
+            if b < a:
+                raise ValueError("signal times must not decrease")
+        for a, b, c in zip(t, t[1:], t[2:]):
+            if a == b == c:
+                raise ValueError("at most two breakpoints may share a time (one step)")
 
     def __call__(self, t) -> np.ndarray:
-        """Values at times ``t`` (right limit at a step)."""
+        """Values at times ``t`` (right limit at a step); a float for a float ``t``."""
+        if isinstance(t, float):
+            return self._at(t)
         t = np.asarray(t, dtype=float)
         times = np.asarray(self.times)
         values = np.asarray(self.values)
@@ -48,13 +54,20 @@ class Signal:
 
     def __add__(self, other: "Signal") -> "Signal":
         """Sum of two signals (faults that modulate one parameter compose by addition)."""
-        times = np.union1d(self.times, other.times)
-        left = _left_limits(self, times) + _left_limits(other, times)
-        right = self(times) + other(times)
-        step = left != right
-        pts_t = np.repeat(times, np.where(step, 2, 1))
-        pts_v = np.column_stack([left, right])[np.column_stack([step, np.ones_like(step)])]
-        return Signal(tuple(pts_t.tolist()), tuple(pts_v.tolist()))
+        return total([self, other])
+
+    def _at(self, t: float) -> float:
+        """The value at one time, in plain Python (the same arithmetic as the array path)."""
+        times, values = self.times, self.values
+        j = bisect.bisect_right(times, t) - 1
+        if t < times[0] or j < 0:
+            return float(values[0])
+        if j >= len(times) - 1:
+            return float(values[-1])
+        t0, t1 = times[j], times[j + 1]
+        if t1 > t0:
+            return float(values[j] + (t - t0) / (t1 - t0) * (values[j + 1] - values[j]))
+        return float(values[j])
 
     @property
     def low(self) -> float:
@@ -63,6 +76,24 @@ class Signal:
     @property
     def high(self) -> float:
         return float(max(self.values))
+
+
+def total(signals) -> Signal:
+    """Sum of any number of signals in one pass over the union of their breakpoints
+    (adding k signals pairwise would cost k passes over a growing list)."""
+    signals = list(signals)
+    if len(signals) == 1:
+        return signals[0]
+    times = np.unique(np.concatenate([np.asarray(g.times, dtype=float) for g in signals]))
+    left = np.zeros(times.size)
+    right = np.zeros(times.size)
+    for g in signals:
+        left += _left_limits(g, times)
+        right += g(times)
+    step = left != right
+    pts_t = np.repeat(times, np.where(step, 2, 1))
+    pts_v = np.column_stack([left, right])[np.column_stack([step, np.ones_like(step)])]
+    return Signal(tuple(pts_t.tolist()), tuple(pts_v.tolist()))
 
 
 def _left_limits(sig: Signal, t: np.ndarray) -> np.ndarray:

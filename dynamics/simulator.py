@@ -15,8 +15,8 @@ from functools import lru_cache
 import numpy as np
 
 from . import signals as sg
-from .integrator import (NEWTON_TOLERANCE, N_STATS, STATUS_TEXT, continue_steady_states, integrate_batch,
-                         newton_steady_state)
+from .integrator import (CONTINUATION_HALVINGS, NEWTON_TOLERANCE, N_STATS, STATUS_TEXT, continue_steady_state, continue_steady_states,
+                         integrate_batch, newton_steady_state)
 from .layout import (INPUT_NAMES, INPUT_SPECS, MODULATED, N_SIGNALS, P, PARAMETER_SPECS,
                      SIGNAL_NAMES, STATE_NAMES, STATE_SCALES, S, U, parameter_vector)
 
@@ -199,7 +199,10 @@ def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndar
     y_ref, p_ref, u_ref = reference_equilibrium()
     y = np.repeat(y_ref[None, :], n, axis=0)
     res = np.empty(n)
-    continue_steady_states(y, p_ref, u_ref, free, u_free, atol, res)
+    if n == 1:  # an env's reset: no thread launch for one member
+        res[0] = continue_steady_state(y[0], p_ref, u_ref, free[0], u_free[0], atol, CONTINUATION_HALVINGS)
+    else:
+        continue_steady_states(y, p_ref, u_ref, free, u_free, atol, res)
     found = np.full(n, CONTINUED, dtype=np.int64)
     failed = np.flatnonzero(~(res < NEWTON_TOLERANCE))
     if failed.size:

@@ -68,10 +68,8 @@ class FaultEvent:
     def severity_signal(self) -> sg.Signal:
         """Severity s(t) of this event (0 when absent)."""
         if self.episodes:
-            out = sg.constant(0.0)
-            for ep in self.episodes:
-                out = out + sg.window(ep.start, ep.duration, ep.severity)
-            return out
+            return sg.total([sg.constant(0.0)] + [sg.window(ep.start, ep.duration, ep.severity)
+                                                  for ep in self.episodes])
         if self.ramp:
             pts = [(self.onset, 0.0), (self.onset, self.initial),
                    (self.onset + self.ramp, self.severity)]
@@ -111,8 +109,8 @@ class FaultSet:
     events: list[FaultEvent] = field(default_factory=list)
 
     def modulations(self) -> dict[str, sg.Signal]:
-        out: dict[str, sg.Signal] = {}
+        parts: dict[str, list[sg.Signal]] = {}
         for ev in self.events:
             for name, sig in ev.modulations().items():
-                out[name] = out[name] + sig if name in out else sig
-        return out
+                parts.setdefault(name, []).append(sig)
+        return {name: sg.total(sigs) for name, sigs in parts.items()}

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, uint64
+from numba import njit, prange, uint64
 
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 
@@ -25,10 +25,11 @@ def _mix(z):
     return z ^ (z >> uint64(31))
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def normals(seeds, first, m, c, out):
-    """out[i, k, j] = standard normal of (seeds[i], first[i] + k, j) for k < m, j < c."""
-    for i in range(seeds.shape[0]):
+    """out[i, k, j] = standard normal of (seeds[i], first[i] + k, j) for k < m, j < c
+    (members spread over threads: each draw is a pure function of its counters)."""
+    for i in prange(seeds.shape[0]):
         s = _mix(uint64(seeds[i]) + _GOLDEN)
         for k in range(m):
             base = _mix(s ^ (uint64(first[i] + k) * _GOLDEN))

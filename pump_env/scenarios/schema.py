@@ -41,7 +41,7 @@ from __future__ import annotations
 from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from dynamics import signals as sg
 from dynamics.layout import INPUT_SPECS, MODULATED, SIGNAL_NAMES, parameter_vector
@@ -58,36 +58,47 @@ class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-class Constant(_Strict):
+class _SignalBase(_Strict):
+    """A signal spec; :meth:`build` makes its signal once (specs are frozen)."""
+
+    _built: sg.Signal | None = PrivateAttr(default=None)
+
+    def build(self) -> sg.Signal:
+        if self._built is None:
+            object.__setattr__(self, "_built", self._make())
+        return self._built
+
+
+class Constant(_SignalBase):
     kind: Literal["constant"]
     value: Finite
 
-    def build(self) -> sg.Signal:
+    def _make(self) -> sg.Signal:
         return sg.constant(self.value)
 
 
-class Step(_Strict):
+class Step(_SignalBase):
     kind: Literal["step"]
     at: Time
     before: Finite
     after: Finite
 
-    def build(self) -> sg.Signal:
+    def _make(self) -> sg.Signal:
         return sg.step(self.at, self.before, self.after)
 
 
-class Window(_Strict):
+class Window(_SignalBase):
     kind: Literal["window"]
     start: Time
     duration: Annotated[float, Field(gt=0.0, le=36000.0)]
     value: Finite
     base: Finite = 0.0
 
-    def build(self) -> sg.Signal:
+    def _make(self) -> sg.Signal:
         return sg.window(self.start, self.duration, self.value, self.base)
 
 
-class Ramp(_Strict):
+class Ramp(_SignalBase):
     kind: Literal["ramp"]
     start: Time
     end: Time
@@ -100,11 +111,11 @@ class Ramp(_Strict):
             raise ValueError(f"ramp end ({self.end}) must not precede start ({self.start})")
         return self
 
-    def build(self) -> sg.Signal:
+    def _make(self) -> sg.Signal:
         return sg.ramp(self.start, self.end, self.before, self.after)
 
 
-class Steps(_Strict):
+class Steps(_SignalBase):
     kind: Literal["steps"]
     initial: Finite
     steps: list[tuple[Time, Finite]] = Field(min_length=1)
@@ -117,7 +128,7 @@ class Steps(_Strict):
             raise ValueError("step times must increase strictly")
         return v
 
-    def build(self) -> sg.Signal:
+    def _make(self) -> sg.Signal:
         pts, level = [], self.initial
         for t, value in self.steps:
             pts += [(t, level), (t, value)]
@@ -125,7 +136,7 @@ class Steps(_Strict):
         return sg.points(pts)
 
 
-class Piecewise(_Strict):
+class Piecewise(_SignalBase):
     kind: Literal["piecewise"]
     points: list[tuple[Time, Finite]] = Field(min_length=1)
 
@@ -137,11 +148,11 @@ class Piecewise(_Strict):
             raise ValueError("point times must not decrease")
         return v
 
-    def build(self) -> sg.Signal:
+    def _make(self) -> sg.Signal:
         return sg.points(self.points)
 
 
-class SweepAndPulse(_Strict):
+class SweepAndPulse(_SignalBase):
     kind: Literal["sweep-and-pulse"]
     start: Time = 0.0
     sweep_time: Annotated[float, Field(gt=0.0, le=36000.0)]
@@ -160,15 +171,18 @@ class SweepAndPulse(_Strict):
                              f"pulse_period ({self.pulse_period} s)")
         return self
 
-    def build(self) -> sg.Signal:
+    def _make(self) -> sg.Signal:
         mid = self.start + 0.5 * self.sweep_time
         sweep = sg.points([(self.start, self.high), (mid, self.low),
                            (self.start + self.sweep_time, self.high)])
+        # the pulses never overlap (width < period): one signal of all of them, then one sum
+        pts = []
         t = self.pulse_start
         while t + self.pulse_width <= self.pulse_end + 1e-12:
-            sweep = sweep + sg.window(t, self.pulse_width, self.pulse_amplitude)
+            end = t + self.pulse_width
+            pts += [(t, 0.0), (t, self.pulse_amplitude), (end, self.pulse_amplitude), (end, 0.0)]
             t += self.pulse_period
-        return sweep
+        return sweep + sg.points(pts) if pts else sweep
 
 
 SignalSpec = Annotated[Union[Constant, Step, Window, Ramp, Steps, Piecewise, SweepAndPulse],
@@ -295,6 +309,7 @@ class Scenario(_Strict):
     faults: list[FaultSpec] = Field(default_factory=list)
     noise_seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
     sensors: SensorSpec | None = None
+    _case: Case | None = PrivateAttr(default=None)
 
     @field_validator("load_opening")
     @classmethod
@@ -333,25 +348,31 @@ class Scenario(_Strict):
         faults' (several entries on one parameter add)."""
         parts = [(m.parameter, m.signal.build()) for m in self.modulations]
         parts += [item for ev in self.fault_events() for item in ev.modulations().items()]
-        out: dict[str, sg.Signal] = {}
+        grouped: dict[str, list[sg.Signal]] = {}
         for name, s in parts:
-            out[name] = out[name] + s if name in out else s
-        return out
+            grouped.setdefault(name, []).append(s)
+        return {name: sg.total(sigs) for name, sigs in grouped.items()}
 
     def labels(self, t) -> dict[str, np.ndarray]:
         """Per-sample ground truth of this scenario's faults at times ``t`` (:mod:`faults.labels`)."""
         return fault_labels(self.fault_events(), t)
 
     def case(self) -> Case:
-        return Case(
-            duration=self.duration,
-            output_rate=self.output_rate,
-            inputs={"load_circuit.opening": self.load_opening.build(),
-                    "shaft.speed": self.speed.build(),
-                    "fluid.temperature": self.oil_temperature.build()},
-            modulations=self.modulation_signals(),
-            parameters=dict(self.parameters),
-        )
+        """The simulator case (a fresh one each call: its dicts may be edited). Built once:
+        the scenario is frozen, so the signals validation built are kept."""
+        if self._case is None:
+            object.__setattr__(self, "_case", Case(
+                duration=self.duration,
+                output_rate=self.output_rate,
+                inputs={"load_circuit.opening": self.load_opening.build(),
+                        "shaft.speed": self.speed.build(),
+                        "fluid.temperature": self.oil_temperature.build()},
+                modulations=self.modulation_signals(),
+                parameters=dict(self.parameters),
+            ))
+        c = self._case
+        return Case(duration=c.duration, output_rate=c.output_rate, inputs=dict(c.inputs),
+                    modulations=dict(c.modulations), parameters=dict(c.parameters))
 
     def modulation_windows(self) -> list[tuple[float, float]]:
         """Time spans [s] in which any modulation or fault is active (for shading plots)."""
