@@ -2,13 +2,13 @@
 
 Prints and writes JSON (default ``benchmarks/results/dynamics.json``):
 
-* real-time factor (simulated seconds per wall second) of one pump on one core for a
-  scenario (default ``paper-jamming``), whole ``simulate`` call including the t = 0
-  steady-state solve;
-* the same for a batch of 64 pumps (jam magnitudes spread over 5 .. 40 N), aggregate;
-* the speed ratio against the scipy Radau reference solver (rtol 1e-8) on the scenario.
+* real-time factor (simulated seconds per wall second) of one pump on one thread, the
+  whole ``simulate`` call (t = 0 steady state included), for every built-in scenario and
+  for 60 s flight episodes, healthy and with jams (median over seeds);
+* a batch of 64 jammed flights with 1 and 2 threads, aggregate real-time factor;
+* the speed ratio against the scipy Radau reference (rtol 1e-8) on ``paper-jamming``.
 
-Usage: ``python benchmarks/bench_dynamics.py [--scenario NAME] [--repeats N] [--json PATH]``
+Usage: ``python benchmarks/bench_dynamics.py [--repeats N] [--seeds N] [--json PATH]``
 """
 
 from __future__ import annotations
@@ -22,10 +22,16 @@ import time
 
 import numba
 
-from dynamics import signals as sg
 from dynamics.reference import solve_reference
 from dynamics.simulator import simulate, simulate_batch
 from pump_env import scenarios
+from pump_env.sampler import SamplerConfig
+
+FLIGHTS = {
+    "flight-healthy": SamplerConfig(duration=60.0, families=("flight",), p_healthy=1.0),
+    "flight-jammed": SamplerConfig(duration=60.0, families=("flight",), p_healthy=0.0,
+                                   fault_weights={"jamming": 1.0}, jam_rate=0.3),
+}
 
 
 def _timed(fn, repeats: int) -> tuple[float, object]:
@@ -37,53 +43,56 @@ def _timed(fn, repeats: int) -> tuple[float, object]:
     return statistics.median(times), result
 
 
+def _factor(case, repeats: int) -> dict:
+    wall, traj = _timed(lambda: simulate(case), repeats)
+    return {"real_time_factor": case.duration / wall, "wall_s": wall, "steps": traj.steps,
+            "rejected": traj.rejected, "us_per_step": 1e6 * wall / max(traj.steps + traj.rejected, 1)}
+
+
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scenario", default="paper-jamming")
     parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--batch", type=int, default=64)
+    parser.add_argument("--seeds", type=int, default=5, help="flight episodes per kind")
     parser.add_argument("--json", default=str(pathlib.Path(__file__).parent / "results" / "dynamics.json"))
     args = parser.parse_args(argv)
 
-    numba.set_num_threads(1)  # one core
-    case = scenarios.builtin(args.scenario).case()
-    simulate(case)  # compile or load the cached kernels
-    wall_one, traj = _timed(lambda: simulate(case), args.repeats)
+    numba.set_num_threads(1)
+    simulate(scenarios.builtin("rated").case())  # compile or load the cached kernels
+    result = {"machine": platform.processor() or platform.machine(), "threads": 1, "scenarios": {}}
+    for name in scenarios.builtin_names():
+        case = scenarios.builtin(name).case()
+        result["scenarios"][name] = row = _factor(case, args.repeats)
+        print(f"{name:24s} {row['real_time_factor']:8.0f} x real time  ({row['steps']} steps, "
+              f"{row['us_per_step']:.2f} us/step)")
+    for name, config in FLIGHTS.items():
+        rows = [_factor(config.sample(seed).case(), max(1, args.repeats // 2)) for seed in range(args.seeds)]
+        factor = statistics.median(r["real_time_factor"] for r in rows)
+        result["scenarios"][name] = {"real_time_factor": factor, "seeds": args.seeds,
+                                     "steps_median": statistics.median(r["steps"] for r in rows)}
+        print(f"{name:24s} {factor:8.0f} x real time  (median of {args.seeds} 60 s episodes)")
 
-    cases = []
-    for i in range(args.batch):
-        c = scenarios.builtin(args.scenario).case()
-        c.modulations["compensator.friction.breakaway"] = sg.window(0.5, 0.6, 5.0 + 35.0 * i / max(args.batch - 1, 1))
-        cases.append(c)
-    wall_batch, batch = _timed(lambda: simulate_batch(cases), max(1, args.repeats // 2))
+    batch = [FLIGHTS["flight-jammed"].sample(seed).case() for seed in range(64)]
+    result["batch"] = []
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        wall, _ = _timed(lambda: simulate_batch(batch), 1)
+        result["batch"].append({"size": 64, "threads": threads, "real_time_factor_aggregate": 64 * 60.0 / wall})
+        print(f"batch of 64 jammed flights, {threads} thread(s): {64 * 60.0 / wall:8.0f} x real time (aggregate)")
+    numba.set_num_threads(1)
 
+    case = scenarios.builtin("paper-jamming").case()
     t0 = time.perf_counter()
     ref = solve_reference(case, rtol=1e-8)
     wall_ref = time.perf_counter() - t0
-
-    result = {
-        "scenario": args.scenario,
-        "simulated_s": case.duration,
-        "machine": platform.processor() or platform.machine(),
-        "threads": 1,
-        "single": {"wall_s": wall_one, "real_time_factor": case.duration / wall_one,
-                   "steps": traj.steps, "rejected": traj.rejected,
-                   "us_per_step": 1e6 * wall_one / max(traj.steps + traj.rejected, 1)},
-        "batch": {"size": args.batch, "wall_s": wall_batch,
-                  "real_time_factor_aggregate": args.batch * case.duration / wall_batch,
-                  "steps_mean": statistics.mean(b.steps for b in batch)},
-        "reference": {"method": "Radau", "rtol": 1e-8, "wall_s": wall_ref, "status": ref.status,
-                      "speed_ratio_compiled_vs_reference": wall_ref / wall_one},
-    }
-    print(f"scenario {args.scenario} ({case.duration} s simulated), one thread")
-    print(f"  one pump      {wall_one * 1e3:8.1f} ms   real-time factor {result['single']['real_time_factor']:8.1f}"
-          f"   ({traj.steps} steps, {result['single']['us_per_step']:.2f} us/step)")
-    print(f"  batch of {args.batch:<4d} {wall_batch * 1e3:8.1f} ms   real-time factor "
-          f"{result['batch']['real_time_factor_aggregate']:8.1f} (aggregate)")
-    print(f"  reference     {wall_ref * 1e3:8.1f} ms   compiled is {result['reference']['speed_ratio_compiled_vs_reference']:.0f}x faster")
+    ratio = wall_ref / result["scenarios"]["paper-jamming"]["wall_s"]
+    result["reference"] = {"method": "Radau", "rtol": 1e-8, "wall_s": wall_ref, "status": ref.status,
+                           "speed_ratio_compiled_vs_reference": ratio}
+    print(f"Radau rtol 1e-8 on paper-jamming: {wall_ref:.1f} s, the compiled integrator is {ratio:.0f}x faster")
     out = pathlib.Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2))
+    tmp = out.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(result, indent=2))
+    tmp.replace(out)
     print(f"wrote {out}")
     return result
 

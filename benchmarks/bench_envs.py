@@ -1,10 +1,21 @@
-"""Environment throughput: the native vector env against gymnasium's SyncVectorEnv of
-scalar envs, side by side in one run, at N = 1, 64 and 1024 sub-envs (one thread).
+"""Environment throughput over full episodes, every configuration side by side in one run.
 
-Prints and writes JSON (default ``benchmarks/results/envs.json``): env steps per second
-(sub-env steps, i.e. N x vector steps) of each, and their ratio.
+A random policy that alarms with probability 5 % per step drives ``PumpHealth/Detect-v1``
+on the train split's sampler (60 s episodes), so episodes end and reset all the time, as
+in training. Measured, in env steps (sub-env steps) per second:
 
-Usage: ``python benchmarks/bench_envs.py [--sizes 1 64 1024] [--steps 20] [--json PATH]``
+* the scalar env (``gym.make``), resets included;
+* the native vector env at N = 1, 64, 256, 1024, with 1 and 2 threads;
+* gymnasium's ``SyncVectorEnv`` of scalar envs beside it (N = 1, 64, 256, 1 thread);
+* replay mode (``episodes=`` a dataset file of recorded episodes, N = 256);
+* stable-baselines3 PPO (default ``MlpPolicy``) learning on :class:`pump_env.sb3.PumpVecEnv`
+  (N = 16, 2 threads), the steps/s of ``learn``;
+* the t = 0 steady state of one pump and a whole reset of one sub-env, in microseconds.
+
+Prints and writes JSON (default ``benchmarks/results/envs.json``), the numbers the README's
+speed section quotes (a test checks the README against this file).
+
+Usage: ``python benchmarks/bench_envs.py [--seconds 3] [--json PATH]``
 """
 
 from __future__ import annotations
@@ -12,6 +23,8 @@ from __future__ import annotations
 import argparse
 import json
 import pathlib
+import platform
+import tempfile
 import time
 
 import gymnasium as gym
@@ -19,45 +32,136 @@ import numba
 import numpy as np
 
 import pump_env  # noqa: F401
-from pump_env.sampler import SamplerConfig
+from pump_env.benchmark.suites import suite
 
 ENV_ID = "PumpHealth/Detect-v1"
+SPLIT = suite("detect-v1").split("train")
+ALARM_P = 0.05
 
 
-def _rate(venv, n: int, steps: int) -> float:
-    venv.reset(seed=0)
-    venv.step(np.zeros(n, dtype=np.int64))  # warm up
+def _vector_rate(venv, n: int, seconds: float, seed: int = 0) -> float:
+    """Env steps/s of a vector env under the random 5 %-alarm policy, after a warm-up."""
+    rng = np.random.default_rng(seed)
+    venv.reset(seed=seed)
+    for _ in range(3):
+        venv.step((rng.random(n) < ALARM_P).astype(np.int64))
+    steps, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        venv.step((rng.random(n) < ALARM_P).astype(np.int64))
+        steps += n
+    return steps / (time.perf_counter() - t0)
+
+
+def _scalar_rate(seconds: float) -> float:
+    env = gym.make(ENV_ID, **SPLIT.env_kwargs())
+    rng = np.random.default_rng(0)
+    env.reset(seed=0)
+    steps, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        _, _, term, trunc, _ = env.step(int(rng.random() < ALARM_P))
+        steps += 1
+        if term or trunc:
+            env.reset()
+    return steps / (time.perf_counter() - t0)
+
+
+def _reset_us(repeats: int = 200) -> dict:
+    """Median microseconds of one steady-state solve and of one sub-env reset."""
+    from dynamics.layout import parameter_vector
+    from dynamics.simulator import steady_states, tolerances
+
+    env = gym.make(ENV_ID, **SPLIT.env_kwargs()).unwrapped
+    env.reset(seed=0)
+    resets, solves = [], []
+    for k in range(repeats):
+        t0 = time.perf_counter()
+        _, info = env.reset(seed=k)
+        resets.append(time.perf_counter() - t0)
+        case = env._episodes.batch.scenarios[0].case()
+        u0 = np.array([[s(0.0) for s in case.channel_signals()]])
+        p = parameter_vector(case.parameters)[None]
+        t0 = time.perf_counter()
+        steady_states(p, u0, *tolerances())
+        solves.append(time.perf_counter() - t0)
+    return {"reset_us": 1e6 * float(np.median(resets)), "steady_state_us": 1e6 * float(np.median(solves))}
+
+
+def _ppo_rate(timesteps: int) -> float:
+    from stable_baselines3 import PPO
+
+    from pump_env.sb3 import PumpVecEnv
+
+    venv = PumpVecEnv(ENV_ID, num_envs=16, seed=0, **SPLIT.env_kwargs())
+    model = PPO("MlpPolicy", venv, n_steps=128, seed=0, verbose=0)
+    model.learn(2048)  # warm up
     t0 = time.perf_counter()
-    for _ in range(steps):
-        venv.step(np.zeros(n, dtype=np.int64))
-    return n * steps / (time.perf_counter() - t0)
+    model.learn(timesteps, reset_num_timesteps=False)
+    return timesteps / (time.perf_counter() - t0)
+
+
+def _replay_rate(seconds: float) -> dict:
+    from pump_env.datasets import write_dataset
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        path = write_dataset("detect-v1", "train", pathlib.Path(tmp) / "train.h5", workers=2, limit=64,
+                             progress=False)
+        written = time.perf_counter() - t0
+        n = 64
+        venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", episodes=str(path))
+        seeds = list(SPLIT.seeds)[:n]
+        rng = np.random.default_rng(0)
+        steps, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            venv.reset(seed=seeds)  # every recorded episode, then again from the start
+            done = np.zeros(n, dtype=bool)
+            while not done.all():
+                _, _, term, trunc, _ = venv.step((rng.random(n) < ALARM_P).astype(np.int64))
+                steps += int(np.count_nonzero(~done))
+                done |= term | trunc
+        return {"num_envs": n, "steps_per_s": steps / (time.perf_counter() - t0),
+                "dataset_64_episodes_s": written}
 
 
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", type=int, nargs="+", default=[1, 64, 1024])
-    parser.add_argument("--steps", type=int, default=20)
+    parser.add_argument("--seconds", type=float, default=3.0, help="timed seconds per configuration")
+    parser.add_argument("--ppo-timesteps", type=int, default=8192)
     parser.add_argument("--json", default=str(pathlib.Path(__file__).parent / "results" / "envs.json"))
     args = parser.parse_args(argv)
+    result = {"env_id": ENV_ID, "policy": f"random, alarm probability {ALARM_P} per step",
+              "machine": platform.processor() or platform.machine(), "native": [], "sync": []}
     numba.set_num_threads(1)
-    sampler = SamplerConfig(duration=60.0)
-    rows = []
-    for n in args.sizes:
-        native = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", sampler=sampler)
-        sync = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync", sampler=sampler)
-        steps = max(3, args.steps // max(1, n // 64))
-        r_native, r_sync = _rate(native, n, steps), _rate(sync, n, steps)
-        rows.append({"num_envs": n, "native_steps_per_s": r_native, "sync_steps_per_s": r_sync,
-                     "ratio": r_native / r_sync, "vector_steps_timed": steps})
-        print(f"N = {n:5d}: native {r_native:10.0f} env steps/s, SyncVectorEnv {r_sync:10.0f}, "
-              f"ratio {r_native / r_sync:5.1f}")
-        native.close()
-        sync.close()
+    result.update(_reset_us())
+    print(f"steady state {result['steady_state_us']:.0f} us, whole reset {result['reset_us']:.0f} us (1 thread)")
+    result["scalar_steps_per_s"] = _scalar_rate(args.seconds)
+    print(f"scalar env: {result['scalar_steps_per_s']:.0f} env steps/s")
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        for n in (1, 64, 256, 1024):
+            venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", **SPLIT.env_kwargs())
+            rate = _vector_rate(venv, n, args.seconds)
+            result["native"].append({"num_envs": n, "threads": threads, "steps_per_s": rate})
+            print(f"native N = {n:5d}, {threads} thread(s): {rate:9.0f} env steps/s")
+    numba.set_num_threads(1)
+    for n in (1, 64, 256):
+        venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync", **SPLIT.env_kwargs())
+        rate = _vector_rate(venv, n, args.seconds)
+        result["sync"].append({"num_envs": n, "threads": 1, "steps_per_s": rate})
+        print(f"SyncVectorEnv N = {n:5d}, 1 thread: {rate:9.0f} env steps/s")
+    result["replay"] = _replay_rate(args.seconds)
+    print(f"replay N = 64: {result['replay']['steps_per_s']:.0f} env steps/s "
+          f"(64 episodes recorded in {result['replay']['dataset_64_episodes_s']:.1f} s, 2 workers)")
+    numba.set_num_threads(2)
+    result["ppo_learn_steps_per_s"] = _ppo_rate(args.ppo_timesteps)
+    print(f"PPO learn, N = 16, 2 threads: {result['ppo_learn_steps_per_s']:.0f} env steps/s")
     out = pathlib.Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"env_id": ENV_ID, "threads": 1, "rows": rows}, indent=2))
+    tmp = out.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(result, indent=2))
+    tmp.replace(out)
     print(f"wrote {out}")
-    return {"rows": rows}
+    return result
 
 
 if __name__ == "__main__":
