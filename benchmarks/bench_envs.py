@@ -99,28 +99,35 @@ def _ppo_rate(timesteps: int) -> float:
     return timesteps / (time.perf_counter() - t0)
 
 
-def _replay_rate(seconds: float) -> dict:
+def _replay_rate(seconds: float, episodes: int = 64, n: int = 64, alarm_p: float = ALARM_P) -> dict:
+    """Replay of ``episodes`` recorded train episodes by a vector env of ``n`` sub-envs,
+    each finished sub-env reset at once to the next recorded episode (resets included);
+    ``alarm_p`` 0 is a monitoring pass over whole episodes (a classifier's data loader)."""
+    from gymnasium.vector import AutoresetMode
+
     from pump_env.datasets import write_dataset
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        path = write_dataset("detect-v1", "train", pathlib.Path(tmp) / "train.h5", workers=2, limit=64,
-                             progress=False)
+        path = write_dataset("detect-v1", "train", pathlib.Path(tmp) / "train.h5", workers=2,
+                             limit=episodes, progress=False)
         written = time.perf_counter() - t0
-        n = 64
-        venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", episodes=str(path))
-        seeds = list(SPLIT.seeds)[:n]
+        venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point",
+                            autoreset_mode=AutoresetMode.DISABLED, episodes=str(path))
+        seeds = list(SPLIT.seeds)[:episodes]
         rng = np.random.default_rng(0)
-        steps, t0 = 0, time.perf_counter()
+        venv.reset(seed=[seeds[i % episodes] for i in range(n)])
+        nxt, steps, t0 = n, 0, time.perf_counter()
         while time.perf_counter() - t0 < seconds:
-            venv.reset(seed=seeds)  # every recorded episode, then again from the start
-            done = np.zeros(n, dtype=bool)
-            while not done.all():
-                _, _, term, trunc, _ = venv.step((rng.random(n) < ALARM_P).astype(np.int64))
-                steps += int(np.count_nonzero(~done))
-                done |= term | trunc
+            _, _, term, trunc, _ = venv.step((rng.random(n) < alarm_p).astype(np.int64))
+            steps += n
+            done = term | trunc
+            if done.any():
+                batch = [seeds[(nxt + i) % episodes] for i in range(n)]
+                nxt += n
+                venv.reset(seed=batch, options={"reset_mask": done})
         return {"num_envs": n, "steps_per_s": steps / (time.perf_counter() - t0),
-                "dataset_64_episodes_s": written}
+                "dataset_episodes": episodes, "dataset_write_s": written}
 
 
 def main(argv=None) -> dict:
@@ -150,8 +157,11 @@ def main(argv=None) -> dict:
         result["sync"].append({"num_envs": n, "threads": 1, "steps_per_s": rate})
         print(f"SyncVectorEnv N = {n:5d}, 1 thread: {rate:9.0f} env steps/s")
     result["replay"] = _replay_rate(args.seconds)
-    print(f"replay N = 64: {result['replay']['steps_per_s']:.0f} env steps/s "
-          f"(64 episodes recorded in {result['replay']['dataset_64_episodes_s']:.1f} s, 2 workers)")
+    result["replay_monitoring"] = _replay_rate(args.seconds, alarm_p=0.0)
+    print(f"replay, monitoring only: {result['replay_monitoring']['steps_per_s']:.0f} env steps/s")
+    print(f"replay N = {result['replay']['num_envs']}: {result['replay']['steps_per_s']:.0f} env steps/s "
+          f"({result['replay']['dataset_episodes']} episodes recorded in "
+          f"{result['replay']['dataset_write_s']:.1f} s, 2 workers)")
     numba.set_num_threads(2)
     result["ppo_learn_steps_per_s"] = _ppo_rate(args.ppo_timesteps)
     print(f"PPO learn, N = 16, 2 threads: {result['ppo_learn_steps_per_s']:.0f} env steps/s")

@@ -54,6 +54,8 @@ def section(dynamics: dict, envs: dict) -> str:
         lines.append(f"| gymnasium `SyncVectorEnv` of scalar envs, N = {n}, 1 thread | {_sync(envs, n):.0f} |")
     lines += [f"| replay of a recorded split (`episodes=PATH`), N = {envs['replay']['num_envs']} | "
               f"{envs['replay']['steps_per_s']:.0f} |",
+              f"| the same replay, monitoring only (whole episodes, as a classifier's data pass) | "
+              f"{envs['replay_monitoring']['steps_per_s']:.0f} |",
               f"| stable-baselines3 PPO `learn` (MlpPolicy, N = 16, 2 threads) | {envs['ppo_learn_steps_per_s']:.0f} |",
               "",
               f"A reset (scenario drawn and validated, t = 0 steady state by Newton continuation) takes "

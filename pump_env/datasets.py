@@ -75,6 +75,14 @@ def _work(args):
     return episode_windows(*args)
 
 
+def _one_thread():
+    """Worker initialiser: one compiled thread per worker process (the workers already use
+    every core; nested thread pools would only fight over them)."""
+    import numba
+
+    numba.set_num_threads(1)
+
+
 def write_dataset(suite_name: str, split_name: str, path, workers: int = 1,
                   limit: int | None = None, progress: bool = True) -> pathlib.Path:
     """Write the split's dataset to ``path`` (HDF5); returns the path."""
@@ -101,7 +109,7 @@ def write_dataset(suite_name: str, split_name: str, path, workers: int = 1,
                          sampler=json.dumps(split.config.asdict()))  # key order: draw order
         bar = tqdm(total=len(seeds), initial=done, desc=f"dataset {suite_name}/{split_name}",
                    unit="episode", disable=not progress)
-        pool = mp.get_context("spawn").Pool(workers) if workers > 1 else None
+        pool = mp.get_context("spawn").Pool(workers, initializer=_one_thread) if workers > 1 else None
         try:
             results = pool.imap(_work, jobs) if pool else map(_work, jobs)
             for k, ep in enumerate(results, start=done):
@@ -203,6 +211,7 @@ class Recording:
         self.obs, self.cost, self.solver_ok, self.clipped = obs, cost, solver_ok, clipped
         starts = np.searchsorted(episode, np.arange(len(scenarios) + 1))
         self._rows = {key: (int(starts[e]), int(starts[e + 1])) for e, key in enumerate(scenarios)}
+        self._seen: dict[int, tuple] = {}
         self.sampler = SamplerConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in sampler.items()})
         self.channels, self.obs_mode, self.sample_rate = DEFAULT_CHANNELS, "scaled", None
         self.source = source
@@ -235,8 +244,11 @@ class Recording:
 
     def rows_of(self, scenario) -> tuple[int, int]:
         """The [first, end) rows of a scenario's episode; ``ValueError`` if not recorded."""
+        if id(scenario) in self._seen:  # the same (frozen) scenario object as before
+            return self._seen[id(scenario)][1]
         key = scenario_key(scenario.model_dump())
         if key not in self._rows:
             raise ValueError(f"episodes: scenario {scenario.name!r} is not recorded in {self.source} "
                              f"({len(self._rows)} episodes): replay serves only the recorded split")
+        self._seen[id(scenario)] = (scenario, self._rows[key])  # holding it keeps its id unique
         return self._rows[key]

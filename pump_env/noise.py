@@ -25,17 +25,23 @@ def _mix(z):
     return z ^ (z >> uint64(31))
 
 
+@njit(cache=True)
+def member_normals(seed, first, m, c, out):
+    """out[k, j] = standard normal of (seed, first + k, j) for k < m, j < c (one run)."""
+    s = _mix(uint64(seed) + _GOLDEN)
+    for k in range(m):
+        base = _mix(s ^ (uint64(first + k) * _GOLDEN))
+        for j in range(c):
+            a = _mix(base + uint64(2 * j + 1) * _GOLDEN)
+            b = _mix(a ^ _GOLDEN)
+            u1 = ((a >> uint64(11)) + uint64(1)) * (1.0 / 9007199254740993.0)
+            u2 = (b >> uint64(11)) * (1.0 / 9007199254740992.0)
+            out[k, j] = math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
 @njit(cache=True, parallel=True)
 def normals(seeds, first, m, c, out):
     """out[i, k, j] = standard normal of (seeds[i], first[i] + k, j) for k < m, j < c
     (members spread over threads: each draw is a pure function of its counters)."""
     for i in prange(seeds.shape[0]):
-        s = _mix(uint64(seeds[i]) + _GOLDEN)
-        for k in range(m):
-            base = _mix(s ^ (uint64(first[i] + k) * _GOLDEN))
-            for j in range(c):
-                a = _mix(base + uint64(2 * j + 1) * _GOLDEN)
-                b = _mix(a ^ _GOLDEN)
-                u1 = ((a >> uint64(11)) + uint64(1)) * (1.0 / 9007199254740993.0)
-                u2 = (b >> uint64(11)) * (1.0 / 9007199254740992.0)
-                out[i, k, j] = math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+        member_normals(seeds[i], first[i], m, c, out[i])

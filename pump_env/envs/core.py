@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from dynamics.integrator import N_STATS, integrate_batch
+from dynamics.integrator import N_STATS, integrate, integrate_batch
 from dynamics.layout import N_INPUTS, N_PARAMETERS, N_SIGNALS, N_STATES, parameter_vector
 from dynamics.simulator import NOT_CONVERGED, input_tables, steady_states, tolerances
 from faults import GROUPS, episode_class
 from faults import labels as fault_labels
 
-from ..noise import normals
+from ..noise import member_normals, normals
 from ..scenarios import Scenario
 from ..sensors import SensorSuite
 
@@ -70,10 +70,9 @@ class PumpBatch:
             self.in_t = np.concatenate([self.in_t, np.repeat(self.in_t[:, :, -1:], pad, 2)], 2)
             self.in_v = np.concatenate([self.in_v, np.repeat(self.in_v[:, :, -1:], pad, 2)], 2)
 
-    def load(self, i: int, scenario: Scenario, settle: bool = True) -> None:
-        """Start member ``i`` on ``scenario`` at its t = 0 steady state (``settle=False``:
-        tables and labels only, for an episode replayed from a recording)."""
-        case = scenario.case()
+    def load(self, i: int, scenario: Scenario, simulate: bool = True) -> None:
+        """Start member ``i`` on ``scenario`` at its t = 0 steady state (``simulate=False``:
+        clock and labels only, for an episode replayed from a recording)."""
         m = int(round(self.dt * scenario.output_rate))
         if abs(m - self.dt * scenario.output_rate) > 1e-9 or m < 1:
             raise ValueError(f"output_rate {scenario.output_rate} Hz must give a whole number of "
@@ -81,17 +80,9 @@ class PumpBatch:
         if self.m and m != self.m:
             raise ValueError("all sub-environments must share one output rate")
         self.m = m
-        t_tab, v_tab, n_tab = input_tables([case])
-        self._fit_tables(t_tab.shape[2])
-        kk = self.in_t.shape[2]
-        pad_t = np.concatenate([t_tab[0], np.repeat(t_tab[0][:, -1:], kk - t_tab.shape[2], 1)], 1)
-        pad_v = np.concatenate([v_tab[0], np.repeat(v_tab[0][:, -1:], kk - v_tab.shape[2], 1)], 1)
-        self.in_t[i], self.in_v[i], self.in_n[i] = pad_t, pad_v, n_tab[0]
-        self.params[i] = parameter_vector(case.parameters)
-        u0 = np.array([[s(0.0) for s in case.channel_signals()]])
         how = np.zeros(1, dtype=np.int64)
-        if settle:
-            self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
+        if simulate:
+            self._load_simulation(i, scenario.case(), how)
         self.k[i] = 0
         self.step_index[i] = 0
         self.rate[i] = scenario.output_rate
@@ -117,6 +108,19 @@ class PumpBatch:
         self._sensor_faults[i] = [e for e in events if not e.physical]
         self._frozen[i] = {}
 
+    def _load_simulation(self, i: int, case, how: np.ndarray) -> None:
+        """Member ``i``'s input tables, parameters and t = 0 steady state (``how`` receives
+        how it was found, see :func:`dynamics.simulator.steady_states`)."""
+        t_tab, v_tab, n_tab = input_tables([case])
+        self._fit_tables(t_tab.shape[2])
+        kk = self.in_t.shape[2]
+        pad_t = np.concatenate([t_tab[0], np.repeat(t_tab[0][:, -1:], kk - t_tab.shape[2], 1)], 1)
+        pad_v = np.concatenate([v_tab[0], np.repeat(v_tab[0][:, -1:], kk - v_tab.shape[2], 1)], 1)
+        self.in_t[i], self.in_v[i], self.in_n[i] = pad_t, pad_v, n_tab[0]
+        self.params[i] = parameter_vector(case.parameters)
+        u0 = np.array([[s(0.0) for s in case.channel_signals()]])
+        self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
+
     def advance(self, active: np.ndarray) -> np.ndarray:
         """Advance the ``active`` members by one decision step; returns the (N, M, C)
         observation windows (rows of inactive members are zeros)."""
@@ -126,13 +130,20 @@ class PumpBatch:
         stats = np.zeros((self.n, N_STATS), dtype=np.int64)
         y_end = self.y.copy()
         run = active & self.solver_ok
-        integrate_batch(self.y, self.params, self.in_t, self.in_v, self.in_n, grid, self.rtol,
-                        self.atol, np.inf, self.max_steps, out, stats, y_end, run)
+        if self.n > 1:
+            integrate_batch(self.y, self.params, self.in_t, self.in_v, self.in_n, grid, self.rtol,
+                            self.atol, np.inf, self.max_steps, out, stats, y_end, run)
+        elif run[0]:  # one member (the scalar env): the kernel itself, no thread launch
+            integrate(self.y[0], self.params[0], self.in_t[0], self.in_v[0], self.in_n[0], grid[0],
+                      self.rtol, self.atol, np.inf, self.max_steps, out[0], stats[0], y_end[0])
         failed = run & (stats[:, 0] != 0)
         self.solver_ok &= ~failed
         self.y = np.where((run & ~failed)[:, None], y_end, self.y)
         noise = np.empty((self.n, m, len(self.sensors.names)))
-        normals(self.seeds, self.k + 1, m, noise.shape[2], noise)
+        if self.n > 1:
+            normals(self.seeds, self.k + 1, m, noise.shape[2], noise)
+        else:
+            member_normals(self.seeds[0], self.k[0] + 1, m, noise.shape[2], noise[0])
         signals = np.where(np.isfinite(out[:, 1:]), out[:, 1:], 0.0)
         faults = [f if run[i] else [] for i, f in enumerate(self._sensor_faults)]
         obs, self.clipped = self.sensors.read(grid[:, 1:], signals, noise, faults, self._frozen,

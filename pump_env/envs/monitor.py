@@ -73,17 +73,26 @@ class Episodes:
         if seed is not None:
             self.rngs[i] = np.random.default_rng(seed)
         if scenario is None:
-            scenario = self.sampler.sample(int(self.rngs[i].integers(2**62)))
+            scenario = self.draw(int(self.rngs[i].integers(2**62)))
         else:
-            scenario = resolve_scenario(scenario)
-        mine = {"channels": list(self.sensors.names), "sample_rate": self.sample_rate}
-        if scenario.sensors is None:  # the rest is validated already: no second validation
-            scenario = scenario.model_copy(update={"sensors": SensorSpec(**mine)})
-        elif scenario.sensors.model_dump() != mine:
-            raise ValueError(f"scenario {scenario.name!r} was recorded with sensors "
-                             f"{scenario.sensors.model_dump()}; this environment reads {mine}")
+            scenario = self.with_sensors(resolve_scenario(scenario))
         self.load(i, scenario)
         self.done[i] = False
+        return scenario
+
+    def draw(self, key: int) -> Scenario:
+        """The sampler's scenario for ``key`` (the next draw of a member's random stream),
+        read by this env's sensors."""
+        return self.with_sensors(self.sampler.sample(key))
+
+    def with_sensors(self, scenario: Scenario) -> Scenario:
+        """``scenario`` with this env's sensor spec (an error if it was recorded with others)."""
+        mine = {"channels": list(self.sensors.names), "sample_rate": self.sample_rate}
+        if scenario.sensors is None:  # the rest is validated already: no second validation
+            return scenario.model_copy(update={"sensors": SensorSpec(**mine)})
+        if scenario.sensors.model_dump() != mine:
+            raise ValueError(f"scenario {scenario.name!r} was recorded with sensors "
+                             f"{scenario.sensors.model_dump()}; this environment reads {mine}")
         return scenario
 
     def autoreset_member(self, i: int) -> None:
@@ -170,6 +179,12 @@ class ReplayEpisodes(Episodes):
         self.end = np.zeros(n, dtype=np.int64)
         self.exhausted = np.zeros(n, dtype=bool)
         self._cost = np.zeros(n)
+        self._drawn: dict[int, Scenario] = {}  # draws seen: a replayed split is drawn again and again
+
+    def draw(self, key: int) -> Scenario:
+        if key not in self._drawn:
+            self._drawn[key] = super().draw(key)
+        return self._drawn[key]
 
     def reset_member(self, i: int, seed=None, scenario=None) -> Scenario:
         scenario = super().reset_member(i, seed, scenario)
@@ -185,7 +200,7 @@ class ReplayEpisodes(Episodes):
             self.row[i] = self.end[i] = 0
 
     def load(self, i: int, scenario: Scenario) -> None:
-        self.batch.load(i, scenario, settle=False)
+        self.batch.load(i, scenario, simulate=False)
 
     def advance(self, active: np.ndarray) -> np.ndarray:
         rec, b = self.recording, self.batch
