@@ -157,11 +157,11 @@ def main(argv=None) -> dict:
         result["sync"].append({"num_envs": n, "threads": 1, "steps_per_s": rate})
         print(f"SyncVectorEnv N = {n:5d}, 1 thread: {rate:9.0f} env steps/s")
     result["replay"] = _replay_rate(args.seconds)
-    result["replay_monitoring"] = _replay_rate(args.seconds, alarm_p=0.0)
-    print(f"replay, monitoring only: {result['replay_monitoring']['steps_per_s']:.0f} env steps/s")
     print(f"replay N = {result['replay']['num_envs']}: {result['replay']['steps_per_s']:.0f} env steps/s "
           f"({result['replay']['dataset_episodes']} episodes recorded in "
           f"{result['replay']['dataset_write_s']:.1f} s, 2 workers)")
+    result["replay_monitoring"] = _replay_rate(args.seconds, alarm_p=0.0)
+    print(f"replay, monitoring only: {result['replay_monitoring']['steps_per_s']:.0f} env steps/s")
     numba.set_num_threads(2)
     result["ppo_learn_steps_per_s"] = _ppo_rate(args.ppo_timesteps)
     print(f"PPO learn, N = 16, 2 threads: {result['ppo_learn_steps_per_s']:.0f} env steps/s")

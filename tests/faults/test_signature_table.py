@@ -1,19 +1,10 @@
 """The committed fault-signature table is what the code computes, and the README quotes it."""
 
-import importlib.util
-import pathlib
 import re
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-
-
-def _example():
-    spec = importlib.util.spec_from_file_location("fault_signatures", ROOT / "examples" / "fault_signatures.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from tests.helpers import ROOT, load_script
 
 
 def _cells(markdown: str) -> list[list[str]]:
@@ -23,7 +14,7 @@ def _cells(markdown: str) -> list[list[str]]:
 
 @pytest.fixture(scope="module")
 def tables():
-    ex = _example()
+    ex = load_script("examples/fault_signatures.py")
     table, envelope, healthy = ex.run()
     fresh = ex.markdown(table, envelope, ex.sensor_rows(healthy))
     return fresh, (ROOT / "docs" / "fault-signatures.md").read_text()
