@@ -3,6 +3,12 @@ adapter (:class:`pump_env.sb3.PumpVecEnv`), and their agent for the evaluation r
 
 A model is saved as SB3's zip (``PPO.save``); ``ppo=MODEL.zip`` names it to
 ``pump-env evaluate``. The policy is SB3's ``MlpPolicy`` on the flattened window.
+
+Loading never unpickles: SB3's own ``PPO.load`` rebuilds cloudpickled fields of the zip
+(spaces, schedules, the policy class), so a crafted model file could run code. The agent
+here reads only the policy weights (``policy.pth``, with ``torch.load(weights_only=True)``,
+which refuses anything but tensors) and rebuilds the ``MlpPolicy`` from the env's own
+spaces; a zip whose weights do not fit that policy is refused with a clear error.
 """
 
 from __future__ import annotations
@@ -40,13 +46,47 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
 
 
 class PpoAgent:
-    """Runner agent around a saved PPO model (deterministic actions)."""
+    """Runner agent around a saved PPO model (deterministic actions), loaded safely (see
+    the module docstring) for the env ``env_id``."""
 
-    def __init__(self, path: str):
-        from stable_baselines3 import PPO
-
-        self.model = PPO.load(path, device="cpu")
+    def __init__(self, path: str, env_id: str):
+        self.policy = load_policy(path, env_id)
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
-        actions, _ = self.model.predict(obs, deterministic=True)
+        actions, _ = self.policy.predict(obs, deterministic=True)
         return np.asarray(actions, dtype=np.int64)
+
+
+def load_policy(path, env_id: str):
+    """The ``MlpPolicy`` of an SB3 PPO zip for ``env_id``, from its weights alone."""
+    import io
+    import pathlib
+    import zipfile
+
+    import gymnasium as gym
+    import torch
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    import pump_env  # noqa: F401  (registers the ids)
+
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise ValueError(f"ppo model {str(path)!r}: no such file")
+    try:
+        with zipfile.ZipFile(path) as archive:
+            weights = archive.read("policy.pth")
+    except (zipfile.BadZipFile, KeyError, OSError) as err:
+        raise ValueError(f"ppo model {str(path)!r}: not an SB3 model zip with policy.pth ({err})") from None
+    try:
+        state = torch.load(io.BytesIO(weights), map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises UnpicklingError and others for what it refuses
+        raise ValueError(f"ppo model {str(path)!r}: policy.pth holds more than tensors; "
+                         f"refused ({type(err).__name__})") from None
+    env = gym.make(env_id)
+    policy = ActorCriticPolicy(env.observation_space, env.action_space, lr_schedule=lambda _: 0.0)
+    try:
+        policy.load_state_dict(state, strict=True)
+    except (RuntimeError, TypeError, AttributeError) as err:
+        raise ValueError(f"ppo model {str(path)!r} does not fit the MlpPolicy of {env_id}: {err}") from None
+    policy.set_training_mode(False)
+    return policy

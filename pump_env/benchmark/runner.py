@@ -45,7 +45,7 @@ def load_agent(name: str, env_id: str):
     if name.startswith("ppo="):
         from agents.rl import PpoAgent
 
-        return PpoAgent(name.split("=", 1)[1])
+        return PpoAgent(name.split("=", 1)[1], env_id)
     if name.startswith("cnn="):
         if not env_id.endswith("Diagnose-v1"):
             raise ValueError("the cnn agent is a Diagnose-v1 baseline")

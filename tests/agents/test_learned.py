@@ -37,3 +37,65 @@ def test_ppo_trains_saves_and_scores(tmp_path, capsys):
     assert model.exists() and "pump-env evaluate ppo=" in capsys.readouterr().out
     result = evaluate(f"ppo={model}", "detect-v1", "quick", progress=False)
     assert result["episodes"] == 16 and 0.0 <= result["metrics"]["detection_rate"] <= 1.0
+
+
+class _Payload:
+    """Unpickling this opens (creates) a marker file: the proof that code ran."""
+
+    def __init__(self, marker):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return (open, (self.marker, "w"))
+
+
+def _rewrite_zip(src, dst, replace: dict):
+    import zipfile
+
+    with zipfile.ZipFile(src) as a, zipfile.ZipFile(dst, "w") as b:
+        for name in a.namelist():
+            b.writestr(name, replace.get(name, a.read(name)))
+
+
+def test_ppo_models_load_without_running_code_from_the_file(tmp_path):
+    import base64
+    import io
+    import json
+    import pickle
+    import zipfile
+
+    import numpy as np
+    import pytest
+    from stable_baselines3 import PPO
+
+    from agents.rl import PpoAgent, train_ppo
+    from pump_env.benchmark.suites import suite
+
+    split = suite("detect-v1").split("quick")
+    model = tmp_path / "ppo.zip"
+    train_ppo("PumpHealth/Detect-v1", split.env_kwargs(), 256, num_envs=2, out=model, progress=False)
+    agent = PpoAgent(str(model), "PumpHealth/Detect-v1")
+    obs = np.random.default_rng(0).normal(size=(5, 100, 4)).astype(np.float32)
+    expected, _ = PPO.load(model, device="cpu").predict(obs, deterministic=True)
+    assert np.array_equal(agent.act(obs, {}), expected)  # the same policy, rebuilt from weights
+
+    marker = tmp_path / "ran"
+    payload = {":serialized:": base64.b64encode(pickle.dumps(_Payload(marker))).decode()}
+    with zipfile.ZipFile(model) as archive:
+        data = json.loads(archive.read("data"))
+    data.update(lr_schedule=payload, observation_space=payload, policy_class=payload)
+    evil = tmp_path / "evil.zip"
+    _rewrite_zip(model, evil, {"data": json.dumps(data)})
+    PpoAgent(str(evil), "PumpHealth/Detect-v1")
+    assert not marker.exists()
+
+    buf = io.BytesIO()
+    pickle.dump({"weights": _Payload(marker)}, buf)
+    _rewrite_zip(model, tmp_path / "evil2.zip", {"policy.pth": buf.getvalue()})
+    with pytest.raises(ValueError, match="more than tensors"):
+        PpoAgent(str(tmp_path / "evil2.zip"), "PumpHealth/Detect-v1")
+    assert not marker.exists()
+    with pytest.raises(ValueError, match="does not fit the MlpPolicy of PumpHealth/Diagnose-v1"):
+        PpoAgent(str(model), "PumpHealth/Diagnose-v1")
+    with pytest.raises(ValueError, match="no such file"):
+        PpoAgent(str(tmp_path / "none.zip"), "PumpHealth/Detect-v1")
