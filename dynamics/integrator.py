@@ -28,18 +28,35 @@ import numpy as np
 from numba import prange
 
 from ._jit import jit, jit_parallel
-from .layout import N_SIGNALS, N_STATES
+from .layout import N_SIGNALS, N_STATES, P, S
 from .model import evaluate
 from .model_jacobian import jacobian
 
 #: Status codes written to ``stats[:, 0]``.
-OK, STEP_COLLAPSE, TOO_MANY_STEPS, NON_FINITE = 0, 1, 2, 3
+OK, STEP_COLLAPSE, TOO_MANY_STEPS, NON_FINITE, NON_PHYSICAL = 0, 1, 2, 3, 4
 STATUS_TEXT = {OK: "ok", STEP_COLLAPSE: "step size collapsed", TOO_MANY_STEPS: "too many steps",
-               NON_FINITE: "non-finite state"}
+               NON_FINITE: "non-finite state",
+               NON_PHYSICAL: "state left the physical domain (a pressure or the swash angle)"}
+#: The physical domain of a state [Pa gauge, rad]: no pressure below full vacuum by more
+#: than a margin or above 1000 bar (four times the relief setting), the swash within 0.1
+#: rad of its stops. A state outside it is a model or parameter failure, never a result.
+P_LOWEST, P_HIGHEST, SWASH_MARGIN = -1.5e5, 1e8, 0.1
 
 _D = 1.0 / (2.0 + math.sqrt(2.0))
 _E32 = 6.0 + math.sqrt(2.0)
 _SQRT_EPS = math.sqrt(np.finfo(np.float64).eps)
+
+
+@jit
+def physical(y, p):
+    """True if state ``y`` lies in the physical domain (:data:`P_LOWEST` ...)."""
+    for k in (S.outlet_pressure, S.stroking_piston_pressure, S.compensator_annulus_pressure,
+              S.case_pressure):
+        if not (P_LOWEST <= y[k] <= P_HIGHEST):
+            return False
+    beta = y[S.swashplate_angle]
+    return (p[P.swashplate_min_angle] - SWASH_MARGIN <= beta
+            <= p[P.swashplate_max_angle] + SWASH_MARGIN)
 
 
 @jit
@@ -288,6 +305,9 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
                 finite = False
         if not finite:
             status = NON_FINITE
+            break
+        if not physical(y, p):
+            status = NON_PHYSICAL
             break
     for k in range(k_out, m):
         for g in range(out.shape[1]):

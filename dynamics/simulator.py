@@ -16,7 +16,7 @@ import numpy as np
 
 from . import signals as sg
 from .integrator import (CONTINUATION_HALVINGS, NEWTON_TOLERANCE, N_STATS, STATUS_TEXT, continue_steady_state, continue_steady_states,
-                         integrate_batch, newton_steady_state)
+                         integrate_batch, newton_steady_state, physical)
 from .layout import (INPUT_NAMES, INPUT_SPECS, MODULATED, N_SIGNALS, P, PARAMETER_SPECS,
                      SIGNAL_NAMES, STATE_NAMES, STATE_SCALES, S, U, parameter_vector)
 
@@ -149,7 +149,7 @@ def _initial_guess() -> np.ndarray:
 CONTINUED, SETTLED, NOT_CONVERGED = 0, 1, 2
 #: A trajectory's status when its t = 0 state is not an equilibrium (it is still integrated
 #: from the settled state; only degenerate inputs, a stopped shaft in cold oil, get here).
-NO_STEADY_STATE = "no steady state at t = 0 (Newton did not converge)"
+NO_STEADY_STATE = "no physical steady state at t = 0 (Newton did not converge to one)"
 
 
 def _settle(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -189,7 +189,8 @@ def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndar
     (:func:`dynamics.integrator.continue_steady_state`, no time integration); a member
     whose continuation fails is settled by a :data:`SETTLE_TIME` run and Newton instead.
     ``how`` (N,), if given, receives :data:`CONTINUED`, :data:`SETTLED` or
-    :data:`NOT_CONVERGED` (Newton did not converge even after settling) per member.
+    :data:`NOT_CONVERGED` (Newton did not converge even after settling, or only to a
+    state outside the physical domain of :func:`dynamics.integrator.physical`) per member.
     """
     n = u0.shape[0]
     free = params.copy()
@@ -204,10 +205,12 @@ def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndar
     else:
         continue_steady_states(y, p_ref, u_ref, free, u_free, atol, res)
     found = np.full(n, CONTINUED, dtype=np.int64)
-    failed = np.flatnonzero(~(res < NEWTON_TOLERANCE))
+    ok = (res < NEWTON_TOLERANCE) & np.array([physical(y[i], free[i]) for i in range(n)], dtype=bool)
+    failed = np.flatnonzero(~ok)
     if failed.size:
         y[failed], res_settled = _settle(free[failed], u_free[failed], rtol, atol)
-        found[failed] = np.where(res_settled < NEWTON_TOLERANCE, SETTLED, NOT_CONVERGED)
+        good = (res_settled < NEWTON_TOLERANCE) & np.array([physical(y[i], free[i]) for i in failed], dtype=bool)
+        found[failed] = np.where(good, SETTLED, NOT_CONVERGED)
     if how is not None:
         how[:] = found
     return y
