@@ -46,6 +46,7 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
         self.metadata = {"autoreset_mode": mode, "render_modes": []}
         self.render_mode = render_mode
         self._needs_reset = np.zeros(self.num_envs, dtype=bool)
+        self._was_reset = False
 
     def _infos(self, members: np.ndarray, cost: np.ndarray) -> dict:
         infos: dict = {}
@@ -75,6 +76,7 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed list has {len(seeds)} entries for {self.num_envs} sub-envs")
         obs = self._reset_members(mask, seeds, options.get("scenario"))
+        self._was_reset = True
         infos = self._infos(mask, np.zeros(self.num_envs))
         infos["scenario"] = _objects([self._ep.record(i) if mask[i] else None
                                       for i in range(self.num_envs)])
@@ -83,7 +85,16 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
         return obs, infos
 
     def step(self, actions):
-        actions = np.asarray(actions, dtype=np.int64).reshape(self.num_envs)
+        if not self._was_reset:
+            raise RuntimeError("step() called before reset(): call reset() first")
+        raw = np.asarray(actions)
+        if raw.shape != (self.num_envs,):
+            raise ValueError(f"actions of shape {raw.shape}: expected ({self.num_envs},), one per sub-env")
+        if not (np.issubdtype(raw.dtype, np.integer) or (np.issubdtype(raw.dtype, np.floating)
+                                                          and np.all(raw == np.round(raw)))):
+            raise ValueError(f"actions must be whole numbers in 0 .. {self.single_action_space.n - 1}, "
+                             f"got {raw[:4]}")
+        actions = raw.astype(np.int64)
         if np.any((actions < 0) | (actions >= self.single_action_space.n)):
             raise ValueError(f"actions must lie in 0 .. {self.single_action_space.n - 1}")
         mode = self.metadata["autoreset_mode"]

@@ -67,6 +67,10 @@ class MaintainEpisodes:
         if obs_mode not in ("scaled", "physical"):
             raise ValueError(f"obs_mode {obs_mode!r}: allowed 'scaled' or 'physical'")
         self.config = config or MaintainConfig()
+        if len(tuple(channels)) < len(WEAR_KINDS) + 1:
+            raise ValueError(f"channels {list(channels)}: Maintain needs at least {len(WEAR_KINDS) + 1}, "
+                             f"since its last observation row carries the {len(WEAR_KINDS)} wear "
+                             "severities an inspection reveals and a flag")
         self.sensors = SensorSuite(tuple(channels))
         self.batch = PumpBatch(n, BIT_DURATION, self.sensors, physical=obs_mode == "physical")
         self.processes = {k: GammaDegradation(k, r, self.config.rate_cv, self.config.shape_per_hour)

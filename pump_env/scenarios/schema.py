@@ -54,6 +54,11 @@ Time = Annotated[float, Field(ge=0.0, le=36000.0, allow_inf_nan=False)]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 
 
+#: Most breakpoints one signal of a scenario may have (a sweep's pulses, a fault's
+#: episodes, a piecewise signal): bounds the work and memory a small file can demand.
+MAX_POINTS = 40_000
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
@@ -118,7 +123,7 @@ class Ramp(_SignalBase):
 class Steps(_SignalBase):
     kind: Literal["steps"]
     initial: Finite
-    steps: list[tuple[Time, Finite]] = Field(min_length=1)
+    steps: list[tuple[Time, Finite]] = Field(min_length=1, max_length=MAX_POINTS // 2)
 
     @field_validator("steps")
     @classmethod
@@ -138,7 +143,7 @@ class Steps(_SignalBase):
 
 class Piecewise(_SignalBase):
     kind: Literal["piecewise"]
-    points: list[tuple[Time, Finite]] = Field(min_length=1)
+    points: list[tuple[Time, Finite]] = Field(min_length=1, max_length=MAX_POINTS)
 
     @field_validator("points")
     @classmethod
@@ -169,6 +174,10 @@ class SweepAndPulse(_SignalBase):
         if self.pulse_width >= self.pulse_period:
             raise ValueError(f"pulse_width ({self.pulse_width} s) must be shorter than "
                              f"pulse_period ({self.pulse_period} s)")
+        pulses = max(0.0, (self.pulse_end - self.pulse_start) / self.pulse_period) + 1
+        if 4 * pulses > MAX_POINTS:
+            raise ValueError(f"{pulses:.0f} pulses (pulse_start .. pulse_end every pulse_period): at most "
+                             f"{MAX_POINTS // 4} allowed")
         return self
 
     def _make(self) -> sg.Signal:
@@ -239,7 +248,7 @@ class FaultSpec(_Strict):
     value: float | None = None
     ramp: Annotated[float, Field(gt=0.0, le=36000.0)] | None = None
     initial: Annotated[float, Field(ge=0.0)] = 0.0
-    episodes: list[EpisodeSpec] = Field(default_factory=list)
+    episodes: list[EpisodeSpec] = Field(default_factory=list, max_length=MAX_POINTS // 4)
     edge: str = "all"
     sensor: str | None = None
     magnitude: Finite = 0.0
