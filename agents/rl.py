@@ -40,8 +40,17 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
     model = PPO("MlpPolicy", venv, n_steps=max(16, 2048 // num_envs), batch_size=256, seed=seed,
                 device="cpu", verbose=0)
     model.learn(total_timesteps=timesteps, callback=_Bar())
-    if out is not None:
-        model.save(out)
+    if out is not None:  # to exactly ``out`` (SB3 would add .zip), atomically
+        import io
+        import os
+        import pathlib
+
+        buffer = io.BytesIO()
+        model.save(buffer)
+        out = pathlib.Path(out)
+        tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
+        tmp.write_bytes(buffer.getvalue())
+        os.replace(tmp, out)
     return model
 
 

@@ -9,6 +9,8 @@ t = 0 (a jam's stiction released, so the equilibrium is unique).
 
 from __future__ import annotations
 
+import os
+import pathlib
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -105,8 +107,16 @@ class Trajectory:
         return self.signals[name]
 
     def save_npz(self, path) -> None:
-        """Write ``t`` and every signal as plain arrays (no pickles)."""
-        np.savez_compressed(path, t=self.t, **self.signals)
+        """Write ``t`` and every signal as plain arrays (no pickles) to exactly ``path``
+        (npz format whatever its suffix), atomically: a temporary file beside it, renamed
+        only once complete, so a failed write leaves no half file and no older file lost."""
+        path = pathlib.Path(path)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npz")
+        try:
+            np.savez_compressed(tmp, t=self.t, **self.signals)
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
 
 
 def tolerances(rtol: float = RTOL):

@@ -81,7 +81,7 @@ def cmd_simulate(args) -> int:
     print(f"  wall time {wall:.2f} s")
     if args.out:
         traj.save_npz(args.out)
-        print(f"wrote {args.out} (t and {len(traj.signals)} signals, SI units)")
+        print(f"wrote {args.out} (t and {len(traj.signals)} signals, SI units, .npz format)")
     if args.plot:
         plot_trajectory(traj, args.plot, title=f"{scenario.name}: {scenario.description}",
                         windows=scenario.modulation_windows(), panels=_panels_for(scenario))
@@ -323,9 +323,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Optional packages -> the extra of pyproject.toml that installs them.
+EXTRAS = {"h5py": "data", "minari": "data", "torch": "train", "stable_baselines3": "train", "ray": "distributed"}
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except ModuleNotFoundError as err:
+        extra = EXTRAS.get((err.name or "").split(".")[0])
+        if extra is None:
+            raise
+        raise SystemExit(f"pump-env {args.command}: needs the optional package {err.name!r}; install it with "
+                         f"pip install -e \".[{extra}]\" (for torch without a GPU, first "
+                         "pip install torch --index-url https://download.pytorch.org/whl/cpu)") from None
 
 
 if __name__ == "__main__":

@@ -94,12 +94,69 @@ def write_dataset(suite_name: str, split_name: str, path, workers: int = 1,
         raise ValueError("datasets are written for the monitoring suites (detect-v1, diagnose-v1)")
     if workers < 1:
         raise ValueError(f"workers = {workers}: must be >= 1")
+    if limit is not None and limit < 1:
+        raise ValueError(f"limit = {limit}: must be >= 1 (or none for the whole split)")
     path = pathlib.Path(path)
-    if not path.parent.exists():
+    if not path.parent.is_dir():
         raise ValueError(f"folder of {path} does not exist")
+    if path.is_dir():
+        raise ValueError(f"{path} is a folder: give the dataset file's name")
+    if not os.access(path.parent, os.W_OK):
+        raise ValueError(f"folder of {path} is not writable")
     seeds = list(split.seeds)[:limit]
     partial = path.with_name(path.name + ".partial")
-    done = _resume_point(partial, suite.version_hash(), split_name)
+    with _Lock(path.with_name(path.name + ".lock")):
+        return _write(suite, split_name, split, seeds, path, partial, workers, progress)
+
+
+class _Lock:
+    """An exclusive lock file beside the output (holding the writer's pid): a second
+    writer of the same file is refused; a lock left by a killed writer is taken over."""
+
+    def __init__(self, path: pathlib.Path):
+        self.path = path
+
+    def __enter__(self):
+        for _ in range(2):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            except FileExistsError:
+                try:
+                    pid = int(self.path.read_text().strip() or 0)
+                except (OSError, ValueError):
+                    pid = 0
+                if pid and _alive(pid):
+                    raise ValueError(f"another pump-env dataset (pid {pid}) is writing this file "
+                                     f"({self.path.name}); wait for it, or remove the lock if it is gone") from None
+                self.path.unlink(missing_ok=True)  # stale: its writer died
+                continue
+            with os.fdopen(fd, "w") as f:
+                f.write(str(os.getpid()))
+            return self
+        raise ValueError(f"cannot take the lock {self.path}")
+
+    def __exit__(self, *exc):
+        self.path.unlink(missing_ok=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _write(suite, split_name, split, seeds, path, partial, workers, progress) -> pathlib.Path:
+    """Write (or resume) ``partial`` up to ``seeds`` and rename it to ``path``."""
+    import h5py
+
+    suite_name = suite.name
+    done = min(_resume_point(partial, suite.version_hash(), split_name), len(seeds))
+    if done and partial.exists():
+        _truncate(partial, split_name, done)  # a resumed run asking for fewer episodes
     kwargs = split.env_kwargs()
     jobs = [(suite.env_id, kwargs, s) for s in seeds[done:]]
     with h5py.File(partial, "a") as f:
@@ -123,6 +180,21 @@ def write_dataset(suite_name: str, split_name: str, path, workers: int = 1,
             bar.close()
     os.replace(partial, path)
     return path
+
+
+def _truncate(partial: pathlib.Path, split: str, episodes: int) -> None:
+    """Keep the first ``episodes`` episodes of a partial file."""
+    import h5py
+
+    with h5py.File(partial, "a") as f:
+        grp = f[split]
+        if int(grp.attrs.get("episodes_done", 0)) <= episodes:
+            return
+        keep = int(np.count_nonzero(grp["episode"][:] < episodes))
+        for name in COLUMNS:
+            grp[name].resize(keep, axis=0)
+        grp["scenarios"].resize(episodes, axis=0)
+        grp.attrs["episodes_done"] = episodes
 
 
 def _resume_point(partial: pathlib.Path, suite_hash: str, split: str) -> int:

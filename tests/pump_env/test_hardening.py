@@ -49,3 +49,53 @@ def test_a_tiny_file_cannot_demand_unbounded_work(data, message):
 
     with pytest.raises(scenarios.ScenarioError, match=message):  # refused before building anything
         scenarios.from_dict(data)
+
+
+def test_dataset_writer_checks_its_output_before_running(tmp_path):
+    from pump_env.datasets import write_dataset
+
+    with pytest.raises(ValueError, match="limit = 0: must be >= 1"):
+        write_dataset("detect-v1", "quick", tmp_path / "a.h5", limit=0, progress=False)
+    with pytest.raises(ValueError, match="is a folder"):
+        write_dataset("detect-v1", "quick", tmp_path, limit=1, progress=False)
+    lock = tmp_path / "b.h5.lock"
+    lock.write_text(str(__import__("os").getpid()))  # a live writer holds it
+    with pytest.raises(ValueError, match="another pump-env dataset .* is writing this file"):
+        write_dataset("detect-v1", "quick", tmp_path / "b.h5", limit=1, progress=False)
+    lock.write_text("999999999")  # a writer that died: its lock is taken over
+    write_dataset("detect-v1", "quick", tmp_path / "b.h5", limit=1, progress=False)
+    assert (tmp_path / "b.h5").exists() and not lock.exists()
+
+
+def test_resuming_with_a_smaller_limit_keeps_that_many_episodes(tmp_path):
+    import h5py
+
+    from pump_env.datasets import write_dataset
+
+    done = write_dataset("detect-v1", "quick", tmp_path / "c.h5", limit=3, progress=False)
+    done.rename(tmp_path / "c.h5.partial")  # as if interrupted after 3 episodes
+    write_dataset("detect-v1", "quick", tmp_path / "c.h5", limit=2, progress=False)
+    with h5py.File(tmp_path / "c.h5") as f:
+        assert f["quick"].attrs["episodes_done"] == 2 and f["quick"]["scenarios"].shape == (2,)
+        assert set(f["quick"]["episode"][:]) == {0, 1}
+
+
+def test_outputs_land_at_exactly_the_given_name(tmp_path, capsys):
+    from pump_env.cli import main
+
+    out = tmp_path / "traj.txt"
+    assert main(["simulate", "rated", "--out", str(out)]) == 0
+    assert out.exists() and not (tmp_path / "traj.txt.npz").exists()
+    assert np.load(out)["p_out"].size > 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    assert [p.name for p in tmp_path.iterdir()] == ["traj.txt"]  # no temporary left behind
+
+
+def test_a_missing_optional_package_is_a_one_line_install_hint(tmp_path, monkeypatch):
+    import sys
+
+    from pump_env.cli import main
+
+    monkeypatch.setitem(sys.modules, "h5py", None)  # as on a machine without the data extra
+    with pytest.raises(SystemExit, match=r'needs the optional package .h5py.; install it with pip install -e "\.\[data\]"'):
+        main(["dataset", "detect-v1", "--split", "quick", "--limit", "1", "--out", str(tmp_path / "d.h5")])
