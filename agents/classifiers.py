@@ -67,10 +67,16 @@ class CnnDiagnoser:
     to the end is the healthy call, and a fault may still appear)."""
 
     def __init__(self, checkpoint: str, confidence: float = 0.9, persistence: int = 3):
-        ckpt = torch.load(checkpoint, weights_only=True)
-        cfg = ckpt["config"]
-        self.model = WindowCNN(cfg["channels"], cfg["n_classes"], cfg["width"])
-        self.model.load_state_dict(ckpt["state_dict"])
+        try:
+            ckpt = torch.load(checkpoint, weights_only=True)
+            cfg = ckpt["config"]
+            self.model = WindowCNN(cfg["channels"], cfg["n_classes"], cfg["width"])
+            self.model.load_state_dict(ckpt["state_dict"])
+        except FileNotFoundError:
+            raise ValueError(f"cnn checkpoint {checkpoint!r}: no such file") from None
+        except Exception as err:  # torch's unpickler and state-dict loading raise many kinds
+            raise ValueError(f"cnn checkpoint {checkpoint!r}: not a pump-env CNN checkpoint "
+                             f"({type(err).__name__}: {str(err).splitlines()[0][:120]})") from None
         self.model.eval()
         self.mean, self.std = ckpt["mean"], ckpt["std"]
         self.confidence, self.persistence = confidence, persistence

@@ -28,6 +28,8 @@ from .layout import (INPUT_NAMES, INPUT_SPECS, MODULATED, N_SIGNALS, P, PARAMETE
 #: within 0.1 deg RMS of scipy's Radau at rtol 1e-8, on every built-in scenario and on
 #: jammed flight episodes.
 RTOL = 1e-4
+#: Most output samples one run may have (memory: every signal at every sample).
+MAX_SAMPLES = 1e7
 #: Time the released-friction pump is run with its t = 0 inputs before the Newton polish.
 SETTLE_TIME = 1.0
 
@@ -58,6 +60,10 @@ class Case:
             raise ValueError(f"duration = {self.duration!r} s is out of range: allowed 0 < duration <= 36000 s")
         if not (np.isfinite(self.output_rate) and 1.0 <= self.output_rate <= 1e6):
             raise ValueError(f"output_rate = {self.output_rate!r} Hz is out of range: allowed 1 .. 1e6 Hz")
+        if self.duration * self.output_rate > MAX_SAMPLES:
+            raise ValueError(f"duration x output_rate = {self.duration * self.output_rate:.3g} output samples: "
+                             f"at most {MAX_SAMPLES:.0e} (about {MAX_SAMPLES * 8 * N_SIGNALS / 2**30:.0f} GiB of "
+                             "signals); lower output_rate or split the run")
         for name, sig in self.inputs.items():
             check_input(name, sig)
         parameter_vector(self.parameters)

@@ -26,6 +26,7 @@ after engine start (so an episode sees any part of the warm-up).
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -62,8 +63,8 @@ class SamplerConfig:
 
     def __post_init__(self) -> None:
         bad = [f for f in self.families if f not in loads.FAMILIES]
-        if bad:
-            raise ValueError(f"families {bad}: allowed {', '.join(loads.FAMILIES)}")
+        if bad or not self.families:
+            raise ValueError(f"families {list(self.families)}: give one or more of {', '.join(loads.FAMILIES)}")
         if not 0.0 <= self.p_healthy <= 1.0:
             raise ValueError(f"p_healthy = {self.p_healthy}: allowed 0 .. 1")
         lo, hi = self.severity_range
@@ -85,6 +86,14 @@ class SamplerConfig:
                                              "cradle-friction", "sensor"}
         if unknown or not any(w > 0 for w in self.fault_weights.values()):
             raise ValueError(f"fault_weights: unknown kinds {sorted(unknown)} or no positive weight")
+        if not all(math.isfinite(w) and w >= 0 for w in self.fault_weights.values()):
+            raise ValueError(f"fault_weights {self.fault_weights}: each weight must be finite and >= 0")
+        from .sensors import CHANNELS
+
+        odd = [c for c in self.sensor_channels if c not in CHANNELS]
+        if odd or not self.sensor_channels:
+            raise ValueError(f"sensor_channels {list(self.sensor_channels)}: give one or more of "
+                             f"{', '.join(CHANNELS)}")
 
     def asdict(self) -> dict:
         return dataclasses.asdict(self)

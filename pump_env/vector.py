@@ -21,6 +21,10 @@ from .envs.maintain import MaintainEnv
 from .envs.monitor import DetectEnv, DiagnoseEnv
 
 
+#: Most sub-envs one vector env may hold (each keeps its own input tables and labels).
+MAX_ENVS = 65536
+
+
 def _objects(items: list) -> np.ndarray:
     """A 1-D object array holding ``items`` as they are (np.array would stack arrays)."""
     out = np.empty(len(items), dtype=object)
@@ -38,6 +42,8 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
                  render_mode: str | None = None, **kwargs):
         mode = AutoresetMode(autoreset_mode) if isinstance(autoreset_mode, str) else autoreset_mode
+        if not 1 <= int(num_envs) <= MAX_ENVS:
+            raise ValueError(f"num_envs = {num_envs}: allowed 1 .. {MAX_ENVS}")
         self.num_envs = int(num_envs)
         self._ep = self.scalar.make_episodes(self.num_envs, **kwargs)
         self.single_observation_space, self.single_action_space = self._ep.spaces()
@@ -75,6 +81,8 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed list has {len(seeds)} entries for {self.num_envs} sub-envs")
+        if seeds is not None and any(not isinstance(s, (int, np.integer)) or s < 0 for s in seeds):
+            raise ValueError(f"seed {seed!r}: seeds must be non-negative integers")
         obs = self._reset_members(mask, seeds, options.get("scenario"))
         self._was_reset = True
         infos = self._infos(mask, np.zeros(self.num_envs))

@@ -49,6 +49,9 @@ class Episodes:
         self.sensors = SensorSuite(channels)
         self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical")
         rate = self.sampler.output_rate if sample_rate is None else float(sample_rate)
+        if not (np.isfinite(rate) and rate > 0):
+            raise ValueError(f"sample_rate {sample_rate!r} Hz: must be a positive divisor of the output "
+                             f"rate ({self.sampler.output_rate:g} Hz)")
         factor = self.sampler.output_rate / rate
         if not (rate > 0 and factor >= 1 and abs(factor - round(factor)) < 1e-9
                 and abs(DECISION_DT * rate - round(DECISION_DT * rate)) < 1e-9):

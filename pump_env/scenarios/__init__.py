@@ -19,6 +19,10 @@ _BUILTIN_DIR = pathlib.Path(__file__).parent / "builtin"
 __all__ = ["Scenario", "ScenarioError", "builtin_names", "builtin", "load", "from_dict"]
 
 
+#: Largest scenario file read [bytes]: a scenario is a few kilobytes.
+MAX_FILE_BYTES = 10_000_000
+
+
 def builtin_names() -> list[str]:
     """Names of the built-in scenarios."""
     return sorted(p.stem for p in _BUILTIN_DIR.glob("*.yaml"))
@@ -69,9 +73,17 @@ def load(source: str | pathlib.Path) -> Scenario:
     if not path.is_file():
         raise ScenarioError(f"{text!r} is neither a built-in scenario ({', '.join(builtin_names())}) "
                             "nor a scenario file")
-    raw = path.read_text()
+    if path.stat().st_size > MAX_FILE_BYTES:
+        raise ScenarioError(f"{path}: {path.stat().st_size} bytes; a scenario file may have at most {MAX_FILE_BYTES}")
     try:
-        data = json.loads(raw) if path.suffix.lower() == ".json" else yaml.safe_load(raw)
+        raw = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise ScenarioError(f"{path}: not UTF-8 text ({err.reason} at byte {err.start})") from None
+    kind = "JSON" if path.suffix.lower() == ".json" else "YAML"
+    try:
+        data = json.loads(raw) if kind == "JSON" else yaml.safe_load(raw)
     except (json.JSONDecodeError, yaml.YAMLError) as err:
-        raise ScenarioError(f"{path}: not valid {'JSON' if path.suffix == '.json' else 'YAML'}: {err}") from None
+        raise ScenarioError(f"{path}: not valid {kind}: {err}") from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: {kind} nested too deeply to be a scenario") from None
     return from_dict(data)

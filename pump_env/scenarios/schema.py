@@ -346,6 +346,11 @@ class Scenario(_Strict):
 
     @model_validator(mode="after")
     def _modulated_ranges(self):
+        for k, f in enumerate(self.faults):
+            starts = [e.start for e in f.episodes] if f.episodes else [f.onset]
+            if min(starts) >= self.duration:
+                raise ValueError(f"faults.{k}: onset {min(starts):g} s is not before the end of the "
+                                 f"scenario ({self.duration:g} s): the fault would never appear")
         self.case().validate()
         return self
 

@@ -99,3 +99,41 @@ def test_a_missing_optional_package_is_a_one_line_install_hint(tmp_path, monkeyp
     monkeypatch.setitem(sys.modules, "h5py", None)  # as on a machine without the data extra
     with pytest.raises(SystemExit, match=r'needs the optional package .h5py.; install it with pip install -e "\.\[data\]"'):
         main(["dataset", "detect-v1", "--split", "quick", "--limit", "1", "--out", str(tmp_path / "d.h5")])
+
+
+def _write(tmp_path, name, content: bytes):
+    path = tmp_path / name
+    path.write_bytes(content)
+    return path
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda d: __import__("pump_env").scenarios.load(_write(d, "bad.yaml", b"\xff\xfe\x00duration: 1")),
+     "not UTF-8 text"),
+    (lambda d: __import__("pump_env").scenarios.load(_write(d, "deep.yaml", b"[" * 100000 + b"]" * 100000)),
+     "nested too deeply"),
+    (lambda d: gym.make("PumpHealth/Detect-v1", sample_rate=0), "sample_rate 0 Hz: must be a positive divisor"),
+    (lambda d: __import__("pump_env.sampler").sampler.SamplerConfig(sensor_channels=("nope",)),
+     r"sensor_channels \['nope'\]: give one or more of"),
+    (lambda d: __import__("pump_env").scenarios.from_dict({"duration": 36000, "output_rate": 1e6}),
+     "output samples: at most"),
+    (lambda d: gym.make_vec("PumpHealth/Detect-v1", num_envs=10**9, vectorization_mode="vector_entry_point"),
+     r"num_envs = 1000000000: allowed 1 \.\. 65536"),
+    (lambda d: __import__("pump_env.sampler").sampler.SamplerConfig(families=()), r"families \[\]: give one or more"),
+    (lambda d: __import__("pump_env.sampler").sampler.SamplerConfig(fault_weights={"jamming": float("inf")}),
+     "each weight must be finite"),
+    (lambda d: gym.make_vec("PumpHealth/Detect-v1", num_envs=2, vectorization_mode="vector_entry_point").reset(seed=-1),
+     "seeds must be non-negative integers"),
+    (lambda d: __import__("pump_env").scenarios.load(_write(d, "s.yaml", b"base: ../../etc/x\nduration: 1\n")),
+     "unknown built-in scenario '../../etc/x'"),
+    (lambda d: __import__("pump_env.benchmark.runner").benchmark.runner.load_agent(
+        f"cnn={_write(d, 'c.pt', b'garbage')}", "PumpHealth/Diagnose-v1"), "not a pump-env CNN checkpoint"),
+    (lambda d: __import__("pump_env.benchmark.runner").benchmark.runner.load_agent(
+        f"cnn={d / 'none.pt'}", "PumpHealth/Diagnose-v1"), "no such file"),
+    (lambda d: __import__("pump_env").scenarios.from_dict(
+        {"duration": 1, "faults": [{"kind": "erosion", "onset": 5.0, "severity": 0.5}]}),
+     "onset 5 s is not before the end of the scenario"),
+])
+def test_bad_inputs_are_clear_errors(tmp_path, make, message):
+    with pytest.raises(ValueError, match=message):
+        make(tmp_path)
