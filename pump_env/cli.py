@@ -255,7 +255,10 @@ def cmd_demo(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
     parser = argparse.ArgumentParser(prog="pump-env", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"pump-env {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("demo", help="the main job: run the built-in scenarios, redraw the paper's "

@@ -137,3 +137,17 @@ def _write(tmp_path, name, content: bytes):
 def test_bad_inputs_are_clear_errors(tmp_path, make, message):
     with pytest.raises(ValueError, match=message):
         make(tmp_path)
+
+
+def test_version_and_module_entry_point(capsys):
+    import subprocess
+    import sys
+
+    from pump_env import __version__
+    from pump_env.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["--version"])
+    assert f"pump-env {__version__}" in capsys.readouterr().out
+    run = subprocess.run([sys.executable, "-m", "pump_env", "scenarios"], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0 and "paper-jamming" in run.stdout
