@@ -3,7 +3,7 @@
 * figure 13 — the jamming test: discharge and control pressure, spool position, swash
   angle, jam window shaded, with the healthy run dashed for reference;
 * figure 14 — the erosion test, global: loading signal, delivered flow and discharge
-  pressure for new (2.5 um) and worn (50 um) metering edges;
+  pressure for new (2.5 µm) and worn (50 µm) metering edges;
 * figure 15 — the same, zoomed on one transient.
 """
 
@@ -63,7 +63,7 @@ def _erosion_runs():
 def figure14(out: pathlib.Path, runs=None) -> pathlib.Path:
     runs = runs or _erosion_runs()
     path = out / "figure14-erosion.png"
-    _overlay(runs, ("new edges (2.5 um)", "worn edges (50 um)"), ("-", "--"), _EROSION_PANELS,
+    _overlay(runs, ("new edges (2.5 µm)", "worn edges (50 µm)"), ("-", "--"), _EROSION_PANELS,
              "Figure 14: erosion of the metering edges, global response", path)
     return path
 
@@ -71,7 +71,7 @@ def figure14(out: pathlib.Path, runs=None) -> pathlib.Path:
 def figure15(out: pathlib.Path, runs=None) -> pathlib.Path:
     runs = runs or _erosion_runs()
     path = out / "figure15-erosion-zoom.png"
-    _overlay(runs, ("new edges (2.5 um)", "worn edges (50 um)"), ("-", "--"), _EROSION_PANELS[1:],
+    _overlay(runs, ("new edges (2.5 µm)", "worn edges (50 µm)"), ("-", "--"), _EROSION_PANELS[1:],
              "Figure 15: erosion of the metering edges, transient response", path, xlim=(4.4, 5.1))
     return path
 
