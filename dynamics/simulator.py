@@ -112,14 +112,14 @@ class Trajectory:
             return self.t
         return self.signals[name]
 
-    def save_npz(self, path) -> None:
-        """Write ``t`` and every signal as plain arrays (no pickles) to exactly ``path``
+    def save_npz(self, path, **extra) -> None:
+        """Write ``t``, every signal and any ``extra`` arrays as plain arrays (no pickles) to exactly ``path``
         (npz format whatever its suffix), atomically: a temporary file beside it, renamed
         only once complete, so a failed write leaves no half file and no older file lost."""
         path = pathlib.Path(path)
         tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npz")
         try:
-            np.savez_compressed(tmp, t=self.t, **self.signals)
+            np.savez_compressed(tmp, t=self.t, **self.signals, **extra)
             os.replace(tmp, path)
         finally:
             tmp.unlink(missing_ok=True)

@@ -79,14 +79,45 @@ def cmd_simulate(args) -> int:
     wall = time.perf_counter() - t0
     print(summary(traj, scenario.name))
     print(f"  wall time {wall:.2f} s")
+    if args.readings and not args.out:
+        raise SystemExit("pump-env: --readings needs --out")
     if args.out:
-        traj.save_npz(args.out)
-        print(f"wrote {args.out} (t and {len(traj.signals)} signals, SI units, .npz format)")
+        extra = sensor_readings(scenario, traj) if args.readings else {}
+        traj.save_npz(args.out, **extra)
+        print(f"wrote {args.out} (t and {len(traj.signals)} signals" + (
+            f", {len(extra) - 1} sensor readings" if extra else "") + ", SI units, .npz format)")
     if args.plot:
         plot_trajectory(traj, args.plot, title=f"{scenario.name}: {scenario.description}",
                         windows=scenario.modulation_windows(), panels=_panels_for(scenario))
         print(f"wrote {args.plot}")
     return 0 if traj.ok else 1
+
+
+def sensor_readings(scenario, traj) -> dict:
+    """What a monitoring env's sensors read of ``traj`` (physical units): ``t_reading`` and
+    ``reading_<channel>``, with the same noise, quantisation, sensor faults and block
+    averaging as :class:`pump_env.envs.monitor.DetectEnv` in ``obs_mode="physical"``."""
+    from dynamics.layout import SIGNAL_NAMES
+
+    from .noise import member_normals
+    from .sensors import DEFAULT_CHANNELS, SensorSuite, decimate
+
+    spec = scenario.sensors
+    sensors = SensorSuite(tuple(spec.channels) if spec else DEFAULT_CHANNELS)
+    rate = spec.sample_rate if spec and spec.sample_rate else scenario.output_rate
+    factor = int(round(scenario.output_rate / rate))
+    t = traj.t[1:]
+    n = (t.size // factor) * factor
+    signals = np.stack([traj.signals[name] for name in SIGNAL_NAMES], axis=1)[1:n + 1]
+    noise = np.empty((1, n, len(sensors.names)))
+    member_normals(scenario.noise_seed, 1, n, len(sensors.names), noise[0])
+    faults = [e for e in scenario.fault_events() if not e.physical]
+    readings, _ = sensors.read(t[None, :n], np.where(np.isfinite(signals), signals, 0.0)[None], noise,
+                               [faults], [{}], physical=True)
+    readings = decimate(readings, factor)[0]
+    out = {"t_reading": t[:n].reshape(-1, factor)[:, -1]}
+    out.update({f"reading_{name}": readings[:, j].astype(np.float64) for j, name in enumerate(sensors.names)})
+    return out
 
 
 def cmd_architecture(args) -> int:
@@ -308,6 +339,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="run a built-in scenario or a scenario file (YAML/JSON)")
     p.add_argument("scenario", help="built-in name (see `pump-env scenarios`) or path to a file")
     p.add_argument("--out", metavar="FILE.npz", help="write t and every signal (SI) as arrays")
+    p.add_argument("--readings", action="store_true",
+                   help="with --out, also the sensor readings an env would see (noise and sensor faults "
+                        "applied, SI): t_reading and reading_<channel> at the scenario's sensor rate")
     p.add_argument("--plot", metavar="FILE.png", help="save a plot of the run")
     p.add_argument("--fidelity", choices=("mean", "piston"), default="mean",
                    help="model fidelity (only mean-value for now)")

@@ -13,6 +13,7 @@ failure as undeclared (wrong).
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import math
 
 import numpy as np
@@ -55,13 +56,32 @@ def load_agent(name: str, env_id: str):
     target = BASELINES.get(name, name)
     if ":" not in target:
         raise ValueError(f"unknown agent {name!r}: built-ins are {', '.join(BASELINES)}, "
-                         "or give module:callable")
-    module, attr = target.split(":", 1)
+                         "or give module:callable or path/to/file.py:callable")
+    module, attr = target.rsplit(":", 1)
     try:
-        factory = getattr(importlib.import_module(module), attr)
-    except (ImportError, AttributeError) as err:
+        factory = getattr(_import_agent_module(module), attr)
+    except (ImportError, AttributeError, OSError, SyntaxError) as err:
         raise ValueError(f"cannot load agent {target!r}: {err}") from None
     return factory(env_id)
+
+
+def _import_agent_module(module: str):
+    """An agent's module: a file path ending in ``.py`` (imported from that file), or a
+    module name, found first in the current folder. Either way it is code that runs."""
+    import pathlib
+    import sys
+
+    if module.endswith(".py"):
+        path = pathlib.Path(module)
+        if not path.is_file():
+            raise ImportError(f"no file {module}")
+        spec = importlib.util.spec_from_file_location(path.stem, path)
+        loaded = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(loaded)
+        return loaded
+    if "" not in sys.path and str(pathlib.Path.cwd()) not in sys.path:
+        sys.path.insert(0, str(pathlib.Path.cwd()))  # as `python -c` would: the user's folder
+    return importlib.import_module(module)
 
 
 def first_onset(record: dict) -> float:

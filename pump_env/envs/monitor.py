@@ -297,11 +297,6 @@ class PumpHealthEnv(gym.Env):
         return render_window(np.concatenate(self._history), t_end, rate, self._episodes.sensors.names,
                              windows)
 
-    def __getstate__(self):
-        return {"args": self._args}
-
-    def __setstate__(self, state):
-        self.__init__(**state["args"])
 
 
 class DetectEnv(PumpHealthEnv):

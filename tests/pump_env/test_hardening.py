@@ -151,3 +151,70 @@ def test_version_and_module_entry_point(capsys):
     assert f"pump-env {__version__}" in capsys.readouterr().out
     run = subprocess.run([sys.executable, "-m", "pump_env", "scenarios"], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0 and "paper-jamming" in run.stdout
+
+
+def test_agents_load_from_a_file_or_from_the_current_folder(tmp_path, monkeypatch):
+    import shutil
+
+    from pump_env.benchmark.runner import evaluate, load_agent
+    from tests.helpers import ROOT
+
+    result = evaluate(f"{ROOT / 'examples' / 'my_agent.py'}:make", "detect-v1", "quick", progress=False)
+    assert result["episodes"] == 16 and 0.0 <= result["metrics"]["detection_rate"] <= 1.0
+    shutil.copy(ROOT / "examples" / "my_agent.py", tmp_path / "mine.py")
+    monkeypatch.chdir(tmp_path)
+    assert load_agent("mine:make", "PumpHealth/Diagnose-v1").declare == 4
+    with pytest.raises(ValueError, match="cannot load agent 'nope.py:make'"):
+        load_agent("nope.py:make", "PumpHealth/Detect-v1")
+
+
+@pytest.mark.parametrize("env_id", ["PumpHealth/Detect-v1", "PumpHealth/Maintain-v1"])
+def test_a_copied_or_pickled_env_carries_its_episode(env_id):
+    import copy
+    import pickle
+
+    env = gym.make(env_id)
+    env.reset(seed=3)
+    for _ in range(3):
+        env.step(0)
+    twins = [copy.deepcopy(env), pickle.loads(pickle.dumps(env))]
+    for _ in range(4):
+        a = env.step(0)
+        for twin in twins:
+            b = twin.step(0)
+            assert np.array_equal(a[0], b[0]) and a[1:4] == b[1:4]
+
+
+def test_simulate_readings_are_what_the_env_sensors_read(tmp_path):
+    from pump_env import scenarios
+    from pump_env.cli import main
+
+    data = {"base": "rated", "duration": 1.0, "noise_seed": 7,
+            "faults": [{"kind": "sensor-bias", "onset": 0.5, "sensor": "p_case", "magnitude": 3e5}]}
+    env = gym.make("PumpHealth/Detect-v1", obs_mode="physical")
+    obs, info = env.reset(options={"scenario": data})
+    windows = [obs]
+    done = False
+    while not done:
+        obs, _, term, trunc, _ = env.step(0)
+        windows.append(obs)
+        done = term or trunc
+    env_read = np.concatenate(windows)
+    path = tmp_path / "scenario.json"
+    path.write_text(__import__("json").dumps(info["scenario"]))
+    out = tmp_path / "r.npz"
+    assert main(["simulate", str(path), "--out", str(out), "--readings"]) == 0
+    arrays = np.load(out)
+    assert arrays["t_reading"].size == 1000 and arrays["t_reading"][0] == pytest.approx(1e-3)
+    for j, name in enumerate(("p_out", "p_case", "q_case", "speed")):
+        got = arrays[f"reading_{name}"]
+        # same noise and faults; the env restarts its integrator each 0.1 s: differences of
+        # a quantum or two, far below the sensor noise
+        assert np.abs(got - env_read[:got.size, j]).max() <= 3 * np.abs(np.diff(env_read[:, j])).max() + 1e-9
+        assert np.median(np.abs(got - env_read[:got.size, j])) <= 1e-3 * max(np.abs(got).max(), 1e-9)
+    bias = arrays["reading_p_case"][arrays["t_reading"] >= 0.5].mean() - arrays["reading_p_case"][
+        arrays["t_reading"] < 0.5].mean()
+    assert bias == pytest.approx(3e5, rel=0.05)
+    with pytest.raises(SystemExit, match="--readings needs --out"):
+        main(["simulate", "rated", "--readings"])
+    assert scenarios.from_dict(info["scenario"]).sensors.channels == ["p_out", "p_case", "q_case", "speed"]
