@@ -288,7 +288,8 @@ def cmd_demo(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
-    parser = argparse.ArgumentParser(prog="pump-env", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="pump-env", description="pump-env: a hydraulic pump health "
+                                     "simulator, its environments, benchmark and baselines")
     parser.add_argument("--version", action="version", version=f"pump-env {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -357,6 +358,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("architecture", help="list the model's blocks, ports and bonds")
     p.add_argument("--plot", metavar="FILE.png", help="draw the bond graph by domain")
     p.set_defaults(func=cmd_architecture)
+    for action in sub._choices_actions:  # each subcommand: its help as description, defaults shown
+        sub.choices[action.dest].description = action.help
+        sub.choices[action.dest].formatter_class = argparse.ArgumentDefaultsHelpFormatter
     return parser
 
 

@@ -3,6 +3,7 @@ Gymnasium classes. The vector classes are in :mod:`pump_env.vector`."""
 
 from __future__ import annotations
 
+import dataclasses
 import pathlib
 
 import gymnasium as gym
@@ -45,8 +46,12 @@ class Episodes:
             raise ValueError(f"obs_mode {obs_mode!r}: allowed 'scaled' or 'physical'")
         self.task = task
         self.n_actions, self.reward_fn = tasks.TASKS[task]
-        self.sampler = sampler or SamplerConfig()
         self.sensors = SensorSuite(channels)
+        sampler = sampler or SamplerConfig()
+        read = tuple(c for c in sampler.sensor_channels if c in self.sensors.names)
+        if read != tuple(sampler.sensor_channels):  # sensor faults only on what this env reads
+            sampler = dataclasses.replace(sampler, sensor_channels=read or self.sensors.names)
+        self.sampler = sampler
         self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical")
         rate = self.sampler.output_rate if sample_rate is None else float(sample_rate)
         if not (np.isfinite(rate) and rate > 0):
@@ -91,6 +96,10 @@ class Episodes:
     def with_sensors(self, scenario: Scenario) -> Scenario:
         """``scenario`` with this env's sensor spec (an error if it was recorded with others)."""
         mine = {"channels": list(self.sensors.names), "sample_rate": self.sample_rate}
+        unread = sorted({f.sensor for f in scenario.faults if f.sensor} - set(self.sensors.names))
+        if unread:
+            raise ValueError(f"scenario {scenario.name!r} has sensor faults on {unread}, which this "
+                             f"environment does not read (channels {list(self.sensors.names)})")
         if scenario.sensors is None:  # the rest is validated already: no second validation
             return scenario.model_copy(update={"sensors": SensorSpec(**mine)})
         if scenario.sensors.model_dump() != mine:

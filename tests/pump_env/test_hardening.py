@@ -218,3 +218,12 @@ def test_simulate_readings_are_what_the_env_sensors_read(tmp_path):
     with pytest.raises(SystemExit, match="--readings needs --out"):
         main(["simulate", "rated", "--readings"])
     assert scenarios.from_dict(info["scenario"]).sensors.channels == ["p_out", "p_case", "q_case", "speed"]
+
+
+def test_sensor_faults_only_on_channels_the_env_reads():
+    env = gym.make("PumpHealth/Detect-v1", channels=("p_out", "swash_angle"))
+    sampler = env.unwrapped._episodes.sampler
+    assert tuple(sampler.sensor_channels) == ("p_out",)  # the sampler draws only what is read
+    with pytest.raises(ValueError, match=r"sensor faults on \['p_case'\], which this environment does not read"):
+        env.reset(options={"scenario": {"base": "rated", "duration": 1.0, "faults": [
+            {"kind": "sensor-bias", "onset": 0.5, "sensor": "p_case", "magnitude": 1e5}]}})
