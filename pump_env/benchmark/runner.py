@@ -187,7 +187,10 @@ def _score(env_id: str, split, records: list[dict]) -> dict:
                     for r in records]
         ttd = [r["t"] if d >= 0 else math.nan for r, d in zip(records, declared)]
         truth = [episode_class_of(r["scenario"]) for r in records]
-        return metrics.diagnosis_metrics(truth, declared, ttd, len(CLASS_NAMES))
+        out = metrics.diagnosis_metrics(truth, declared, ttd, len(CLASS_NAMES))
+        out["confusion_rows"] = list(CLASS_NAMES)  # true class
+        out["confusion_columns"] = list(CLASS_NAMES) + ["undeclared"]  # declared class
+        return out
     cfg = split.config
     thrown = []
     for r in records:

@@ -335,7 +335,8 @@ class DetectEnv(PumpHealthEnv):
 
     ## Episode End
     Terminated by an alarm or a solver failure (``info["solver_ok"]`` False); truncated at
-    the end of the scenario (60 s by default).
+    the end of the scenario (60 s by default). The env truncates itself, so its spec's
+    ``max_episode_steps`` is None: the length follows the sampler's ``duration``.
 
     ## Arguments
     ``sampler`` (SamplerConfig or dict), ``channels`` (sensor names), ``obs_mode``

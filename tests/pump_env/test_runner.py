@@ -90,6 +90,10 @@ def test_declaring_healthy_at_once_earns_only_the_healthy_share(monkeypatch):
     assert at_once["metrics"]["accuracy"] == pytest.approx(share) and share < 0.8  # ... not by the episode
     assert to_end["metrics"]["accuracy"] == pytest.approx(share)
     assert all(r["steps"] == 1 for r in at_once["records"])
+    m = at_once["metrics"]
+    assert m["confusion_rows"][0] == "healthy" and m["confusion_columns"][-1] == "undeclared"
+    assert len(m["confusion_matrix"]) == len(m["confusion_rows"])
+    assert len(m["confusion_matrix"][0]) == len(m["confusion_columns"])
 
 
 def test_evaluate_cli_writes_json(tmp_path, capsys):
