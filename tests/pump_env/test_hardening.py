@@ -227,3 +227,36 @@ def test_sensor_faults_only_on_channels_the_env_reads():
     with pytest.raises(ValueError, match=r"sensor faults on \['p_case'\], which this environment does not read"):
         env.reset(options={"scenario": {"base": "rated", "duration": 1.0, "faults": [
             {"kind": "sensor-bias", "onset": 0.5, "sensor": "p_case", "magnitude": 1e5}]}})
+
+
+def test_a_killed_writer_leaves_no_file_and_the_next_run_resumes_to_the_same_contents(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import h5py
+
+    from pump_env.datasets import write_dataset
+
+    out = tmp_path / "k.h5"
+    code = ("from pump_env.datasets import write_dataset; "
+            f"write_dataset('detect-v1', 'quick', {str(out)!r}, limit=16, progress=False)")
+    proc = subprocess.Popen([sys.executable, "-c", code])
+    partial = tmp_path / "k.h5.partial"
+    deadline = time.monotonic() + 300
+    while not partial.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    if proc.returncode == -signal.SIGKILL:  # killed mid-write (not already finished)
+        assert not out.exists()
+        assert (tmp_path / "k.h5.lock").exists()  # left by the dead writer, taken over below
+    write_dataset("detect-v1", "quick", out, limit=16, progress=False)
+    fresh = write_dataset("detect-v1", "quick", tmp_path / "f.h5", limit=16, progress=False)
+    with h5py.File(out) as a, h5py.File(fresh) as b:
+        for name in ("obs", "fault_class", "episode", "scenarios", "cost"):
+            assert np.array_equal(a["quick"][name][:], b["quick"][name][:]), name
+    assert not (tmp_path / "k.h5.lock").exists() and not partial.exists()
