@@ -69,13 +69,20 @@ class Episodes:
         self.batch.m = self.window * self.factor
         self.rngs = [np.random.default_rng() for _ in range(n)]
         self.done = np.zeros(n, dtype=bool)
+        self.flat = False
 
     def spaces(self):
         lo, hi = self.sensors.bounds(self.batch.physical)
         shape = (self.window, len(lo))
-        obs = gym.spaces.Box(np.broadcast_to(lo, shape).astype(np.float32),
-                             np.broadcast_to(hi, shape).astype(np.float32), dtype=np.float32)
+        low, high = np.broadcast_to(lo, shape), np.broadcast_to(hi, shape)
+        if self.flat:
+            low, high = low.reshape(-1), high.reshape(-1)
+        obs = gym.spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
         return obs, gym.spaces.Discrete(self.n_actions)
+
+    def shaped(self, obs: np.ndarray) -> np.ndarray:
+        """Windows (N, window, C) as the observation space has them (flattened if ``flat``)."""
+        return obs.reshape(obs.shape[0], -1) if self.flat else obs
 
     def reset_member(self, i: int, seed=None, scenario=None) -> Scenario:
         if seed is not None:
@@ -128,7 +135,7 @@ class Episodes:
         """The window before the first decision: the steady pump, sampled for 0.1 s."""
         active = np.zeros(self.batch.n, dtype=bool)
         active[members] = True
-        return self.advance(active)
+        return self.shaped(self.advance(active))
 
     def advance(self, active: np.ndarray) -> np.ndarray:
         """Simulate the ``active`` members one decision step; their observation windows."""
@@ -139,7 +146,7 @@ class Episodes:
         return (self.batch.last_signals[:, :, G.p_out].min(axis=1) < P_MIN).astype(np.float64)
 
     def step(self, actions: np.ndarray, active: np.ndarray):
-        obs = self.advance(active)
+        obs = self.shaped(self.advance(active))
         b = self.batch
         lab = b.labels()
         fault_class = lab["fault_class"]
@@ -239,9 +246,11 @@ class ReplayEpisodes(Episodes):
 
 def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = None,
                      channels=DEFAULT_CHANNELS, obs_mode: str = "scaled",
-                     sample_rate: float | None = None, episodes=None) -> Episodes:
+                     sample_rate: float | None = None, episodes=None, obs_shape: str = "window") -> Episodes:
     """Build the batched episodes of a monitoring task from the env keyword arguments;
     with ``episodes`` (a dataset file, optionally ``PATH::SPLIT``) they are replayed from it."""
+    if obs_shape not in ("window", "flat"):
+        raise ValueError(f"obs_shape {obs_shape!r}: allowed 'window' (samples x channels) or 'flat'")
     if episodes is not None:
         from ..datasets import Recording
 
@@ -249,10 +258,13 @@ def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = N
                 or sample_rate is not None:
             raise ValueError("episodes=PATH replays the environment the file was recorded with: "
                              "do not pass sampler, channels, obs_mode or sample_rate with it")
-        return ReplayEpisodes(task, n, Recording.open(episodes))
-    if isinstance(sampler, dict):
-        sampler = SamplerConfig(**sampler)
-    return Episodes(task, n, sampler, tuple(channels), obs_mode, sample_rate)
+        out = ReplayEpisodes(task, n, Recording.open(episodes))
+    else:
+        if isinstance(sampler, dict):
+            sampler = SamplerConfig(**sampler)
+        out = Episodes(task, n, sampler, tuple(channels), obs_mode, sample_rate)
+    out.flat = obs_shape == "flat"
+    return out
 
 
 class PumpHealthEnv(gym.Env):
@@ -281,7 +293,7 @@ class PumpHealthEnv(gym.Env):
             self._seeded = True
         self._episodes.reset_member(0, scenario=(options or {}).get("scenario"))
         obs = self._episodes.first_observation([0])
-        self._history = [obs[0]]
+        self._history = [obs[0].reshape(self._episodes.window, -1)]
         info = self._episodes.info(0, np.zeros(1))
         info["scenario"] = self._episodes.record(0)
         return obs[0], info
@@ -293,7 +305,7 @@ class PumpHealthEnv(gym.Env):
             raise ValueError(f"action {action!r} is not in {self.action_space}")
         obs, reward, terminated, truncated, cost = self._episodes.step(
             np.array([int(action)]), np.array([True]))
-        self._history = (self._history + [obs[0]])[-50:]
+        self._history = (self._history + [obs[0].reshape(self._episodes.window, -1)])[-50:]
         return (obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]),
                 self._episodes.info(0, cost))
 
@@ -342,7 +354,8 @@ class DetectEnv(PumpHealthEnv):
     ``sampler`` (SamplerConfig or dict), ``channels`` (sensor names), ``obs_mode``
     (``"scaled"`` | ``"physical"``), ``sample_rate`` (Hz, a divisor of the 1 kHz output
     rate: readings are block-averaged down to it, which shortens the window),
-    ``render_mode`` (``"rgb_array"``), ``episodes`` (a dataset file written by ``pump-env
+    ``render_mode`` (``"rgb_array"``), ``obs_shape`` (``"window"``, the default, or
+    ``"flat"``: the window as one vector of samples x channels, row by row), ``episodes`` (a dataset file written by ``pump-env
     dataset``, ``PATH`` or ``PATH::SPLIT``: replay its recorded episodes instead of
     simulating, bit for bit the same, see :class:`ReplayEpisodes`; the other arguments
     then come from the file).

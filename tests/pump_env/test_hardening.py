@@ -260,3 +260,22 @@ def test_a_killed_writer_leaves_no_file_and_the_next_run_resumes_to_the_same_con
         for name in ("obs", "fault_class", "episode", "scenarios", "cost"):
             assert np.array_equal(a["quick"][name][:], b["quick"][name][:]), name
     assert not (tmp_path / "k.h5.lock").exists() and not partial.exists()
+
+
+def test_flat_observations_are_the_window_row_by_row():
+    from gymnasium.utils.env_checker import check_env
+
+    window = gym.make("PumpHealth/Detect-v1", sampler={"duration": 1.0})
+    flat = gym.make("PumpHealth/Detect-v1", sampler={"duration": 1.0}, obs_shape="flat", render_mode="rgb_array")
+    assert flat.observation_space.shape == (400,)
+    a, _ = window.reset(seed=4)
+    b, _ = flat.reset(seed=4)
+    assert np.array_equal(a.reshape(-1), b)
+    assert np.array_equal(window.step(0)[0].reshape(-1), flat.step(0)[0])
+    assert flat.render().ndim == 3
+    check_env(flat.unwrapped, skip_render_check=True)
+    venv = gym.make_vec("PumpHealth/Diagnose-v1", num_envs=2, vectorization_mode="vector_entry_point",
+                        sampler={"duration": 1.0}, obs_shape="flat")
+    assert venv.reset(seed=0)[0].shape == (2, 400)
+    with pytest.raises(ValueError, match="obs_shape 'cube'"):
+        gym.make("PumpHealth/Detect-v1", obs_shape="cube")
