@@ -293,7 +293,7 @@ class PumpHealthEnv(gym.Env):
             self._seeded = True
         self._episodes.reset_member(0, scenario=(options or {}).get("scenario"))
         obs = self._episodes.first_observation([0])
-        self._history = [obs[0].reshape(self._episodes.window, -1)]
+        self._history = [self._rows(obs[0])]
         info = self._episodes.info(0, np.zeros(1))
         info["scenario"] = self._episodes.record(0)
         return obs[0], info
@@ -305,9 +305,13 @@ class PumpHealthEnv(gym.Env):
             raise ValueError(f"action {action!r} is not in {self.action_space}")
         obs, reward, terminated, truncated, cost = self._episodes.step(
             np.array([int(action)]), np.array([True]))
-        self._history = (self._history + [obs[0].reshape(self._episodes.window, -1)])[-50:]
+        self._history = (self._history + [self._rows(obs[0])])[-50:]
         return (obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]),
                 self._episodes.info(0, cost))
+
+    def _rows(self, obs: np.ndarray) -> np.ndarray:
+        """One observation as rows of channels (a flat one unflattened), for rendering."""
+        return obs.reshape(-1, len(self._episodes.sensors.names))
 
     def render(self):
         if self.render_mode != "rgb_array":
