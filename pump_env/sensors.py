@@ -79,18 +79,24 @@ class SensorSuite:
     def names(self) -> tuple[str, ...]:
         return tuple(c.name for c in self.channels)
 
+    def channel_signals(self, signals: np.ndarray) -> np.ndarray:
+        """The signals (N, M, G) that the channels read, (N, M, C), non-finite values as 0."""
+        picked = signals[:, :, self.index]
+        return np.where(np.isfinite(picked), picked, 0.0)
+
     def read(self, t: np.ndarray, signals: np.ndarray, noise: np.ndarray,
              sensor_faults: list[list[FaultEvent]], frozen: list[dict], physical: bool = False
              ) -> tuple[np.ndarray, np.ndarray]:
-        """Readings of N runs at sample times ``t`` (N, M) from signals (N, M, G) and
-        standard-normal ``noise`` (N, M, C): returns (N, M, C) float32 readings (scaled, or
-        SI with ``physical``) and the number of clipped values per run (N,).
+        """Readings of N runs at sample times ``t`` (N, M) from the channels' signals
+        (N, M, C, see :meth:`channel_signals`) and standard-normal ``noise`` (N, M, C):
+        returns (N, M, C) float32 readings (scaled, or SI with ``physical``) and the number
+        of clipped values per run (N,).
 
         ``sensor_faults[i]`` are run i's sensor faults; ``frozen[i]`` carries, between
         successive windows of one episode, the values its stuck sensors froze at (start
         each episode with ``{}``).
         """
-        raw = signals[:, :, self.index] + noise * self.noise
+        raw = signals + noise * self.noise
         raw = np.round(raw / self.quantum) * self.quantum
         for i, events in enumerate(sensor_faults):
             for k, ev in enumerate(events):

@@ -61,6 +61,7 @@ class PumpBatch:
         self._sensor_faults: list[list] = [[] for _ in range(n)]
         self._frozen: list[dict] = [{} for _ in range(n)]
         self.m = 0
+        self._out = np.zeros((0, 0, N_SIGNALS))
         #: Integrator step budget per member and decision step; exhausting it is a solver failure.
         self.max_steps = 200000
 
@@ -126,10 +127,13 @@ class PumpBatch:
         observation windows (rows of inactive members are zeros)."""
         m = self.m
         grid = (self.k[:, None] + np.arange(m + 1)[None, :]) / self.rate[:, None]
-        out = np.zeros((self.n, m + 1, N_SIGNALS))
+        if self._out.shape != (self.n, m + 1, N_SIGNALS):  # one buffer, reused every step
+            self._out = np.zeros((self.n, m + 1, N_SIGNALS))
+        out = self._out
         stats = np.zeros((self.n, N_STATS), dtype=np.int64)
         y_end = self.y.copy()
         run = active & self.solver_ok
+        out[~run] = 0.0  # members not simulated this step read zeros, as documented
         if self.n > 1:
             integrate_batch(self.y, self.params, self.in_t, self.in_v, self.in_n, grid, self.rtol,
                             self.atol, np.inf, self.max_steps, out, stats, y_end, run)
@@ -144,7 +148,7 @@ class PumpBatch:
             normals(self.seeds, self.k + 1, m, noise.shape[2], noise)
         else:
             member_normals(self.seeds[0], self.k[0] + 1, m, noise.shape[2], noise[0])
-        signals = np.where(np.isfinite(out[:, 1:]), out[:, 1:], 0.0)
+        signals = self.sensors.channel_signals(out[:, 1:])
         faults = [f if run[i] else [] for i, f in enumerate(self._sensor_faults)]
         obs, self.clipped = self.sensors.read(grid[:, 1:], signals, noise, faults, self._frozen,
                                               self.physical)
