@@ -112,7 +112,7 @@ def sensor_readings(scenario, traj) -> dict:
     noise = np.empty((1, n, len(sensors.names)))
     member_normals(scenario.noise_seed, 1, n, len(sensors.names), noise[0])
     faults = [e for e in scenario.fault_events() if not e.physical]
-    readings, _ = sensors.read(t[None, :n], sensors.channel_signals(signals[None]), noise,
+    readings, _ = sensors.read(t[None, :n], signals[None], noise,
                                [faults], [{}], physical=True)
     readings = decimate(readings, factor)[0]
     out = {"t_reading": t[:n].reshape(-1, factor)[:, -1]}

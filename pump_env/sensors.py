@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit, prange
 
 from dynamics.layout import SIGNAL_NAMES
 from faults import FaultEvent, apply_sensor_fault
@@ -79,35 +80,30 @@ class SensorSuite:
     def names(self) -> tuple[str, ...]:
         return tuple(c.name for c in self.channels)
 
-    def channel_signals(self, signals: np.ndarray) -> np.ndarray:
-        """The signals (N, M, G) that the channels read, (N, M, C), non-finite values as 0."""
-        picked = signals[:, :, self.index]
-        return np.where(np.isfinite(picked), picked, 0.0)
-
     def read(self, t: np.ndarray, signals: np.ndarray, noise: np.ndarray,
-             sensor_faults: list[list[FaultEvent]], frozen: list[dict], physical: bool = False
-             ) -> tuple[np.ndarray, np.ndarray]:
-        """Readings of N runs at sample times ``t`` (N, M) from the channels' signals
-        (N, M, C, see :meth:`channel_signals`) and standard-normal ``noise`` (N, M, C):
-        returns (N, M, C) float32 readings (scaled, or SI with ``physical``) and the number
-        of clipped values per run (N,).
+             sensor_faults: list[list[FaultEvent]], frozen: list[dict], physical: bool = False,
+             first_row: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """Readings of N runs at sample times ``t`` (N, M) from simulator signals (N, ≥ M +
+        ``first_row``, G; rows ``first_row`` on are read, non-finite values as 0) and
+        standard-normal ``noise`` (N, M, C): returns (N, M, C) float32 readings (scaled,
+        or SI with ``physical``) and the number of clipped values per run (N,).
 
         ``sensor_faults[i]`` are run i's sensor faults; ``frozen[i]`` carries, between
         successive windows of one episode, the values its stuck sensors froze at (start
-        each episode with ``{}``).
+        each episode with ``{}``). The noise and quantisation, then the scaling and
+        clipping, are each one compiled pass; only runs with sensor faults touch Python.
         """
-        raw = signals + noise * self.noise
-        raw = np.round(raw / self.quantum) * self.quantum
+        n, m, c = noise.shape
+        raw = np.empty((n, m, c))
+        quantised_readings(signals, first_row, self.index, noise, self.noise, self.quantum, raw)
         for i, events in enumerate(sensor_faults):
             for k, ev in enumerate(events):
                 if ev.sensor in self.names:
                     self._apply(t[i], raw[i], k, ev, frozen[i])
-        raw = np.where(np.isfinite(raw), raw, 0.0)
-        scaled = raw / self.nominal
-        clipped = np.count_nonzero(np.abs(scaled) > self.bound, axis=(1, 2))
-        scaled = np.clip(scaled, -self.bound, self.bound)
-        out = scaled * self.nominal if physical else scaled
-        return out.astype(np.float32), clipped
+        out = np.empty((n, m, c), dtype=np.float32)
+        clipped = np.empty(n, dtype=np.int64)
+        scaled_readings(raw, self.nominal, self.bound, physical, out, clipped)
+        return out, clipped
 
     def _apply(self, t, raw, k, ev, frozen) -> None:
         j = self.names.index(ev.sensor)
@@ -123,3 +119,36 @@ class SensorSuite:
     def bounds(self, physical: bool = False) -> tuple[np.ndarray, np.ndarray]:
         hi = self.bound * (self.nominal if physical else np.ones_like(self.nominal))
         return -hi, hi
+
+
+@njit(cache=True, parallel=True)
+def quantised_readings(signals, first_row, index, noise, sigma, quantum, raw):
+    """raw[i, k, j] = quantised (signal of channel j at row first_row + k, non-finite as 0,
+    plus noise x sigma_j): the sensor's analogue-to-digital reading before faults."""
+    for i in prange(raw.shape[0]):
+        for k in range(raw.shape[1]):
+            for j in range(raw.shape[2]):
+                v = signals[i, first_row + k, index[j]]
+                if not np.isfinite(v):
+                    v = 0.0
+                raw[i, k, j] = np.round((v + noise[i, k, j] * sigma[j]) / quantum[j]) * quantum[j]
+
+
+@njit(cache=True, parallel=True)
+def scaled_readings(raw, nominal, bound, physical, out, clipped):
+    """Readings divided by their nominal values (non-finite, i.e. dropped out, as 0),
+    clipped to [-bound, bound] (``clipped[i]`` counts run i's clipped values), SI again
+    if ``physical``; ``out`` float32."""
+    for i in prange(raw.shape[0]):
+        count = 0
+        for k in range(raw.shape[1]):
+            for j in range(raw.shape[2]):
+                v = raw[i, k, j]
+                if not np.isfinite(v):
+                    v = 0.0
+                x = v / nominal[j]
+                if abs(x) > bound:
+                    count += 1
+                    x = bound if x > 0.0 else -bound
+                out[i, k, j] = x * nominal[j] if physical else x
+        clipped[i] = count

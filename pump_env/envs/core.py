@@ -148,10 +148,9 @@ class PumpBatch:
             normals(self.seeds, self.k + 1, m, noise.shape[2], noise)
         else:
             member_normals(self.seeds[0], self.k[0] + 1, m, noise.shape[2], noise[0])
-        signals = self.sensors.channel_signals(out[:, 1:])
         faults = [f if run[i] else [] for i, f in enumerate(self._sensor_faults)]
-        obs, self.clipped = self.sensors.read(grid[:, 1:], signals, noise, faults, self._frozen,
-                                              self.physical)
+        obs, self.clipped = self.sensors.read(grid[:, 1:], out, noise, faults, self._frozen,
+                                              self.physical, first_row=1)
         obs[~run] = 0.0
         self.k = np.where(active, self.k + m, self.k)
         self.step_index = np.where(active, self.step_index + 1, self.step_index)
