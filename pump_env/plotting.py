@@ -91,9 +91,9 @@ def plot_architecture(asm: Assembly, path) -> None:
     plt.close(fig)
 
 
-def render_window(obs: np.ndarray, t_end: float, rate: float, names, windows) -> np.ndarray:
+def render_window(obs: np.ndarray, t_end: float, rate: float, names, windows, title: str = "") -> np.ndarray:
     """An RGB image (H, W, 3) of the recent readings ``obs`` (T, C) ending at ``t_end`` [s],
-    fault windows shaded."""
+    one panel per channel labelled ``names`` (with units), fault windows shaded."""
     t = t_end - (obs.shape[0] - 1 - np.arange(obs.shape[0])) / rate
     fig, axes = plt.subplots(obs.shape[1], 1, figsize=(6, 1.2 * obs.shape[1] + 0.4), sharex=True)
     for j, ax in enumerate(np.atleast_1d(axes)):
@@ -104,6 +104,8 @@ def render_window(obs: np.ndarray, t_end: float, rate: float, names, windows) ->
         ax.set_ylabel(names[j], fontsize=7)
         ax.tick_params(labelsize=6)
     np.atleast_1d(axes)[-1].set_xlabel("time [s]", fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=8)
     fig.tight_layout()
     fig.canvas.draw()
     image = np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()

@@ -116,6 +116,16 @@ class SensorSuite:
                 frozen.setdefault((k, a), raw[np.flatnonzero(on)[0], j])
                 raw[on, j] = frozen[(k, a)]
 
+    def labels(self, physical: bool = False) -> list[str]:
+        """Axis labels with units: SI, or the scaled reading as a multiple of its nominal."""
+        from dynamics.layout import SIGNAL_SPECS
+
+        out = []
+        for c in self.channels:
+            unit = SIGNAL_SPECS[c.signal][0]
+            out.append(f"{c.name} [{unit}]" if physical else f"{c.name} [x {c.nominal:g} {unit}]")
+        return out
+
     def bounds(self, physical: bool = False) -> tuple[np.ndarray, np.ndarray]:
         hi = self.bound * (self.nominal if physical else np.ones_like(self.nominal))
         return -hi, hi

@@ -225,6 +225,10 @@ class MaintainEnv(PumpHealthEnv):
 
     task = "maintain"
 
+    def _rows(self, obs: np.ndarray) -> np.ndarray:
+        """The BIT readings of one observation, without its inspection row."""
+        return obs[:-1]
+
     @classmethod
     def make_episodes(cls, n: int, **kwargs):
         return MaintainEpisodes(n, **kwargs)

@@ -295,6 +295,7 @@ class PumpHealthEnv(gym.Env):
         obs = self._episodes.first_observation([0])
         self._history = [self._rows(obs[0])]
         info = self._episodes.info(0, np.zeros(1))
+        self._fault_class = info["fault_class"]
         info["scenario"] = self._episodes.record(0)
         return obs[0], info
 
@@ -306,8 +307,9 @@ class PumpHealthEnv(gym.Env):
         obs, reward, terminated, truncated, cost = self._episodes.step(
             np.array([int(action)]), np.array([True]))
         self._history = (self._history + [self._rows(obs[0])])[-50:]
-        return (obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]),
-                self._episodes.info(0, cost))
+        info = self._episodes.info(0, cost)
+        self._fault_class = info["fault_class"]
+        return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
 
     def _rows(self, obs: np.ndarray) -> np.ndarray:
         """One observation as rows of channels (a flat one unflattened), for rendering."""
@@ -318,9 +320,12 @@ class PumpHealthEnv(gym.Env):
             return None
         from ..plotting import render_window
 
+        from faults import CLASS_NAMES
+
         t_end, rate, windows = self._episodes.render_data(0)
-        return render_window(np.concatenate(self._history), t_end, rate, self._episodes.sensors.names,
-                             windows)
+        title = f"t = {t_end:.1f} s, fault now: {CLASS_NAMES[self._fault_class]} (fault windows shaded)"
+        return render_window(np.concatenate(self._history), t_end, rate,
+                             self._episodes.sensors.labels(self._episodes.batch.physical), windows, title)
 
 
 

@@ -279,3 +279,15 @@ def test_flat_observations_are_the_window_row_by_row():
     assert venv.reset(seed=0)[0].shape == (2, 400)
     with pytest.raises(ValueError, match="obs_shape 'cube'"):
         gym.make("PumpHealth/Detect-v1", obs_shape="cube")
+
+
+def test_render_labels_units_and_leaves_out_the_maintain_inspection_row():
+    from pump_env.sensors import SensorSuite
+
+    suite = SensorSuite()
+    assert suite.labels(physical=True)[0] == "p_out [Pa]"
+    assert suite.labels()[0].startswith("p_out [x ") and suite.labels()[0].endswith(" Pa]")
+    env = gym.make("PumpHealth/Maintain-v1", render_mode="rgb_array")
+    obs, _ = env.reset(seed=1)
+    assert env.unwrapped._rows(obs).shape == (obs.shape[0] - 1, obs.shape[1])
+    assert env.render().ndim == 3
