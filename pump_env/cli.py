@@ -372,6 +372,9 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
+    except OSError as err:  # a full disk, a vanished folder: a message, and nothing half-written
+        raise SystemExit(f"pump-env {args.command}: {err.strerror or err}"
+                         + (f": {err.filename}" if err.filename else "")) from None
     except ModuleNotFoundError as err:
         extra = EXTRAS.get((err.name or "").split(".")[0])
         if extra is None:

@@ -291,3 +291,22 @@ def test_render_labels_units_and_leaves_out_the_maintain_inspection_row():
     obs, _ = env.reset(seed=1)
     assert env.unwrapped._rows(obs).shape == (obs.shape[0] - 1, obs.shape[1])
     assert env.render().ndim == 3
+
+
+def test_a_failed_write_leaves_the_old_file_whole_and_no_temporary(tmp_path, monkeypatch):
+    from pump_env.cli import main
+
+    out = tmp_path / "t.npz"
+    assert main(["simulate", "rated", "--out", str(out)]) == 0
+    before = out.read_bytes()
+
+    def full_disk(path, **arrays):
+        with open(path, "wb") as f:
+            f.write(b"PK\x03\x04 half")  # part of a file, then the disk is full
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(np, "savez_compressed", full_disk)
+    with pytest.raises(SystemExit, match="pump-env simulate: No space left on device"):
+        main(["simulate", "rated", "--out", str(out)])
+    assert out.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["t.npz"]
