@@ -210,11 +210,13 @@ def cmd_train(args) -> int:
         return 0
     try:
         if args.data:
-            data_path = pathlib.Path(args.data)
-        else:
-            data_path = pathlib.Path(tempfile.mkdtemp()) / "train.h5"
-            write_dataset(args.suite, args.split, data_path, workers=args.workers, limit=args.limit)
-        ckpt = train_cnn(WindowDataset(data_path, args.split), epochs=args.epochs, seed=args.seed)
+            data = WindowDataset(pathlib.Path(args.data), args.split)
+        else:  # a temporary file, read into memory and deleted (keep one with `pump-env dataset`)
+            with tempfile.TemporaryDirectory() as tmp:
+                path = write_dataset(args.suite, args.split, pathlib.Path(tmp) / "train.h5",
+                                     workers=args.workers, limit=args.limit)
+                data = WindowDataset(path, args.split)
+        ckpt = train_cnn(data, epochs=args.epochs, seed=args.seed)
     except (ValueError, KeyError, OSError) as err:
         raise SystemExit(f"pump-env: {err}") from None
     tmp = pathlib.Path(str(args.out) + ".tmp")
@@ -313,7 +315,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("agent", choices=("cnn", "ppo"), help="what to train")
     p.add_argument("--suite", default="diagnose-v1", help="suite of the training data (default: %(default)s)")
     p.add_argument("--split", default="train", help="split to train on (default: %(default)s)")
-    p.add_argument("--data", metavar="FILE.h5", help="an existing dataset file instead of writing one")
+    p.add_argument("--data", metavar="FILE.h5", help="cnn: an existing dataset file (pump-env dataset) instead of "
+                                                      "a temporary one, which is deleted after training")
     p.add_argument("--out", required=True, metavar="MODEL.pt", help="checkpoint to write")
     p.add_argument("--epochs", type=int, default=5, help="cnn: training epochs")
     p.add_argument("--timesteps", type=int, default=100_000, help="ppo: environment steps")
