@@ -13,7 +13,10 @@ that only monitors, and stores, in one group named after the split:
 * ``scenarios`` (E,) JSON strings — every episode's scenario, so any sample can be
   regenerated with ``env.reset(options={"scenario": json.loads(...)})``;
 * attributes ``suite``, ``suite_hash``, ``split``, ``env_id``, ``groups``, ``sampler``
-  (the split's sampler config, JSON), ``format`` (2).
+  (the split's sampler config, JSON), ``channels`` and ``class_names`` (JSON lists),
+  ``sample_rate`` [Hz], ``format`` (2).
+
+:func:`load_arrays` gives a split as plain arrays in one call, writing it first if needed.
 
 Writing is atomic and resumable: episodes go to ``PATH.partial`` (flushed after each one,
 with the count of complete episodes in an attribute); only a complete file is renamed to
@@ -32,9 +35,10 @@ import pathlib
 import numpy as np
 from tqdm import tqdm
 
-from faults import GROUPS
+from faults import CLASS_NAMES, GROUPS
 
 from .benchmark.suites import suite as get_suite
+from .sensors import CHANNELS, DEFAULT_CHANNELS
 
 
 #: File format written today (2: with ``cost``, ``solver_ok``, ``clipped``, ``sampler``).
@@ -163,7 +167,9 @@ def _write(suite, split_name, split, seeds, path, partial, workers, progress) ->
         grp = f.require_group(split_name)
         grp.attrs.update(suite=suite_name, suite_hash=suite.version_hash(), split=split_name,
                          env_id=suite.env_id, groups=json.dumps(GROUPS), format=FORMAT,
-                         sampler=json.dumps(split.config.asdict()))  # key order: draw order
+                         sampler=json.dumps(split.config.asdict()),  # key order: draw order
+                         channels=json.dumps(list(DEFAULT_CHANNELS)), class_names=json.dumps(list(CLASS_NAMES)),
+                         sample_rate=float(split.config.output_rate))
         bar = tqdm(total=len(seeds), initial=done, desc=f"dataset {suite_name}/{split_name}",
                    unit="episode", disable=not progress)
         pool = mp.get_context("spawn").Pool(workers, initializer=_one_thread) if workers > 1 else None
@@ -324,3 +330,47 @@ class Recording:
                              f"({len(self._rows)} episodes): replay serves only the recorded split")
         self._seen[id(scenario)] = (scenario, self._rows[key])  # holding it keeps its id unique
         return self._rows[key]
+
+
+def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, limit: int | None = None,
+                progress: bool = True):
+    """``(X, y, groups, meta)`` of a split in one call: ``X`` (W, window, channels) float32
+    windows, ``y`` (W,) int64 fault class, ``groups`` (W,) int64 episode index (keep an
+    episode's windows on one side of a split: GroupKFold), ``meta`` a dict of channel
+    names and units, class names, sample rate [Hz], suite and suite hash, episodes.
+
+    Reads ``path`` (default ``~/.cache/pump-env/datasets/SUITE-SPLIT-HASH[-LIMIT].h5``,
+    or ``$PUMP_ENV_CACHE``), writing it first with :func:`write_dataset` if it is not
+    there. Scaled channels are multiples of ``meta["nominal"]`` (SI).
+    """
+    import h5py
+
+    from dynamics.layout import SIGNAL_SPECS
+
+    suite = get_suite(suite_name)
+    if path is None:
+        base = pathlib.Path(os.environ.get("PUMP_ENV_CACHE", pathlib.Path.home() / ".cache" / "pump-env"))
+        name = f"{suite_name}-{split_name}-{suite.version_hash()}" + (f"-{limit}" if limit else "") + ".h5"
+        path = base / "datasets" / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+    path = pathlib.Path(path)
+    if not path.exists():
+        write_dataset(suite_name, split_name, path, workers=workers, limit=limit, progress=progress)
+    with h5py.File(path, "r") as f:
+        if split_name not in f:
+            raise ValueError(f"{path} has no split {split_name!r}; splits: {list(f)}")
+        grp = f[split_name]
+        if grp.attrs.get("suite_hash") != suite.version_hash():
+            raise ValueError(f"{path} holds suite {grp.attrs.get('suite')} [{grp.attrs.get('suite_hash')}], "
+                             f"not {suite_name} [{suite.version_hash()}]: write it again")
+        x, y, groups = grp["obs"][:], grp["fault_class"][:], grp["episode"][:]
+        channels = json.loads(grp.attrs["channels"]) if "channels" in grp.attrs else list(DEFAULT_CHANNELS)
+        meta = {"channels": channels,
+                "units": [SIGNAL_SPECS[CHANNELS[c].signal][0] for c in channels],
+                "nominal": [CHANNELS[c].nominal for c in channels],
+                "class_names": json.loads(grp.attrs["class_names"]) if "class_names" in grp.attrs
+                else list(CLASS_NAMES),
+                "sample_rate": float(grp.attrs.get("sample_rate", 1000.0)),
+                "suite": str(grp.attrs["suite"]), "suite_hash": str(grp.attrs["suite_hash"]),
+                "split": split_name, "episodes": int(grp.attrs["episodes_done"]), "path": str(path)}
+    return x, y, groups, meta

@@ -80,3 +80,23 @@ def test_dataset_cli(tmp_path, capsys):
     assert main(["dataset", "detect-v1", "--split", "quick", "--out", str(tmp_path / "c.h5"),
                  "--limit", "1"]) == 0
     assert (tmp_path / "c.h5").exists() and "wrote" in capsys.readouterr().out
+
+
+def test_load_arrays_gives_a_split_in_one_call(tmp_path, monkeypatch):
+    path = tmp_path / "q.h5"
+    x, y, groups, meta = ds.load_arrays("diagnose-v1", "quick", path=path, limit=2, progress=False)
+    assert x.shape == (200, 100, 4) and x.dtype == np.float32 and y.shape == groups.shape == (200,)
+    assert set(groups) == {0, 1} and meta["episodes"] == 2
+    assert meta["channels"] == ["p_out", "p_case", "q_case", "speed"] and meta["units"][0] == "Pa"
+    assert meta["class_names"][0] == "healthy" and meta["sample_rate"] == 1000.0
+    with h5py.File(path, "r") as f:
+        assert json.loads(f["quick"].attrs["class_names"])[1] == "jamming"
+
+    def no_writing(*args, **kwargs):
+        raise AssertionError("the file exists: nothing to write")
+
+    monkeypatch.setattr(ds, "write_dataset", no_writing)
+    again = ds.load_arrays("diagnose-v1", "quick", path=path, limit=2)
+    assert np.array_equal(again[0], x) and np.array_equal(again[1], y)
+    with pytest.raises(ValueError, match="not detect-v1"):
+        ds.load_arrays("detect-v1", "quick", path=path)
