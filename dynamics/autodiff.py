@@ -222,8 +222,7 @@ class Generator:
         if not (isinstance(s.target, ast.Name) and isinstance(it, ast.Call)
                 and isinstance(it.func, ast.Name) and it.func.id == "range" and not s.orelse):
             raise UnsupportedSource(f"{scope.label}: loop {ast.unparse(s.iter)!r} (only range(constant))")
-        bounds = [self.literal(a, scope) for a in it.args]
-        for i in range(*[int(b) for b in bounds]):
+        for i in range(*[self.index(a, scope) for a in it.args]):
             scope.names[s.target.id] = Value(repr(i))
             self.block(s.body, scope)
 
@@ -264,13 +263,9 @@ class Generator:
         scope.names = {k: v for k, v in scope.names.items() if v is not None}
 
     # -- expressions --------------------------------------------------------------
-    def literal(self, node: ast.expr, scope: _Scope) -> float:
-        v = self.expr(node, scope)
-        if not v.constant:
-            raise UnsupportedSource(f"{scope.label}: {ast.unparse(node)!r} must be a constant")
-        return float(eval(v.code, {"math": math}))  # noqa: S307 - generator-made literal
-
     def index(self, node: ast.expr, scope: _Scope) -> int:
+        """A constant integer (an array index, a range bound): a literal, a global, or an
+        unrolled loop's index. Read from the source, never evaluated."""
         if isinstance(node, ast.Name) and node.id in scope.names:  # an unrolled loop index
             v = scope.names[node.id]
             if v.constant and v.code.isdigit():

@@ -38,6 +38,7 @@ from tqdm import tqdm
 from faults import CLASS_NAMES, GROUPS
 
 from .benchmark.suites import suite as get_suite
+from .sampler import SamplerConfig
 from .sensors import CHANNELS, DEFAULT_CHANNELS
 
 
@@ -158,9 +159,7 @@ def _write(suite, split_name, split, seeds, path, partial, workers, progress) ->
     import h5py
 
     suite_name = suite.name
-    done = min(_resume_point(partial, suite.version_hash(), split_name), len(seeds))
-    if done and partial.exists():
-        _truncate(partial, split_name, done)  # a resumed run asking for fewer episodes
+    done = _resume_point(partial, suite.version_hash(), split_name, len(seeds))
     kwargs = split.env_kwargs()
     jobs = [(suite.env_id, kwargs, s) for s in seeds[done:]]
     with h5py.File(partial, "a") as f:
@@ -188,23 +187,21 @@ def _write(suite, split_name, split, seeds, path, partial, workers, progress) ->
     return path
 
 
-def _truncate(partial: pathlib.Path, split: str, episodes: int) -> None:
-    """Keep the first ``episodes`` episodes of a partial file."""
-    import h5py
-
-    with h5py.File(partial, "a") as f:
-        grp = f[split]
-        if int(grp.attrs.get("episodes_done", 0)) <= episodes:
-            return
-        keep = int(np.count_nonzero(grp["episode"][:] < episodes))
-        for name in COLUMNS:
+def _trim(grp, episodes: int) -> None:
+    """Keep the first ``episodes`` episodes of a split's group (windows and scenarios)."""
+    keep = int(np.count_nonzero(grp["episode"][:] < episodes)) if "episode" in grp else 0
+    for name in COLUMNS:
+        if name in grp:
             grp[name].resize(keep, axis=0)
+    if "scenarios" in grp:
         grp["scenarios"].resize(episodes, axis=0)
-        grp.attrs["episodes_done"] = episodes
+    grp.attrs["episodes_done"] = episodes
 
 
-def _resume_point(partial: pathlib.Path, suite_hash: str, split: str) -> int:
-    """Episodes already complete in ``partial`` (0, deleting it, if unreadable or other)."""
+def _resume_point(partial: pathlib.Path, suite_hash: str, split: str, wanted: int) -> int:
+    """Episodes already complete in ``partial``, at most ``wanted`` (the file is trimmed to
+    them: windows of an unfinished episode, or beyond a smaller limit); 0, deleting the
+    file, if it is unreadable or of another suite or format."""
     import h5py
 
     if not partial.exists():
@@ -214,15 +211,10 @@ def _resume_point(partial: pathlib.Path, suite_hash: str, split: str) -> int:
             grp = f[split]
             if grp.attrs.get("suite_hash") != suite_hash:
                 raise ValueError("another suite version")
-            done = int(grp.attrs.get("episodes_done", 0))
-            keep = int(np.count_nonzero(grp["episode"][:] < done)) if "episode" in grp else 0
             if int(grp.attrs.get("format", 1)) != FORMAT:
                 raise ValueError("another file format")
-            for name in COLUMNS:
-                if name in grp:
-                    grp[name].resize(keep, axis=0)
-            if "scenarios" in grp:
-                grp["scenarios"].resize(done, axis=0)
+            done = min(int(grp.attrs.get("episodes_done", 0)), wanted)
+            _trim(grp, done)
             return done
     except (OSError, KeyError, ValueError):
         partial.unlink()
@@ -283,9 +275,6 @@ class Recording:
 
     def __init__(self, obs, cost, solver_ok, clipped, episode, scenarios, sampler: dict,
                  source: str):
-        from .sampler import SamplerConfig
-        from .sensors import DEFAULT_CHANNELS
-
         self.obs, self.cost, self.solver_ok, self.clipped = obs, cost, solver_ok, clipped
         starts = np.searchsorted(episode, np.arange(len(scenarios) + 1))
         self._rows = {key: (int(starts[e]), int(starts[e + 1])) for e, key in enumerate(scenarios)}

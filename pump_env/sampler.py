@@ -88,8 +88,6 @@ class SamplerConfig:
             raise ValueError(f"fault_weights: unknown kinds {sorted(unknown)} or no positive weight")
         if not all(math.isfinite(w) and w >= 0 for w in self.fault_weights.values()):
             raise ValueError(f"fault_weights {self.fault_weights}: each weight must be finite and >= 0")
-        from .sensors import CHANNELS
-
         odd = [c for c in self.sensor_channels if c not in CHANNELS]
         if odd or not self.sensor_channels:
             raise ValueError(f"sensor_channels {list(self.sensor_channels)}: give one or more of "

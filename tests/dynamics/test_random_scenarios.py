@@ -4,9 +4,9 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from dynamics.integrator import P_HIGHEST, P_LOWEST
+from dynamics.integrator import P_HIGHEST, P_LOWEST, STATUS_TEXT
 from dynamics.layout import PARAMETER_SPECS
-from dynamics.simulator import simulate
+from dynamics.simulator import NO_STEADY_STATE, simulate
 from pump_env import scenarios
 
 #: Parameters a user is likely to vary, drawn over their whole allowed range.
@@ -38,8 +38,8 @@ def test_random_valid_scenarios_run_or_fail_with_a_status(data):
     if tr.ok:
         for name in ("p_out", "p_control", "p_case", "p_annulus"):
             assert np.all(np.isfinite(tr[name])) and np.all((tr[name] >= P_LOWEST) & (tr[name] <= P_HIGHEST))
-    else:
-        assert tr.status and tr.status != "ok"
+    else:  # a failure is one of the documented statuses, never an arbitrary string
+        assert tr.status in set(STATUS_TEXT.values()) | {NO_STEADY_STATE}
 
 
 def test_the_fuzzed_cases_that_went_non_physical_now_start_at_a_physical_equilibrium():
