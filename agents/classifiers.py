@@ -13,6 +13,7 @@ import torch
 from torch import nn
 
 from faults import CLASS_NAMES
+from pump_env.envs import task_of
 
 from .detectors import Persistence
 
@@ -62,11 +63,13 @@ def train_cnn(dataset, epochs: int = 5, batch_size: int = 256, lr: float = 2e-3,
 
 
 class CnnDiagnoser:
-    """Diagnose-v1 agent: declares the CNN's fault class once it is ``confidence`` sure of
-    it for ``persistence`` windows in a row; it never declares healthy early (monitoring
-    to the end is the healthy call, and a fault may still appear)."""
+    """Diagnose-v2 agent (``cnn=CHECKPOINT``): declares the CNN's fault class once it is
+    ``confidence`` sure of it for ``persistence`` windows in a row (monitoring to the end
+    is the healthy call)."""
 
-    def __init__(self, checkpoint: str, confidence: float = 0.9, persistence: int = 3):
+    def __init__(self, env_id: str, checkpoint: str, confidence: float = 0.9, persistence: int = 3):
+        if task_of(env_id) != "diagnose":
+            raise ValueError("the cnn agent is a Diagnose baseline")
         try:
             ckpt = torch.load(checkpoint, weights_only=True)
             cfg = ckpt["config"]
@@ -87,4 +90,27 @@ class CnnDiagnoser:
             p = torch.softmax(self.model((torch.from_numpy(obs) - self.mean) / self.std), dim=1).numpy()
         cls, conf = p.argmax(axis=1), p.max(axis=1)
         run = self._runs.update(cls, (conf >= self.confidence) & (cls > 0), info["t"])
-        return np.where(run >= self.persistence, cls + 1, 0).astype(np.int64)
+        return np.where(run >= self.persistence, cls, 0).astype(np.int64)
+
+
+def train_command(args) -> str:
+    """``pump-env train cnn``: write a dataset of the split (or read ``--data``), train,
+    save the checkpoint to ``--out``; the line to print."""
+    import pathlib
+    import tempfile
+
+    from pump_env.datasets import WindowDataset, write_dataset
+
+    if args.data:
+        data = WindowDataset(pathlib.Path(args.data), args.split)
+    else:  # a temporary file, read into memory and deleted (keep one with `pump-env dataset`)
+        with tempfile.TemporaryDirectory() as tmp:
+            path = write_dataset(args.suite, args.split, pathlib.Path(tmp) / "train.h5",
+                                 workers=args.workers, limit=args.limit)
+            data = WindowDataset(path, args.split)
+    ckpt = train_cnn(data, epochs=args.epochs, seed=args.seed)
+    tmp = pathlib.Path(str(args.out) + ".tmp")
+    torch.save(ckpt, tmp)
+    tmp.replace(args.out)
+    return (f"wrote {args.out} (trained on {ckpt['suite']} [{ckpt['suite_hash']}] {args.split}); "
+            f"score it with: pump-env evaluate cnn={args.out} --suite {args.suite} --split test")

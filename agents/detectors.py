@@ -10,7 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-P_OUT, P_CASE, Q_CASE, SPEED = range(4)
+from pump_env.envs import task_of
+
+P_OUT, P_CASE, Q_CASE, SPEED = range(4)  # the first four channels of every suite
+JAMMING, LEAKAGE, SENSOR = 1, 3, 5  # classes of faults.CLASS_NAMES
 
 
 class Persistence:
@@ -37,19 +40,20 @@ class ThresholdDetector:
     ``pressure_band`` [scaled] around 1 for the outlet-pressure mean, ``drain_limit``
     [scaled] for the case drain mean, ``excursion`` [scaled] peak-to-peak outlet pressure,
     ``persistence`` windows in a row before acting (load transients pass, faults stay).
-    In Diagnose it only ever declares faults: monitoring to the end is its healthy call.
+    Detect: the alarm is up while a verdict persists. Diagnose: it declares the first
+    persisting verdict (monitoring to the end is its healthy call).
     """
 
-    def __init__(self, env_id: str, pressure_band: float = 0.1, drain_limit: float = 1.3,
+    def __init__(self, env_id: str, pressure_band: float = 0.1, drain_limit: float = 2.0,
                  excursion: float = 0.5, persistence: int = 5):
-        self.diagnose = env_id.endswith("Diagnose-v1")
+        self.diagnose = task_of(env_id) == "diagnose"
         self.pressure_band, self.drain_limit = pressure_band, drain_limit
         self.excursion = excursion
         self.persistence = persistence
         self._runs = Persistence()
 
     def classify(self, obs: np.ndarray) -> np.ndarray:
-        """Class per sub-env: 0 healthy, 1 jamming, 3 wear (slipper), 6 sensor."""
+        """Class per sub-env: 0 healthy, 1 jamming, 3 internal leakage, 5 sensor."""
         mean = obs.mean(axis=1)
         std = obs.std(axis=1)
         frozen = (std[:, [P_OUT, P_CASE, SPEED]] < 1e-6).any(axis=1)
@@ -59,10 +63,10 @@ class ThresholdDetector:
         jam = np.ptp(obs[:, :, P_OUT], axis=1) > self.excursion
         off = np.abs(mean[:, P_OUT] - 1.0) > self.pressure_band
         cls = np.zeros(obs.shape[0], dtype=np.int64)
-        cls[off] = 6
-        cls[jam] = 1
-        cls[wear] = 3
-        cls[sensor] = 6
+        cls[off] = SENSOR
+        cls[jam] = JAMMING
+        cls[wear] = LEAKAGE
+        cls[sensor] = SENSOR
         return cls
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
@@ -71,7 +75,7 @@ class ThresholdDetector:
         cls = np.where(self._runs.update(raw, raw > 0, t) >= self.persistence, raw, 0)
         if not self.diagnose:
             return (cls > 0).astype(np.int64)
-        return np.where(cls > 0, cls + 1, 0).astype(np.int64)
+        return cls  # action k declares class k
 
 
 class NeverAlarm:
@@ -95,15 +99,16 @@ class CusumDetector:
     and divided by ``sigma``, feed one-sided CUSUMs g <- max(0, g + r - ``drift``) over the
     quasi-steady windows (outlet pressure peak-to-peak under ``steady_ptp``, scaled, and
     inside the model's pressure range); the alarm goes up when either passes ``threshold``. Implausible readings (frozen, zero)
-    alarm at once, as in :class:`ThresholdDetector`. Detect-v1 only.
+    alarm at once, as in :class:`ThresholdDetector`. Detect-v2 only. This is an oracle
+    row: its healthy model is the simulator itself at 60 degC, not one identified from data.
     """
 
     _map = None
 
     def __init__(self, env_id: str, sigma: float = 0.05, drift: float = 1.5, threshold: float = 10.0,
                  steady_ptp: float = 0.03):
-        if not env_id.endswith("Detect-v1"):
-            raise ValueError("the CUSUM detector is a Detect-v1 baseline")
+        if task_of(env_id) != "detect":
+            raise ValueError("the CUSUM detector is a Detect-v2 baseline")
         self.sigma, self.drift, self.threshold = sigma, drift, threshold
         self.steady_ptp = steady_ptp
         self._g = None
@@ -129,7 +134,7 @@ class CusumDetector:
         steady = ((np.ptp(obs[:, :, P_OUT], axis=1) < self.steady_ptp)
                   & (p_meas > p_grid.min() - 2e5) & (p_meas < p_grid.max() + 2e5))
         self._g = np.where(steady[:, None], np.maximum(0.0, self._g + r - self.drift), self._g)
-        implausible = self.sensor_check.classify(obs) == 6
+        implausible = self.sensor_check.classify(obs) == SENSOR
         return ((self._g > self.threshold).any(axis=1) | implausible).astype(np.int64)
 
 

@@ -58,16 +58,28 @@ class PpoAgent:
     """Runner agent around a saved PPO model (deterministic actions), loaded safely (see
     the module docstring) for the env ``env_id``."""
 
-    def __init__(self, path: str, env_id: str):
+    def __init__(self, env_id: str, path: str):
         self.policy = load_policy(path, env_id)
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
-        actions, _ = self.policy.predict(obs, deterministic=True)
+        actions, _ = self.policy.predict(obs.reshape(obs.shape[0], -1), deterministic=True)
         return np.asarray(actions, dtype=np.int64)
 
 
+def train_command(args) -> str:
+    """``pump-env train ppo``: train on the suite's split, save to ``--out``; the line to print."""
+    from pump_env.benchmark.suites import suite as get_suite
+
+    s = get_suite(args.suite)
+    split = s.split(args.split)
+    train_ppo(s.env_id, split.env_kwargs(), args.timesteps, seed=args.seed, out=args.out)
+    return (f"wrote {args.out} (PPO on {args.suite} [{s.version_hash()}] {args.split}); score it "
+            f"with: pump-env evaluate ppo={args.out} --suite {args.suite} --split test")
+
+
 def load_policy(path, env_id: str):
-    """The ``MlpPolicy`` of an SB3 PPO zip for ``env_id``, from its weights alone."""
+    """The ``MlpPolicy`` of an SB3 PPO zip for ``env_id``, from its weights alone: the
+    observation is the flattened window, its length read from the first layer's weights."""
     import io
     import pathlib
     import zipfile
@@ -75,8 +87,6 @@ def load_policy(path, env_id: str):
     import gymnasium as gym
     import torch
     from stable_baselines3.common.policies import ActorCriticPolicy
-
-    import pump_env  # noqa: F401  (registers the ids)
 
     path = pathlib.Path(path)
     if not path.is_file():
@@ -91,8 +101,15 @@ def load_policy(path, env_id: str):
     except Exception as err:  # torch raises UnpicklingError and others for what it refuses
         raise ValueError(f"ppo model {str(path)!r}: policy.pth holds more than tensors; "
                          f"refused ({type(err).__name__})") from None
-    env = gym.make(env_id)
-    policy = ActorCriticPolicy(env.observation_space, env.action_space, lr_schedule=lambda _: 0.0)
+    from pump_env.envs import task_of
+    from pump_env.envs.tasks import TASKS
+
+    first = state.get("mlp_extractor.policy_net.0.weight") if isinstance(state, dict) else None
+    if first is None or first.ndim != 2:
+        raise ValueError(f"ppo model {str(path)!r}: no MlpPolicy weights in policy.pth")
+    n_actions = TASKS[task_of(env_id)].n_actions if task_of(env_id) != "maintain" else 3
+    policy = ActorCriticPolicy(gym.spaces.Box(-np.inf, np.inf, (int(first.shape[1]),), np.float32),
+                               gym.spaces.Discrete(n_actions), lr_schedule=lambda _: 0.0)
     try:
         policy.load_state_dict(state, strict=True)
     except (RuntimeError, TypeError, AttributeError) as err:

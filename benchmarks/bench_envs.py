@@ -1,6 +1,6 @@
 """Environment throughput over full episodes, every configuration side by side in one run.
 
-A random policy that alarms with probability 5 % per step drives ``PumpHealth/Detect-v1``
+A random policy that alarms with probability 5 % per step drives ``PumpHealth/Detect-v2``
 on the train split's sampler (60 s episodes), so episodes end and reset all the time, as
 in training. Measured, in env steps (sub-env steps) per second:
 
@@ -34,8 +34,8 @@ import numpy as np
 import pump_env  # noqa: F401
 from pump_env.benchmark.suites import suite
 
-ENV_ID = "PumpHealth/Detect-v1"
-SPLIT = suite("detect-v1").split("train")
+ENV_ID = "PumpHealth/Detect-v2"
+SPLIT = suite("detect-v2").split("train")
 ALARM_P = 0.05
 
 
@@ -109,7 +109,7 @@ def _replay_rate(seconds: float, episodes: int = 64, n: int = 64, alarm_p: float
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        path = write_dataset("detect-v1", "train", pathlib.Path(tmp) / "train.h5", workers=2,
+        path = write_dataset("detect-v2", "train", pathlib.Path(tmp) / "train.h5", workers=2,
                              limit=episodes, progress=False)
         written = time.perf_counter() - t0
         venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point",

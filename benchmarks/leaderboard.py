@@ -34,21 +34,21 @@ RESULTS = HERE / "leaderboard"
 #: fewer steps: its first policies declare at once, so its episodes are one step long and
 #: the steps cost resets (about 70 steps/s against 700 for Detect).
 TRAINING = {
-    "cnn-diagnose-v1.pt": ["train", "cnn", "--suite", "diagnose-v1", "--split", "train", "--limit", "400",
+    "cnn-diagnose-v2.pt": ["train", "cnn", "--suite", "diagnose-v2", "--split", "train", "--limit", "400",
                            "--epochs", "10", "--workers", "2"],
-    "ppo-detect-v1.zip": ["train", "ppo", "--suite", "detect-v1", "--split", "train", "--timesteps", "200000"],
-    "ppo-diagnose-v1.zip": ["train", "ppo", "--suite", "diagnose-v1", "--split", "train",
+    "ppo-detect-v2.zip": ["train", "ppo", "--suite", "detect-v2", "--split", "train", "--timesteps", "200000"],
+    "ppo-diagnose-v2.zip": ["train", "ppo", "--suite", "diagnose-v2", "--split", "train",
                             "--timesteps", "50000"],
 }
 
 #: (suite, agent) rows of the leaderboard, in order.
 #: (``never``, the floor, is left out: 0 detections and 0 false alarms by construction.)
 ROWS = [
-    ("detect-v1", "threshold"), ("detect-v1", "cusum"),
-    ("detect-v1", "ppo=benchmarks/models/ppo-detect-v1.zip"),
-    ("diagnose-v1", "threshold"), ("diagnose-v1", "cnn=benchmarks/models/cnn-diagnose-v1.pt"),
-    ("diagnose-v1", "ppo=benchmarks/models/ppo-diagnose-v1.zip"),
-    ("maintain-v1", "run-to-failure"), ("maintain-v1", "fixed-interval"), ("maintain-v1", "condition-based"),
+    ("detect-v2", "threshold"), ("detect-v2", "cusum"),
+    ("detect-v2", "ppo=benchmarks/models/ppo-detect-v2.zip"),
+    ("diagnose-v2", "threshold"), ("diagnose-v2", "cnn=benchmarks/models/cnn-diagnose-v2.pt"),
+    ("diagnose-v2", "ppo=benchmarks/models/ppo-diagnose-v2.zip"),
+    ("maintain-v2", "run-to-failure"), ("maintain-v2", "fixed-interval"), ("maintain-v2", "condition-based"),
 ]
 
 
@@ -127,11 +127,11 @@ def draw_confusion(split: str) -> None:
     matrices = {}
     for suite, agent in ROWS:
         out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
-        if suite == "diagnose-v1" and out.exists():
+        if suite == "diagnose-v2" and out.exists():
             matrices[_tag(agent)] = json.loads(out.read_text())["metrics"]["confusion_matrix"]
     if matrices:
         plot_confusion(matrices, CLASS_NAMES, HERE.parent / "docs" / f"diagnose-confusion-{split}.png",
-                       title=f"diagnose-v1 [{get_suite('diagnose-v1').version_hash()}], {split} split: "
+                       title=f"diagnose-v2 [{get_suite('diagnose-v2').version_hash()}], {split} split: "
                              "episodes by true and declared class")
 
 
@@ -158,7 +158,7 @@ def by_kind(split: str) -> list[str]:
     from pump_env.benchmark.runner import episode_class_of, first_onset
 
     columns, cells, kinds = [], {}, set()
-    for suite in ("detect-v1", "diagnose-v1"):
+    for suite in ("detect-v2", "diagnose-v2"):
         scenarios = None
         for s, agent in ROWS:
             out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
@@ -170,7 +170,7 @@ def by_kind(split: str) -> list[str]:
             for rec, sc in zip(json.loads(out.read_text())["records"], scenarios):
                 kind = _kind(sc)
                 kinds.add(kind)
-                if suite == "detect-v1":
+                if suite == "detect-v2":
                     alarm = rec["terminated"] and rec["action"] == 1
                     onset = first_onset(sc)  # NaN in a healthy episode: any alarm is false
                     hit = alarm and (math.isnan(onset) or rec["t"] >= onset)

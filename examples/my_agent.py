@@ -1,9 +1,9 @@
 """An agent of your own for ``pump-env evaluate``: a factory taking the env id and
 returning an object with ``act(obs, info) -> actions`` over a batch of sub-envs.
 
-    pump-env evaluate examples/my_agent.py:make --suite detect-v1 --split quick
+    pump-env evaluate examples/my_agent.py:make --suite detect-v2 --split quick
 
-This one alarms (Detect) or declares slipper wear (Diagnose) when the mean case-drain
+This one alarms (Detect) or declares internal leakage (Diagnose) when the mean case-drain
 reading of a window passes a fixed multiple of its nominal value. ``obs`` is
 (N, window, channels), scaled by each channel's nominal value (default channels:
 p_out, p_case, q_case, speed); ``info`` holds the step labels as arrays (do not use them
@@ -20,7 +20,7 @@ LIMIT = 1.6  # times nominal
 
 class CaseDrainAgent:
     def __init__(self, env_id: str):
-        self.declare = 1 if env_id.endswith("Detect-v1") else 4  # Diagnose: 1 + class 3 (slipper-wear)
+        self.declare = 1 if env_id.endswith("Detect-v2") else 3  # Diagnose: class 3, internal-leakage
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         high = obs[:, :, Q_CASE].mean(axis=1) > LIMIT

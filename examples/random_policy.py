@@ -12,7 +12,7 @@ import numpy as np  # noqa: E402
 
 import pump_env  # noqa: E402,F401  (registers PumpHealth/*)
 
-for env_id in ("PumpHealth/Detect-v1", "PumpHealth/Diagnose-v1"):
+for env_id in ("PumpHealth/Detect-v2", "PumpHealth/Diagnose-v2"):
     env = gym.make(env_id, obs_mode="physical")
     obs, info = env.reset(seed=0)
     windows, done, total = [obs], False, 0.0

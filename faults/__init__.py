@@ -8,12 +8,12 @@ physical element it degrades (the seed paper's method).
 * :mod:`faults.sensor` — sensor faults applied to a reading.
 """
 
-from .kinds import CLASS_NAMES, KIND_NAMES, PHYSICAL, SENSOR
-from .labels import GROUPS, episode_class, labels
+from .kinds import CLASS_NAMES, CLASS_OF, KIND_NAMES, PHYSICAL, SENSOR
+from .labels import GROUP_CLASS, GROUPS, episode_class, labels
 from .onset import GammaDegradation, PoissonEpisodes
 from .schedules import Episode, FaultEvent, FaultSet
 from .sensor import apply_sensor_fault
 
-__all__ = ["CLASS_NAMES", "KIND_NAMES", "PHYSICAL", "SENSOR", "GROUPS", "labels", "episode_class",
+__all__ = ["CLASS_NAMES", "CLASS_OF", "KIND_NAMES", "PHYSICAL", "SENSOR", "GROUPS", "GROUP_CLASS", "labels", "episode_class",
            "GammaDegradation", "PoissonEpisodes", "Episode", "FaultEvent", "FaultSet",
            "apply_sensor_fault"]

@@ -48,7 +48,11 @@ _EDGES = ("compensator.edge_supply.radius", "compensator.edge_feed.radius",
 
 #: Physical fault kinds by name. ``label`` is the class index used by :mod:`faults.labels`
 #: (0 is healthy); when several are active the lowest label wins (abrupt before gradual,
-#: the compensator before the rotating group).
+#: the compensator before the rotating group). Slipper wear and piston wear share one
+#: class, internal leakage: both open a leakage path from the pistons to the case, and the
+#: default sensors (pressures and case drain) tell them apart only by the case-drain
+#: magnitude, which a severity changes as much as the kind does (docs/benchmark.md); their
+#: own severities stay apart in the labels (``severity`` per kind).
 PHYSICAL = {
     k.name: k for k in (
         FaultKind("jamming", ("compensator.friction.breakaway",), 0.0, 40.0, "N",
@@ -60,10 +64,10 @@ PHYSICAL = {
         FaultKind("slipper-wear", ("leakage.slipper.film",), 7.9e-6, 16e-6, "m",
                   "slipper/swashplate film 7.9 .. 16 um", 3),
         FaultKind("piston-wear", ("leakage.piston.clearance",), 10e-6, 20e-6, "m",
-                  "piston/bore radial clearance 10 .. 20 um", 4),
+                  "piston/bore radial clearance 10 .. 20 um", 3),
         FaultKind("cradle-friction", ("swashplate.cradle.coulomb",), 0.2, 2.0, "N m",
                   "swashplate cradle bearing friction 0.2 .. 2 N m (guess: ten times the "
-                  "healthy value)", 5),
+                  "healthy value)", 4),
     )
 }
 #: Which edge an erosion fault may target.
@@ -77,10 +81,13 @@ SENSOR = {
     "sensor-stuck": "reading frozen at its value at onset",
     "sensor-dropout": "reading lost (NaN) while active",
 }
-SENSOR_LABEL = 6
+SENSOR_LABEL = 5
 
 KIND_NAMES = tuple(PHYSICAL) + tuple(SENSOR)
 #: Class names by label index, for classifiers and confusion matrices.
-CLASS_NAMES = ("healthy",) + tuple(PHYSICAL) + ("sensor",)
+CLASS_NAMES = ("healthy", "jamming", "erosion", "internal-leakage", "cradle-friction", "sensor")
+#: The class of each fault group of :mod:`faults.labels` (physical kinds and ``sensor``).
+CLASS_OF = {**{k.name: k.label for k in PHYSICAL.values()}, "sensor": SENSOR_LABEL}
 
 assert all(p in MODULATED for k in PHYSICAL.values() for p in k.parameters)
+assert all(CLASS_NAMES[k.label] == k.name or k.label == 3 for k in PHYSICAL.values())

@@ -4,7 +4,8 @@ For each fault group — the physical kinds of :data:`faults.kinds.PHYSICAL` and
 ``sensor`` group for all sensor faults — at every sample time: ``active`` (bool),
 ``severity`` (float; 1 for an active sensor fault), ``onset_time`` (the first onset of that
 group [s], NaN before it), and one ``fault_class`` (int): 0 healthy, else the lowest
-class label among the active groups (:data:`faults.kinds.CLASS_NAMES`; jamming first).
+class label among the active groups (:data:`faults.kinds.CLASS_NAMES`; jamming first;
+slipper and piston wear are one class, internal leakage).
 A sample at time t is active when start <= t < end for one of the group's intervals.
 :func:`episode_class` is the class a whole episode carries, by the same rule over every
 group active at any time of it (what Diagnose scores a declaration against).
@@ -14,12 +15,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kinds import CLASS_NAMES, PHYSICAL, SENSOR_LABEL
+from .kinds import CLASS_NAMES, CLASS_OF, PHYSICAL
 from .schedules import FaultEvent
 
 #: Label groups in column order of the arrays returned by :func:`labels`.
 GROUPS = tuple(PHYSICAL) + ("sensor",)
-_GROUP_LABEL = {**{k: v.label for k, v in PHYSICAL.items()}, "sensor": SENSOR_LABEL}
+#: Class label of each group, in column order (slipper and piston wear share one class).
+GROUP_CLASS = np.array([CLASS_OF[name] for name in GROUPS], dtype=np.int64)
 
 
 def _group(event: FaultEvent) -> str:
@@ -46,8 +48,7 @@ def labels(events: list[FaultEvent], t: np.ndarray) -> dict[str, np.ndarray]:
         active[:, j] |= on
         severity[:, j] += np.where(on, ev.severity_signal()(t) if ev.physical else 1.0, 0.0)
     onset = np.where(t[:, None] >= first[None, :], first[None, :], np.nan)
-    order = np.array([_GROUP_LABEL[name] for name in GROUPS])
-    ranked = np.where(active, order[None, :], np.iinfo(np.int64).max)
+    ranked = np.where(active, GROUP_CLASS[None, :], np.iinfo(np.int64).max)
     cls = ranked.min(axis=1) if g else np.zeros(n, dtype=np.int64)
     cls = np.where(active.any(axis=1), cls, 0).astype(np.int64)
     return {"active": active, "severity": severity, "onset_time": onset, "fault_class": cls}
@@ -56,9 +57,9 @@ def labels(events: list[FaultEvent], t: np.ndarray) -> dict[str, np.ndarray]:
 def episode_class(events: list[FaultEvent], duration: float) -> int:
     """The class of an episode of ``duration`` [s]: 0 if no fault is active at any time in
     [0, duration), else the lowest class label among the groups that are."""
-    present = [_GROUP_LABEL[_group(ev)] for ev in events
+    present = [CLASS_OF[_group(ev)] for ev in events
                if any(a < min(b, duration) for a, b in ev.intervals())]
     return min(present, default=0)
 
 
-__all__ = ["GROUPS", "CLASS_NAMES", "labels", "episode_class"]
+__all__ = ["GROUPS", "GROUP_CLASS", "CLASS_NAMES", "labels", "episode_class"]

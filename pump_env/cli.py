@@ -133,8 +133,8 @@ def cmd_architecture(args) -> int:
 
 
 def _metrics_line(metrics: dict) -> str:
-    keys = ("detection_rate", "false_alarms_per_flight_hour", "median_detection_delay_s",
-            "accuracy", "macro_f1", "mean_time_to_diagnosis_s", "cost_per_flight_hour",
+    keys = ("event_detection_rate", "false_alarms_per_flight_hour", "median_detection_delay_s",
+            "balanced_accuracy", "macro_f1", "mean_time_to_diagnosis_s", "cost_per_flight_hour",
             "unscheduled_failures_per_1000_fh", "mean_useful_life_thrown_away_h")
     return ", ".join(f"{k} {metrics[k]:.3g}" for k in keys if k in metrics)
 
@@ -185,45 +185,19 @@ def cmd_dataset(args) -> int:
 
 
 def cmd_train(args) -> int:
-    import tempfile
-
-    import torch
-
-    from agents.classifiers import train_cnn
-
-    from .benchmark.suites import suite as get_suite
-    from .datasets import WindowDataset, write_dataset
+    """Train with the trainer registered under the agent's name (entry points of the group
+    ``pump_env.trainers``: the CLI does not import the baselines' package itself)."""
+    import importlib.metadata
 
     if not pathlib.Path(args.out).parent.exists():
         raise SystemExit(f"pump-env: folder of {args.out} does not exist")
-    if args.agent == "ppo":
-        from agents.rl import train_ppo
-
-        try:
-            s = get_suite(args.suite)
-            split = s.split(args.split)
-        except ValueError as err:
-            raise SystemExit(f"pump-env: {err}") from None
-        train_ppo(s.env_id, split.env_kwargs(), args.timesteps, seed=args.seed, out=args.out)
-        print(f"wrote {args.out} (PPO on {args.suite} [{s.version_hash()}] {args.split}); score it "
-              f"with: pump-env evaluate ppo={args.out} --suite {args.suite} --split test")
-        return 0
+    trainers = {ep.name: ep for ep in importlib.metadata.entry_points(group="pump_env.trainers")}
+    if args.agent not in trainers:
+        raise SystemExit(f"pump-env: no trainer {args.agent!r}; installed: {', '.join(sorted(trainers))}")
     try:
-        if args.data:
-            data = WindowDataset(pathlib.Path(args.data), args.split)
-        else:  # a temporary file, read into memory and deleted (keep one with `pump-env dataset`)
-            with tempfile.TemporaryDirectory() as tmp:
-                path = write_dataset(args.suite, args.split, pathlib.Path(tmp) / "train.h5",
-                                     workers=args.workers, limit=args.limit)
-                data = WindowDataset(path, args.split)
-        ckpt = train_cnn(data, epochs=args.epochs, seed=args.seed)
-    except (ValueError, KeyError, OSError) as err:
+        print(trainers[args.agent].load()(args))
+    except (ValueError, KeyError) as err:
         raise SystemExit(f"pump-env: {err}") from None
-    tmp = pathlib.Path(str(args.out) + ".tmp")
-    torch.save(ckpt, tmp)
-    tmp.replace(args.out)
-    print(f"wrote {args.out} (trained on {ckpt['suite']} [{ckpt['suite_hash']}] {args.split}); "
-          f"score it with: pump-env evaluate cnn={args.out} --suite diagnose-v1 --split test")
     return 0
 
 
@@ -276,9 +250,9 @@ def cmd_demo(args) -> int:
         from .benchmark.suites import suite
 
         print("\nLeaderboard, quick splits (`pump-env evaluate AGENT --suite S --split quick`):")
-        for agent, suite_name in (("never", "detect-v1"), ("threshold", "detect-v1"), ("cusum", "detect-v1"),
-                                  ("threshold", "diagnose-v1"), ("run-to-failure", "maintain-v1"),
-                                  ("condition-based", "maintain-v1")):
+        for agent, suite_name in (("never", "detect-v2"), ("threshold", "detect-v2"), ("cusum", "detect-v2"),
+                                  ("threshold", "diagnose-v2"), ("run-to-failure", "maintain-v2"),
+                                  ("condition-based", "maintain-v2"), ("predictive", "maintain-v2")):
             result = evaluate(agent, suite_name, "quick", progress=False)
             print(f"  {suite_name} [{suite(suite_name).version_hash()}] {agent:16s} "
                   f"{_metrics_line(result['metrics'])}")
@@ -302,21 +276,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("evaluate", help="score an agent on a benchmark suite split (metrics as JSON)")
-    p.add_argument("agent", help="a built-in baseline (threshold, cusum, never, run-to-failure, "
-                                 "fixed-interval, condition-based), cnn=MODEL.pt, ppo=MODEL.zip, "
-                                 "or module:callable")
-    p.add_argument("--suite", required=True, help="detect-v1, diagnose-v1 or maintain-v1")
-    p.add_argument("--split", default="quick", help="train, val, test or quick (default: %(default)s)")
+    p.add_argument("agent", help="an installed agent by name (never, threshold, cusum, alarm-at[=T], "
+                                 "declare-at-once, declare-at-end[=T], run-to-failure, fixed-interval, "
+                                 "condition-based, predictive), a trained one (features=MODEL.npz, "
+                                 "cnn=MODEL.pt, ppo=MODEL.zip), or module:callable / file.py:callable "
+                                 "(imported and run: only code you trust)")
+    p.add_argument("--suite", required=True, help="detect-v2, diagnose-v2 or maintain-v2")
+    p.add_argument("--split", default="quick", help="train, val, test, test-severity, healthy-hours (detect) "
+                                                    "or quick (default: %(default)s)")
     p.add_argument("--num-envs", type=int, default=8, help="sub-envs stepped together (default: %(default)s)")
     p.add_argument("--json", metavar="FILE", help="write the suite hash, metrics and per-episode records")
     p.set_defaults(func=cmd_evaluate)
 
-    p = sub.add_parser("train", help="train a baseline (cnn: 1-D CNN classifier; ppo: SB3 PPO policy)")
-    p.add_argument("agent", choices=("cnn", "ppo"), help="what to train")
-    p.add_argument("--suite", default="diagnose-v1", help="suite of the training data (default: %(default)s)")
+    p = sub.add_parser("train", help="train a baseline (features: gradient boosting on window features; "
+                                     "cnn: 1-D CNN classifier; ppo: SB3 PPO policy)")
+    p.add_argument("agent", help="what to train: features, cnn, ppo (or another installed trainer)")
+    p.add_argument("--suite", default="diagnose-v2", help="suite of the training data (default: %(default)s)")
     p.add_argument("--split", default="train", help="split to train on (default: %(default)s)")
-    p.add_argument("--data", metavar="FILE.h5", help="cnn: an existing dataset file (pump-env dataset) instead of "
-                                                      "a temporary one, which is deleted after training")
+    p.add_argument("--data", metavar="FILE.h5", help="cnn, features: an existing dataset file (pump-env dataset) "
+                                                      "instead of a temporary one, deleted after training")
     p.add_argument("--out", required=True, metavar="MODEL.pt", help="checkpoint to write")
     p.add_argument("--epochs", type=int, default=5, help="cnn: training epochs")
     p.add_argument("--timesteps", type=int, default=100_000, help="ppo: environment steps")
@@ -327,7 +305,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("dataset", help="write a labelled dataset of a suite split (HDF5 windows, "
                                        "or env episodes as a Minari dataset)")
-    p.add_argument("suite", help="detect-v1 or diagnose-v1 (hdf5); any suite (minari)")
+    p.add_argument("suite", help="detect-v2 or diagnose-v2 (hdf5); any suite (minari)")
     p.add_argument("--split", default="quick", help="train, val, test or quick (default: %(default)s)")
     p.add_argument("--format", choices=("hdf5", "minari"), default="hdf5",
                    help="hdf5: labelled windows in FILE.h5; minari: episodes as a Minari dataset "
@@ -368,7 +346,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 #: Optional packages -> the extra of pyproject.toml that installs them.
-EXTRAS = {"h5py": "data", "minari": "data", "torch": "train", "stable_baselines3": "train", "ray": "distributed"}
+EXTRAS = {"h5py": "data", "minari": "data", "torch": "train", "stable_baselines3": "train", "ray": "distributed",
+          "sklearn": "features"}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -12,9 +12,9 @@ that only monitors, and stores, in one group named after the split:
   (``gym.make(id, episodes=PATH)``, :class:`Recording`);
 * ``scenarios`` (E,) JSON strings — every episode's scenario, so any sample can be
   regenerated with ``env.reset(options={"scenario": json.loads(...)})``;
-* attributes ``suite``, ``suite_hash``, ``split``, ``env_id``, ``groups``, ``sampler``
-  (the split's sampler config, JSON), ``channels`` and ``class_names`` (JSON lists),
-  ``sample_rate`` [Hz], ``format`` (2).
+* attributes ``suite``, ``suite_hash``, ``model_hash`` (:mod:`pump_env.benchmark.model_hash`),
+  ``split``, ``env_id``, ``groups``, ``sampler`` (the split's sampler config, JSON),
+  ``channels`` and ``class_names`` (JSON lists), ``sample_rate`` [Hz], ``format`` (3).
 
 :func:`load_arrays` gives a split as plain arrays in one call, writing it first if needed.
 
@@ -37,13 +37,16 @@ from tqdm import tqdm
 
 from faults import CLASS_NAMES, GROUPS
 
+from .benchmark.model_hash import model_hash
 from .benchmark.suites import suite as get_suite
+from .envs import task_of
 from .sampler import SamplerConfig
 from .sensors import CHANNELS, DEFAULT_CHANNELS
 
 
-#: File format written today (2: with ``cost``, ``solver_ok``, ``clipped``, ``sampler``).
-FORMAT = 2
+#: File format written today (3: the split's own channels and the model hash; 2 added
+#: ``cost``, ``solver_ok``, ``clipped``, ``sampler``).
+FORMAT = 3
 #: The per-window columns of a split's group.
 COLUMNS = ("obs", "fault_class", "severity", "t", "episode", "cost", "solver_ok", "clipped")
 
@@ -95,8 +98,8 @@ def write_dataset(suite_name: str, split_name: str, path, workers: int = 1,
 
     suite = get_suite(suite_name)
     split = suite.split(split_name)
-    if suite.env_id.endswith("Maintain-v1"):
-        raise ValueError("datasets are written for the monitoring suites (detect-v1, diagnose-v1)")
+    if task_of(suite.env_id) == "maintain":
+        raise ValueError("datasets are written for the monitoring suites (detect-v2, diagnose-v2)")
     if workers < 1:
         raise ValueError(f"workers = {workers}: must be >= 1")
     if limit is not None and limit < 1:
@@ -164,10 +167,10 @@ def _write(suite, split_name, split, seeds, path, partial, workers, progress) ->
     jobs = [(suite.env_id, kwargs, s) for s in seeds[done:]]
     with h5py.File(partial, "a") as f:
         grp = f.require_group(split_name)
-        grp.attrs.update(suite=suite_name, suite_hash=suite.version_hash(), split=split_name,
-                         env_id=suite.env_id, groups=json.dumps(GROUPS), format=FORMAT,
+        grp.attrs.update(suite=suite_name, suite_hash=suite.version_hash(), model_hash=model_hash(),
+                         split=split_name, env_id=suite.env_id, groups=json.dumps(GROUPS), format=FORMAT,
                          sampler=json.dumps(split.config.asdict()),  # key order: draw order
-                         channels=json.dumps(list(DEFAULT_CHANNELS)), class_names=json.dumps(list(CLASS_NAMES)),
+                         channels=json.dumps(list(split.channels)), class_names=json.dumps(list(CLASS_NAMES)),
                          sample_rate=float(split.config.output_rate))
         bar = tqdm(total=len(seeds), initial=done, desc=f"dataset {suite_name}/{split_name}",
                    unit="episode", disable=not progress)
@@ -201,7 +204,7 @@ def _trim(grp, episodes: int) -> None:
 def _resume_point(partial: pathlib.Path, suite_hash: str, split: str, wanted: int) -> int:
     """Episodes already complete in ``partial``, at most ``wanted`` (the file is trimmed to
     them: windows of an unfinished episode, or beyond a smaller limit); 0, deleting the
-    file, if it is unreadable or of another suite or format."""
+    file, if it is unreadable or of another suite, model or format."""
     import h5py
 
     if not partial.exists():
@@ -209,8 +212,8 @@ def _resume_point(partial: pathlib.Path, suite_hash: str, split: str, wanted: in
     try:
         with h5py.File(partial, "a") as f:
             grp = f[split]
-            if grp.attrs.get("suite_hash") != suite_hash:
-                raise ValueError("another suite version")
+            if grp.attrs.get("suite_hash") != suite_hash or grp.attrs.get("model_hash") != model_hash():
+                raise ValueError("another suite or model version")
             if int(grp.attrs.get("format", 1)) != FORMAT:
                 raise ValueError("another file format")
             done = min(int(grp.attrs.get("episodes_done", 0)), wanted)
@@ -274,13 +277,13 @@ class Recording:
     """
 
     def __init__(self, obs, cost, solver_ok, clipped, episode, scenarios, sampler: dict,
-                 source: str):
+                 source: str, channels=DEFAULT_CHANNELS):
         self.obs, self.cost, self.solver_ok, self.clipped = obs, cost, solver_ok, clipped
         starts = np.searchsorted(episode, np.arange(len(scenarios) + 1))
         self._rows = {key: (int(starts[e]), int(starts[e + 1])) for e, key in enumerate(scenarios)}
         self._seen: dict[int, tuple] = {}
         self.sampler = SamplerConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in sampler.items()})
-        self.channels, self.obs_mode, self.sample_rate = DEFAULT_CHANNELS, "scaled", None
+        self.channels, self.obs_mode, self.sample_rate = tuple(channels), "scaled", None
         self.source = source
 
     @classmethod
@@ -307,7 +310,8 @@ class Recording:
                 raise ValueError(f"episodes: {path} has its windows out of episode order")
             scenarios = [x.decode() if isinstance(x, bytes) else x for x in grp["scenarios"][:]]
             return cls(grp["obs"][:], grp["cost"][:], grp["solver_ok"][:], grp["clipped"][:], episode,
-                       scenarios, json.loads(grp.attrs["sampler"]), f"{path}::{split}")
+                       scenarios, json.loads(grp.attrs["sampler"]), f"{path}::{split}",
+                       json.loads(grp.attrs["channels"]))
 
     def rows_of(self, scenario) -> tuple[int, int]:
         """The [first, end) rows of a scenario's episode; ``ValueError`` if not recorded."""
@@ -326,9 +330,10 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
     """``(X, y, groups, meta)`` of a split in one call: ``X`` (W, window, channels) float32
     windows, ``y`` (W,) int64 fault class, ``groups`` (W,) int64 episode index (keep an
     episode's windows on one side of a split: GroupKFold), ``meta`` a dict of channel
-    names and units, class names, sample rate [Hz], suite and suite hash, episodes.
+    names and units, class names, sample rate [Hz], suite, suite hash and model hash,
+    episodes.
 
-    Reads ``path`` (default ``~/.cache/pump-env/datasets/SUITE-SPLIT-HASH[-LIMIT].h5``,
+    Reads ``path`` (default ``~/.cache/pump-env/datasets/SUITE-SPLIT-HASH-MODEL[-LIMIT].h5``,
     or ``$PUMP_ENV_CACHE``), writing it first with :func:`write_dataset` if it is not
     there. Scaled channels are multiples of ``meta["nominal"]`` (SI).
     """
@@ -339,7 +344,8 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
     suite = get_suite(suite_name)
     if path is None:
         base = pathlib.Path(os.environ.get("PUMP_ENV_CACHE", pathlib.Path.home() / ".cache" / "pump-env"))
-        name = f"{suite_name}-{split_name}-{suite.version_hash()}" + (f"-{limit}" if limit else "") + ".h5"
+        name = f"{suite_name}-{split_name}-{suite.version_hash()}-{model_hash()}" \
+            + (f"-{limit}" if limit else "") + ".h5"
         path = base / "datasets" / name
         path.parent.mkdir(parents=True, exist_ok=True)
     path = pathlib.Path(path)
@@ -352,6 +358,9 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
         if grp.attrs.get("suite_hash") != suite.version_hash():
             raise ValueError(f"{path} holds suite {grp.attrs.get('suite')} [{grp.attrs.get('suite_hash')}], "
                              f"not {suite_name} [{suite.version_hash()}]: write it again")
+        if grp.attrs.get("model_hash") != model_hash():
+            raise ValueError(f"{path} was computed by model {grp.attrs.get('model_hash')}, not today's "
+                             f"{model_hash()} (pump_env.benchmark.model_hash): write it again")
         x, y, groups = grp["obs"][:], grp["fault_class"][:], grp["episode"][:]
         channels = json.loads(grp.attrs["channels"]) if "channels" in grp.attrs else list(DEFAULT_CHANNELS)
         meta = {"channels": channels,
@@ -361,5 +370,6 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
                 else list(CLASS_NAMES),
                 "sample_rate": float(grp.attrs.get("sample_rate", 1000.0)),
                 "suite": str(grp.attrs["suite"]), "suite_hash": str(grp.attrs["suite_hash"]),
+                "model_hash": str(grp.attrs["model_hash"]),
                 "split": split_name, "episodes": int(grp.attrs["episodes_done"]), "path": str(path)}
     return x, y, groups, meta

@@ -4,11 +4,18 @@ Each generator returns scenario fields (``load_opening`` and ``speed`` signal sp
 :mod:`pump_env.scenarios.schema`) drawn from a ``numpy.random.Generator``. Families group
 them so that a benchmark split can hold one family out:
 
-* ``basic``: ``constant``, ``steps``, ``ramp``;
+* ``basic``: ``constant``, ``steps``, ``ramp`` (openings 0.02 .. 1, low ones included);
 * ``paper``: ``paper-dynamic-test`` (full flow -> closure -> full flow), ``sweep-and-pulse``;
-* ``flight``: a stochastic helicopter mission — ground run, hover, cruise and manoeuvre
-  phases, actuator flow-demand pulses whose rate and size depend on the phase, gust bursts,
-  and rotor speed held by the governor within about 2 % of 4600 rpm.
+* ``flight``: a stochastic transport mission — ground run, hover, cruise and manoeuvre
+  phases, actuator flow-demand pulses whose rate and size depend on the phase, gust bursts;
+* ``utility``: a stochastic utility mission (sling-load and winch work) on the same
+  envelope — openings, pulse sizes and rates inside those of ``flight`` — but another
+  phase structure: long hovers with repeated load pickups, slow demand ramps instead of
+  steps, short transits. Held out of training by the benchmark, it tests a load
+  *profile* the detector has not seen, not a new operating range.
+
+In every family the rotor speed is held by the governor within 2 % of 4600 rpm
+(:func:`governor_speed`), so no family is told apart by its speed alone.
 """
 
 from __future__ import annotations
@@ -19,7 +26,8 @@ from dynamics.blocks.shaft import RATED_SPEED
 
 FAMILIES = {"basic": ("constant", "steps", "ramp"),
             "paper": ("paper-dynamic-test", "sweep-and-pulse"),
-            "flight": ("flight",)}
+            "flight": ("flight",),
+            "utility": ("utility",)}
 CYCLES = tuple(c for cs in FAMILIES.values() for c in cs)
 
 #: Flight phases: (mean duration [s], base opening, pulse rate [1/s], pulse size range).
@@ -31,10 +39,13 @@ PHASES = {
 }
 _NEXT = {"ground": ("hover",), "hover": ("cruise", "manoeuvre"), "cruise": ("hover", "manoeuvre"),
          "manoeuvre": ("hover", "cruise")}
-
-
-def _constant_speed():
-    return {"kind": "constant", "value": RATED_SPEED}
+#: Utility mission phases, as :data:`PHASES` (rates and sizes inside the flight ranges).
+UTILITY_PHASES = {
+    "ground": (10.0, 0.05, 0.1, (0.05, 0.15)),
+    "pickup": (40.0, 0.35, 1.2, (0.15, 0.45)),
+    "transit": (12.0, 0.20, 0.3, (0.05, 0.20)),
+}
+_UTILITY_NEXT = {"ground": ("pickup",), "pickup": ("transit", "pickup"), "transit": ("pickup",)}
 
 
 def _points(pts):
@@ -48,11 +59,14 @@ def governor_speed(rng: np.random.Generator, duration: float) -> dict:
     return _points(zip(times, RATED_SPEED * (1.0 + dev)))
 
 
-def flight(rng: np.random.Generator, duration: float) -> tuple[dict, dict]:
-    """A stochastic mission profile over ``duration`` [s]."""
-    pts, t, phase = [(0.0, PHASES["ground"][1])], 0.0, "ground"
+def flight(rng: np.random.Generator, duration: float, mission: str = "transport") -> tuple[dict, dict]:
+    """A stochastic mission profile over ``duration`` [s]: ``"transport"`` (the ``flight``
+    family: step-like demand pulses) or ``"utility"`` (ramped pulses, see the module)."""
+    phases, chain = (PHASES, _NEXT) if mission == "transport" else (UTILITY_PHASES, _UTILITY_NEXT)
+    edge = (0.02, 0.02) if mission == "transport" else (0.05, 0.3)  # pulse rise time range [s]
+    pts, t, phase = [(0.0, phases["ground"][1])], 0.0, "ground"
     while t < duration:
-        mean, base, rate, (lo, hi) = PHASES[phase]
+        mean, base, rate, (lo, hi) = phases[phase]
         end = min(duration, t + rng.exponential(mean) + 2.0)
         pts.append((t, base))
         tp = t + rng.exponential(1.0 / rate)
@@ -60,17 +74,18 @@ def flight(rng: np.random.Generator, duration: float) -> tuple[dict, dict]:
             width = rng.uniform(0.1, 1.0)
             size = rng.uniform(lo, hi)
             burst = rng.random() < 0.15  # gust burst: three short pulses
+            rise = float(rng.uniform(*edge))
             for k in range(3 if burst else 1):
                 a = tp + k * 0.25
                 b = min(a + (0.1 if burst else width), end - 0.1)
                 if b <= a:
                     break
                 level = min(1.0, base + size)
-                pts += [(a, base), (a + 0.02, level), (b, level), (b + 0.02, base)]
+                pts += [(a, base), (a + rise, level), (b, level), (b + rise, base)]
             tp = pts[-1][0] + rng.exponential(1.0 / rate)
         pts.append((end, base))
         t = end
-        phase = _NEXT[phase][rng.integers(len(_NEXT[phase]))]
+        phase = chain[phase][rng.integers(len(chain[phase]))]
     pts = _monotone(pts)
     return _points(pts), governor_speed(rng, duration)
 
@@ -87,29 +102,56 @@ def _monotone(pts):
     return out
 
 
-def cycle(name: str, rng: np.random.Generator, duration: float) -> tuple[dict, dict]:
-    """(load_opening, speed) scenario fields of load cycle ``name``."""
+def _opening(name: str, rng: np.random.Generator, duration: float) -> dict:
+    """The ``load_opening`` field of a non-mission cycle."""
     if name == "constant":
-        return {"kind": "constant", "value": float(rng.uniform(0.2, 1.0))}, _constant_speed()
+        return {"kind": "constant", "value": float(rng.uniform(0.02, 1.0))}
     if name == "steps":
         n = int(rng.integers(2, 6))
         times = np.unique(np.round(rng.uniform(0.1 * duration, 0.9 * duration, n), 3))
-        return ({"kind": "steps", "initial": float(rng.uniform(0.2, 1.0)),
-                 "steps": [[float(t), float(rng.uniform(0.0, 1.0))] for t in times]},
-                _constant_speed())
+        return {"kind": "steps", "initial": float(rng.uniform(0.02, 1.0)),
+                "steps": [[float(t), float(rng.uniform(0.0, 1.0))] for t in times]}
     if name == "ramp":
         a, b = sorted(rng.uniform(0.1 * duration, 0.9 * duration, 2))
-        return ({"kind": "ramp", "start": float(a), "end": float(b),
-                 "before": float(rng.uniform(0.2, 1.0)), "after": float(rng.uniform(0.0, 1.0))},
-                _constant_speed())
+        return {"kind": "ramp", "start": float(a), "end": float(b),
+                "before": float(rng.uniform(0.02, 1.0)), "after": float(rng.uniform(0.0, 1.0))}
     if name == "paper-dynamic-test":
         close = float(rng.uniform(0.2, 0.5) * duration)
         reopen = float(close + rng.uniform(0.2, 0.4) * duration)
-        return {"kind": "steps", "initial": 1.0, "steps": [[close, 0.0], [reopen, 1.0]]}, _constant_speed()
+        return {"kind": "steps", "initial": 1.0, "steps": [[close, 0.0], [reopen, 1.0]]}
     if name == "sweep-and-pulse":
-        return ({"kind": "sweep-and-pulse", "start": 0.05 * duration, "sweep_time": 0.9 * duration,
-                 "pulse_period": 2.0, "pulse_width": 0.25, "pulse_start": 0.5,
-                 "pulse_end": duration}, _constant_speed())
+        return {"kind": "sweep-and-pulse", "start": 0.05 * duration, "sweep_time": 0.9 * duration,
+                "pulse_period": 2.0, "pulse_width": 0.25, "pulse_start": 0.5, "pulse_end": duration}
+    raise ValueError(f"unknown load cycle {name!r}; cycles: {', '.join(CYCLES)}")
+
+
+def cycle(name: str, rng: np.random.Generator, duration: float) -> tuple[dict, dict]:
+    """(load_opening, speed) scenario fields of load cycle ``name``."""
     if name == "flight":
         return flight(rng, duration)
-    raise ValueError(f"unknown load cycle {name!r}; cycles: {', '.join(CYCLES)}")
+    if name == "utility":
+        return flight(rng, duration, mission="utility")
+    return _opening(name, rng, duration), governor_speed(rng, duration)
+
+
+def transients(opening: dict, duration: float, size: float = 0.05) -> np.ndarray:
+    """Times [s] at which the ``opening`` signal spec starts a change of at least ``size``
+    (a step, the start of a ramp, a pulse edge), sorted, within [0, ``duration``)."""
+    kind = opening["kind"]
+    if kind == "constant":
+        times = []
+    elif kind == "steps":
+        levels = [opening["initial"]] + [v for _, v in opening["steps"]]
+        times = [t for (t, _), a, b in zip(opening["steps"], levels[:-1], levels[1:]) if abs(b - a) >= size]
+    elif kind == "ramp":
+        times = [opening["start"]] if abs(opening["after"] - opening["before"]) >= size else []
+    elif kind == "piecewise":
+        pts = opening["points"]
+        times = [t0 for (t0, v0), (_, v1) in zip(pts[:-1], pts[1:]) if abs(v1 - v0) >= size]
+    elif kind == "sweep-and-pulse":
+        starts = np.arange(opening["pulse_start"], opening["pulse_end"], opening["pulse_period"])
+        times = list(starts) + list(starts + opening["pulse_width"])
+    else:
+        raise ValueError(f"transients: unknown opening kind {kind!r}")
+    times = np.unique(np.asarray(times, dtype=np.float64))
+    return times[(times >= 0.0) & (times < duration)]

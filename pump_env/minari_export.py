@@ -28,13 +28,13 @@ import shutil
 import numpy as np
 from tqdm import tqdm
 
-from .benchmark.runner import drive, load_agent, make_vector_env
+from .benchmark.agents import load_agent
+from .benchmark.runner import drive, make_vector_env
 from .benchmark.suites import suite as get_suite
 
 NAMESPACE = "pump-env"
 #: Behaviour policy by default: monitor only (Detect/Diagnose) or never maintain.
-DEFAULT_AGENT = {"PumpHealth/Detect-v1": "never", "PumpHealth/Diagnose-v1": "never",
-                 "PumpHealth/Maintain-v1": "run-to-failure"}
+DEFAULT_AGENT = {"detect": "never", "diagnose": "never", "maintain": "run-to-failure"}
 
 
 def dataset_id(suite_name: str, split_name: str, agent_name: str) -> str:
@@ -113,7 +113,7 @@ def record_minari(suite_name: str, split_name: str, root, agent_name: str | None
 
     suite = get_suite(suite_name)
     split = suite.split(split_name)
-    agent_name = agent_name or DEFAULT_AGENT[suite.env_id]
+    agent_name = agent_name or DEFAULT_AGENT[task_of(suite.env_id)]
     if limit is not None and not 1 <= limit <= split.count:
         raise ValueError(f"limit must be in 1 .. {split.count} (episodes in {suite_name}/{split_name})")
     root = pathlib.Path(root)

@@ -8,10 +8,15 @@ kind (weights ``fault_weights``):
 
 * ``jamming``: Poisson episodes (rate ``jam_rate`` [1/s], log-normal durations with median
   ``jam_median_duration`` [s]), severities uniform in ``severity_range`` (at least one
-  episode is forced inside the episode);
+  episode is forced inside the episode); each episode, with probability
+  ``jam_transient_share``, is moved to start 0.05 .. 0.3 s before a load transient of the
+  episode (:func:`pump_env.loads.transients`) and lasts past it, since a jam shows when
+  the load moves while the spool cannot (where it does not collide with another episode);
 * progressive kinds (``erosion``, ``slipper-wear``, ``piston-wear``, ``cradle-friction``):
   a severity uniform in ``severity_range``, present from an onset uniform in the first
   ``onset_fraction`` of the episode (0 onset = already worn when the flight starts);
+  cradle friction has weight 0 by default: the default sensors cannot see it
+  (docs/benchmark.md), so a benchmark that drew it would score luck;
 * sensor faults: one of bias, drift, stuck, dropout on one channel, onset uniform.
 
 Every draw also has an oil temperature (its own random stream, so the load and fault of a
@@ -49,12 +54,13 @@ class SamplerConfig:
     families: tuple[str, ...] = ("basic", "paper", "flight")
     p_healthy: float = 0.4
     fault_weights: dict = field(default_factory=lambda: {
-        "jamming": 1.0, "erosion": 1.0, "slipper-wear": 1.0, "piston-wear": 1.0,
-        "cradle-friction": 0.5, "sensor": 1.0})
+        "jamming": 1.0, "erosion": 1.0, "slipper-wear": 0.5, "piston-wear": 0.5,
+        "cradle-friction": 0.0, "sensor": 1.0})
     severity_range: tuple[float, float] = (0.3, 1.0)
-    onset_fraction: float = 0.6
-    jam_rate: float = 0.1
-    jam_median_duration: float = 0.5
+    onset_fraction: float = 0.3
+    jam_rate: float = 0.2
+    jam_median_duration: float = 1.0
+    jam_transient_share: float = 0.5
     sensor_channels: tuple[str, ...] = DEFAULT_CHANNELS
     temperature_range: tuple[float, float] = (40.0, 100.0)
     cold_soak_range: tuple[float, float] = (-10.0, 40.0)
@@ -70,6 +76,8 @@ class SamplerConfig:
         lo, hi = self.severity_range
         if not 0.0 <= lo <= hi <= 1.0:
             raise ValueError(f"severity_range = {self.severity_range}: need 0 <= low <= high <= 1")
+        if not 0.0 <= self.jam_transient_share <= 1.0:
+            raise ValueError(f"jam_transient_share = {self.jam_transient_share}: allowed 0 .. 1")
         if not 0.0 < self.onset_fraction <= 1.0:
             raise ValueError(f"onset_fraction = {self.onset_fraction}: allowed (0, 1]")
         if not 1.0 <= self.duration <= 3600.0:
@@ -96,20 +104,36 @@ class SamplerConfig:
     def asdict(self) -> dict:
         return dataclasses.asdict(self)
 
-    def _fault(self, rng: np.random.Generator) -> list[dict]:
+    def _jams(self, rng: np.random.Generator, transients: np.ndarray) -> list[tuple[float, float, float]]:
+        """(start, duration, severity) of each jam episode (see the module docstring)."""
+        lo, hi = self.severity_range
+        proc = PoissonEpisodes("jamming", self.jam_rate, self.jam_median_duration, 1.0, lo, hi)
+        eps = [(e.start, e.duration, e.severity) for e in proc.episodes(rng, self.duration)]
+        if not eps:  # a faulty draw has at least one episode inside the episode
+            eps = [(float(rng.uniform(0.0, self.onset_fraction * self.duration)),
+                    float(self.jam_median_duration * np.exp(rng.standard_normal())),
+                    float(rng.uniform(lo, hi)))]
+        for j, (start, length, sev) in enumerate(eps):
+            move = rng.random() < self.jam_transient_share
+            lead = float(rng.uniform(0.05, 0.3))
+            pick = int(rng.integers(transients.size)) if transients.size else -1
+            if not move or pick < 0 or transients[pick] - lead < 0.0:
+                continue
+            a = float(transients[pick] - lead)
+            d = max(length, lead + 0.1)
+            others = [(b, b + e) for k, (b, e, _) in enumerate(eps) if k != j]
+            if all(a + d <= b or a >= e for b, e in others):
+                eps[j] = (a, d, sev)
+        return sorted(eps)
+
+    def _fault(self, rng: np.random.Generator, transients: np.ndarray) -> list[dict]:
         kinds = [k for k, w in self.fault_weights.items() if w > 0]
         w = np.array([self.fault_weights[k] for k in kinds], dtype=float)
         kind = kinds[rng.choice(len(kinds), p=w / w.sum())]
         lo, hi = self.severity_range
         if kind == "jamming":
-            proc = PoissonEpisodes("jamming", self.jam_rate, self.jam_median_duration, 1.0, lo, hi)
-            eps = [(e.start, e.duration, e.severity) for e in proc.episodes(rng, self.duration)]
-            if not eps:  # a faulty draw has at least one episode inside the episode
-                eps = [(float(rng.uniform(0.0, self.onset_fraction * self.duration)),
-                        float(self.jam_median_duration * np.exp(rng.standard_normal())),
-                        float(rng.uniform(lo, hi)))]
             return [{"kind": "jamming", "episodes": [
-                {"start": a, "duration": d, "severity": v} for a, d, v in eps]}]
+                {"start": a, "duration": d, "severity": v} for a, d, v in self._jams(rng, transients)]}]
         onset = float(rng.uniform(0.0, self.onset_fraction * self.duration))
         if kind == "sensor":
             sk = _SENSOR_KINDS[rng.integers(len(_SENSOR_KINDS))]
@@ -145,7 +169,8 @@ class SamplerConfig:
         cycles = loads.FAMILIES[family]
         name = cycles[rng.integers(len(cycles))]
         opening, speed = loads.cycle(name, rng, self.duration)
-        faults = [] if rng.random() < self.p_healthy else self._fault(rng)
+        faults = [] if rng.random() < self.p_healthy else \
+            self._fault(rng, loads.transients(opening, self.duration))
         return from_dict({
             "name": f"sampled-{seed}", "description": f"{name} load ({family} family), seed {seed}",
             "duration": self.duration, "output_rate": self.output_rate,

@@ -17,6 +17,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
+from .envs import env_id
 from .envs.maintain import MaintainEnv
 from .envs.monitor import DetectEnv, DiagnoseEnv
 
@@ -148,5 +149,5 @@ class MaintainVectorEnv(PumpHealthVectorEnv):
 
 
 #: The native vector class of each registered id.
-VECTOR_ENVS = {"PumpHealth/Detect-v1": DetectVectorEnv, "PumpHealth/Diagnose-v1": DiagnoseVectorEnv,
-               "PumpHealth/Maintain-v1": MaintainVectorEnv}
+VECTOR_ENVS = {env_id("detect"): DetectVectorEnv, env_id("diagnose"): DiagnoseVectorEnv,
+               env_id("maintain"): MaintainVectorEnv}

@@ -1,20 +1,24 @@
 """Benchmark metrics, one module, on plain per-episode records.
 
-Detection (:func:`detection_metrics`), per episode: an episode is *faulty* if a fault
-started (``onset`` finite); an alarm at or after the onset detects it, an alarm before the
-onset or in a healthy episode is a false alarm. Healthy operation time is the time before
-the onset (the whole episode if healthy), in flight hours.
+Detection (:func:`score_alarms` per episode, :func:`detection_metrics` over a split), by
+the rules of Detect-v2 (:mod:`pump_env.envs.tasks`, which pays the same as reward): each
+fault event has a detection window [start, min(start + 5 s, end + 1 s)); the first alarm
+*raised* (action 0 -> 1) in it detects the event; a raise outside every event's
+[start, end + 1 s) is a false alarm; an event whose window closes after the time flown
+is not scored.
 
-* detection rate = detected / faulty episodes; missed = faulty episodes not detected;
-* false alarms per flight hour = false alarms / healthy flight hours;
-* mean and median detection delay [s] over detected episodes.
+* event detection rate = detected / scored events; missed = scored events not detected;
+* false alarms per flight hour = false alarms / healthy hours (time outside every event's
+  [start, end + 1 s)); the share of healthy episodes with at least one false alarm;
+* mean and median detection delay [s] over detected events.
 
-Per fault event (:func:`event_detection`): an event (start, end) is detected when an alarm
-falls in [start, end + grace).
-
-Diagnosis (:func:`diagnosis_metrics`): accuracy (an episode without a declaration counts
-as wrong), macro-F1 over the true classes present, the confusion matrix (rows true class,
-columns declared class, last column "no declaration"), mean time to diagnosis [s].
+Diagnosis (:func:`diagnosis_metrics`), by the rules of Diagnose-v2: a declaration is
+judged against the class present when it is made; an episode monitored to the end is the
+healthy call, judged against its whole class. Headline: balanced accuracy (mean recall
+over the true classes present) and macro-F1; also plain accuracy, the confusion matrix
+(rows true class, columns declared class, then "solver failure"), mean time from onset to
+a correct diagnosis [s], and balanced accuracy when a fault must be named within 1, 5 and
+20 s of its onset.
 
 Maintenance (:func:`maintenance_metrics`): cost per flight hour, unscheduled failures per
 1000 flight hours, mean useful life thrown away [h] at each replacement.
@@ -24,68 +28,112 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..envs.tasks import FALSE_ALARM, GRACE, MAX_DELAY, MISS, detection_reward
+
 SECONDS_PER_HOUR = 3600.0
+DEADLINES = (1.0, 5.0, 20.0)  # s
 
 
-def detection_metrics(onset, alarm, duration) -> dict[str, float]:
-    """Detection metrics from per-episode ``onset`` [s] (NaN if healthy), ``alarm`` [s]
-    (NaN if none) and episode ``duration`` [s] (time actually flown)."""
-    onset, alarm, duration = (np.asarray(a, dtype=np.float64) for a in (onset, alarm, duration))
-    if not (onset.shape == alarm.shape == duration.shape) or onset.ndim != 1:
-        raise ValueError("onset, alarm and duration must be 1-D arrays of one length")
-    faulty = np.isfinite(onset)
-    raised = np.isfinite(alarm)
-    detected = faulty & raised & (alarm >= onset)
-    false = raised & ~detected
-    healthy_s = np.where(faulty, np.minimum(onset, duration), duration)
-    hours = healthy_s.sum() / SECONDS_PER_HOUR
-    delays = (alarm - onset)[detected]
-    n_faulty = int(faulty.sum())
+def score_alarms(intervals, alarms, duration: float) -> dict:
+    """One episode's detection outcome: ``intervals`` the (start, end) [s] of its fault
+    events, ``alarms`` the times [s] alarms were raised, ``duration`` the time flown [s].
+    Returns counts, delays, healthy seconds and the reward Detect-v2 pays for it."""
+    ev = np.array(sorted(intervals), dtype=np.float64).reshape(-1, 2)
+    ev = ev[ev[:, 0] < duration]
+    close = np.minimum(ev[:, 0] + MAX_DELAY, ev[:, 1] + GRACE)
+    scored = close <= duration
+    detected = np.zeros(len(ev), dtype=bool)
+    delays, false, reward = [], 0, 0.0
+    for t in sorted(alarms):
+        open_ = (ev[:, 0] <= t) & (t < close) & ~detected
+        if open_.any():
+            for j in np.flatnonzero(open_):
+                if scored[j]:
+                    delays.append(t - ev[j, 0])
+                    reward += float(detection_reward(t - ev[j, 0]))
+            detected |= open_
+        elif not np.any((ev[:, 0] <= t) & (t < ev[:, 1] + GRACE)):
+            false += 1
+            reward += FALSE_ALARM
+    missed = int((scored & ~detected).sum())
+    reward += MISS * missed
+    spans = sorted((a, min(b + GRACE, duration)) for a, b in ev)
+    busy, reach = 0.0, 0.0
+    for a, b in spans:  # length of the union of the events' spans
+        a = max(a, reach)
+        if b > a:
+            busy += b - a
+            reach = b
+    return {"healthy_episode": len(ev) == 0, "events": int(scored.sum()), "detected": int((scored & detected).sum()), "missed": missed,
+            "delays": delays, "false_alarms": false, "healthy_s": duration - busy, "reward": reward}
+
+
+def detection_metrics(outcomes: list[dict]) -> dict[str, float]:
+    """Split metrics from per-episode :func:`score_alarms` outcomes."""
+    events = sum(o["events"] for o in outcomes)
+    detected = sum(o["detected"] for o in outcomes)
+    false = sum(o["false_alarms"] for o in outcomes)
+    hours = sum(o["healthy_s"] for o in outcomes) / SECONDS_PER_HOUR
+    delays = np.array([d for o in outcomes for d in o["delays"]])
+    healthy = [o for o in outcomes if o["healthy_episode"]]
     return {
-        "episodes": int(onset.size),
-        "faulty_episodes": n_faulty,
-        "detection_rate": float(detected.sum() / n_faulty) if n_faulty else float("nan"),
-        "missed_detections": int((faulty & ~detected).sum()),
-        "false_alarms": int(false.sum()),
-        "false_alarms_per_flight_hour": float(false.sum() / hours) if hours > 0 else float("nan"),
+        "episodes": len(outcomes),
+        "fault_events": events,
+        "event_detection_rate": detected / events if events else float("nan"),
+        "missed_events": sum(o["missed"] for o in outcomes),
+        "false_alarms": false,
+        "healthy_flight_hours": float(hours),
+        "false_alarms_per_flight_hour": float(false / hours) if hours > 0 else float("nan"),
+        "healthy_episodes": len(healthy),
+        "healthy_episodes_with_false_alarm": (sum(o["false_alarms"] > 0 for o in healthy) / len(healthy)
+                                              if healthy else float("nan")),
         "mean_detection_delay_s": float(delays.mean()) if delays.size else float("nan"),
         "median_detection_delay_s": float(np.median(delays)) if delays.size else float("nan"),
+        "mean_return": float(np.mean([o["reward"] for o in outcomes])) if outcomes else float("nan"),
     }
 
 
-def event_detection(events, alarms, grace: float = 0.0) -> dict[str, float]:
-    """Per-event detection: ``events`` a list of (start, end) [s], ``alarms`` alarm times [s]."""
-    alarms = np.asarray(alarms, dtype=np.float64)
-    hits = [bool(np.any((alarms >= a) & (alarms < b + grace))) for a, b in events]
-    return {"events": len(events), "detected_events": int(sum(hits)),
-            "event_detection_rate": float(np.mean(hits)) if hits else float("nan")}
+def _balanced(confusion: np.ndarray, present: np.ndarray) -> float:
+    recall = [confusion[k, k] / confusion[k].sum() for k in present]
+    return float(np.mean(recall)) if recall else float("nan")
 
 
-def diagnosis_metrics(true_class, declared, time_to_diagnosis, n_classes: int) -> dict:
-    """Diagnosis metrics from per-episode ``true_class`` (int), ``declared`` (int, −1 for no
-    declaration) and ``time_to_diagnosis`` [s] (NaN if none)."""
+def diagnosis_metrics(true_class, declared, delay, n_classes: int) -> dict:
+    """Diagnosis metrics from per-episode ``true_class`` (int), ``declared`` (int: the
+    declared class, 0 for monitoring to the end, −1 for a solver failure) and ``delay``
+    [s] from the first onset to the declaration (NaN if none)."""
     true_class = np.asarray(true_class, dtype=np.int64)
     declared = np.asarray(declared, dtype=np.int64)
-    ttd = np.asarray(time_to_diagnosis, dtype=np.float64)
+    delay = np.asarray(delay, dtype=np.float64)
     if np.any((true_class < 0) | (true_class >= n_classes)) or np.any((declared < -1) | (declared >= n_classes)):
         raise ValueError(f"classes must lie in 0 .. {n_classes - 1} (declared may be -1)")
-    confusion = np.zeros((n_classes, n_classes + 1), dtype=np.int64)
-    for t, d in zip(true_class, declared):
-        confusion[t, d if d >= 0 else n_classes] += 1
+
+    def confusion_of(decl):
+        m = np.zeros((n_classes, n_classes + 1), dtype=np.int64)
+        np.add.at(m, (true_class, np.where(decl >= 0, decl, n_classes)), 1)
+        return m
+
+    confusion = confusion_of(declared)
+    present = np.unique(true_class)
     f1 = []
-    for k in np.unique(true_class):
+    for k in present:
         tp = confusion[k, k]
         fp = confusion[:, k].sum() - tp
         fn = confusion[k].sum() - tp
         f1.append(2 * tp / (2 * tp + fp + fn) if tp + fp + fn else 0.0)
-    declared_mask = declared >= 0
-    return {
+    right_fault = (declared == true_class) & (declared > 0)
+    out = {
         "episodes": int(true_class.size),
-        "accuracy": float(np.mean(declared == true_class)) if true_class.size else float("nan"),
+        "balanced_accuracy": _balanced(confusion, present),
         "macro_f1": float(np.mean(f1)) if f1 else float("nan"),
+        "accuracy": float(np.mean(declared == true_class)) if true_class.size else float("nan"),
         "confusion_matrix": confusion.tolist(),
-        "mean_time_to_diagnosis_s": float(ttd[declared_mask].mean()) if declared_mask.any() else float("nan"),
+        "mean_time_to_diagnosis_s": float(delay[right_fault].mean()) if right_fault.any() else float("nan"),
     }
+    for d in DEADLINES:  # a fault named right but later than d counts as not named
+        late = right_fault & ~(delay <= d)
+        out[f"balanced_accuracy_within_{d:g}s"] = _balanced(confusion_of(np.where(late, 0, declared)), present)
+    return out
 
 
 def maintenance_metrics(total_cost, flight_hours, failures, thrown_away_h) -> dict[str, float]:

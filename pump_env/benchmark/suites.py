@@ -1,9 +1,22 @@
-"""Frozen benchmark suites: each split is a sampler config plus a seed range.
+"""Frozen benchmark suites: each split is a sampler config, the sensor channels and a seed range.
 
 A suite's identity is the hash of its whole definition (:meth:`Suite.version_hash`),
-printed with every result. ``test`` holds out a load-cycle family (``flight``) and a band
-of severities (0.7 .. 1 against 0.3 .. 0.7 in ``train``), so a score measures
-generalisation, not memory. ``quick`` is a small split for the demo and CI.
+printed with every result beside the model hash (:func:`pump_env.benchmark.model_hash`).
+The monitoring suites (docs/benchmark.md):
+
+* ``train`` / ``val``: the ``basic``, ``paper`` and ``flight`` load families (all with the
+  governor's speed band, low openings and transient-rich missions), severities 0.3 .. 0.7;
+* ``test``: the held-out load *profile*, the ``utility`` mission, on the same envelope and
+  severities, so it measures generalisation to an unseen profile, not to another world;
+* ``test-severity``: the training families at held-out severities 0.7 .. 1 (reported
+  apart from ``test``, so each hold-out has its own number);
+* ``healthy-hours`` (Detect only): 40 healthy one-hour utility missions, 40 flight hours,
+  on which a false-alarm rate of 0.1 per flight hour is 4 alarms and can be resolved;
+* ``quick``: 16 ten-second training episodes, for the demo and CI.
+
+Every episode draws its oil temperature (40 .. 100 degC operating, flights warming up
+from a cold soak) and the monitoring suites read the oil temperature probe as a fifth
+channel, so a model can learn how temperature moves the case drain.
 """
 
 from __future__ import annotations
@@ -13,8 +26,13 @@ import hashlib
 import json
 from dataclasses import dataclass
 
+from ..envs import env_id
 from ..envs.maintain import MaintainConfig
 from ..sampler import SamplerConfig
+from ..sensors import DEFAULT_CHANNELS
+
+#: The monitoring suites' channels: the default four and the oil temperature probe.
+MONITOR_CHANNELS = DEFAULT_CHANNELS + ("oil_temperature",)
 
 
 @dataclass(frozen=True)
@@ -24,6 +42,7 @@ class Split:
     config: SamplerConfig | MaintainConfig
     first_seed: int
     count: int
+    channels: tuple[str, ...] = DEFAULT_CHANNELS
 
     @property
     def seeds(self) -> range:
@@ -31,7 +50,7 @@ class Split:
 
     def env_kwargs(self) -> dict:
         key = "config" if isinstance(self.config, MaintainConfig) else "sampler"
-        return {key: self.config}
+        return {key: self.config, "channels": self.channels}
 
 
 @dataclass(frozen=True)
@@ -43,7 +62,8 @@ class Suite:
     def version_hash(self) -> str:
         definition = {"name": self.name, "env_id": self.env_id,
                       "splits": {k: {"config": dataclasses.asdict(s.config), "first_seed": s.first_seed,
-                                     "count": s.count} for k, s in sorted(self.splits.items())}}
+                                     "count": s.count, "channels": list(s.channels)}
+                                 for k, s in sorted(self.splits.items())}}
         return hashlib.sha256(json.dumps(definition, sort_keys=True).encode()).hexdigest()[:12]
 
     def split(self, name: str) -> Split:
@@ -52,14 +72,21 @@ class Suite:
         return self.splits[name]
 
 
-def _monitor_splits() -> dict:
-    train = dict(families=("basic", "paper"), severity_range=(0.3, 0.7))
-    return {
-        "train": Split(SamplerConfig(**train), 0, 2000),
-        "val": Split(SamplerConfig(**train), 100_000, 200),
-        "test": Split(SamplerConfig(families=("flight",), severity_range=(0.7, 1.0)), 200_000, 500),
-        "quick": Split(SamplerConfig(duration=10.0, **train), 300_000, 16),
+def _monitor_splits(detect: bool) -> dict:
+    train = dict(families=("basic", "paper", "flight"), severity_range=(0.3, 0.7))
+    ch = MONITOR_CHANNELS
+    splits = {
+        "train": Split(SamplerConfig(**train), 0, 2000, ch),
+        "val": Split(SamplerConfig(**train), 100_000, 200, ch),
+        "test": Split(SamplerConfig(families=("utility",), severity_range=(0.3, 0.7)), 200_000, 500, ch),
+        "test-severity": Split(SamplerConfig(families=train["families"], severity_range=(0.7, 1.0)),
+                               250_000, 300, ch),
+        "quick": Split(SamplerConfig(duration=10.0, **train), 300_000, 16, ch),
     }
+    if detect:
+        splits["healthy-hours"] = Split(SamplerConfig(duration=3600.0, families=("utility",), p_healthy=1.0),
+                                        400_000, 40, ch)
+    return splits
 
 
 def _maintain_splits() -> dict:
@@ -73,22 +100,26 @@ def _maintain_splits() -> dict:
 
 
 SUITES = {s.name: s for s in (
-    Suite("detect-v1", "PumpHealth/Detect-v1", _monitor_splits()),
-    Suite("diagnose-v1", "PumpHealth/Diagnose-v1", _monitor_splits()),
-    Suite("maintain-v1", "PumpHealth/Maintain-v1", _maintain_splits()),
+    Suite("detect-v2", env_id("detect"), _monitor_splits(detect=True)),
+    Suite("diagnose-v2", env_id("diagnose"), _monitor_splits(detect=False)),
+    Suite("maintain-v2", env_id("maintain"), _maintain_splits()),
 )}
 
 
-#: Suites retired with the second physics revision (their observations came from the old
-#: model), and what replaced them.
-RETIRED = {"detect-v0": "detect-v1", "diagnose-v0": "diagnose-v1", "maintain-v0": "maintain-v1"}
+#: Retired suites, why, and what replaced them.
+RETIRED = {
+    **{f"{t}-v0": ("the second physics revision", f"{t}-v2") for t in ("detect", "diagnose", "maintain")},
+    **{f"{t}-v1": ("benchmark v2 (fair splits, per-event and time-aware metrics)", f"{t}-v2")
+       for t in ("detect", "diagnose", "maintain")},
+}
 
 
 def suite(name: str) -> Suite:
     """The suite called ``name``; a clear error for an unknown or retired name."""
     if name in RETIRED:
-        raise ValueError(f"suite {name!r} was retired with the second physics revision (its results "
-                         f"are not comparable with today's model); use {RETIRED[name]!r}")
+        why, now = RETIRED[name]
+        raise ValueError(f"suite {name!r} was retired with {why} (its results are not comparable "
+                         f"with today's); use {now!r}")
     if name not in SUITES:
         raise ValueError(f"unknown suite {name!r}; suites: {', '.join(SUITES)}")
     return SUITES[name]

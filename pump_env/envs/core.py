@@ -12,7 +12,7 @@ import numpy as np
 from dynamics.integrator import N_STATS, integrate, integrate_batch
 from dynamics.layout import N_INPUTS, N_PARAMETERS, N_SIGNALS, N_STATES, parameter_vector
 from dynamics.simulator import NOT_CONVERGED, input_tables, steady_states, tolerances
-from faults import GROUPS, episode_class
+from faults import GROUPS
 from faults import labels as fault_labels
 
 from ..noise import member_normals, normals
@@ -56,8 +56,6 @@ class PumpBatch:
         self.lab_active = np.zeros((n, 1, groups), dtype=bool)
         self.lab_severity = np.zeros((n, 1, groups))
         self.lab_onset = np.full((n, groups), np.inf)
-        #: The class each member's whole episode carries (:func:`faults.episode_class`).
-        self.episode_class = np.zeros(n, dtype=np.int64)
         self._sensor_faults: list[list] = [[] for _ in range(n)]
         self._frozen: list[dict] = [{} for _ in range(n)]
         self.m = 0
@@ -105,7 +103,6 @@ class PumpBatch:
         self.lab_active[i] = np.pad(lab["active"], pad + ((0, 0),), mode="edge")
         self.lab_severity[i] = np.pad(lab["severity"], pad + ((0, 0),), mode="edge")
         self.lab_onset[i] = np.nan_to_num(lab["onset_time"][-1], nan=np.inf)
-        self.episode_class[i] = episode_class(events, scenario.duration)
         self._sensor_faults[i] = [e for e in events if not e.physical]
         self._frozen[i] = {}
 

@@ -1,11 +1,13 @@
-"""Maintain-v1: over the pump's service life, choose each flight to continue, inspect or
+"""Maintain-v2: over the pump's service life, choose each flight to continue, inspect or
 replace.
 
 Each step is one flight of :data:`FLIGHT_HOURS`: slipper wear, piston wear and edge
 erosion grow by seeded gamma processes (:class:`faults.GammaDegradation`), and after the
 flight the monitoring system runs a 1 s built-in test (BIT: valve open, closed 0.3 s,
 open) at the pump's current degradation; its readings, block-averaged to 100 Hz, are the
-observation.
+observation. A service life is one seed (``life_seed``); the k-th pump fitted in it
+(k = 0 the first, k = 1 after the first replacement, ...) degrades along
+:func:`pump_seed` (life_seed, k), so a recorded life replays exactly, replacements included.
 """
 
 from __future__ import annotations
@@ -33,9 +35,14 @@ BIT_LOAD = {"kind": "steps", "initial": 1.0, "steps": [[0.5, 0.0], [0.8, 1.0]]}
 WEAR_KINDS = ("slipper-wear", "piston-wear", "erosion")
 
 
+def pump_seed(life_seed: int, k: int) -> int:
+    """Seed of the wear processes of the ``k``-th pump fitted in the life ``life_seed``."""
+    return int(np.random.default_rng([int(life_seed), int(k), 0x9A3F]).integers(2**62))
+
+
 @dataclass(frozen=True)
 class MaintainConfig:
-    """Costs [flight units], failure limits (SI) and wear processes of Maintain-v1."""
+    """Costs [flight units], failure limits (SI) and wear processes of Maintain-v2."""
 
     max_flights: int = 500
     inspect_cost: float = 1.0
@@ -77,6 +84,8 @@ class MaintainEpisodes:
                           for k, r in self.config.wear_rates.items()}
         self.n = n
         self.rngs = [np.random.default_rng() for _ in range(n)]
+        self.life_seed = np.zeros(n, dtype=np.int64)
+        self.pumps_fitted = np.zeros(n, dtype=np.int64)  # replacements so far in the life
         self.pump_seed = np.zeros(n, dtype=np.int64)
         self.age = np.zeros(n)
         self.flights = np.zeros(n, dtype=np.int64)
@@ -101,9 +110,11 @@ class MaintainEpisodes:
         if seed is not None:
             self.rngs[i] = np.random.default_rng(seed)
         if scenario is not None:  # replay a recorded service life
-            self.pump_seed[i] = int(scenario["pump_seed"])
+            self.life_seed[i] = int(scenario["life_seed"])
         else:
-            self.pump_seed[i] = int(self.rngs[i].integers(2**62))
+            self.life_seed[i] = int(self.rngs[i].integers(2**62))
+        self.pumps_fitted[i] = 0
+        self.pump_seed[i] = pump_seed(self.life_seed[i], 0)
         self.age[i] = 0.0
         self.flights[i] = 0
         self.done[i] = False
@@ -111,7 +122,7 @@ class MaintainEpisodes:
         self.inspected[i] = False
 
     def record(self, i: int) -> dict:
-        return {"pump_seed": int(self.pump_seed[i]), "config": dataclasses.asdict(self.config)}
+        return {"life_seed": int(self.life_seed[i]), "config": dataclasses.asdict(self.config)}
 
     def _run_bit(self, members: np.ndarray) -> np.ndarray:
         for i in np.flatnonzero(members):
@@ -154,7 +165,8 @@ class MaintainEpisodes:
         replace = active & (actions == 2)
         cost = np.where(replace, cfg.replace_cost, 0.0) + np.where(active & (actions == 1), cfg.inspect_cost, 0.0)
         for i in np.flatnonzero(replace):
-            self.pump_seed[i] = int(self.rngs[i].integers(2**62))
+            self.pumps_fitted[i] += 1
+            self.pump_seed[i] = pump_seed(self.life_seed[i], self.pumps_fitted[i])
             self.age[i] = 0.0
         self.inspected = active & (actions == 1)
         self.age = np.where(active, self.age + FLIGHT_HOURS, self.age)
@@ -213,12 +225,17 @@ class MaintainEnv(PumpHealthEnv):
 
     ## Arguments
     ``config`` (MaintainConfig or dict), ``channels``, ``obs_mode``, ``render_mode``.
-    ``reset(options={"scenario": info["scenario"]})`` replays a recorded service life.
+    ``reset(options={"scenario": info["scenario"]})`` replays a recorded service life
+    (``{"life_seed": ...}``), its replacement pumps included.
 
     ## Vectorized environment
     :class:`pump_env.vector.MaintainVectorEnv`, bit-identical per sub-env.
 
     ## Version History
+    * v2: a replacement pump's wear follows :func:`pump_seed` of the life's seed and the
+      replacement's index, so ``reset(options={"scenario": info["scenario"]})`` replays a
+      whole life (v1 drew replacements from the env's generator: replays diverged);
+      the scenario record holds ``life_seed``.
     * v1: second physics revision, as :class:`pump_env.envs.monitor.DetectEnv`.
     * v0: first release.
     """

@@ -38,6 +38,8 @@ def resolve_scenario(value) -> Scenario:
 class Episodes:
     """N monitoring episodes stepped together (the scalar env is N = 1)."""
 
+    simulated = True  # False: windows come from a recording (:class:`ReplayEpisodes`)
+
     def __init__(self, task: str, n: int, sampler: SamplerConfig | None, channels, obs_mode: str,
                  sample_rate: float | None = None):
         if task not in tasks.TASKS:
@@ -45,7 +47,8 @@ class Episodes:
         if obs_mode not in ("scaled", "physical"):
             raise ValueError(f"obs_mode {obs_mode!r}: allowed 'scaled' or 'physical'")
         self.task = task
-        self.n_actions, self.reward_fn = tasks.TASKS[task]
+        self.rules = tasks.TASKS[task](n)
+        self.n_actions = self.rules.n_actions
         self.sensors = SensorSuite(channels)
         sampler = sampler or SamplerConfig()
         read = tuple(c for c in sampler.sensor_channels if c in self.sensors.names)
@@ -119,8 +122,9 @@ class Episodes:
         self.reset_member(i)
 
     def load(self, i: int, scenario: Scenario) -> None:
-        """Start member ``i`` on ``scenario`` (its t = 0 steady state and labels)."""
-        self.batch.load(i, scenario)
+        """Start member ``i`` on ``scenario`` (its t = 0 steady state, labels and task state)."""
+        self.batch.load(i, scenario, simulate=self.simulated)
+        self.rules.load(i, scenario, self.batch.lab_onset[i])
 
     def record(self, i: int) -> dict:
         """The serialisable record of sub-env ``i``'s episode (its scenario)."""
@@ -146,14 +150,11 @@ class Episodes:
         return (self.batch.last_signals[:, :, G.p_out].min(axis=1) < P_MIN).astype(np.float64)
 
     def step(self, actions: np.ndarray, active: np.ndarray):
-        obs = self.shaped(self.advance(active))
         b = self.batch
-        lab = b.labels()
-        fault_class = lab["fault_class"]
-        first = np.where(lab["fault_active"], b.lab_onset, np.inf).min(axis=1)
-        delay = np.where(np.isfinite(first), lab["t"] - first, np.nan)
+        t_decision = b.k / b.rate  # the end of the window the actions were chosen on
+        obs = self.shaped(self.advance(active))
         at_end = b.at_end()
-        reward, terminated = self.reward_fn(actions, fault_class, b.episode_class, delay, at_end)
+        reward, terminated = self.rules.step(actions, t_decision, b.k / b.rate, active, at_end)
         failed = ~b.solver_ok
         terminated = (terminated | failed) & active
         truncated = at_end & ~terminated & active
@@ -190,6 +191,8 @@ class ReplayEpisodes(Episodes):
     :func:`pump_env.benchmark.runner.drive` does) replays a split exactly.
     """
 
+    simulated = False
+
     def __init__(self, task: str, n: int, recording):
         super().__init__(task, n, recording.sampler, recording.channels, recording.obs_mode,
                          recording.sample_rate)
@@ -217,9 +220,6 @@ class ReplayEpisodes(Episodes):
         except ValueError:  # not recorded: nothing to serve after this sub-env's episode
             self.exhausted[i] = True
             self.row[i] = self.end[i] = 0
-
-    def load(self, i: int, scenario: Scenario) -> None:
-        self.batch.load(i, scenario, simulate=False)
 
     def advance(self, active: np.ndarray) -> np.ndarray:
         rec, b = self.recording, self.batch
@@ -330,15 +330,17 @@ class PumpHealthEnv(gym.Env):
 
 
 class DetectEnv(PumpHealthEnv):
-    """Raise an alarm as soon as a fault is present, without false alarms.
+    """Raise an alarm when each fault event begins, without false alarms.
 
     ## Description
     A helicopter's engine-driven, pressure-compensated axial piston pump flies a sampled
-    scenario (load cycle, possibly a fault; :class:`pump_env.sampler.SamplerConfig`). Every
-    0.1 s the agent sees the last 0.1 s of sensor readings and decides whether to alarm.
+    scenario (load cycle, possibly faults; :class:`pump_env.sampler.SamplerConfig`). Every
+    0.1 s the agent sees the last 0.1 s of sensor readings and decides whether the alarm
+    is up.
 
     ## Action Space
-    ``Discrete(2)``: 0 keep monitoring, 1 raise the alarm (ends the episode).
+    ``Discrete(2)``: 0 alarm down, 1 alarm up. Going from 0 to 1 *raises* an alarm; the
+    episode goes on either way.
 
     ## Observation Space
     ``Box(float32)`` of shape (100, C): 100 samples at 1 kHz of C channels (default outlet
@@ -347,16 +349,19 @@ class DetectEnv(PumpHealthEnv):
     ``obs_mode="physical"`` gives SI units instead.
 
     ## Rewards
-    Alarm with a fault present: 1 − 0.9·min(delay / 10 s, 1). False alarm: −1. Reaching
-    the end with a fault present and no alarm (a miss): −1. Otherwise 0.
+    Per fault event (:mod:`pump_env.envs.tasks`; the benchmark's metric counts the same
+    way): the first alarm raised within 5 s of its start (or 1 s after it ends, if
+    sooner) detects it, 1 − 0.9·delay / 5 s; an event left undetected when that window
+    closes is a miss, −1; an alarm raised when no event is in progress (nor ended less
+    than 1 s before) is a false alarm, −1. Otherwise 0.
 
     ## Starting State
     The pump at the steady state of the scenario's t = 0 inputs; the first observation is
     its first 0.1 s.
 
     ## Episode End
-    Terminated by an alarm or a solver failure (``info["solver_ok"]`` False); truncated at
-    the end of the scenario (60 s by default). The env truncates itself, so its spec's
+    Terminated by a solver failure (``info["solver_ok"]`` False); truncated at the end of
+    the scenario (60 s by default). The env truncates itself, so its spec's
     ``max_episode_steps`` is None: the length follows the sampler's ``duration``.
 
     ## Arguments
@@ -375,11 +380,15 @@ class DetectEnv(PumpHealthEnv):
     dipped below 140 bar in the window), ``solver_ok``, ``clipped``.
 
     ## Vectorized environment
-    ``gymnasium.make_vec("PumpHealth/Detect-v1", num_envs=N)`` steps all N pumps in one
+    ``gymnasium.make_vec("PumpHealth/Detect-v2", num_envs=N)`` steps all N pumps in one
     compiled call (:class:`pump_env.vector.DetectVectorEnv`); sub-env i seeded s + i equals
     this env seeded s + i bit for bit.
 
     ## Version History
+    * v2: benchmark v2: alarms no longer end the episode and are scored per fault event
+      within a maximum delay; five fault classes in the labels (slipper and piston wear are
+      one class, internal leakage); sampler v2 (governor speed in every load family,
+      utility missions, jams on load transients, earlier onsets).
     * v1: second physics revision (no hunting of the healthy spool, fixed metering edges,
       relief poppet, case drain law, oil temperature); replay mode.
     * v0: first release.
@@ -395,19 +404,19 @@ class DiagnoseEnv(PumpHealthEnv):
     As :class:`DetectEnv`, but the agent names the fault class.
 
     ## Action Space
-    ``Discrete(8)``: 0 keep monitoring; k = 1..7 declare class k − 1 of
-    :data:`faults.CLASS_NAMES` (healthy, jamming, erosion, slipper-wear, piston-wear,
-    cradle-friction, sensor).
+    ``Discrete(6)``: 0 keep monitoring; k = 1..5 declare class k of
+    :data:`faults.CLASS_NAMES` (jamming, erosion, internal-leakage, cradle-friction,
+    sensor). There is no "healthy" declaration: monitoring to the end is the healthy call.
 
     ## Observation Space
     As :class:`DetectEnv`.
 
     ## Rewards
-    Correct declaration +1, wrong −1 (both end the episode); −0.001 per monitoring step.
-    A declaration is judged against the class of the whole episode
-    (:func:`faults.episode_class`): "healthy" is right only when no fault appears in the
-    episode at all, so declaring it before a fault's onset is wrong. Reaching the end
-    without a declaration is the healthy call: +1 if the episode was healthy, −1 if not.
+    A declaration ends the episode, +1 if it names the fault present up to that moment,
+    −1 if not (a fault named before any has begun is wrong); each step with a fault
+    present and undeclared costs 0.002 (0.02 per second of delay). Reaching the end
+    without a declaration: +1 if the episode had no fault, −1 if it had one
+    (:mod:`pump_env.envs.tasks`).
 
     ## Starting State
     As :class:`DetectEnv`.
@@ -422,6 +431,9 @@ class DiagnoseEnv(PumpHealthEnv):
     :class:`pump_env.vector.DiagnoseVectorEnv`, bit-identical per sub-env.
 
     ## Version History
+    * v2: benchmark v2: a declaration is judged by the faults present when it is made, the
+      delay is charged, no healthy declaration, five classes (sampler v2 as
+      :class:`DetectEnv`).
     * v1: second physics revision, as :class:`DetectEnv`.
     * v0: first release.
     """

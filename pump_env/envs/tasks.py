@@ -1,50 +1,135 @@
-"""Task logic shared by the scalar and vector environments, vectorised over sub-envs.
+"""Task rules shared by the scalar and vector environments, vectorised over sub-envs, and
+the per-event scoring the benchmark metrics use, so that reward and metric agree.
 
-Rewards:
+Detect-v2 — action 1 means "the alarm is up" this step, 0 "down". An alarm is *raised* at
+a decision time when the action goes from 0 to 1 (holding it up raises nothing new). Each
+fault event (:func:`fault_events`: a jam episode, a progressive fault from its onset, a
+sensor fault) has a detection window [start, min(start + :data:`MAX_DELAY`, end +
+:data:`GRACE`)). A raise inside the window of an event not yet detected detects it and
+earns 1 − 0.9·delay / MAX_DELAY; a raise outside every event's [start, end + GRACE) is a
+false alarm, −1; a raise inside that span but past the window (late, or a repeat) earns 0.
+An event whose window closes undetected is a miss, −1, on the step it closes. An event
+whose window would close after the episode's end is not scored (neither hit nor miss).
+Alarms do not end the episode: a monitor keeps monitoring.
 
-* Detect — action 1 raises the alarm and ends the episode: with a fault present it earns
-  1 − 0.9·min(delay / 10 s, 1) (delay since the first onset of an active fault), without
-  one it is a false alarm, −1. Reaching the end with a fault present and no alarm is a
-  miss, −1.
-* Diagnose — action k >= 1 declares class k − 1 (:data:`faults.CLASS_NAMES`) and ends the
-  episode: +1 if right, −1 if wrong; every step spent monitoring (action 0) costs 0.001.
-  A declaration is judged against the class of the whole episode
-  (:func:`faults.episode_class`), not the label of the moment: "healthy" is right only if
-  no fault appears in the episode, so declaring it before a fault's onset is wrong (a
-  label-of-the-moment rule would pay a policy that declares healthy at once). Monitoring
-  to the end without a declaration is the healthy call, judged the same way.
+Diagnose-v2 — action k >= 1 declares class k of :data:`faults.CLASS_NAMES` (jamming,
+erosion, internal-leakage, cradle-friction, sensor) and ends the episode; 0 keeps
+monitoring. A declaration at decision time t is judged against the faults present up to
+t (:func:`class_up_to`: the lowest class among the fault groups whose first onset is at or
+before t): +1 if it names that class, −1 if not (naming a fault before any has begun is
+wrong). While a fault is present and undeclared each step costs :data:`DELAY_COST`, so
+waiting is not free. Monitoring to the end is the healthy call: +1 if the episode had no
+fault, −1 if it had one.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from faults import CLASS_NAMES
+from faults import CLASS_NAMES, GROUP_CLASS, episode_class
 
-DETECT_DELAY_SCALE = 10.0  # s
-MONITOR_COST = 0.001
-MISS_PENALTY = -1.0
-
-
-def detect(actions, fault_class, episode_class, delay, at_end):
-    """(reward, terminated) for Detect. Arrays over sub-envs; ``fault_class`` is the label
-    of the moment (``episode_class`` is not used)."""
-    alarm = actions == 1
-    faulty = fault_class > 0
-    hit = 1.0 - 0.9 * np.minimum(np.nan_to_num(delay, nan=0.0) / DETECT_DELAY_SCALE, 1.0)
-    reward = np.where(alarm, np.where(faulty, hit, -1.0), 0.0)
-    reward = np.where(~alarm & at_end & faulty, MISS_PENALTY, reward)
-    return reward, alarm
+MAX_DELAY = 5.0  # s: latest detection that counts, after a fault event's start
+GRACE = 1.0  # s: after an event ends, a raise still belongs to it (not a false alarm)
+FALSE_ALARM = -1.0
+MISS = -1.0
+DELAY_COST = 0.002  # per 0.1 s step with a fault present and undeclared (0.02 per second)
 
 
-def diagnose(actions, fault_class, episode_class, delay, at_end):
-    """(reward, terminated) for Diagnose. Arrays over sub-envs; judged on ``episode_class``."""
-    declare = actions >= 1
-    correct = (actions - 1) == episode_class
-    reward = np.where(declare, np.where(correct, 1.0, -1.0), -MONITOR_COST)
-    healthy_call = ~declare & at_end
-    reward = np.where(healthy_call, reward + np.where(episode_class == 0, 1.0, -1.0), reward)
-    return reward, declare
+def detection_reward(delay: np.ndarray) -> np.ndarray:
+    """Reward of detecting an event ``delay`` [s] after its start (0 <= delay < MAX_DELAY)."""
+    return 1.0 - 0.9 * np.asarray(delay) / MAX_DELAY
 
 
-TASKS = {"detect": (2, detect), "diagnose": (1 + len(CLASS_NAMES), diagnose)}
+def fault_events(events, duration: float) -> np.ndarray:
+    """(E, 3) array of (start, end, scored) of every fault event in an episode of
+    ``duration`` [s]: one row per active interval of each :class:`faults.FaultEvent` that
+    starts inside the episode; ``scored`` is 1 when its detection window closes by the end."""
+    rows = []
+    for ev in events:
+        for a, b in ev.intervals():
+            if a < duration:
+                close = min(a + MAX_DELAY, b + GRACE)
+                rows.append((a, b, 1.0 if close <= duration else 0.0))
+    return np.array(sorted(rows), dtype=np.float64).reshape(-1, 3)
+
+
+def class_up_to(onsets: np.ndarray, t) -> np.ndarray:
+    """The class present up to time ``t`` [s] from first onsets (N, G) per fault group
+    (inf: none): the lowest class among groups begun at or before t, 0 if none."""
+    started = onsets <= np.asarray(t, dtype=np.float64).reshape(-1, 1)
+    ranked = np.where(started, GROUP_CLASS[None, :], np.iinfo(np.int64).max)
+    return np.where(started.any(axis=1), ranked.min(axis=1), 0).astype(np.int64)
+
+
+class DetectTask:
+    """Detect-v2's per-event bookkeeping for N sub-envs (see the module docstring)."""
+
+    n_actions = 2
+
+    def __init__(self, n: int):
+        self.events = np.zeros((n, 0, 3))
+        self.detected = np.zeros((n, 0), dtype=bool)
+        self.closed = np.zeros((n, 0), dtype=bool)
+        self.alarm_up = np.zeros(n, dtype=bool)
+
+    def load(self, i: int, scenario, onsets: np.ndarray) -> None:
+        ev = fault_events(scenario.fault_events(), scenario.duration)
+        if ev.shape[0] > self.events.shape[1]:
+            grow = ev.shape[0] - self.events.shape[1]
+            pad = np.broadcast_to(np.array([np.inf, np.inf, 0.0]), (self.events.shape[0], grow, 3))
+            self.events = np.concatenate([self.events, pad], axis=1)
+            self.detected = np.pad(self.detected, ((0, 0), (0, grow)))
+            self.closed = np.pad(self.closed, ((0, 0), (0, grow)))
+        self.events[i] = (np.inf, np.inf, 0.0)  # padding: never starts, never scored
+        self.events[i, :ev.shape[0]] = ev
+        self.detected[i] = False
+        self.closed[i] = False
+        self.alarm_up[i] = False
+
+    def step(self, actions, t_decision, t_after, active, at_end):
+        """(reward, terminated) of this step; ``t_decision`` the time of the observation
+        acted on, ``t_after`` the time reached by the step [s]."""
+        start, end, scored = self.events[:, :, 0], self.events[:, :, 1], self.events[:, :, 2] > 0
+        t = np.asarray(t_decision, dtype=np.float64)[:, None]
+        up = (np.asarray(actions) == 1) & active
+        raised = up & ~self.alarm_up
+        self.alarm_up = np.where(active, up, self.alarm_up)
+        close = np.minimum(start + MAX_DELAY, end + GRACE)
+        open_ = (start <= t) & (t < close) & ~self.detected & ~self.closed
+        hit = raised[:, None] & open_
+        belongs = ((start <= t) & (t < end + GRACE)).any(axis=1)
+        reward = np.where(scored & hit, detection_reward(np.where(hit, t - start, 0.0)), 0.0).sum(axis=1)
+        reward += np.where(raised & ~belongs, FALSE_ALARM, 0.0)
+        self.detected |= hit
+        missed = active[:, None] & scored & ~self.detected & ~self.closed \
+            & (close <= np.asarray(t_after, dtype=np.float64)[:, None])
+        self.closed |= missed
+        reward += MISS * missed.sum(axis=1)
+        return reward, np.zeros_like(active)
+
+
+class DiagnoseTask:
+    """Diagnose-v2's rule for N sub-envs (see the module docstring)."""
+
+    n_actions = len(CLASS_NAMES)
+
+    def __init__(self, n: int):
+        self.onsets = np.full((n, GROUP_CLASS.size), np.inf)
+        self.episode_class = np.zeros(n, dtype=np.int64)
+
+    def load(self, i: int, scenario, onsets: np.ndarray) -> None:
+        self.onsets[i] = onsets
+        self.episode_class[i] = episode_class(scenario.fault_events(), scenario.duration)
+
+    def step(self, actions, t_decision, t_after, active, at_end):
+        actions = np.asarray(actions)
+        declare = (actions >= 1) & active
+        present = class_up_to(self.onsets, t_decision)
+        reward = np.where(declare, np.where(actions == present, 1.0, -1.0),
+                          np.where(present > 0, -DELAY_COST, 0.0))
+        healthy_call = ~declare & at_end
+        reward = np.where(healthy_call, reward + np.where(self.episode_class == 0, 1.0, -1.0), reward)
+        return reward, declare
+
+
+TASKS = {"detect": DetectTask, "diagnose": DiagnoseTask}

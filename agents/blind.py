@@ -1,0 +1,73 @@
+"""Blind baselines: policies that never look at the observation, as leaderboard rows, so
+that nobody mistakes a loophole of a metric for skill.
+
+* :class:`AlarmAt` (Detect): raises the alarm once, at a fixed time, and holds it;
+* :class:`DeclareAtOnce` (Diagnose): declares the most common fault class at the first
+  decision;
+* :class:`DeclareAtEnd` (Diagnose): declares it at a fixed late time (the last decision of
+  a 60 s episode by default).
+
+The most common class is the one with the largest total sampling weight in the default
+sampler (:class:`pump_env.sampler.SamplerConfig`; ties go to the lowest class: jamming).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from faults import CLASS_OF
+from pump_env.envs import task_of
+from pump_env.sampler import SamplerConfig
+
+
+def most_common_class() -> int:
+    """The fault class with the largest total weight in the default sampler."""
+    weights: dict[int, float] = {}
+    for kind, w in SamplerConfig().fault_weights.items():
+        label = CLASS_OF["sensor" if kind == "sensor" else kind]
+        weights[label] = weights.get(label, 0.0) + w
+    return max(sorted(weights), key=lambda k: weights[k])
+
+
+def _time(arg, default: float, what: str) -> float:
+    try:
+        t = float(default if arg is None else arg)
+    except ValueError:
+        raise ValueError(f"{what}: the time must be a number of seconds, got {arg!r}") from None
+    if not t >= 0.0:
+        raise ValueError(f"{what}: time {t} s must be >= 0")
+    return t
+
+
+class AlarmAt:
+    """Detect: alarm up from ``alarm-at=T`` seconds on (default 30 s), whatever it sees."""
+
+    def __init__(self, env_id: str, arg: str | None = None):
+        if task_of(env_id) != "detect":
+            raise ValueError("alarm-at is a Detect baseline")
+        self.at = _time(arg, 30.0, "alarm-at")
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        return (np.asarray(info["t"]) >= self.at - 1e-9).astype(np.int64)
+
+
+class DeclareAtEnd:
+    """Diagnose: declares the most common fault class at ``declare-at-end=T`` seconds
+    (default 59.9 s, the last decision of a 60 s episode)."""
+
+    default = 59.9
+
+    def __init__(self, env_id: str, arg: str | None = None):
+        if task_of(env_id) != "diagnose":
+            raise ValueError(f"{type(self).__name__} is a Diagnose baseline")
+        self.at = _time(arg, self.default, "declare time")
+        self.cls = most_common_class()
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        return np.where(np.asarray(info["t"]) >= self.at - 1e-9, self.cls, 0).astype(np.int64)
+
+
+class DeclareAtOnce(DeclareAtEnd):
+    """Diagnose: declares the most common fault class at the first decision."""
+
+    default = 0.0

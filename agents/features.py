@@ -1,0 +1,254 @@
+"""A classical feature baseline for Detect and Diagnose: window features, evidence
+accumulated over the episode, residuals against a healthy map, and gradient boosting.
+
+The approach of condition-monitoring practice (for instance MathWorks' triplex-pump
+fault-diagnosis example): compute per-window statistics of each reading, compare the
+case-drain flow and pressure with what a healthy pump would show at the measured outlet
+pressure, shaft speed and oil temperature (a least-squares *healthy map* fitted on the
+healthy windows of the training split), accumulate evidence with moving averages and
+running extremes, and let a classifier (scikit-learn's ``HistGradientBoostingClassifier``)
+learn the rest. Two classifiers share the features: one for "a fault is active now"
+(Detect), one for "the class present so far" (Diagnose, as Diagnose-v2 judges it).
+
+Features of one window (:class:`FeatureState`), from the suites' five channels (outlet
+pressure, case pressure, case drain, speed, oil temperature; scaled by nominal): channel
+means; log10 of the standard deviations (a frozen or lost reading has none); outlet,
+case-pressure and case-drain peak-to-peak; the outlet-pressure spectrum in three bands
+(10-40, 50-190, 200-500 Hz, log energy); the outlet-pressure change across the window;
+the case-drain and case-pressure residuals against the healthy map; then, per episode,
+1 s and 10 s exponential moving averages of the residuals, of the outlet peak-to-peak and
+of the outlet and speed offsets, running maxima of the outlet peak-to-peak and offset,
+and running minima of the log standard deviations.
+
+Model file (``.skops``, written with skops, read back with only the types listed in
+:data:`TRUSTED` allowed, so a crafted file cannot run code): a dict of the two
+classifiers, the healthy-map coefficients and the suite it was trained on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from faults import CLASS_NAMES, GROUP_CLASS
+from pump_env.envs import task_of
+
+P_OUT, P_CASE, Q_CASE, SPEED, TEMP = range(5)
+ALPHAS = (0.1, 0.01)  # EMA weights per 0.1 s step: time constants 1 s and 10 s
+#: The only types a features model file may hold (checked by skops before anything loads).
+TRUSTED = [
+    "sklearn.ensemble._hist_gradient_boosting.gradient_boosting.HistGradientBoostingClassifier",
+    "sklearn.ensemble._hist_gradient_boosting.binning._BinMapper",
+    "sklearn.ensemble._hist_gradient_boosting.predictor.TreePredictor",
+    "sklearn._loss.loss.HalfBinomialLoss", "sklearn._loss.loss.HalfMultinomialLoss",
+    "sklearn._loss.link.LogitLink", "sklearn._loss.link.MultinomialLogit", "sklearn._loss.link.Interval",
+    "sklearn._loss._loss.CyHalfBinomialLoss", "sklearn._loss._loss.CyHalfMultinomialLoss",
+    "sklearn.preprocessing._label.LabelEncoder", "numpy.float64", "numpy.int64", "numpy.dtype",
+    "builtins.slice",
+]
+
+
+def map_basis(p: np.ndarray, speed: np.ndarray, temp: np.ndarray) -> np.ndarray:
+    """Regressors of the healthy map: outlet pressure, speed (scaled) and oil temperature
+    (scaled by 60 degC), with the curvature a viscosity law needs."""
+    t = temp
+    return np.stack([np.ones_like(p), p, p * p, speed, t, t * t, t ** 3, p * t, speed * t, p * speed,
+                     np.exp(-2.0 * t)], axis=-1)
+
+
+def window_stats(obs: np.ndarray, coef: np.ndarray) -> np.ndarray:
+    """Per-window features (N, 19) of windows (N, samples, 5) (see the module docstring)."""
+    mean = obs.mean(axis=1)
+    logstd = np.log10(obs.std(axis=1) + 1e-9)
+    ptp = np.ptp(obs[:, :, [P_OUT, P_CASE, Q_CASE]], axis=1)
+    spec = np.abs(np.fft.rfft(obs[:, :, P_OUT] - mean[:, None, P_OUT], axis=1)) ** 2
+    bands = np.log10(np.stack([spec[:, 1:5].sum(1), spec[:, 5:20].sum(1), spec[:, 20:].sum(1)], 1) + 1e-12)
+    k = max(1, obs.shape[1] // 10)
+    change = obs[:, -k:, P_OUT].mean(1) - obs[:, :k, P_OUT].mean(1)
+    basis = map_basis(mean[:, P_OUT], mean[:, SPEED], mean[:, TEMP])
+    resid = mean[:, [Q_CASE, P_CASE]] - basis @ coef
+    return np.concatenate([mean, logstd, ptp, bands, change[:, None], resid], axis=1)
+
+
+class FeatureState:
+    """Window features plus evidence accumulated over each sub-env's episode."""
+
+    def __init__(self, coef: np.ndarray):
+        self.coef = coef
+        self.ema = None
+        self.run_max = None
+        self.run_min = None
+
+    def update(self, obs: np.ndarray, first: np.ndarray) -> np.ndarray:
+        """Features (N, 37) of this step's windows; ``first`` marks sub-envs whose episode
+        starts with this window (their accumulators restart)."""
+        w = window_stats(obs, self.coef)
+        tracked = np.stack([w[:, 17], w[:, 18], w[:, 10], w[:, P_OUT] - 1.0, w[:, SPEED] - 1.0], 1)
+        extreme = np.stack([w[:, 10], np.abs(w[:, P_OUT] - 1.0)], 1)
+        lows = w[:, 5:9]
+        if self.ema is None or self.ema.shape[1] != obs.shape[0]:
+            self.ema = np.repeat(tracked[None], len(ALPHAS), 0)
+            self.run_max, self.run_min = extreme.copy(), lows.copy()
+        f = np.asarray(first, dtype=bool)
+        for j, a in enumerate(ALPHAS):
+            self.ema[j] = np.where(f[:, None], tracked, (1 - a) * self.ema[j] + a * tracked)
+        self.run_max = np.where(f[:, None], extreme, np.maximum(self.run_max, extreme))
+        self.run_min = np.where(f[:, None], lows, np.minimum(self.run_min, lows))
+        return np.concatenate([w, self.ema[0], self.ema[1], self.run_max, self.run_min], axis=1)
+
+
+def present_class(severity: np.ndarray) -> np.ndarray:
+    """Per window of one episode (T, groups severities), the class present so far."""
+    seen = np.maximum.accumulate(severity != 0.0, axis=0)
+    ranked = np.where(seen, GROUP_CLASS[None, :], np.iinfo(np.int64).max)
+    return np.where(seen.any(axis=1), ranked.min(axis=1), 0)
+
+
+def episode_features(obs, fault_class, severity, episode, coef):
+    """Features and labels of a dataset's windows, episode by episode in time order:
+    (X, y_now, y_present, episode)."""
+    starts = np.flatnonzero(np.r_[True, np.diff(episode) != 0])
+    lengths = np.diff(np.r_[starts, episode.size])
+    steps = int(lengths.max())
+    state = FeatureState(coef)
+    feats = np.zeros((episode.size, 37))
+    for k in range(steps):  # step k of every episode at once (ended ones repeat their last)
+        alive = lengths > k
+        rows = starts + np.minimum(k, lengths - 1)
+        out = state.update(obs[rows], np.full(rows.size, k == 0))
+        feats[rows[alive]] = out[alive]
+    present = np.concatenate([present_class(severity[a:a + n]) for a, n in zip(starts, lengths)])
+    return feats, (fault_class > 0).astype(np.int64), present, episode
+
+
+def fit_healthy_map(obs, fault_class, episode) -> np.ndarray:
+    """Least-squares coefficients (11, 2) of case drain and case pressure on
+    :func:`map_basis`, from windows of episodes without any fault."""
+    faulty = np.zeros(episode.max() + 1, dtype=bool)
+    faulty[episode[fault_class > 0]] = True
+    healthy = ~faulty[episode]
+    mean = obs[healthy].mean(axis=1)
+    basis = map_basis(mean[:, P_OUT], mean[:, SPEED], mean[:, TEMP])
+    coef, *_ = np.linalg.lstsq(basis, mean[:, [Q_CASE, P_CASE]], rcond=None)
+    return coef
+
+
+def train_features(obs, fault_class, severity, episode, stride: int = 3, seed: int = 0,
+                   progress: bool = True) -> dict:
+    """Fit the healthy map and both classifiers; the model dict."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
+
+    coef = fit_healthy_map(obs, fault_class, episode)
+    x, y_now, y_present, _ = episode_features(obs, fault_class, severity, episode, coef)
+    pick = np.arange(0, x.shape[0], stride)
+    models = {}
+    for name, y in (("detect", y_now), ("diagnose", y_present)):
+        if progress:
+            print(f"fitting the {name} classifier on {pick.size} windows")
+        clf = HistGradientBoostingClassifier(max_iter=200, learning_rate=0.1, class_weight="balanced",
+                                             random_state=seed)
+        models[name] = clf.fit(x[pick], y[pick])
+    return {"detect": models["detect"], "diagnose": models["diagnose"], "coef": coef}
+
+
+def save_model(model: dict, path, suite: str, suite_hash: str) -> None:
+    """Write the model atomically with skops."""
+    import os
+    import pathlib
+
+    import skops.io as sio
+
+    path = pathlib.Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    sio.dump({**model, "suite": suite, "suite_hash": suite_hash}, tmp)
+    os.replace(tmp, path)
+
+
+def load_model(path) -> dict:
+    """A features model file, refused unless it holds only :data:`TRUSTED` types."""
+    import pathlib
+
+    import skops.io as sio
+
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise ValueError(f"features model {str(path)!r}: no such file")
+    try:
+        untrusted = set(sio.get_untrusted_types(file=path)) - set(TRUSTED)
+    except Exception as err:  # skops raises many kinds for a file that is not its format
+        raise ValueError(f"features model {str(path)!r}: not a skops file ({type(err).__name__})") from None
+    if untrusted:
+        raise ValueError(f"features model {str(path)!r} holds types outside the allowed list: "
+                         f"{sorted(untrusted)}; refused")
+    model = sio.load(path, trusted=TRUSTED)
+    if not isinstance(model, dict) or not {"detect", "diagnose", "coef"} <= set(model):
+        raise ValueError(f"features model {str(path)!r}: not a pump-env features model")
+    return model
+
+
+class FeatureAgent:
+    """``features=MODEL.skops`` on Detect or Diagnose. Detect: the alarm is up while the
+    probability of a fault now has been at least ``confidence`` for ``persistence``
+    windows. Diagnose: declares the class present so far once its probability has been at
+    least ``confidence`` for ``persistence`` windows in a row."""
+
+    def __init__(self, env_id: str, path: str, confidence: float = 0.9, persistence: int = 3):
+        self.task = task_of(env_id)
+        if self.task == "maintain":
+            raise ValueError("the features agent is a Detect and Diagnose baseline")
+        model = load_model(path)
+        self.clf = model[self.task]
+        self.state = FeatureState(np.asarray(model["coef"]))
+        self.confidence, self.persistence = confidence, persistence
+        self._run = None
+        self._last = None
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        if obs.shape[2] < 5:
+            raise ValueError("the features agent needs the suites' five channels (oil temperature last)")
+        first = np.asarray(info["t"]) <= 0.15
+        x = self.state.update(obs.astype(np.float64), first)
+        p = self.clf.predict_proba(x)
+        cls = self.clf.classes_[p.argmax(axis=1)]
+        sure = (p.max(axis=1) >= self.confidence) & (cls > 0)
+        n = obs.shape[0]
+        if self._run is None or self._run.size != n:
+            self._run, self._last = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        same = sure & (cls == self._last) & ~first
+        self._run = np.where(same, self._run + 1, np.where(sure, 1, 0))
+        self._last = cls
+        verdict = np.where(self._run >= self.persistence, cls, 0)
+        if self.task == "detect":
+            return (verdict > 0).astype(np.int64)
+        return verdict.astype(np.int64)
+
+
+def train_command(args) -> str:
+    """``pump-env train features``: the split's dataset (written to a temporary file, or
+    ``--data``), the model fitted and saved to ``--out``; the line to print."""
+    import pathlib
+    import tempfile
+
+    import h5py
+
+    from pump_env.benchmark.suites import suite as get_suite
+    from pump_env.datasets import write_dataset
+
+    def read(path):
+        with h5py.File(path, "r") as f:
+            grp = f[args.split]
+            return (grp["obs"][:], grp["fault_class"][:], grp["severity"][:], grp["episode"][:],
+                    str(grp.attrs["suite"]), str(grp.attrs["suite_hash"]))
+
+    if args.data:
+        data = read(args.data)
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            data = read(write_dataset(args.suite, args.split, pathlib.Path(tmp) / "train.h5",
+                                      workers=args.workers, limit=args.limit))
+    obs, fault_class, severity, episode, suite, suite_hash = data
+    get_suite(suite)  # a retired suite is refused here
+    model = train_features(obs, fault_class, severity, episode, seed=args.seed)
+    save_model(model, args.out, suite, suite_hash)
+    return (f"wrote {args.out} (trained on {suite} [{suite_hash}] {args.split}, classes "
+            f"{', '.join(CLASS_NAMES)}); score it with: pump-env evaluate features={args.out} "
+            f"--suite detect-v2 (or diagnose-v2) --split test")

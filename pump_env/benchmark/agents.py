@@ -1,0 +1,99 @@
+"""The agent plug-in layer: what an agent is, and how the runner finds one by name.
+
+An agent is any object with ``act(obs, info) -> actions`` over a batch of sub-envs
+(:class:`Agent`). A *factory* makes one for an env id: ``factory(env_id)``, or
+``factory(env_id, arg)`` for a spec ``NAME=ARG`` (a model file, for instance). The
+runner finds factories, in order:
+
+1. registered in this process with :func:`register`;
+2. installed as entry points of the group ``pump_env.agents`` (pump-env's own baselines
+   are registered this way in its ``pyproject.toml``; another package adds its agents
+   the same way, without editing pump-env);
+3. ``module:callable`` or ``path/to/file.py:callable`` — imported and called, so it is
+   code that runs: give only files you trust.
+
+pump-env's runner and CLI depend on this layer, never on the :mod:`agents` package
+itself; the baselines in :mod:`agents` depend on :mod:`pump_env`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.metadata
+import importlib.util
+import pathlib
+import sys
+from typing import Callable, Protocol, runtime_checkable
+
+import numpy as np
+
+GROUP = "pump_env.agents"
+_REGISTERED: dict[str, Callable] = {}
+
+
+@runtime_checkable
+class Agent(Protocol):
+    """Acts on a batch: ``obs`` (N, ...) observations and ``info`` the vector env's info
+    dict of arrays (ground-truth labels included: an honest agent does not read them);
+    returns (N,) int actions."""
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray: ...
+
+
+def register(name: str, factory: Callable) -> None:
+    """Make ``factory`` available as agent ``name`` in this process."""
+    if not name or "=" in name or ":" in name:
+        raise ValueError(f"agent name {name!r}: must be non-empty without '=' or ':'")
+    _REGISTERED[name] = factory
+
+
+def _entry_points() -> dict:
+    return {ep.name: ep for ep in importlib.metadata.entry_points(group=GROUP)}
+
+
+def available() -> list[str]:
+    """Names of every registered and installed agent."""
+    return sorted(set(_REGISTERED) | set(_entry_points()))
+
+
+def _factory(name: str) -> Callable:
+    if name in _REGISTERED:
+        return _REGISTERED[name]
+    eps = _entry_points()
+    if name in eps:
+        return eps[name].load()
+    if ":" not in name:
+        raise ValueError(f"unknown agent {name!r}: available are {', '.join(available())}, "
+                         "or give module:callable or path/to/file.py:callable")
+    module, attr = name.rsplit(":", 1)
+    try:
+        return getattr(_import_module(module), attr)
+    except (ImportError, AttributeError, OSError, SyntaxError) as err:
+        raise ValueError(f"cannot load agent {name!r}: {err}") from None
+
+
+def _import_module(module: str):
+    """A module by file path (``.py``) or name, found first in the current folder."""
+    if module.endswith(".py"):
+        path = pathlib.Path(module)
+        if not path.is_file():
+            raise ImportError(f"no file {module}")
+        spec = importlib.util.spec_from_file_location(path.stem, path)
+        loaded = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(loaded)
+        return loaded
+    if "" not in sys.path and str(pathlib.Path.cwd()) not in sys.path:
+        sys.path.insert(0, str(pathlib.Path.cwd()))  # as `python -c` would: the user's folder
+    return importlib.import_module(module)
+
+
+def load_agent(spec: str, env_id: str) -> Agent:
+    """The agent ``spec`` (``NAME``, ``NAME=ARG`` or ``module:callable``) for ``env_id``."""
+    name, eq, arg = spec.partition("=")
+    if eq and not arg:
+        raise ValueError(f"agent {spec!r}: give a value after '=' (for instance a model file)")
+    agent = _factory(name)(env_id, arg) if eq else _factory(spec)(env_id)
+    if not isinstance(agent, Agent):
+        raise ValueError(f"agent {spec!r}: its factory returned {type(agent).__name__}, which has no "
+                         "act(obs, info) method")
+    return agent
