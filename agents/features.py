@@ -79,7 +79,7 @@ class FeatureState:
         self.run_min = None
 
     def update(self, obs: np.ndarray, first: np.ndarray) -> np.ndarray:
-        """Features (N, 37) of this step's windows; ``first`` marks sub-envs whose episode
+        """Features (N, 35) of this step's windows; ``first`` marks sub-envs whose episode
         starts with this window (their accumulators restart)."""
         w = window_stats(obs, self.coef)
         tracked = np.stack([w[:, 17], w[:, 18], w[:, 10], w[:, P_OUT] - 1.0, w[:, SPEED] - 1.0], 1)
@@ -110,7 +110,7 @@ def episode_features(obs, fault_class, severity, episode, coef):
     lengths = np.diff(np.r_[starts, episode.size])
     steps = int(lengths.max())
     state = FeatureState(coef)
-    feats = np.zeros((episode.size, 37))
+    feats = np.zeros((episode.size, 35))
     for k in range(steps):  # step k of every episode at once (ended ones repeat their last)
         alive = lengths > k
         rows = starts + np.minimum(k, lengths - 1)

@@ -1,10 +1,15 @@
-"""The README's leaderboard: trains the learned baselines, scores every baseline on a
-split (default ``test``) and writes the table.
+"""The README's leaderboard: records the evaluation splits once, trains the learned
+baselines, scores every baseline on a split (default ``test``, with ``val`` beside it for
+the generalisation gap and, for Detect, ``healthy-hours`` for the false-alarm rate) and
+writes the table.
 
-Each row runs exactly the ``pump-env`` command printed beside it, so a single row can be
-reproduced by hand. Trained models go to ``benchmarks/models/`` and results (the runner's
-JSON: suite hash, metrics, per-episode records) to ``benchmarks/leaderboard/``; both are
-skipped when already there (a result only when its suite hash is today's), so an
+Detect and Diagnose observations do not depend on the actions, so each evaluation split is
+simulated once into ``benchmarks/data/`` (``pump-env dataset``, not committed) and every
+agent is scored on its replay (``pump-env evaluate --episodes``): the same result as a live
+run, bit for bit. Each row runs exactly the ``pump-env`` commands printed beside it.
+Trained models go to ``benchmarks/models/`` and results (the runner's JSON: suite hash,
+model hash, metrics, per-episode records) to ``benchmarks/leaderboard/``; both are skipped
+when already there (a result only when its suite and model hashes are today's), so an
 interrupted run resumes. The table is printed, written to the README between its
 ``<!-- leaderboard:SPLIT -->`` and ``<!-- /leaderboard:SPLIT -->`` markers (if there) and to
 ``benchmarks/leaderboard/leaderboard-SPLIT.md``; the Diagnose agents' confusion matrices are
@@ -22,18 +27,20 @@ import math
 import pathlib
 import shlex
 
+from pump_env.benchmark.model_hash import model_hash
 from pump_env.benchmark.suites import suite as get_suite
 from pump_env.cli import main as pump_env
 
 HERE = pathlib.Path(__file__).parent
 MODELS = HERE / "models"
 RESULTS = HERE / "leaderboard"
+DATA = HERE / "data"
 
-#: Learned baselines: model file -> the ``pump-env train`` arguments that make it. The CNN
-#: trains on the first 400 episodes of the train split (240 000 windows). Diagnose PPO gets
-#: fewer steps: its first policies declare at once, so its episodes are one step long and
-#: the steps cost resets (about 70 steps/s against 700 for Detect).
+#: Learned baselines: model file -> the ``pump-env train`` arguments that make it. The
+#: features model and the CNN train on the first 600 / 400 episodes of the train split.
 TRAINING = {
+    "features-v2.skops": ["train", "features", "--suite", "diagnose-v2", "--split", "train", "--limit", "600",
+                          "--workers", "2"],
     "cnn-diagnose-v2.pt": ["train", "cnn", "--suite", "diagnose-v2", "--split", "train", "--limit", "400",
                            "--epochs", "10", "--workers", "2"],
     "ppo-detect-v2.zip": ["train", "ppo", "--suite", "detect-v2", "--split", "train", "--timesteps", "200000"],
@@ -41,45 +48,70 @@ TRAINING = {
                             "--timesteps", "50000"],
 }
 
-#: (suite, agent) rows of the leaderboard, in order.
-#: (``never``, the floor, is left out: 0 detections and 0 false alarms by construction.)
+#: (suite, agent) rows of the leaderboard, in order; blind rows first in each suite.
 ROWS = [
-    ("detect-v2", "threshold"), ("detect-v2", "cusum"),
+    ("detect-v2", "never"), ("detect-v2", "alarm-at=30"), ("detect-v2", "threshold"), ("detect-v2", "cusum"),
+    ("detect-v2", "features=benchmarks/models/features-v2.skops"),
     ("detect-v2", "ppo=benchmarks/models/ppo-detect-v2.zip"),
-    ("diagnose-v2", "threshold"), ("diagnose-v2", "cnn=benchmarks/models/cnn-diagnose-v2.pt"),
+    ("diagnose-v2", "never"), ("diagnose-v2", "declare-at-once"), ("diagnose-v2", "declare-at-end"),
+    ("diagnose-v2", "threshold"), ("diagnose-v2", "features=benchmarks/models/features-v2.skops"),
+    ("diagnose-v2", "cnn=benchmarks/models/cnn-diagnose-v2.pt"),
     ("diagnose-v2", "ppo=benchmarks/models/ppo-diagnose-v2.zip"),
     ("maintain-v2", "run-to-failure"), ("maintain-v2", "fixed-interval"), ("maintain-v2", "condition-based"),
+    ("maintain-v2", "predictive"),
 ]
+#: Splits scored beside the headline one: val for every monitoring row (the generalisation
+#: gap), healthy-hours for Detect (the false-alarm rate over 40 flight hours).
+BESIDE = {"detect-v2": ("val", "healthy-hours"), "diagnose-v2": ("val",), "maintain-v2": ()}
 
 
 def _tag(agent: str) -> str:
-    """Short agent name for files and the table: ``ppo=path`` -> ``ppo``."""
-    return agent.split("=", 1)[0]
+    """Short agent name for files and the table: ``ppo=path`` -> ``ppo``, ``alarm-at=30`` kept."""
+    name, _, arg = agent.partition("=")
+    return name if "/" in arg else agent.replace("=", "")
+
+
+def data_file(split: str) -> pathlib.Path:
+    """The recorded split (written with the detect suite; Diagnose replays the same episodes)."""
+    return DATA / f"{split}.h5"
 
 
 def _evaluate_args(suite: str, agent: str, split: str, out: pathlib.Path) -> list[str]:
-    return ["evaluate", agent, "--suite", suite, "--split", split, "--num-envs", "16", "--json", str(out)]
+    args = ["evaluate", agent, "--suite", suite, "--split", split, "--num-envs", "40", "--json", str(out)]
+    if not suite.startswith("maintain"):
+        args += ["--episodes", str(data_file(split).relative_to(HERE.parent))]
+    return args
 
 
 def _command(args: list[str]) -> str:
     return "pump-env " + " ".join(shlex.quote(a) for a in args)
 
 
-def _result_line(metrics: dict) -> str:
+def _pct(x: float) -> str:
+    return f"{100 * x:.0f} %" if x == x else "-"
+
+
+def result_line(m: dict, beside: dict) -> str:
     """The table's result cell, in the units people read (%, per flight hour, s, h)."""
-    if "detection_rate" in metrics:
-        delay = metrics["median_detection_delay_s"]
-        return (f"detection {100 * metrics['detection_rate']:.0f} %, "
-                f"{metrics['false_alarms_per_flight_hour']:.1f} false alarms/FH "
-                f"({metrics['false_alarms']} in {metrics['episodes']} episodes), "
-                + (f"median delay {delay:.2f} s" if delay == delay else "no detection"))
-    if "accuracy" in metrics:
-        return (f"accuracy {100 * metrics['accuracy']:.0f} %, macro-F1 {metrics['macro_f1']:.2f}, "
-                f"mean time to diagnosis {metrics['mean_time_to_diagnosis_s']:.1f} s")
-    return (f"{metrics['cost_per_flight_hour']:.3f} cost/FH, "
-            f"{metrics['unscheduled_failures_per_1000_fh']:.2f} failures/1000 FH, "
-            + (f"{metrics['replacements']} replacements, {metrics['mean_useful_life_thrown_away_h']:.0f} h "
-               "of life thrown away each" if metrics["replacements"] else "no replacement"))
+    if "event_detection_rate" in m:
+        hours = beside.get("healthy-hours", {})
+        delay = m["median_detection_delay_s"]
+        return (f"{_pct(m['event_detection_rate'])} of {m['fault_events']} events within 5 s"
+                + (f" (median {delay:.2f} s)" if delay == delay else "")
+                + (f"; {hours['false_alarms_per_flight_hour']:.2f} false alarms/FH over "
+                   f"{hours['healthy_flight_hours']:.0f} healthy FH" if hours else "")
+                + f"; false alarm in {_pct(m['healthy_episodes_with_false_alarm'])} of healthy flights"
+                + (f"; val {_pct(beside['val']['event_detection_rate'])}" if "val" in beside else ""))
+    if "balanced_accuracy" in m:
+        return (f"balanced accuracy {m['balanced_accuracy']:.2f} (within 5 s "
+                f"{m['balanced_accuracy_within_5s']:.2f}), macro-F1 {m['macro_f1']:.2f}"
+                + (f", mean time to diagnosis {m['mean_time_to_diagnosis_s']:.1f} s"
+                   if m["mean_time_to_diagnosis_s"] == m["mean_time_to_diagnosis_s"] else "")
+                + (f"; val {beside['val']['balanced_accuracy']:.2f}" if "val" in beside else ""))
+    return (f"{m['cost_per_flight_hour']:.3f} cost/FH, "
+            f"{m['unscheduled_failures_per_1000_fh']:.2f} failures/1000 FH, "
+            + (f"{m['replacements']} replacements, {m['mean_useful_life_thrown_away_h']:.0f} h "
+               "of life thrown away each" if m["replacements"] else "no replacement"))
 
 
 def train_model(agent: str, retrain: bool = False) -> None:
@@ -92,30 +124,70 @@ def train_model(agent: str, retrain: bool = False) -> None:
         pump_env(TRAINING[name] + ["--out", str(path)])
 
 
+def record_split(split: str) -> None:
+    """Simulate a monitoring split once into :func:`data_file` (kept if already there and current)."""
+    path = data_file(split)
+    if path.exists():
+        import h5py
+
+        with h5py.File(path, "r") as f:
+            if f[split].attrs.get("model_hash") == model_hash() and \
+                    f[split].attrs.get("suite_hash") == get_suite("detect-v2").version_hash():
+                return
+        path.unlink()
+    DATA.mkdir(exist_ok=True)
+    args = ["dataset", "detect-v2", "--split", split, "--out", str(path), "--workers", "2"]
+    print(f"$ {_command(args)}")
+    pump_env(args)
+
+
+def _fresh(out: pathlib.Path, digest: str) -> bool:
+    if not out.exists():
+        return False
+    data = json.loads(out.read_text())
+    return data["suite_hash"] == digest and data.get("model_hash") == model_hash()
+
+
+def score_row(suite: str, agent: str, split: str, table_only: bool) -> dict | None:
+    """The result of one row on one split (run unless fresh); None if missing and table-only."""
+    out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
+    if not _fresh(out, get_suite(suite).version_hash()):
+        if table_only:
+            print(f"no fresh {split} result for {agent} on {suite}: run "
+                  f"{_command(_evaluate_args(suite, agent, split, out.relative_to(HERE.parent)))}")
+            return None
+        if not suite.startswith("maintain"):
+            record_split(split)
+        print(f"$ {_command(_evaluate_args(suite, agent, split, out.relative_to(HERE.parent)))}")
+        pump_env(_evaluate_args(suite, agent, split, out))
+    return json.loads(out.read_text())
+
+
 def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
         table_only: bool = False) -> list[str]:
     """Score every row on ``split`` (training what a row needs first); the table's lines.
-    With ``table_only`` nothing runs and rows without a result are left out."""
+    With ``table_only`` nothing runs and rows without a fresh result are left out."""
     RESULTS.mkdir(exist_ok=True)
-    lines = ["| suite [hash] | agent | result | command |", "|---|---|---|---|"]
+    lines = [f"model {model_hash()}", "", "| suite [hash] | agent | result | command |", "|---|---|---|---|"]
     for suite, agent in ROWS:
         if only and suite not in only:
             continue
-        out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
-        args = _evaluate_args(suite, agent, split, out.relative_to(HERE.parent))
-        digest = get_suite(suite).version_hash()
-        fresh = out.exists() and json.loads(out.read_text())["suite_hash"] == digest
-        if table_only and not fresh:
-            print(f"no {split} result for {agent} on {suite}: run {_command(args)}")
-            continue
-        if "=" in agent and not table_only:
+        if "=" in agent and "/" in agent and not table_only:
             train_model(agent, retrain)
-        if not fresh:
-            print(f"$ {_command(args)}")
-            pump_env(_evaluate_args(suite, agent, split, out))
-        result = json.loads(out.read_text())
-        lines.append(f"| {suite} [{digest}] | {_tag(agent)} | {_result_line(result['metrics'])} | "
-                     f"`{_command(args[:-2])}` |")
+        result = score_row(suite, agent, split, table_only)
+        if result is None:
+            continue
+        beside = {}
+        if split == "test":
+            for other in BESIDE[suite]:
+                got = score_row(suite, agent, other, table_only)
+                if got is not None:
+                    beside[other] = got["metrics"]
+        args = _evaluate_args(suite, agent, split, pathlib.Path("x"))[:-2]
+        if "--json" in args:
+            args = args[:args.index("--json")] + args[args.index("--json") + 2:]
+        lines.append(f"| {suite} [{get_suite(suite).version_hash()}] | {_tag(agent)} | "
+                     f"{result_line(result['metrics'], beside)} | `{_command(args)}` |")
     return lines
 
 
@@ -153,16 +225,18 @@ def _kind(scenario: dict) -> str:
 
 
 def by_kind(split: str) -> list[str]:
-    """Per fault kind and agent: Detect's share of episodes detected (healthy: share with a
-    false alarm) and Diagnose's share declared right; a markdown table's lines."""
-    from pump_env.benchmark.runner import episode_class_of, first_onset
+    """Per fault kind and agent: Detect's share of fault events detected within 5 s
+    (healthy row: share of flights with a false alarm) and Diagnose's share of episodes
+    judged right; a markdown table's lines."""
+    from pump_env.benchmark.metrics import score_alarms
+    from pump_env.benchmark.runner import class_at, episode_class_of, fault_intervals
 
     columns, cells, kinds = [], {}, set()
     for suite in ("detect-v2", "diagnose-v2"):
         scenarios = None
         for s, agent in ROWS:
             out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
-            if s != suite or not out.exists():
+            if s != suite or not _fresh(out, get_suite(suite).version_hash()):
                 continue
             scenarios = scenarios or episode_scenarios(suite, split)
             column = f"{suite.split('-')[0]} {_tag(agent)}"
@@ -171,21 +245,22 @@ def by_kind(split: str) -> list[str]:
                 kind = _kind(sc)
                 kinds.add(kind)
                 if suite == "detect-v2":
-                    alarm = rec["terminated"] and rec["action"] == 1
-                    onset = first_onset(sc)  # NaN in a healthy episode: any alarm is false
-                    hit = alarm and (math.isnan(onset) or rec["t"] >= onset)
+                    o = score_alarms(fault_intervals(sc), rec["alarms"], rec["t"])
+                    hits = [o["false_alarms"] > 0] if kind == "healthy" else \
+                        [True] * o["detected"] + [False] * o["missed"]
                 else:
-                    declared = rec["action"] - 1 if rec["terminated"] else 0
-                    hit = declared == episode_class_of(sc)
-                cells.setdefault((kind, column), []).append(hit)
+                    if rec["terminated"] and rec["solver_ok"]:
+                        hits = [rec["action"] == class_at(sc, rec["t_decision"])]
+                    else:
+                        hits = [rec["solver_ok"] and episode_class_of(sc) == 0]
+                cells.setdefault((kind, column), []).extend(hits)
     if not columns:
         return []
-    lines = ["| fault in the episode (episodes) | " + " | ".join(columns) + " |",
+    lines = ["| fault in the episode (events or episodes) | " + " | ".join(columns) + " |",
              "|---" * (len(columns) + 1) + "|"]
     for kind in sorted(kinds, key=lambda k: (k != "healthy", k)):
         row = [f"{100 * sum(v) / len(v):.0f} %" if (v := cells.get((kind, c))) else "-" for c in columns]
-        count = max(len(cells.get((kind, c), [])) for c in columns)
-        lines.append(f"| {kind} ({count}) | " + " | ".join(row) + " |")
+        lines.append(f"| {kind} | " + " | ".join(row) + " |")
     return lines
 
 
@@ -200,8 +275,8 @@ def main(argv=None) -> None:
     draw_confusion(args.split)
     kinds = by_kind(args.split)
     if kinds:
-        lines += ["", "Per fault kind: Detect, share of episodes alarmed after the onset (healthy row: "
-                  "share with a false alarm); Diagnose, share declared right.", ""] + kinds
+        lines += ["", "Per fault kind: Detect, share of fault events detected within 5 s (healthy row: "
+                  "share of flights with a false alarm); Diagnose, share of episodes judged right.", ""] + kinds
     table = "\n".join(lines) + "\n"
     (RESULTS / f"leaderboard-{args.split}.md").write_text(table)
     readme = HERE.parent / "README.md"

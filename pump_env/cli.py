@@ -147,7 +147,7 @@ def cmd_evaluate(args) -> int:
     if args.json and not pathlib.Path(args.json).parent.exists():
         raise SystemExit(f"pump-env: folder of {args.json} does not exist")
     try:
-        result = evaluate(args.agent, args.suite, args.split, num_envs=args.num_envs)
+        result = evaluate(args.agent, args.suite, args.split, num_envs=args.num_envs, episodes=args.episodes)
     except ValueError as err:
         raise SystemExit(f"pump-env: {err}") from None
     print(f"{args.agent} on {args.suite}/{args.split} (suite {result['suite_hash']}, "
@@ -286,6 +286,9 @@ def build_parser() -> argparse.ArgumentParser:
                                                     "or quick (default: %(default)s)")
     p.add_argument("--num-envs", type=int, default=8, help="sub-envs stepped together (default: %(default)s)")
     p.add_argument("--json", metavar="FILE", help="write the suite hash, metrics and per-episode records")
+    p.add_argument("--episodes", metavar="FILE.h5[::SPLIT]",
+                   help="Detect/Diagnose: replay the split from a dataset file (pump-env dataset) instead of "
+                        "simulating it; the same result, much faster for many agents")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("train", help="train a baseline (features: gradient boosting on window features; "

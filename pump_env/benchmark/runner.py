@@ -103,20 +103,28 @@ def drive(venv, agent, seeds, on_reset, on_step, bar=None) -> None:
             bar.update(len(chunk))
 
 
-def make_vector_env(suite, split, num_envs: int):
-    """The native vector env of ``suite`` on ``split``, at most one sub-env per episode."""
+def make_vector_env(suite, split, num_envs: int, episodes=None):
+    """The native vector env of ``suite`` on ``split``, at most one sub-env per episode;
+    with ``episodes`` (a dataset file of the split, ``PATH::SPLIT``) replayed from it."""
     n = max(1, min(num_envs, split.count))
+    if episodes is not None:
+        return VECTOR_ENVS[suite.env_id](num_envs=n, episodes=episodes)
     return VECTOR_ENVS[suite.env_id](num_envs=n, **split.env_kwargs())
 
 
 def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 8,
-             progress: bool = True) -> dict:
-    """Run ``agent_name`` over every episode of a split; metrics and per-episode records."""
+             progress: bool = True, episodes=None) -> dict:
+    """Run ``agent_name`` over every episode of a split; metrics and per-episode records.
+    ``episodes``: a dataset file of the split (``pump-env dataset``) to replay instead of
+    simulating (Detect and Diagnose: observations do not depend on actions, so the
+    result is the same, bit for bit); it must hold the split's episodes and today's model."""
     suite = get_suite(suite_name)
     split = suite.split(split_name)
     agent = load_agent(agent_name, suite.env_id)
     seeds = list(split.seeds)
-    venv = make_vector_env(suite, split, num_envs)
+    if episodes is not None:
+        episodes = _checked_recording(suite, split, split_name, episodes)
+    venv = make_vector_env(suite, split, num_envs, episodes)
     task = task_of(suite.env_id)
     records: list[dict] = []
 
@@ -147,6 +155,34 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
     return {"agent": agent_name, "suite": suite_name, "split": split_name,
             "suite_hash": suite.version_hash(), "model_hash": model_hash(), "episodes": len(records),
             "metrics": score(task, split, records), "records": _plain(records)}
+
+
+def _checked_recording(suite, split, split_name: str, episodes) -> str:
+    """``PATH::SPLIT`` of a dataset file that holds ``split`` as today's model computes it."""
+    import json
+    import pathlib
+
+    import h5py
+
+    path, _, name = str(episodes).partition("::")
+    name = name or split_name
+    if task_of(suite.env_id) == "maintain":
+        raise ValueError("episodes: Maintain is not replayed (its observations depend on the actions)")
+    if not pathlib.Path(path).is_file():
+        raise ValueError(f"episodes: no dataset file {path!r}")
+    with h5py.File(path, "r") as f:
+        if name not in f:
+            raise ValueError(f"episodes: {path} has no split {name!r}")
+        attrs = f[name].attrs
+        if json.loads(attrs["sampler"]) != json.loads(json.dumps(split.config.asdict())) or \
+                json.loads(attrs["channels"]) != list(split.channels) or \
+                int(attrs.get("episodes_done", 0)) < split.count:
+            raise ValueError(f"episodes: {path}::{name} does not hold the whole {split_name} split of "
+                             f"{suite.name}")
+        if attrs.get("model_hash") != model_hash():
+            raise ValueError(f"episodes: {path} was computed by model {attrs.get('model_hash')}, not "
+                             f"today's {model_hash()}: write it again")
+    return f"{path}::{name}"
 
 
 def score(task: str, split, records: list[dict]) -> dict:

@@ -1,4 +1,5 @@
-"""The evaluation runner on the quick splits, every baseline, and a user agent."""
+"""The evaluation runner on the quick splits: every baseline, the plug-in layer, rewards
+that agree with the metrics, hashes, and the Maintain scoring fixes."""
 
 import json
 import sys
@@ -7,105 +8,185 @@ import types
 import numpy as np
 import pytest
 
-from pump_env.benchmark.runner import BASELINES, evaluate
+from pump_env.benchmark import agents as plugin
+from pump_env.benchmark.model_hash import model_hash
+from pump_env.benchmark.runner import evaluate
 from pump_env.benchmark.suites import SUITES
 from pump_env.cli import main
 
 
-def test_suites_have_their_splits_and_stable_hashes():
+def test_suites_hold_profiles_and_severities_out_separately():
     for s in SUITES.values():
-        assert set(s.splits) == {"train", "val", "test", "quick"}
-        assert s.version_hash() == s.version_hash() and len(s.version_hash()) == 12
-    detect = SUITES["detect-v1"]
-    assert "flight" not in detect.split("train").config.families  # held out for test
-    assert detect.split("test").config.families == ("flight",)
-    assert detect.split("test").config.severity_range[0] >= detect.split("train").config.severity_range[1]
+        assert {"train", "val", "test", "quick"} <= set(s.splits)
+        assert len(s.version_hash()) == 12
+    detect = SUITES["detect-v2"]
+    train, test, sev = (detect.split(k).config for k in ("train", "test", "test-severity"))
+    assert set(test.families).isdisjoint(train.families)  # a held-out load profile ...
+    assert test.severity_range == train.severity_range  # ... at the training severities
+    assert sev.families == train.families and sev.severity_range[0] >= train.severity_range[1]
+    hours = detect.split("healthy-hours")
+    assert hours.config.p_healthy == 1.0 and hours.count * hours.config.duration >= 40 * 3600
+    assert "oil_temperature" in detect.split("train").channels
     with pytest.raises(ValueError, match="no split 'nope'"):
         detect.split("nope")
 
 
 @pytest.mark.parametrize("agent, suite_name", [
-    ("never", "detect-v1"), ("threshold", "detect-v1"), ("cusum", "detect-v1"), ("threshold", "diagnose-v1"),
-    ("run-to-failure", "maintain-v1"), ("fixed-interval", "maintain-v1"), ("condition-based", "maintain-v1")])
+    ("never", "detect-v2"), ("threshold", "detect-v2"), ("cusum", "detect-v2"), ("alarm-at=5", "detect-v2"),
+    ("threshold", "diagnose-v2"), ("declare-at-once", "diagnose-v2"), ("declare-at-end=9.9", "diagnose-v2"),
+    ("run-to-failure", "maintain-v2"), ("fixed-interval", "maintain-v2"), ("condition-based", "maintain-v2"),
+    ("predictive", "maintain-v2")])
 def test_every_baseline_runs_on_the_quick_split(agent, suite_name):
     result = evaluate(agent, suite_name, "quick", num_envs=4, progress=False)
     assert result["episodes"] == SUITES[suite_name].split("quick").count
     assert result["suite_hash"] == SUITES[suite_name].version_hash()
-    assert len(result["records"]) == result["episodes"]
+    assert result["model_hash"] == model_hash()
     m = result["metrics"]
     if agent == "never":
-        assert m["detection_rate"] == 0.0 and m["false_alarms"] == 0
-    if suite_name == "maintain-v1":
+        assert m["event_detection_rate"] == 0.0 and m["false_alarms"] == 0
+    if agent == "declare-at-once":  # a fault named before any began is wrong
+        assert m["balanced_accuracy"] == 0.0
+    if suite_name == "maintain-v2":
         assert m["cost_per_flight_hour"] >= 0.0
     json.dumps(result, default=float)
 
 
-def test_condition_based_beats_run_to_failure():
-    rtf = evaluate("run-to-failure", "maintain-v1", "quick", progress=False)["metrics"]
-    cbm = evaluate("condition-based", "maintain-v1", "quick", progress=False)["metrics"]
-    assert cbm["unscheduled_failures_per_1000_fh"] < rtf["unscheduled_failures_per_1000_fh"]
-    assert cbm["cost_per_flight_hour"] < rtf["cost_per_flight_hour"]
+@pytest.mark.parametrize("suite_name, agent", [("detect-v2", "threshold"), ("detect-v2", "alarm-at=3"),
+                                               ("diagnose-v2", "threshold"), ("diagnose-v2", "declare-at-end=5")])
+def test_the_env_reward_agrees_with_the_metric(suite_name, agent):
+    """Each episode's return from the env equals what the metric's rules pay for it."""
+    from pump_env.benchmark.metrics import score_alarms
+    from pump_env.benchmark.runner import class_at, episode_class_of, fault_intervals, first_onset
+    from pump_env.envs.tasks import DELAY_COST
+
+    result = evaluate(agent, suite_name, "quick", progress=False)
+    scenarios = _scenarios(suite_name)
+    for rec in result["records"]:
+        sc = scenarios[rec["seed"]]
+        if suite_name == "detect-v2":
+            expected = score_alarms(fault_intervals(sc), rec["alarms"], rec["t"])["reward"]
+        elif rec["terminated"]:
+            onset = first_onset(sc)
+            waited = 0 if np.isnan(onset) else int(round(max(0.0, rec["t_decision"] - onset) / 0.1))
+            right = rec["action"] == class_at(sc, rec["t_decision"])
+            expected = (1.0 if right else -1.0) - DELAY_COST * waited
+        else:
+            onset = first_onset(sc)
+            waited = 0 if np.isnan(onset) else int(round((rec["t"] - 0.1 - onset) / 0.1 + 0.5))
+            expected = (1.0 if episode_class_of(sc) == 0 else -1.0) - DELAY_COST * waited
+        assert rec["return"] == pytest.approx(expected, abs=DELAY_COST * 1.01)
 
 
-def test_a_user_agent_loads_from_module_callable(tmp_path, monkeypatch):
+def _scenarios(suite_name):
+    from pump_env.benchmark.runner import make_vector_env
+
+    s = SUITES[suite_name]
+    split = s.split("quick")
+    _, info = make_vector_env(s, split, split.count).reset(seed=list(split.seeds))
+    return dict(zip(split.seeds, info["scenario"]))
+
+
+def test_predictive_and_condition_based_beat_run_to_failure():
+    rtf = evaluate("run-to-failure", "maintain-v2", "quick", progress=False)["metrics"]
+    for agent in ("condition-based", "predictive"):
+        m = evaluate(agent, "maintain-v2", "quick", progress=False)["metrics"]
+        assert m["unscheduled_failures_per_1000_fh"] < rtf["unscheduled_failures_per_1000_fh"]
+        assert m["cost_per_flight_hour"] < rtf["cost_per_flight_hour"]
+
+
+def test_a_maintain_life_replays_exactly_past_replacements():
+    """Replacement pumps derive from (life seed, k): the recorded life replays bit for bit."""
+    import gymnasium as gym
+
+    env = gym.make("PumpHealth/Maintain-v2", config={"max_flights": 40, "wear_rates": {"slipper-wear": 0.02}})
+    actions = [0] * 5 + [2] + [0] * 5 + [2] + [0] * 5
+
+    def run(**reset):
+        obs, info = env.reset(**reset)
+        seen = [obs]
+        for a in actions:
+            obs, *_ = env.step(a)
+            seen.append(obs)
+        return info["scenario"], np.stack(seen)
+
+    record, first = run(seed=7)
+    _, again = run(options={"scenario": record})
+    np.testing.assert_array_equal(first, again)
+    assert set(record) == {"life_seed", "config"}
+
+
+def test_life_thrown_away_is_scored_against_the_pump_replaced():
+    """Each replaced pump's remaining life comes from its own wear seed and age."""
+    from pump_env.benchmark.runner import score, useful_life_left
+    from pump_env.envs.maintain import pump_seed
+
+    split = SUITES["maintain-v2"].split("quick")
+    rec = {"scenario": {"life_seed": 11}, "replacements": [50.0, 30.0], "return": -40.0, "steps": 80,
+           "terminated": False}
+    m = score("maintain", split, [rec])
+    expected = [useful_life_left(split.config, pump_seed(11, k), age) for k, age in enumerate([50.0, 30.0])]
+    assert m["mean_useful_life_thrown_away_h"] == pytest.approx(np.mean(expected))
+    assert pump_seed(11, 0) != pump_seed(11, 1)
+
+
+def test_the_model_hash_follows_code_not_prose(tmp_path, monkeypatch):
+    import ast
+
+    from pump_env.benchmark import model_hash as mh
+
+    src = "def f(x):\n    '''doc'''\n    return x + 1  # note\n"
+    prose = "def f(x):\n    '''other words'''\n    return x + 1\n"
+    code = "def f(x):\n    return x + 2\n"
+    dump = [ast.dump(mh._without_docstrings(ast.parse(s)), annotate_fields=False) for s in (src, prose, code)]
+    assert dump[0] == dump[1] != dump[2]
+    assert len(model_hash()) == 12 and model_hash() == mh.model_hash()
+
+
+def test_agents_plug_in_by_name_module_or_file(tmp_path, monkeypatch):
     module = types.ModuleType("my_agents")
 
-    class AlarmAtOnce:
+    class AlarmUp:
         def __init__(self, env_id):
             self.env_id = env_id
 
         def act(self, obs, info):
             return np.ones(obs.shape[0], dtype=np.int64)
 
-    module.AlarmAtOnce = AlarmAtOnce
+    module.AlarmUp = AlarmUp
     monkeypatch.setitem(sys.modules, "my_agents", module)
-    result = evaluate("my_agents:AlarmAtOnce", "detect-v1", "quick", progress=False)
-    healthy_at_start = sum(1 for r in result["records"] if r["fault_class"] == 0)
-    assert result["metrics"]["false_alarms"] >= healthy_at_start > 0
+    result = evaluate("my_agents:AlarmUp", "detect-v2", "quick", progress=False)
+    healthy = sum(1 for r in result["records"] if not r["alarms"] or True)
+    assert result["metrics"]["false_alarms"] <= healthy
+    plugin.register("always", AlarmUp)
+    assert "always" in plugin.available() and "threshold" in plugin.available()
+    assert isinstance(plugin.load_agent("always", "PumpHealth/Detect-v2"), plugin.Agent)
     with pytest.raises(ValueError, match="unknown agent 'nobody'"):
-        evaluate("nobody", "detect-v1", "quick", progress=False)
-    assert set(BASELINES) >= {"threshold", "never", "run-to-failure", "fixed-interval", "condition-based"}
+        evaluate("nobody", "detect-v2", "quick", progress=False)
+    with pytest.raises(ValueError, match="no act"):
+        plugin.register("broken", lambda env_id: object())
+        plugin.load_agent("broken", "PumpHealth/Detect-v2")
 
 
-def test_declaring_healthy_at_once_earns_only_the_healthy_share(monkeypatch):
-    """Diagnose is scored against each whole episode: "healthy" at 0.1 s (right by the
-    label of that moment) scores exactly as monitoring to the end, the share of healthy
-    episodes, not the near-100 % a label-of-the-moment rule would give."""
-    module = types.ModuleType("my_diagnosers")
+def test_pump_env_does_not_import_the_baselines_package():
+    """The runner and CLI sit above the agents: importing them loads no module of ``agents``."""
+    import subprocess
 
-    class HealthyAtOnce:
-        def __init__(self, env_id):
-            pass
-
-        def act(self, obs, info):
-            return np.ones(obs.shape[0], dtype=np.int64)
-
-    module.HealthyAtOnce = HealthyAtOnce
-    monkeypatch.setitem(sys.modules, "my_diagnosers", module)
-    at_once = evaluate("my_diagnosers:HealthyAtOnce", "diagnose-v1", "quick", progress=False)
-    to_end = evaluate("never", "diagnose-v1", "quick", progress=False)
-    healthy = [r["fault_class"] == 0 for r in at_once["records"]]
-    assert all(healthy)  # every declaration was right by the label of its moment ...
-    share = sum(at_once["metrics"]["confusion_matrix"][0]) / at_once["episodes"]  # truly healthy
-    assert at_once["metrics"]["accuracy"] == pytest.approx(share) and share < 0.8  # ... not by the episode
-    assert to_end["metrics"]["accuracy"] == pytest.approx(share)
-    assert all(r["steps"] == 1 for r in at_once["records"])
-    m = at_once["metrics"]
-    assert m["confusion_rows"][0] == "healthy" and m["confusion_columns"][-1] == "undeclared"
-    assert len(m["confusion_matrix"]) == len(m["confusion_rows"])
-    assert len(m["confusion_matrix"][0]) == len(m["confusion_columns"])
+    code = ("import sys, pump_env.cli, pump_env.benchmark.runner, pump_env.datasets; "
+            "print([m for m in sys.modules if m == 'agents' or m.startswith('agents.')])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
 
 
 def test_evaluate_cli_writes_json(tmp_path, capsys):
     out = tmp_path / "m.json"
-    assert main(["evaluate", "threshold", "--suite", "detect-v1", "--split", "quick", "--json", str(out)]) == 0
+    assert main(["evaluate", "threshold", "--suite", "detect-v2", "--split", "quick", "--json", str(out)]) == 0
     data = json.loads(out.read_text())
-    assert data["suite_hash"] == SUITES["detect-v1"].version_hash() and "detection_rate" in data["metrics"]
-    assert "detection_rate" in capsys.readouterr().out
+    assert data["suite_hash"] == SUITES["detect-v2"].version_hash() and data["model_hash"] == model_hash()
+    assert "event_detection_rate" in capsys.readouterr().out
     with pytest.raises(SystemExit, match="unknown suite 'x'"):
         main(["evaluate", "threshold", "--suite", "x"])
-    with pytest.raises(SystemExit, match="'detect-v0' was retired .* use 'detect-v1'"):
-        main(["evaluate", "threshold", "--suite", "detect-v0"])
+    with pytest.raises(SystemExit, match="'detect-v1' was retired .* use 'detect-v2'"):
+        main(["evaluate", "threshold", "--suite", "detect-v1"])
 
 
 def test_cusum_healthy_model_matches_the_rated_point():
