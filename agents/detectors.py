@@ -89,50 +89,67 @@ class NeverAlarm:
 
 
 class CusumDetector:
-    """Model-based detection: CUSUM on the residual between the measured case drain and a
-    healthy model of the pump at the measured outlet pressure (the paper's argument for
-    physics models in monitoring).
+    """Model-based detection: CUSUM on the residual between the measured case drain (and
+    case pressure) and a healthy model of the pump (the paper's argument for physics
+    models in monitoring).
 
-    The healthy model is the simulator's steady state of a new pump over loading-valve
-    openings 0..1 (computed once), interpolated at each window's mean outlet pressure;
-    the residuals of case drain flow and case pressure, relative to their nominal values
-    and divided by ``sigma``, feed one-sided CUSUMs g <- max(0, g + r - ``drift``) over the
-    quasi-steady windows (outlet pressure peak-to-peak under ``steady_ptp``, scaled, and
-    inside the model's pressure range); the alarm goes up when either passes ``threshold``. Implausible readings (frozen, zero)
-    alarm at once, as in :class:`ThresholdDetector`. Detect-v2 only. This is an oracle
-    row: its healthy model is the simulator itself at 60 degC, not one identified from data.
+    Two healthy models: ``cusum`` alone is an *oracle* row — the simulator's own steady
+    state of a new pump at 60 degC over loading-valve openings 0..1, interpolated at each
+    window's mean outlet pressure; ``cusum=MODEL.skops`` uses the healthy map identified
+    from the healthy windows of the training split (:func:`agents.features.fit_healthy_map`,
+    over outlet pressure, speed and oil temperature), stored in a features model file. The
+    residuals, relative to nominal and divided by ``sigma``, feed one-sided CUSUMs
+    g <- max(0, g + r - ``drift``) over quasi-steady windows (outlet pressure peak-to-peak
+    under ``steady_ptp``, scaled; the oracle also needs the pressure inside its map's
+    range); the alarm is up while either exceeds ``threshold``. Implausible readings
+    (frozen, zero) raise it at once, as in :class:`ThresholdDetector`. Detect only.
     """
 
     _map = None
 
-    def __init__(self, env_id: str, sigma: float = 0.05, drift: float = 1.5, threshold: float = 10.0,
-                 steady_ptp: float = 0.03):
+    def __init__(self, env_id: str, arg: str | None = None, sigma: float = 0.05, drift: float = 1.5,
+                 threshold: float = 10.0, steady_ptp: float = 0.03):
         if task_of(env_id) != "detect":
-            raise ValueError("the CUSUM detector is a Detect-v2 baseline")
+            raise ValueError("the CUSUM detector is a Detect baseline")
         self.sigma, self.drift, self.threshold = sigma, drift, threshold
         self.steady_ptp = steady_ptp
         self._g = None
-        if CusumDetector._map is None:
+        self.coef = None
+        if arg is not None:
+            from .features import load_model
+
+            self.coef = np.asarray(load_model(arg)["coef"])
+        elif CusumDetector._map is None:
             CusumDetector._map = _healthy_map()
         self.sensor_check = ThresholdDetector(env_id)
 
-    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+    def _residuals(self, mean: np.ndarray):
+        """Scaled (N, 2) residuals of case drain and case pressure, and where the model holds."""
         from pump_env.sensors import CHANNELS
 
-        n = obs.shape[0]
-        if self._g is None or self._g.shape[0] != n:
-            self._g = np.zeros((n, 2))
-        self._g[np.asarray(info["t"]) <= 0.15] = 0.0
-        mean = obs.mean(axis=1)
+        if self.coef is not None:
+            from .features import SPEED as SPD, TEMP, map_basis
+
+            expected = map_basis(mean[:, P_OUT], mean[:, SPD], mean[:, TEMP]) @ self.coef
+            return mean[:, [Q_CASE, P_CASE]] - expected, np.ones(mean.shape[0], dtype=bool)
         p_meas = mean[:, P_OUT] * CHANNELS["p_out"].nominal
         p_grid, q_grid, pc_grid = self._map
         order = np.argsort(p_grid)
         q_model = np.interp(p_meas, p_grid[order], q_grid[order]) / CHANNELS["q_case"].nominal
         pc_model = np.interp(p_meas, p_grid[order], pc_grid[order]) / CHANNELS["p_case"].nominal
-        r = np.stack([mean[:, Q_CASE] - q_model, mean[:, P_CASE] - pc_model], axis=1) / self.sigma
-        # the model is static: only quasi-steady windows inside its pressure range count
-        steady = ((np.ptp(obs[:, :, P_OUT], axis=1) < self.steady_ptp)
-                  & (p_meas > p_grid.min() - 2e5) & (p_meas < p_grid.max() + 2e5))
+        inside = (p_meas > p_grid.min() - 2e5) & (p_meas < p_grid.max() + 2e5)
+        return np.stack([mean[:, Q_CASE] - q_model, mean[:, P_CASE] - pc_model], axis=1), inside
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        n = obs.shape[0]
+        if self._g is None or self._g.shape[0] != n:
+            self._g = np.zeros((n, 2))
+        self._g[np.asarray(info["t"]) <= 0.15] = 0.0
+        mean = obs.mean(axis=1)
+        resid, inside = self._residuals(mean)
+        r = resid / self.sigma
+        # the model is static: only quasi-steady windows count
+        steady = (np.ptp(obs[:, :, P_OUT], axis=1) < self.steady_ptp) & inside
         self._g = np.where(steady[:, None], np.maximum(0.0, self._g + r - self.drift), self._g)
         implausible = self.sensor_check.classify(obs) == SENSOR
         return ((self._g > self.threshold).any(axis=1) | implausible).astype(np.int64)

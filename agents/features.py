@@ -17,8 +17,10 @@ case-pressure and case-drain peak-to-peak; the outlet-pressure spectrum in three
 (10-40, 50-190, 200-500 Hz, log energy); the outlet-pressure change across the window;
 the case-drain and case-pressure residuals against the healthy map; then, per episode,
 1 s and 10 s exponential moving averages of the residuals, of the outlet peak-to-peak and
-of the outlet and speed offsets, running maxima of the outlet peak-to-peak and offset,
-and running minima of the log standard deviations.
+of the outlet and speed offsets, leaky maxima (decaying with a 10 s time constant) of the
+outlet peak-to-peak and offset, and leaky minima of the log standard deviations. Every
+accumulator forgets with a time constant, so the features of an hour-long flight are
+distributed as those of the one-minute training episodes.
 
 Model file (``.skops``, written with skops, read back with only the types listed in
 :data:`TRUSTED` allowed, so a crafted file cannot run code): a dict of the two
@@ -34,6 +36,7 @@ from pump_env.envs import task_of
 
 P_OUT, P_CASE, Q_CASE, SPEED, TEMP = range(5)
 ALPHAS = (0.1, 0.01)  # EMA weights per 0.1 s step: time constants 1 s and 10 s
+LEAK = 0.01  # leaky extremes relax toward the current value with a 10 s time constant
 #: The only types a features model file may hold (checked by skops before anything loads).
 TRUSTED = [
     "sklearn.ensemble._hist_gradient_boosting.gradient_boosting.HistGradientBoostingClassifier",
@@ -75,8 +78,8 @@ class FeatureState:
     def __init__(self, coef: np.ndarray):
         self.coef = coef
         self.ema = None
-        self.run_max = None
-        self.run_min = None
+        self.high = None  # leaky maxima
+        self.low = None  # leaky minima
 
     def update(self, obs: np.ndarray, first: np.ndarray) -> np.ndarray:
         """Features (N, 35) of this step's windows; ``first`` marks sub-envs whose episode
@@ -87,13 +90,13 @@ class FeatureState:
         lows = w[:, 5:9]
         if self.ema is None or self.ema.shape[1] != obs.shape[0]:
             self.ema = np.repeat(tracked[None], len(ALPHAS), 0)
-            self.run_max, self.run_min = extreme.copy(), lows.copy()
-        f = np.asarray(first, dtype=bool)
+            self.high, self.low = extreme.copy(), lows.copy()
+        f = np.asarray(first, dtype=bool)[:, None]
         for j, a in enumerate(ALPHAS):
-            self.ema[j] = np.where(f[:, None], tracked, (1 - a) * self.ema[j] + a * tracked)
-        self.run_max = np.where(f[:, None], extreme, np.maximum(self.run_max, extreme))
-        self.run_min = np.where(f[:, None], lows, np.minimum(self.run_min, lows))
-        return np.concatenate([w, self.ema[0], self.ema[1], self.run_max, self.run_min], axis=1)
+            self.ema[j] = np.where(f, tracked, (1 - a) * self.ema[j] + a * tracked)
+        self.high = np.where(f, extreme, np.maximum(extreme, (1 - LEAK) * self.high + LEAK * extreme))
+        self.low = np.where(f, lows, np.minimum(lows, (1 - LEAK) * self.low + LEAK * lows))
+        return np.concatenate([w, self.ema[0], self.ema[1], self.high, self.low], axis=1)
 
 
 def present_class(severity: np.ndarray) -> np.ndarray:
@@ -186,21 +189,26 @@ def load_model(path) -> dict:
 
 
 class FeatureAgent:
-    """``features=MODEL.skops`` on Detect or Diagnose. Detect: the alarm is up while the
+    """``features=MODEL.skops`` on Detect or Diagnose. Detect: the alarm goes up once the
     probability of a fault now has been at least ``confidence`` for ``persistence``
-    windows. Diagnose: declares the class present so far once its probability has been at
-    least ``confidence`` for ``persistence`` windows in a row."""
+    windows in a row, and comes down only after ``persistence`` windows below ``release``
+    (hysteresis: one alarm per episode of evidence, not one per flicker). Diagnose:
+    declares the class present so far once its probability has been at least
+    ``confidence`` for ``persistence`` windows in a row."""
 
-    def __init__(self, env_id: str, path: str, confidence: float = 0.9, persistence: int = 3):
+    def __init__(self, env_id: str, path: str, confidence: float = 0.9, persistence: int = 3,
+                 release: float = 0.5):
         self.task = task_of(env_id)
         if self.task == "maintain":
             raise ValueError("the features agent is a Detect and Diagnose baseline")
         model = load_model(path)
         self.clf = model[self.task]
         self.state = FeatureState(np.asarray(model["coef"]))
-        self.confidence, self.persistence = confidence, persistence
+        self.confidence, self.persistence, self.release = confidence, persistence, release
         self._run = None
         self._last = None
+        self._up = None
+        self._quiet = None
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         if obs.shape[2] < 5:
@@ -217,9 +225,15 @@ class FeatureAgent:
         self._run = np.where(same, self._run + 1, np.where(sure, 1, 0))
         self._last = cls
         verdict = np.where(self._run >= self.persistence, cls, 0)
-        if self.task == "detect":
-            return (verdict > 0).astype(np.int64)
-        return verdict.astype(np.int64)
+        if self.task == "diagnose":
+            return verdict.astype(np.int64)
+        if self._up is None or self._up.size != n:
+            self._up, self._quiet = np.zeros(n, dtype=bool), np.zeros(n, dtype=np.int64)
+        p_fault = 1.0 - p[:, list(self.clf.classes_).index(0)]
+        self._quiet = np.where(p_fault < self.release, self._quiet + 1, 0)
+        self._up = np.where(first, False, self._up)
+        self._up = (self._up | (verdict > 0)) & (self._quiet < self.persistence)
+        return self._up.astype(np.int64)
 
 
 def train_command(args) -> str:

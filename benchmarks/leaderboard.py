@@ -51,6 +51,7 @@ TRAINING = {
 #: (suite, agent) rows of the leaderboard, in order; blind rows first in each suite.
 ROWS = [
     ("detect-v2", "never"), ("detect-v2", "alarm-at=30"), ("detect-v2", "threshold"), ("detect-v2", "cusum"),
+    ("detect-v2", "cusum=benchmarks/models/features-v2.skops"),
     ("detect-v2", "features=benchmarks/models/features-v2.skops"),
     ("detect-v2", "ppo=benchmarks/models/ppo-detect-v2.zip"),
     ("diagnose-v2", "never"), ("diagnose-v2", "declare-at-once"), ("diagnose-v2", "declare-at-end"),
@@ -65,8 +66,15 @@ ROWS = [
 BESIDE = {"detect-v2": ("val", "healthy-hours"), "diagnose-v2": ("val",), "maintain-v2": ()}
 
 
+#: Tags of rows whose agent name alone would be ambiguous.
+TAGS = {"cusum": "cusum-oracle", "cusum=benchmarks/models/features-v2.skops": "cusum-identified"}
+
+
 def _tag(agent: str) -> str:
-    """Short agent name for files and the table: ``ppo=path`` -> ``ppo``, ``alarm-at=30`` kept."""
+    """Short agent name for files and the table: ``ppo=path`` -> ``ppo``, ``alarm-at=30`` ->
+    ``alarm-at30``, the two CUSUM rows by their healthy model (:data:`TAGS`)."""
+    if agent in TAGS:
+        return TAGS[agent]
     name, _, arg = agent.partition("=")
     return name if "/" in arg else agent.replace("=", "")
 

@@ -29,6 +29,8 @@ FAMILIES = {"basic": ("constant", "steps", "ramp"),
             "flight": ("flight",),
             "utility": ("utility",)}
 CYCLES = tuple(c for cs in FAMILIES.values() for c in cs)
+#: The families that are whole missions (an engine start, a warm-up, then flight).
+MISSIONS = ("flight", "utility")
 
 #: Flight phases: (mean duration [s], base opening, pulse rate [1/s], pulse size range).
 PHASES = {

@@ -31,6 +31,7 @@ from tqdm import tqdm
 from .benchmark.agents import load_agent
 from .benchmark.runner import drive, make_vector_env
 from .benchmark.suites import suite as get_suite
+from .envs import task_of
 
 NAMESPACE = "pump-env"
 #: Behaviour policy by default: monitor only (Detect/Diagnose) or never maintain.
@@ -101,8 +102,8 @@ def _env_spec(env_id: str, split):
     """The registered spec with the split's sampler (or maintenance config) as plain JSON."""
     import gymnasium as gym
 
-    (key, config), = split.env_kwargs().items()
-    return dataclasses.replace(gym.spec(env_id), kwargs={key: json.loads(json.dumps(dataclasses.asdict(config)))})
+    kwargs = {k: dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v for k, v in split.env_kwargs().items()}
+    return dataclasses.replace(gym.spec(env_id), kwargs=json.loads(json.dumps(kwargs)))
 
 
 def record_minari(suite_name: str, split_name: str, root, agent_name: str | None = None,

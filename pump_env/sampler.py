@@ -10,8 +10,9 @@ kind (weights ``fault_weights``):
   ``jam_median_duration`` [s]), severities uniform in ``severity_range`` (at least one
   episode is forced inside the episode); each episode, with probability
   ``jam_transient_share``, is moved to start 0.05 .. 0.3 s before a load transient of the
-  episode (:func:`pump_env.loads.transients`) and lasts past it, since a jam shows when
-  the load moves while the spool cannot (where it does not collide with another episode);
+  episode (:func:`pump_env.loads.transients`; one not taken by another jam episode,
+  picked at random) and lasts past it, since a jam shows when the load moves while the
+  spool cannot (an episode without a free transient stays where it was drawn);
 * progressive kinds (``erosion``, ``slipper-wear``, ``piston-wear``, ``cradle-friction``):
   a severity uniform in ``severity_range``, present from an onset uniform in the first
   ``onset_fraction`` of the episode (0 onset = already worn when the flight starts);
@@ -21,7 +22,8 @@ kind (weights ``fault_weights``):
 
 Every draw also has an oil temperature (its own random stream, so the load and fault of a
 seed do not depend on it): for the ``basic`` and ``paper`` families a constant uniform in
-``temperature_range`` [°C]; for ``flight`` a warm-up from cold soak, the oil starting at a
+``temperature_range`` [°C]; for the missions (``flight``, ``utility``) a warm-up from
+cold soak, the oil starting at a
 temperature uniform in ``cold_soak_range`` and approaching an operating temperature
 uniform in ``temperature_range`` exponentially, with a time constant uniform in
 ``warmup_time_range`` [s], the episode starting a time uniform in ``flight_time_range`` [s]
@@ -116,14 +118,14 @@ class SamplerConfig:
         for j, (start, length, sev) in enumerate(eps):
             move = rng.random() < self.jam_transient_share
             lead = float(rng.uniform(0.05, 0.3))
-            pick = int(rng.integers(transients.size)) if transients.size else -1
-            if not move or pick < 0 or transients[pick] - lead < 0.0:
-                continue
-            a = float(transients[pick] - lead)
             d = max(length, lead + 0.1)
+            a = transients - lead  # candidate starts: one per transient, kept if free
             others = [(b, b + e) for k, (b, e, _) in enumerate(eps) if k != j]
-            if all(a + d <= b or a >= e for b, e in others):
-                eps[j] = (a, d, sev)
+            free = (a >= 0.0) & (a < self.duration)
+            for b, e in others:
+                free &= (a + d <= b) | (a >= e)
+            if move and free.any():
+                eps[j] = (float(a[free][rng.integers(free.sum())]), d, sev)
         return sorted(eps)
 
     def _fault(self, rng: np.random.Generator, transients: np.ndarray) -> list[dict]:
@@ -151,7 +153,7 @@ class SamplerConfig:
         """The oil temperature signal [°C] of ``seed`` (see the module docstring)."""
         rng = np.random.default_rng([int(seed), 0x7E4D])
         t_op = float(rng.uniform(*self.temperature_range))
-        if family != "flight":
+        if family not in loads.MISSIONS:
             return {"kind": "constant", "value": round(t_op, 3)}
         t_cold = float(rng.uniform(*self.cold_soak_range))
         tau = float(rng.uniform(*self.warmup_time_range))

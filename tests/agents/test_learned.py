@@ -8,14 +8,14 @@ from pump_env.cli import main
 
 def test_train_checkpoint_and_evaluate(tmp_path, capsys):
     ckpt = tmp_path / "cnn.pt"
-    assert main(["train", "cnn", "--suite", "diagnose-v1", "--split", "quick", "--limit", "4",
+    assert main(["train", "cnn", "--suite", "diagnose-v2", "--split", "quick", "--limit", "4",
                  "--epochs", "3", "--out", str(ckpt)]) == 0
     data = torch.load(ckpt, weights_only=True)
-    assert data["config"] == {"channels": 4, "window": 100, "n_classes": 7, "width": 32}
-    assert data["suite"] == "diagnose-v1" and len(data["suite_hash"]) == 12
+    assert data["config"] == {"channels": 5, "window": 100, "n_classes": 6, "width": 32}
+    assert data["suite"] == "diagnose-v2" and len(data["suite_hash"]) == 12
     assert data["class_names"][0] == "healthy"
-    result = evaluate(f"cnn={ckpt}", "diagnose-v1", "quick", progress=False)
-    assert result["episodes"] == 16 and 0.0 <= result["metrics"]["accuracy"] <= 1.0
+    result = evaluate(f"cnn={ckpt}", "diagnose-v2", "quick", progress=False)
+    assert result["episodes"] == 16 and 0.0 <= result["metrics"]["balanced_accuracy"] <= 1.0
     assert "pump-env evaluate cnn=" in capsys.readouterr().out
 
 
@@ -23,7 +23,7 @@ def test_training_is_seeded(tmp_path):
     from agents.classifiers import train_cnn
     from pump_env.datasets import WindowDataset, write_dataset
 
-    path = write_dataset("diagnose-v1", "quick", tmp_path / "d.h5", limit=2, progress=False)
+    path = write_dataset("diagnose-v2", "quick", tmp_path / "d.h5", limit=2, progress=False)
     data = WindowDataset(path, "quick")
     a = train_cnn(data, epochs=1, seed=3, progress=False)["state_dict"]
     b = train_cnn(data, epochs=1, seed=3, progress=False)["state_dict"]
@@ -32,11 +32,11 @@ def test_training_is_seeded(tmp_path):
 
 def test_ppo_trains_saves_and_scores(tmp_path, capsys):
     model = tmp_path / "ppo.zip"
-    assert main(["train", "ppo", "--suite", "detect-v1", "--split", "quick", "--timesteps", "512",
+    assert main(["train", "ppo", "--suite", "detect-v2", "--split", "quick", "--timesteps", "512",
                  "--out", str(model)]) == 0
     assert model.exists() and "pump-env evaluate ppo=" in capsys.readouterr().out
-    result = evaluate(f"ppo={model}", "detect-v1", "quick", progress=False)
-    assert result["episodes"] == 16 and 0.0 <= result["metrics"]["detection_rate"] <= 1.0
+    result = evaluate(f"ppo={model}", "detect-v2", "quick", progress=False)
+    assert result["episodes"] == 16 and 0.0 <= result["metrics"]["event_detection_rate"] <= 1.0
 
 
 class _Payload:
@@ -71,11 +71,11 @@ def test_ppo_models_load_without_running_code_from_the_file(tmp_path):
     from agents.rl import PpoAgent, train_ppo
     from pump_env.benchmark.suites import suite
 
-    split = suite("detect-v1").split("quick")
+    split = suite("detect-v2").split("quick")
     model = tmp_path / "ppo.zip"
-    train_ppo("PumpHealth/Detect-v1", split.env_kwargs(), 256, num_envs=2, out=model, progress=False)
-    agent = PpoAgent(str(model), "PumpHealth/Detect-v1")
-    obs = np.random.default_rng(0).normal(size=(5, 100, 4)).astype(np.float32)
+    train_ppo("PumpHealth/Detect-v2", split.env_kwargs(), 256, num_envs=2, out=model, progress=False)
+    agent = PpoAgent("PumpHealth/Detect-v2", str(model))
+    obs = np.random.default_rng(0).normal(size=(5, 100, 5)).astype(np.float32)
     expected, _ = PPO.load(model, device="cpu").predict(obs, deterministic=True)
     assert np.array_equal(agent.act(obs, {}), expected)  # the same policy, rebuilt from weights
 
@@ -86,16 +86,16 @@ def test_ppo_models_load_without_running_code_from_the_file(tmp_path):
     data.update(lr_schedule=payload, observation_space=payload, policy_class=payload)
     evil = tmp_path / "evil.zip"
     _rewrite_zip(model, evil, {"data": json.dumps(data)})
-    PpoAgent(str(evil), "PumpHealth/Detect-v1")
+    PpoAgent("PumpHealth/Detect-v2", str(evil))
     assert not marker.exists()
 
     buf = io.BytesIO()
     pickle.dump({"weights": _Payload(marker)}, buf)
     _rewrite_zip(model, tmp_path / "evil2.zip", {"policy.pth": buf.getvalue()})
     with pytest.raises(ValueError, match="more than tensors"):
-        PpoAgent(str(tmp_path / "evil2.zip"), "PumpHealth/Detect-v1")
+        PpoAgent("PumpHealth/Detect-v2", str(tmp_path / "evil2.zip"))
     assert not marker.exists()
-    with pytest.raises(ValueError, match="does not fit the MlpPolicy of PumpHealth/Diagnose-v1"):
-        PpoAgent(str(model), "PumpHealth/Diagnose-v1")
+    with pytest.raises(ValueError, match="does not fit the MlpPolicy of PumpHealth/Diagnose-v2"):
+        PpoAgent("PumpHealth/Diagnose-v2", str(model))
     with pytest.raises(ValueError, match="no such file"):
-        PpoAgent(str(tmp_path / "none.zip"), "PumpHealth/Detect-v1")
+        PpoAgent("PumpHealth/Detect-v2", str(tmp_path / "none.zip"))

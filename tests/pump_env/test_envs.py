@@ -12,13 +12,13 @@ from gymnasium.vector import AutoresetMode
 import pump_env  # noqa: F401  (registers the ids)
 from pump_env.sampler import SamplerConfig
 
-IDS = ["PumpHealth/Detect-v1", "PumpHealth/Diagnose-v1", "PumpHealth/Maintain-v1"]
+IDS = ["PumpHealth/Detect-v2", "PumpHealth/Diagnose-v2", "PumpHealth/Maintain-v2"]
 SHORT = {"duration": 3.0}  # short episodes keep the suite fast
 LABEL_KEYS = {"fault_class", "fault_active", "severity", "onset_time", "t", "cost", "solver_ok", "clipped"}
 
 
 def _kwargs(env_id):
-    if env_id.endswith("Maintain-v1"):  # fast wear so that failures happen within a few flights
+    if env_id.endswith("Maintain-v2"):  # fast wear so that failures happen within a few flights
         return {"config": {"max_flights": 12, "wear_rates": {"slipper-wear": 0.05, "piston-wear": 0.03}}}
     return {"sampler": SamplerConfig(**SHORT)}
 
@@ -62,7 +62,7 @@ def test_seeded_rollout_is_reproducible_and_labels_are_stable(env_id):
 
 
 def test_replay_a_scenario_exactly():
-    env = _env("PumpHealth/Detect-v1")
+    env = _env("PumpHealth/Detect-v2")
     _, info = env.reset(seed=5)
     first = [env.step(0)[0] for _ in range(10)]
     env.reset(seed=99)
@@ -111,7 +111,7 @@ def test_sync_async_and_native_agree(env_id):
         venv = gym.make_vec(env_id, num_envs=2, vectorization_mode=mode, **kw, **extra)
         obs, _ = venv.reset(seed=3)
         trace = [obs]
-        for _ in range(35 if not env_id.endswith("Maintain-v1") else 8):
+        for _ in range(35 if not env_id.endswith("Maintain-v2") else 8):
             trace.append(venv.step(np.zeros(2, dtype=int))[0])
         venv.close()
         runs.append(np.stack(trace))
@@ -120,12 +120,12 @@ def test_sync_async_and_native_agree(env_id):
 
 @pytest.mark.parametrize("mode", list(AutoresetMode))
 def test_every_autoreset_mode(mode):
-    from pump_env.vector import DetectVectorEnv
+    from pump_env.vector import DiagnoseVectorEnv
 
-    venv = DetectVectorEnv(num_envs=2, sampler=SamplerConfig(duration=1.0), autoreset_mode=mode)
+    venv = DiagnoseVectorEnv(num_envs=2, sampler=SamplerConfig(duration=1.0), autoreset_mode=mode)
     assert venv.metadata["autoreset_mode"] == mode
     venv.reset(seed=0)
-    actions = np.array([1, 0])  # sub-env 0 alarms at once and ends
+    actions = np.array([1, 0])  # sub-env 0 declares at once and ends
     obs, r, te, tr, info = venv.step(actions)
     assert te[0] and not te[1]
     if mode == AutoresetMode.SAME_STEP:
@@ -149,7 +149,7 @@ def test_observations_stay_inside_the_space_over_whole_episodes():
     @given(seed=st.integers(0, 10**6), p_healthy=st.floats(0.0, 1.0),
            family=st.sampled_from(["basic", "paper", "flight"]))
     def check(seed, p_healthy, family):
-        env = gym.make("PumpHealth/Detect-v1", sampler=SamplerConfig(
+        env = gym.make("PumpHealth/Detect-v2", sampler=SamplerConfig(
             duration=2.0, p_healthy=p_healthy, families=(family,))).unwrapped
         obs, _ = env.reset(seed=seed)
         done = False
@@ -176,32 +176,58 @@ def test_sb3_ppo_runs_through_the_adapter(env_id):
     assert actions.shape == (4,)
 
 
-def test_diagnose_judges_a_declaration_against_the_whole_episode():
-    """Declaring healthy before a fault's onset is wrong; monitoring a healthy episode to
-    its end is the healthy call and earns +1."""
+def test_diagnose_judges_a_declaration_by_the_faults_present_when_it_is_made():
+    """Naming a fault before its onset is wrong, after it right; each step with the fault
+    present and undeclared costs 0.002; monitoring a healthy episode to the end earns +1."""
     from faults import CLASS_NAMES
+    from pump_env.envs.tasks import DELAY_COST
 
-    env = _env("PumpHealth/Diagnose-v1")
+    env = _env("PumpHealth/Diagnose-v2")
+    assert env.action_space.n == len(CLASS_NAMES) == 6
+    leak = CLASS_NAMES.index("internal-leakage")
     late_wear = {"base": "rated", "name": "late-wear", "duration": 1.0,
-                 "faults": [{"kind": "slipper-wear", "onset": 0.6, "severity": 0.5}]}
+                 "faults": [{"kind": "piston-wear", "onset": 0.55, "severity": 0.5}]}
     env.reset(options={"scenario": late_wear})
-    _, reward, terminated, _, info = env.step(1)  # "healthy" at 0.1 s, true at that moment
+    _, reward, terminated, _, info = env.step(leak)  # at 0.1 s: no fault yet
     assert terminated and info["fault_class"] == 0 and reward == -1.0
     env.reset(options={"scenario": late_wear})
-    _, reward, *_ = env.step(1 + CLASS_NAMES.index("slipper-wear"))
-    assert reward == 1.0
+    rewards = [env.step(0)[1] for _ in range(6)]  # decisions at 0.1 .. 0.6 s
+    assert rewards[:4] == [0.0] * 4 and rewards[-1] == pytest.approx(-DELAY_COST)
+    _, reward, terminated, *_ = env.step(leak)
+    assert terminated and reward == 1.0
     env.reset(options={"scenario": {"base": "rated", "name": "quiet", "duration": 1.0}})
     rewards, truncated = [], False
     while not truncated:
         _, reward, terminated, truncated, _ = env.step(0)
         rewards.append(reward)
         assert not terminated
-    assert len(rewards) == 9 and rewards[-1] == pytest.approx(1.0 - 0.001)  # reset holds 0.1 s
-    assert all(r == -0.001 for r in rewards[:-1])
+    assert len(rewards) == 9 and rewards[-1] == 1.0 and all(r == 0.0 for r in rewards[:-1])
+
+
+def test_detect_scores_each_fault_event_and_keeps_monitoring():
+    """Two jams: the first alarmed 0.3 s in (hit), the second never (a miss when its
+    window closes); an alarm raised in between, with no jam in progress, is false."""
+    from pump_env.envs.tasks import GRACE, detection_reward
+
+    env = _env("PumpHealth/Detect-v2")
+    jams = {"base": "rated", "name": "two-jams", "duration": 6.0, "faults": [
+        {"kind": "jamming", "episodes": [{"start": 0.5, "duration": 0.3, "severity": 0.5},
+                                         {"start": 3.0, "duration": 0.3, "severity": 0.5}]}]}
+    env.reset(options={"scenario": jams})
+    plan = {8: 1, 9: 0, 25: 1, 26: 0}  # decision k at t = 0.1 (k + 1)
+    rewards = {}
+    for k in range(59):
+        _, reward, terminated, truncated, _ = env.step(plan.get(k, 0))
+        assert not terminated
+        if reward:
+            rewards[round(0.1 * (k + 1), 1)] = reward
+    hit = float(detection_reward(0.9 - 0.5))
+    closed = round(3.0 + 0.3 + GRACE - 0.1, 1)  # paid by the step that reaches the window's end
+    assert rewards == {0.9: pytest.approx(hit), 2.6: -1.0, closed: -1.0} and truncated
 
 
 def test_render_returns_an_image():
-    env = gym.make("PumpHealth/Detect-v1", sampler=SamplerConfig(**SHORT), render_mode="rgb_array")
+    env = gym.make("PumpHealth/Detect-v2", sampler=SamplerConfig(**SHORT), render_mode="rgb_array")
     env.reset(seed=0)
     env.step(0)
     frame = env.render()
@@ -210,17 +236,17 @@ def test_render_returns_an_image():
 
 def test_bad_arguments_are_rejected_clearly():
     with pytest.raises(ValueError, match="obs_mode 'raw'"):
-        gym.make("PumpHealth/Detect-v1", obs_mode="raw")
+        gym.make("PumpHealth/Detect-v2", obs_mode="raw")
     with pytest.raises(ValueError, match="unknown sensor channel"):
-        gym.make("PumpHealth/Detect-v1", channels=("p_out", "thermo"))
-    env = _env("PumpHealth/Detect-v1")
+        gym.make("PumpHealth/Detect-v2", channels=("p_out", "thermo"))
+    env = _env("PumpHealth/Detect-v2")
     env.reset(seed=0)
     with pytest.raises(ValueError, match="not in Discrete"):
         env.step(5)
 
 
 def test_solver_failure_ends_the_episode_with_a_finite_observation():
-    env = _env("PumpHealth/Detect-v1")
+    env = _env("PumpHealth/Detect-v2")
     env.reset(seed=0)
     env._episodes.batch.max_steps = 3  # starve the integrator
     obs, reward, terminated, truncated, info = env.step(0)
@@ -230,21 +256,21 @@ def test_solver_failure_ends_the_episode_with_a_finite_observation():
 
 
 def test_sensor_sample_rate_decimates_through_block_means():
-    fast = _env("PumpHealth/Detect-v1")
-    slow = _env("PumpHealth/Detect-v1", sample_rate=200.0)
+    fast = _env("PumpHealth/Detect-v2")
+    slow = _env("PumpHealth/Detect-v2", sample_rate=200.0)
     a, _ = fast.reset(seed=4)
     b, _ = slow.reset(seed=4)
     assert a.shape == (100, 4) and b.shape == (20, 4)
     assert np.allclose(b, a.reshape(20, 5, 4).mean(axis=1), atol=1e-6)
     with pytest.raises(ValueError, match="sample_rate 300"):
-        _env("PumpHealth/Detect-v1", sample_rate=300.0)
+        _env("PumpHealth/Detect-v2", sample_rate=300.0)
 
 
 def test_the_scenario_record_names_its_sensors_and_a_mismatch_is_refused():
-    env = _env("PumpHealth/Detect-v1")
+    env = _env("PumpHealth/Detect-v2")
     _, info = env.reset(seed=2)
     assert info["scenario"]["sensors"] == {"channels": ["p_out", "p_case", "q_case", "speed"],
                                            "sample_rate": 1000.0}
-    other = _env("PumpHealth/Detect-v1", channels=("p_out", "swash_angle"))
+    other = _env("PumpHealth/Detect-v2", channels=("p_out", "swash_angle"))
     with pytest.raises(ValueError, match="was recorded with sensors"):
         other.reset(options={"scenario": info["scenario"]})

@@ -8,7 +8,7 @@ import pump_env  # noqa: F401
 
 
 def _vec(n=2):
-    return gym.make_vec("PumpHealth/Detect-v1", num_envs=n, vectorization_mode="vector_entry_point",
+    return gym.make_vec("PumpHealth/Detect-v2", num_envs=n, vectorization_mode="vector_entry_point",
                         sampler={"duration": 1.0})
 
 
@@ -33,7 +33,7 @@ def test_vector_actions_are_checked(actions, message):
 
 def test_maintain_with_too_few_channels_is_refused():
     with pytest.raises(ValueError, match="Maintain needs at least 4"):
-        gym.make("PumpHealth/Maintain-v1", channels=["p_out"])
+        gym.make("PumpHealth/Maintain-v2", channels=["p_out"])
 
 
 @pytest.mark.parametrize("data, message", [
@@ -55,15 +55,15 @@ def test_dataset_writer_checks_its_output_before_running(tmp_path):
     from pump_env.datasets import write_dataset
 
     with pytest.raises(ValueError, match="limit = 0: must be >= 1"):
-        write_dataset("detect-v1", "quick", tmp_path / "a.h5", limit=0, progress=False)
+        write_dataset("detect-v2", "quick", tmp_path / "a.h5", limit=0, progress=False)
     with pytest.raises(ValueError, match="is a folder"):
-        write_dataset("detect-v1", "quick", tmp_path, limit=1, progress=False)
+        write_dataset("detect-v2", "quick", tmp_path, limit=1, progress=False)
     lock = tmp_path / "b.h5.lock"
     lock.write_text(str(__import__("os").getpid()))  # a live writer holds it
     with pytest.raises(ValueError, match="another pump-env dataset .* is writing this file"):
-        write_dataset("detect-v1", "quick", tmp_path / "b.h5", limit=1, progress=False)
+        write_dataset("detect-v2", "quick", tmp_path / "b.h5", limit=1, progress=False)
     lock.write_text("999999999")  # a writer that died: its lock is taken over
-    write_dataset("detect-v1", "quick", tmp_path / "b.h5", limit=1, progress=False)
+    write_dataset("detect-v2", "quick", tmp_path / "b.h5", limit=1, progress=False)
     assert (tmp_path / "b.h5").exists() and not lock.exists()
 
 
@@ -72,9 +72,9 @@ def test_resuming_with_a_smaller_limit_keeps_that_many_episodes(tmp_path):
 
     from pump_env.datasets import write_dataset
 
-    done = write_dataset("detect-v1", "quick", tmp_path / "c.h5", limit=3, progress=False)
+    done = write_dataset("detect-v2", "quick", tmp_path / "c.h5", limit=3, progress=False)
     done.rename(tmp_path / "c.h5.partial")  # as if interrupted after 3 episodes
-    write_dataset("detect-v1", "quick", tmp_path / "c.h5", limit=2, progress=False)
+    write_dataset("detect-v2", "quick", tmp_path / "c.h5", limit=2, progress=False)
     with h5py.File(tmp_path / "c.h5") as f:
         assert f["quick"].attrs["episodes_done"] == 2 and f["quick"]["scenarios"].shape == (2,)
         assert set(f["quick"]["episode"][:]) == {0, 1}
@@ -98,7 +98,7 @@ def test_a_missing_optional_package_is_a_one_line_install_hint(tmp_path, monkeyp
 
     monkeypatch.setitem(sys.modules, "h5py", None)  # as on a machine without the data extra
     with pytest.raises(SystemExit, match=r'needs the optional package .h5py.; install it with pip install -e "\.\[data\]"'):
-        main(["dataset", "detect-v1", "--split", "quick", "--limit", "1", "--out", str(tmp_path / "d.h5")])
+        main(["dataset", "detect-v2", "--split", "quick", "--limit", "1", "--out", str(tmp_path / "d.h5")])
 
 
 def _write(tmp_path, name, content: bytes):
@@ -112,24 +112,24 @@ def _write(tmp_path, name, content: bytes):
      "not UTF-8 text"),
     (lambda d: __import__("pump_env").scenarios.load(_write(d, "deep.yaml", b"[" * 100000 + b"]" * 100000)),
      "nested too deeply"),
-    (lambda d: gym.make("PumpHealth/Detect-v1", sample_rate=0), "sample_rate 0 Hz: must be a positive divisor"),
+    (lambda d: gym.make("PumpHealth/Detect-v2", sample_rate=0), "sample_rate 0 Hz: must be a positive divisor"),
     (lambda d: __import__("pump_env.sampler").sampler.SamplerConfig(sensor_channels=("nope",)),
      r"sensor_channels \['nope'\]: give one or more of"),
     (lambda d: __import__("pump_env").scenarios.from_dict({"duration": 36000, "output_rate": 1e6}),
      "output samples: at most"),
-    (lambda d: gym.make_vec("PumpHealth/Detect-v1", num_envs=10**9, vectorization_mode="vector_entry_point"),
+    (lambda d: gym.make_vec("PumpHealth/Detect-v2", num_envs=10**9, vectorization_mode="vector_entry_point"),
      r"num_envs = 1000000000: allowed 1 \.\. 65536"),
     (lambda d: __import__("pump_env.sampler").sampler.SamplerConfig(families=()), r"families \[\]: give one or more"),
     (lambda d: __import__("pump_env.sampler").sampler.SamplerConfig(fault_weights={"jamming": float("inf")}),
      "each weight must be finite"),
-    (lambda d: gym.make_vec("PumpHealth/Detect-v1", num_envs=2, vectorization_mode="vector_entry_point").reset(seed=-1),
+    (lambda d: gym.make_vec("PumpHealth/Detect-v2", num_envs=2, vectorization_mode="vector_entry_point").reset(seed=-1),
      "seeds must be non-negative integers"),
     (lambda d: __import__("pump_env").scenarios.load(_write(d, "s.yaml", b"base: ../../etc/x\nduration: 1\n")),
      "unknown built-in scenario '../../etc/x'"),
-    (lambda d: __import__("pump_env.benchmark.runner").benchmark.runner.load_agent(
-        f"cnn={_write(d, 'c.pt', b'garbage')}", "PumpHealth/Diagnose-v1"), "not a pump-env CNN checkpoint"),
-    (lambda d: __import__("pump_env.benchmark.runner").benchmark.runner.load_agent(
-        f"cnn={d / 'none.pt'}", "PumpHealth/Diagnose-v1"), "no such file"),
+    (lambda d: __import__("pump_env.benchmark.agents").benchmark.agents.load_agent(
+        f"cnn={_write(d, 'c.pt', b'garbage')}", "PumpHealth/Diagnose-v2"), "not a pump-env CNN checkpoint"),
+    (lambda d: __import__("pump_env.benchmark.agents").benchmark.agents.load_agent(
+        f"cnn={d / 'none.pt'}", "PumpHealth/Diagnose-v2"), "no such file"),
     (lambda d: __import__("pump_env").scenarios.from_dict(
         {"duration": 1, "faults": [{"kind": "erosion", "onset": 5.0, "severity": 0.5}]}),
      "onset 5 s is not before the end of the scenario"),
@@ -156,19 +156,20 @@ def test_version_and_module_entry_point(capsys):
 def test_agents_load_from_a_file_or_from_the_current_folder(tmp_path, monkeypatch):
     import shutil
 
-    from pump_env.benchmark.runner import evaluate, load_agent
+    from pump_env.benchmark.agents import load_agent
+    from pump_env.benchmark.runner import evaluate
     from tests.helpers import ROOT
 
-    result = evaluate(f"{ROOT / 'examples' / 'my_agent.py'}:make", "detect-v1", "quick", progress=False)
-    assert result["episodes"] == 16 and 0.0 <= result["metrics"]["detection_rate"] <= 1.0
+    result = evaluate(f"{ROOT / 'examples' / 'my_agent.py'}:make", "detect-v2", "quick", progress=False)
+    assert result["episodes"] == 16 and 0.0 <= result["metrics"]["event_detection_rate"] <= 1.0
     shutil.copy(ROOT / "examples" / "my_agent.py", tmp_path / "mine.py")
     monkeypatch.chdir(tmp_path)
-    assert load_agent("mine:make", "PumpHealth/Diagnose-v1").declare == 4
+    assert load_agent("mine:make", "PumpHealth/Diagnose-v2").declare == 3
     with pytest.raises(ValueError, match="cannot load agent 'nope.py:make'"):
-        load_agent("nope.py:make", "PumpHealth/Detect-v1")
+        load_agent("nope.py:make", "PumpHealth/Detect-v2")
 
 
-@pytest.mark.parametrize("env_id", ["PumpHealth/Detect-v1", "PumpHealth/Maintain-v1"])
+@pytest.mark.parametrize("env_id", ["PumpHealth/Detect-v2", "PumpHealth/Maintain-v2"])
 def test_a_copied_or_pickled_env_carries_its_episode(env_id):
     import copy
     import pickle
@@ -191,7 +192,7 @@ def test_simulate_readings_are_what_the_env_sensors_read(tmp_path):
 
     data = {"base": "rated", "duration": 1.0, "noise_seed": 7,
             "faults": [{"kind": "sensor-bias", "onset": 0.5, "sensor": "p_case", "magnitude": 3e5}]}
-    env = gym.make("PumpHealth/Detect-v1", obs_mode="physical")
+    env = gym.make("PumpHealth/Detect-v2", obs_mode="physical")
     obs, info = env.reset(options={"scenario": data})
     windows = [obs]
     done = False
@@ -221,7 +222,7 @@ def test_simulate_readings_are_what_the_env_sensors_read(tmp_path):
 
 
 def test_sensor_faults_only_on_channels_the_env_reads():
-    env = gym.make("PumpHealth/Detect-v1", channels=("p_out", "swash_angle"))
+    env = gym.make("PumpHealth/Detect-v2", channels=("p_out", "swash_angle"))
     sampler = env.unwrapped._episodes.sampler
     assert tuple(sampler.sensor_channels) == ("p_out",)  # the sampler draws only what is read
     with pytest.raises(ValueError, match=r"sensor faults on \['p_case'\], which this environment does not read"):
@@ -242,7 +243,7 @@ def test_a_killed_writer_leaves_no_file_and_the_next_run_resumes_to_the_same_con
 
     out = tmp_path / "k.h5"
     code = ("from pump_env.datasets import write_dataset; "
-            f"write_dataset('detect-v1', 'quick', {str(out)!r}, limit=16, progress=False)")
+            f"write_dataset('detect-v2', 'quick', {str(out)!r}, limit=16, progress=False)")
     proc = subprocess.Popen([sys.executable, "-c", code])
     partial = tmp_path / "k.h5.partial"
     deadline = time.monotonic() + 300
@@ -254,8 +255,8 @@ def test_a_killed_writer_leaves_no_file_and_the_next_run_resumes_to_the_same_con
     if proc.returncode == -signal.SIGKILL:  # killed mid-write (not already finished)
         assert not out.exists()
         assert (tmp_path / "k.h5.lock").exists()  # left by the dead writer, taken over below
-    write_dataset("detect-v1", "quick", out, limit=16, progress=False)
-    fresh = write_dataset("detect-v1", "quick", tmp_path / "f.h5", limit=16, progress=False)
+    write_dataset("detect-v2", "quick", out, limit=16, progress=False)
+    fresh = write_dataset("detect-v2", "quick", tmp_path / "f.h5", limit=16, progress=False)
     with h5py.File(out) as a, h5py.File(fresh) as b:
         for name in ("obs", "fault_class", "episode", "scenarios", "cost"):
             assert np.array_equal(a["quick"][name][:], b["quick"][name][:]), name
@@ -265,8 +266,8 @@ def test_a_killed_writer_leaves_no_file_and_the_next_run_resumes_to_the_same_con
 def test_flat_observations_are_the_window_row_by_row():
     from gymnasium.utils.env_checker import check_env
 
-    window = gym.make("PumpHealth/Detect-v1", sampler={"duration": 1.0})
-    flat = gym.make("PumpHealth/Detect-v1", sampler={"duration": 1.0}, obs_shape="flat", render_mode="rgb_array")
+    window = gym.make("PumpHealth/Detect-v2", sampler={"duration": 1.0})
+    flat = gym.make("PumpHealth/Detect-v2", sampler={"duration": 1.0}, obs_shape="flat", render_mode="rgb_array")
     assert flat.observation_space.shape == (400,)
     a, _ = window.reset(seed=4)
     b, _ = flat.reset(seed=4)
@@ -274,11 +275,11 @@ def test_flat_observations_are_the_window_row_by_row():
     assert np.array_equal(window.step(0)[0].reshape(-1), flat.step(0)[0])
     assert flat.render().ndim == 3
     check_env(flat.unwrapped, skip_render_check=True)
-    venv = gym.make_vec("PumpHealth/Diagnose-v1", num_envs=2, vectorization_mode="vector_entry_point",
+    venv = gym.make_vec("PumpHealth/Diagnose-v2", num_envs=2, vectorization_mode="vector_entry_point",
                         sampler={"duration": 1.0}, obs_shape="flat")
     assert venv.reset(seed=0)[0].shape == (2, 400)
     with pytest.raises(ValueError, match="obs_shape 'cube'"):
-        gym.make("PumpHealth/Detect-v1", obs_shape="cube")
+        gym.make("PumpHealth/Detect-v2", obs_shape="cube")
 
 
 def test_render_labels_units_and_leaves_out_the_maintain_inspection_row():
@@ -287,7 +288,7 @@ def test_render_labels_units_and_leaves_out_the_maintain_inspection_row():
     suite = SensorSuite()
     assert suite.labels(physical=True)[0] == "p_out [Pa]"
     assert suite.labels()[0].startswith("p_out [x ") and suite.labels()[0].endswith(" Pa]")
-    env = gym.make("PumpHealth/Maintain-v1", render_mode="rgb_array")
+    env = gym.make("PumpHealth/Maintain-v2", render_mode="rgb_array")
     obs, _ = env.reset(seed=1)
     assert env.unwrapped._rows(obs).shape == (obs.shape[0] - 1, obs.shape[1])
     assert env.render().ndim == 3

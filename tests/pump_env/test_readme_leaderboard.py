@@ -27,7 +27,7 @@ def test_readme_analysis_quotes_the_results():
     readme = (ROOT / "README.md").read_text()
     start = readme.index("What the table says")
     analysis = readme[start:readme.index("The quick splits", start)]
-    val = json.loads((ROOT / "benchmarks" / "leaderboard" / "diagnose-v1-cnn-val.json").read_text())
+    val = json.loads((ROOT / "benchmarks" / "leaderboard" / "diagnose-v2-cnn-val.json").read_text())
     assert lb._result_line(val["metrics"]) in " ".join(analysis.split())
     sources = _block(readme, "test") + (ROOT / "docs" / "fault-signatures.md").read_text()
     quoted = re.findall(r"\d+\.\d+|\d+ %", analysis)

@@ -187,6 +187,8 @@ def test_evaluate_cli_writes_json(tmp_path, capsys):
         main(["evaluate", "threshold", "--suite", "x"])
     with pytest.raises(SystemExit, match="'detect-v1' was retired .* use 'detect-v2'"):
         main(["evaluate", "threshold", "--suite", "detect-v1"])
+    with pytest.raises(SystemExit, match="'diagnose-v0' was retired with the second physics"):
+        main(["evaluate", "threshold", "--suite", "diagnose-v0"])
 
 
 def test_cusum_healthy_model_matches_the_rated_point():

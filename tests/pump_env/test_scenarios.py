@@ -117,5 +117,5 @@ def test_fault_entries_become_modulations_and_labels():
     assert mods["compensator.friction.breakaway"](1.1) == pytest.approx(10.0)
     assert mods["compensator.friction.breakaway"](1.55) == pytest.approx(40.0)
     lab = sc.labels(np.array([0.1, 0.3, 0.6, 1.1, 1.3]))
-    assert list(lab["fault_class"]) == [0, 6, 3, 1, 3]
+    assert list(lab["fault_class"]) == [0, 5, 3, 1, 3]  # sensor 5, internal leakage 3, jamming 1
     assert sc.modulation_windows()[0][0] == pytest.approx(0.2)
