@@ -17,10 +17,12 @@ case-pressure and case-drain peak-to-peak; the outlet-pressure spectrum in three
 (10-40, 50-190, 200-500 Hz, log energy); the outlet-pressure change across the window;
 the case-drain and case-pressure residuals against the healthy map; then, per episode,
 1 s and 10 s exponential moving averages of the residuals, of the outlet peak-to-peak and
-of the outlet and speed offsets, leaky maxima (decaying with a 10 s time constant) of the
-outlet peak-to-peak and offset, and leaky minima of the log standard deviations. Every
-accumulator forgets with a time constant, so the features of an hour-long flight are
-distributed as those of the one-minute training episodes.
+of the outlet and speed offsets, maxima of the outlet peak-to-peak and offset, and minima
+of the log standard deviations. The extremes are kept two ways, one per question: for
+Detect ("is a fault active now?") they are leaky, relaxing with a 10 s time constant, so
+every accumulator forgets and the features of an hour-long flight are distributed as
+those of the one-minute training episodes; for Diagnose ("which fault has been present
+so far?") they run over the whole episode, since a jam that has cleared still counts.
 
 Model file (``.skops``, written with skops, read back with only the types listed in
 :data:`TRUSTED` allowed, so a crafted file cannot run code): a dict of the two
@@ -37,6 +39,7 @@ from pump_env.envs import task_of
 P_OUT, P_CASE, Q_CASE, SPEED, TEMP = range(5)
 ALPHAS = (0.1, 0.01)  # EMA weights per 0.1 s step: time constants 1 s and 10 s
 LEAK = 0.01  # leaky extremes relax toward the current value with a 10 s time constant
+N_FEATURES = 35
 #: The only types a features model file may hold (checked by skops before anything loads).
 TRUSTED = [
     "sklearn.ensemble._hist_gradient_boosting.gradient_boosting.HistGradientBoostingClassifier",
@@ -73,13 +76,23 @@ def window_stats(obs: np.ndarray, coef: np.ndarray) -> np.ndarray:
 
 
 class FeatureState:
-    """Window features plus evidence accumulated over each sub-env's episode."""
+    """Window features plus evidence accumulated over each sub-env's episode; ``running``:
+    extremes over the whole episode (Diagnose) instead of leaky ones (Detect)."""
 
-    def __init__(self, coef: np.ndarray):
+    def __init__(self, coef: np.ndarray, running: bool = False):
         self.coef = coef
+        self.leak = 0.0 if running else LEAK
         self.ema = None
         self.high = None  # leaky maxima
         self.low = None  # leaky minima
+
+    def snapshot(self):
+        """The accumulators, to :meth:`restore` after a look-ahead update."""
+        return None if self.ema is None else (self.ema.copy(), self.high.copy(), self.low.copy())
+
+    def restore(self, saved) -> None:
+        if saved is not None:
+            self.ema, self.high, self.low = saved
 
     def update(self, obs: np.ndarray, first: np.ndarray) -> np.ndarray:
         """Features (N, 35) of this step's windows; ``first`` marks sub-envs whose episode
@@ -94,8 +107,9 @@ class FeatureState:
         f = np.asarray(first, dtype=bool)[:, None]
         for j, a in enumerate(ALPHAS):
             self.ema[j] = np.where(f, tracked, (1 - a) * self.ema[j] + a * tracked)
-        self.high = np.where(f, extreme, np.maximum(extreme, (1 - LEAK) * self.high + LEAK * extreme))
-        self.low = np.where(f, lows, np.minimum(lows, (1 - LEAK) * self.low + LEAK * lows))
+        k = self.leak
+        self.high = np.where(f, extreme, np.maximum(extreme, (1 - k) * self.high + k * extreme))
+        self.low = np.where(f, lows, np.minimum(lows, (1 - k) * self.low + k * lows))
         return np.concatenate([w, self.ema[0], self.ema[1], self.high, self.low], axis=1)
 
 
@@ -106,14 +120,14 @@ def present_class(severity: np.ndarray) -> np.ndarray:
     return np.where(seen.any(axis=1), ranked.min(axis=1), 0)
 
 
-def episode_features(obs, fault_class, severity, episode, coef):
-    """Features and labels of a dataset's windows, episode by episode in time order:
-    (X, y_now, y_present, episode)."""
+def episode_features(obs, fault_class, severity, episode, coef, running: bool = False):
+    """Features (:class:`FeatureState`, ``running`` as there) and labels of a dataset's
+    windows, episode by episode in time order: (X, y_now, y_present, episode)."""
     starts = np.flatnonzero(np.r_[True, np.diff(episode) != 0])
     lengths = np.diff(np.r_[starts, episode.size])
     steps = int(lengths.max())
-    state = FeatureState(coef)
-    feats = np.zeros((episode.size, 35))
+    state = FeatureState(coef, running)
+    feats = np.zeros((episode.size, N_FEATURES))
     for k in range(steps):  # step k of every episode at once (ended ones repeat their last)
         alive = lengths > k
         rows = starts + np.minimum(k, lengths - 1)
@@ -141,10 +155,12 @@ def train_features(obs, fault_class, severity, episode, stride: int = 3, seed: i
     from sklearn.ensemble import HistGradientBoostingClassifier
 
     coef = fit_healthy_map(obs, fault_class, episode)
-    x, y_now, y_present, _ = episode_features(obs, fault_class, severity, episode, coef)
-    pick = np.arange(0, x.shape[0], stride)
+    pick = np.arange(0, obs.shape[0], stride)
     models = {}
-    for name, y in (("detect", y_now), ("diagnose", y_present)):
+    for name in ("detect", "diagnose"):
+        x, y_now, y_present, _ = episode_features(obs, fault_class, severity, episode, coef,
+                                                  running=name == "diagnose")
+        y = y_now if name == "detect" else y_present
         if progress:
             print(f"fitting the {name} classifier on {pick.size} windows")
         clf = HistGradientBoostingClassifier(max_iter=200, learning_rate=0.1, class_weight="balanced",
@@ -203,7 +219,7 @@ class FeatureAgent:
             raise ValueError("the features agent is a Detect and Diagnose baseline")
         model = load_model(path)
         self.clf = model[self.task]
-        self.state = FeatureState(np.asarray(model["coef"]))
+        self.state = FeatureState(np.asarray(model["coef"]), running=self.task == "diagnose")
         self.confidence, self.persistence, self.release = confidence, persistence, release
         self._run = None
         self._last = None

@@ -2,23 +2,78 @@
 adapter (:class:`pump_env.sb3.PumpVecEnv`), and their agent for the evaluation runner.
 
 A model is saved as SB3's zip (``PPO.save``); ``ppo=MODEL.zip`` names it to
-``pump-env evaluate``. The policy is SB3's ``MlpPolicy`` on the flattened window.
+``pump-env evaluate``. The policy is SB3's ``MlpPolicy`` on the flattened window, or,
+trained with ``--features MODEL.skops``, on the standardised engineered features of
+:mod:`agents.features` (the healthy map and the standardisation are saved beside the zip
+as ``MODEL.zip.features.npz``, plain arrays, and read back without pickle).
 
 Loading never unpickles: SB3's own ``PPO.load`` rebuilds cloudpickled fields of the zip
 (spaces, schedules, the policy class), so a crafted model file could run code. The agent
 here reads only the policy weights (``policy.pth``, with ``torch.load(weights_only=True)``,
-which refuses anything but tensors) and rebuilds the ``MlpPolicy`` from the env's own
-spaces; a zip whose weights do not fit that policy is refused with a clear error.
+which refuses anything but tensors) and rebuilds the ``MlpPolicy`` from the task's action
+space and the width of the first layer; a zip whose weights do not fit that policy is
+refused with a clear error.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from pump_env.envs import task_of
+
+
+def feature_env(venv, coef: np.ndarray, running: bool, warmup: int = 256):
+    """``venv`` (an SB3 VecEnv of Detect or Diagnose windows) seen through the engineered
+    features of :class:`agents.features.FeatureState` (``running`` extremes for Diagnose,
+    leaky for Detect), standardised by their mean and
+    standard deviation over a ``warmup``-step monitoring rollout (recorded in the wrapper
+    as ``mean`` and ``std``, to be saved beside the model)."""
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    from .features import N_FEATURES, FeatureState
+
+    class FeatureVecEnv(VecEnvWrapper):
+        def __init__(self):
+            space = gym.spaces.Box(-np.inf, np.inf, (N_FEATURES,), np.float32)
+            super().__init__(venv, observation_space=space)
+            self.state = FeatureState(coef, running)
+            self.mean, self.std = np.zeros(N_FEATURES), np.ones(N_FEATURES)
+            rows = [self.state.update(venv.reset().astype(np.float64), np.ones(venv.num_envs, bool))]
+            for _ in range(warmup):
+                venv.step_async(np.zeros(venv.num_envs, dtype=np.int64))
+                obs, _, done, _ = venv.step_wait()
+                rows.append(self.state.update(obs.astype(np.float64), done))
+            rows = np.concatenate(rows)
+            self.mean, self.std = rows.mean(axis=0), np.maximum(rows.std(axis=0), 1e-6)
+
+        def _scaled(self, f):
+            return ((f - self.mean) / self.std).astype(np.float32)
+
+        def reset(self):
+            obs = self.venv.reset().astype(np.float64)
+            return self._scaled(self.state.update(obs, np.ones(self.num_envs, dtype=bool)))
+
+        def step_wait(self):
+            obs, reward, done, infos = self.venv.step_wait()
+            for i in np.flatnonzero(done):  # the last window of the ended episode, as features
+                saved = self.state.snapshot()
+                term = obs.copy()
+                term[i] = infos[i]["terminal_observation"]
+                infos[i]["terminal_observation"] = self._scaled(
+                    self.state.update(term.astype(np.float64), np.zeros(self.num_envs, dtype=bool)))[i]
+                self.state.restore(saved)
+            return self._scaled(self.state.update(obs.astype(np.float64), done)), reward, done, infos
+
+    return FeatureVecEnv()
+
 
 def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, seed: int = 0,
-              out=None, progress: bool = True):
-    """Train PPO on ``env_id``; saves to ``out`` if given and returns the model."""
+              out=None, progress: bool = True, features=None):
+    """Train PPO on ``env_id``; saves to ``out`` if given and returns the model. With
+    ``features`` (a features model file, for its healthy map) the policy sees the
+    standardised engineered features instead of the raw window, and the healthy map and
+    the standardisation are saved beside the model as ``OUT.features.npz``."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm import tqdm
@@ -37,6 +92,11 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
             self.bar.close()
 
     venv = PumpVecEnv(env_id, num_envs=num_envs, seed=seed, **env_kwargs)
+    if features is not None:
+        from .features import load_model
+
+        coef = np.asarray(load_model(features)["coef"])
+        venv = feature_env(venv, coef, running=task_of(env_id) == "diagnose")
     model = PPO("MlpPolicy", venv, n_steps=max(16, 2048 // num_envs), batch_size=256, seed=seed,
                 device="cpu", verbose=0)
     model.learn(total_timesteps=timesteps, callback=_Bar())
@@ -50,8 +110,23 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
         out = pathlib.Path(out)
         tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
         tmp.write_bytes(buffer.getvalue())
+        side = sidecar(out)
+        if features is not None:
+            side_tmp = side.with_name(f".{side.name}.{os.getpid()}.tmp.npz")
+            np.savez(side_tmp, coef=coef, mean=venv.mean, std=venv.std)
+            os.replace(side_tmp, side)
+        else:
+            side.unlink(missing_ok=True)
         os.replace(tmp, out)
     return model
+
+
+def sidecar(path):
+    """The features file saved beside a PPO model trained on engineered features."""
+    import pathlib
+
+    path = pathlib.Path(path)
+    return path.with_name(path.name + ".features.npz")
 
 
 class PpoAgent:
@@ -60,9 +135,22 @@ class PpoAgent:
 
     def __init__(self, env_id: str, path: str):
         self.policy = load_policy(path, env_id)
+        self.features = None
+        side = sidecar(path)
+        if side.is_file():  # trained on engineered features: compute them the same way
+            from .features import FeatureState
+
+            with np.load(side, allow_pickle=False) as f:
+                self.mean, self.std = f["mean"], f["std"]
+                self.features = FeatureState(f["coef"], running=task_of(env_id) == "diagnose")
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
-        actions, _ = self.policy.predict(obs.reshape(obs.shape[0], -1), deterministic=True)
+        if self.features is not None:
+            first = np.asarray(info["t"]) <= 0.15
+            x = (self.features.update(obs.astype(np.float64), first) - self.mean) / self.std
+        else:
+            x = obs.reshape(obs.shape[0], -1)
+        actions, _ = self.policy.predict(x.astype(np.float32), deterministic=True)
         return np.asarray(actions, dtype=np.int64)
 
 
@@ -72,7 +160,8 @@ def train_command(args) -> str:
 
     s = get_suite(args.suite)
     split = s.split(args.split)
-    train_ppo(s.env_id, split.env_kwargs(), args.timesteps, seed=args.seed, out=args.out)
+    train_ppo(s.env_id, split.env_kwargs(), args.timesteps, seed=args.seed, out=args.out,
+              features=args.features)
     return (f"wrote {args.out} (PPO on {args.suite} [{s.version_hash()}] {args.split}); score it "
             f"with: pump-env evaluate ppo={args.out} --suite {args.suite} --split test")
 
@@ -101,7 +190,6 @@ def load_policy(path, env_id: str):
     except Exception as err:  # torch raises UnpicklingError and others for what it refuses
         raise ValueError(f"ppo model {str(path)!r}: policy.pth holds more than tensors; "
                          f"refused ({type(err).__name__})") from None
-    from pump_env.envs import task_of
     from pump_env.envs.tasks import TASKS
 
     first = state.get("mlp_extractor.policy_net.0.weight") if isinstance(state, dict) else None

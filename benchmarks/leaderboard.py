@@ -46,7 +46,14 @@ TRAINING = {
     "ppo-detect-v2.zip": ["train", "ppo", "--suite", "detect-v2", "--split", "train", "--timesteps", "200000"],
     "ppo-diagnose-v2.zip": ["train", "ppo", "--suite", "diagnose-v2", "--split", "train",
                             "--timesteps", "50000"],
+    "ppo-features-detect-v2.zip": ["train", "ppo", "--suite", "detect-v2", "--split", "train",
+                                   "--timesteps", "1000000", "--features", "benchmarks/models/features-v2.skops"],
+    "ppo-features-diagnose-v2.zip": ["train", "ppo", "--suite", "diagnose-v2", "--split", "train",
+                                     "--timesteps", "300000", "--features",
+                                     "benchmarks/models/features-v2.skops"],
 }
+#: Models a training needs first (the features model provides the healthy map).
+NEEDS = {"ppo-features-detect-v2.zip": "features-v2.skops", "ppo-features-diagnose-v2.zip": "features-v2.skops"}
 
 #: (suite, agent) rows of the leaderboard, in order; blind rows first in each suite.
 ROWS = [
@@ -54,20 +61,26 @@ ROWS = [
     ("detect-v2", "cusum=benchmarks/models/features-v2.skops"),
     ("detect-v2", "features=benchmarks/models/features-v2.skops"),
     ("detect-v2", "ppo=benchmarks/models/ppo-detect-v2.zip"),
+    ("detect-v2", "ppo=benchmarks/models/ppo-features-detect-v2.zip"),
     ("diagnose-v2", "never"), ("diagnose-v2", "declare-at-once"), ("diagnose-v2", "declare-at-end"),
     ("diagnose-v2", "threshold"), ("diagnose-v2", "features=benchmarks/models/features-v2.skops"),
     ("diagnose-v2", "cnn=benchmarks/models/cnn-diagnose-v2.pt"),
     ("diagnose-v2", "ppo=benchmarks/models/ppo-diagnose-v2.zip"),
+    ("diagnose-v2", "ppo=benchmarks/models/ppo-features-diagnose-v2.zip"),
     ("maintain-v2", "run-to-failure"), ("maintain-v2", "fixed-interval"), ("maintain-v2", "condition-based"),
     ("maintain-v2", "predictive"),
 ]
 #: Splits scored beside the headline one: val for every monitoring row (the generalisation
-#: gap), healthy-hours for Detect (the false-alarm rate over 40 flight hours).
-BESIDE = {"detect-v2": ("val", "healthy-hours"), "diagnose-v2": ("val",), "maintain-v2": ()}
+#: gap), test-severity (the severity hold-out, reported apart), healthy-hours for Detect
+#: (the false-alarm rate over 40 flight hours).
+BESIDE = {"detect-v2": ("val", "test-severity", "healthy-hours"), "diagnose-v2": ("val", "test-severity"),
+          "maintain-v2": ()}
 
 
 #: Tags of rows whose agent name alone would be ambiguous.
-TAGS = {"cusum": "cusum-oracle", "cusum=benchmarks/models/features-v2.skops": "cusum-identified"}
+TAGS = {"cusum": "cusum-oracle", "cusum=benchmarks/models/features-v2.skops": "cusum-identified",
+        "ppo=benchmarks/models/ppo-features-detect-v2.zip": "ppo-features",
+        "ppo=benchmarks/models/ppo-features-diagnose-v2.zip": "ppo-features"}
 
 
 def _tag(agent: str) -> str:
@@ -109,13 +122,17 @@ def result_line(m: dict, beside: dict) -> str:
                 + (f"; {hours['false_alarms_per_flight_hour']:.2f} false alarms/FH over "
                    f"{hours['healthy_flight_hours']:.0f} healthy FH" if hours else "")
                 + f"; false alarm in {_pct(m['healthy_episodes_with_false_alarm'])} of healthy flights"
-                + (f"; val {_pct(beside['val']['event_detection_rate'])}" if "val" in beside else ""))
+                + (f"; val {_pct(beside['val']['event_detection_rate'])}" if "val" in beside else "")
+                + (f", severities 0.7..1 {_pct(beside['test-severity']['event_detection_rate'])}"
+                   if "test-severity" in beside else ""))
     if "balanced_accuracy" in m:
         return (f"balanced accuracy {m['balanced_accuracy']:.2f} (within 5 s "
                 f"{m['balanced_accuracy_within_5s']:.2f}), macro-F1 {m['macro_f1']:.2f}"
                 + (f", mean time to diagnosis {m['mean_time_to_diagnosis_s']:.1f} s"
                    if m["mean_time_to_diagnosis_s"] == m["mean_time_to_diagnosis_s"] else "")
-                + (f"; val {beside['val']['balanced_accuracy']:.2f}" if "val" in beside else ""))
+                + (f"; val {beside['val']['balanced_accuracy']:.2f}" if "val" in beside else "")
+                + (f", severities 0.7..1 {beside['test-severity']['balanced_accuracy']:.2f}"
+                   if "test-severity" in beside else ""))
     return (f"{m['cost_per_flight_hour']:.3f} cost/FH, "
             f"{m['unscheduled_failures_per_1000_fh']:.2f} failures/1000 FH, "
             + (f"{m['replacements']} replacements, {m['mean_useful_life_thrown_away_h']:.0f} h "
@@ -126,6 +143,8 @@ def train_model(agent: str, retrain: bool = False) -> None:
     """Train the model a learned agent (``ppo=benchmarks/models/NAME``) names, if missing."""
     name = pathlib.Path(agent.split("=", 1)[1]).name
     path = MODELS / name
+    if name in NEEDS:
+        train_model(f"x={NEEDS[name]}", retrain=False)
     if retrain or not path.exists():
         MODELS.mkdir(exist_ok=True)
         print(f"$ {_command(TRAINING[name] + ['--out', str(path.relative_to(HERE.parent))])}")

@@ -301,6 +301,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="MODEL.pt", help="checkpoint to write")
     p.add_argument("--epochs", type=int, default=5, help="cnn: training epochs")
     p.add_argument("--timesteps", type=int, default=100_000, help="ppo: environment steps")
+    p.add_argument("--features", metavar="MODEL.skops", default=None,
+                   help="ppo: learn on the engineered features (healthy map from this features model) "
+                        "instead of the raw window")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--workers", type=int, default=1, help="processes writing the dataset")
     p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")

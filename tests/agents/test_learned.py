@@ -99,3 +99,40 @@ def test_ppo_models_load_without_running_code_from_the_file(tmp_path):
         PpoAgent("PumpHealth/Diagnose-v2", str(model))
     with pytest.raises(ValueError, match="no such file"):
         PpoAgent("PumpHealth/Detect-v2", str(tmp_path / "none.zip"))
+
+
+def test_features_baseline_trains_scores_and_refuses_untrusted_files(tmp_path, capsys):
+    import numpy as np
+    import pytest
+    import skops.io as sio
+
+    from agents.features import load_model
+
+    model = tmp_path / "f.skops"
+    assert main(["train", "features", "--suite", "diagnose-v2", "--split", "quick", "--out", str(model)]) == 0
+    assert "pump-env evaluate features=" in capsys.readouterr().out
+    m = load_model(model)
+    assert m["coef"].shape == (11, 2) and m["suite"] == "diagnose-v2"
+    for suite in ("detect-v2", "diagnose-v2"):
+        result = evaluate(f"features={model}", suite, "quick", progress=False)
+        assert result["episodes"] == 16
+    evil = tmp_path / "evil.skops"
+    sio.dump({"detect": np.zeros(1), "diagnose": np.zeros(1), "coef": np.zeros(1), "f": np.linalg.norm}, evil)
+    with pytest.raises(ValueError, match="outside the allowed list"):
+        load_model(evil)
+    with pytest.raises(ValueError, match="not a skops file"):
+        load_model(_garbage(tmp_path))
+
+    ppo = tmp_path / "pf.zip"
+    assert main(["train", "ppo", "--suite", "detect-v2", "--split", "quick", "--timesteps", "512",
+                 "--features", str(model), "--out", str(ppo)]) == 0
+    side = tmp_path / "pf.zip.features.npz"
+    assert side.exists() and set(np.load(side)) == {"coef", "mean", "std"}
+    result = evaluate(f"ppo={ppo}", "detect-v2", "quick", progress=False)
+    assert 0.0 <= result["metrics"]["event_detection_rate"] <= 1.0
+
+
+def _garbage(folder):
+    path = folder / "garbage.skops"
+    path.write_bytes(b"not a zip")
+    return path
