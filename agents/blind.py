@@ -24,7 +24,7 @@ def most_common_class() -> int:
     """The fault class with the largest total weight in the default sampler."""
     weights: dict[int, float] = {}
     for kind, w in SamplerConfig().fault_weights.items():
-        label = CLASS_OF["sensor" if kind == "sensor" else kind]
+        label = CLASS_OF[kind]
         weights[label] = weights.get(label, 0.0) + w
     return max(sorted(weights), key=lambda k: weights[k])
 

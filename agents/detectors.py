@@ -128,9 +128,9 @@ class CusumDetector:
         from pump_env.sensors import CHANNELS
 
         if self.coef is not None:
-            from .features import SPEED as SPD, TEMP, map_basis
+            from .features import TEMP, map_basis
 
-            expected = map_basis(mean[:, P_OUT], mean[:, SPD], mean[:, TEMP]) @ self.coef
+            expected = map_basis(mean[:, P_OUT], mean[:, SPEED], mean[:, TEMP]) @ self.coef
             return mean[:, [Q_CASE, P_CASE]] - expected, np.ones(mean.shape[0], dtype=bool)
         p_meas = mean[:, P_OUT] * CHANNELS["p_out"].nominal
         p_grid, q_grid, pc_grid = self._map

@@ -97,9 +97,14 @@ def data_file(split: str) -> pathlib.Path:
     return DATA / f"{split}.h5"
 
 
-def _evaluate_args(suite: str, agent: str, split: str, out: pathlib.Path) -> list[str]:
-    args = ["evaluate", agent, "--suite", suite, "--split", split, "--num-envs", "40", "--json", str(out)]
-    if not suite.startswith("maintain"):
+def _evaluate_args(suite: str, agent: str, split: str, out: pathlib.Path | None = None,
+                   replay: bool = True) -> list[str]:
+    """The ``pump-env`` arguments of one row on one split (``--json out`` if given; the
+    recorded split replayed unless ``replay`` is False, as the table shows it)."""
+    args = ["evaluate", agent, "--suite", suite, "--split", split, "--num-envs", "40"]
+    if out is not None:
+        args += ["--json", str(out)]
+    if replay and not suite.startswith("maintain"):
         args += ["--episodes", str(data_file(split).relative_to(HERE.parent))]
     return args
 
@@ -210,9 +215,7 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
                 got = score_row(suite, agent, other, table_only)
                 if got is not None:
                     beside[other] = got["metrics"]
-        args = _evaluate_args(suite, agent, split, pathlib.Path("x"))[:-2]
-        if "--json" in args:
-            args = args[:args.index("--json")] + args[args.index("--json") + 2:]
+        args = _evaluate_args(suite, agent, split, replay=False)
         lines.append(f"| {suite} [{get_suite(suite).version_hash()}] | {_tag(agent)} | "
                      f"{result_line(result['metrics'], beside)} | `{_command(args)}` |")
     return lines

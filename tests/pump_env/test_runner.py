@@ -129,7 +129,7 @@ def test_life_thrown_away_is_scored_against_the_pump_replaced():
     assert pump_seed(11, 0) != pump_seed(11, 1)
 
 
-def test_the_model_hash_follows_code_not_prose(tmp_path, monkeypatch):
+def test_the_model_hash_follows_code_not_prose():
     import ast
 
     from pump_env.benchmark import model_hash as mh
@@ -139,7 +139,7 @@ def test_the_model_hash_follows_code_not_prose(tmp_path, monkeypatch):
     code = "def f(x):\n    return x + 2\n"
     dump = [ast.dump(mh._without_docstrings(ast.parse(s)), annotate_fields=False) for s in (src, prose, code)]
     assert dump[0] == dump[1] != dump[2]
-    assert len(model_hash()) == 12 and model_hash() == mh.model_hash()
+    assert len(model_hash()) == 12
 
 
 def test_agents_plug_in_by_name_module_or_file(tmp_path, monkeypatch):
@@ -155,8 +155,8 @@ def test_agents_plug_in_by_name_module_or_file(tmp_path, monkeypatch):
     module.AlarmUp = AlarmUp
     monkeypatch.setitem(sys.modules, "my_agents", module)
     result = evaluate("my_agents:AlarmUp", "detect-v2", "quick", progress=False)
-    healthy = sum(1 for r in result["records"] if not r["alarms"] or True)
-    assert result["metrics"]["false_alarms"] <= healthy
+    assert all(r["alarms"] == [pytest.approx(0.1)] for r in result["records"])  # raised once, held
+    assert result["metrics"]["false_alarms"] >= result["metrics"]["healthy_episodes"] > 0
     plugin.register("always", AlarmUp)
     assert "always" in plugin.available() and "threshold" in plugin.available()
     assert isinstance(plugin.load_agent("always", "PumpHealth/Detect-v2"), plugin.Agent)
