@@ -44,6 +44,12 @@ def check_input(name: str, sig: sg.Signal) -> None:
                          f"allowed {low:g} .. {high:g} {unit}")
 
 
+#: Each input channel's signal when a case leaves it out: an input's nominal value, or no
+#: modulation (signals are frozen, so one of each serves every case).
+_CHANNEL_DEFAULTS = tuple(sg.constant(INPUT_SPECS[name][3]) if name in INPUT_SPECS else sg.constant(0.0)
+                          for name in INPUT_NAMES)
+
+
 @dataclass
 class Case:
     """One simulation run of the mean-value model (SI units)."""
@@ -79,13 +85,8 @@ class Case:
 
     def channel_signals(self) -> list[sg.Signal]:
         """One signal per input channel of :data:`dynamics.layout.INPUT_NAMES`."""
-        out = []
-        for name in INPUT_NAMES:
-            if name in INPUT_SPECS:
-                out.append(self.inputs.get(name, sg.constant(INPUT_SPECS[name][3])))
-            else:
-                out.append(self.modulations.get(name, sg.constant(0.0)))
-        return out
+        return [self.inputs.get(name, default) if name in INPUT_SPECS else self.modulations.get(name, default)
+                for name, default in zip(INPUT_NAMES, _CHANNEL_DEFAULTS)]
 
     def output_times(self) -> np.ndarray:
         n = int(round(self.duration * self.output_rate))

@@ -66,7 +66,13 @@ class FaultEvent:
         return self.kind in PHYSICAL
 
     def severity_signal(self) -> sg.Signal:
-        """Severity s(t) of this event (0 when absent)."""
+        """Severity s(t) of this event (0 when absent); built once (events are frozen)."""
+        built = self.__dict__.get("_severity_signal")
+        if built is None:
+            built = self.__dict__["_severity_signal"] = self._build_severity_signal()
+        return built
+
+    def _build_severity_signal(self) -> sg.Signal:
         if self.episodes:
             return sg.total([sg.constant(0.0)] + [sg.window(ep.start, ep.duration, ep.severity)
                                                   for ep in self.episodes])

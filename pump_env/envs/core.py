@@ -97,11 +97,10 @@ class PumpBatch:
             self.lab_class = np.pad(self.lab_class, ((0, 0), (0, grow)), mode="edge")
             self.lab_active = np.pad(self.lab_active, ((0, 0), (0, grow), (0, 0)), mode="edge")
             self.lab_severity = np.pad(self.lab_severity, ((0, 0), (0, grow), (0, 0)), mode="edge")
-        cols = self.lab_class.shape[1]
-        pad = ((0, cols - steps - 1),)
-        self.lab_class[i] = np.pad(lab["fault_class"], pad, mode="edge")
-        self.lab_active[i] = np.pad(lab["active"], pad + ((0, 0),), mode="edge")
-        self.lab_severity[i] = np.pad(lab["severity"], pad + ((0, 0),), mode="edge")
+        for table, name in ((self.lab_class, "fault_class"), (self.lab_active, "active"),
+                            (self.lab_severity, "severity")):
+            table[i, :steps + 1] = lab[name]
+            table[i, steps + 1:] = lab[name][-1]  # held past the end, as the last step has it
         self.lab_onset[i] = np.nan_to_num(lab["onset_time"][-1], nan=np.inf)
         self._sensor_faults[i] = [e for e in events if not e.physical]
         self._frozen[i] = {}

@@ -252,6 +252,7 @@ class FaultSpec(_Strict):
     edge: str = "all"
     sensor: str | None = None
     magnitude: Finite = 0.0
+    _event: FaultEvent | None = PrivateAttr(default=None)
 
     @field_validator("kind", "edge", "sensor")
     @classmethod
@@ -268,7 +269,13 @@ class FaultSpec(_Strict):
         return self
 
     def event(self) -> FaultEvent:
-        """The :class:`faults.FaultEvent` this entry describes (raises ValueError if bad)."""
+        """The :class:`faults.FaultEvent` this entry describes (raises ValueError if bad);
+        built once (entries are frozen)."""
+        if self._event is None:
+            object.__setattr__(self, "_event", self._make_event())
+        return self._event
+
+    def _make_event(self) -> FaultEvent:
         if self.kind not in PHYSICAL and self.sensor is None:
             raise ValueError(f"{self.kind} needs 'sensor' (the signal it acts on)")
         if self.episodes:
