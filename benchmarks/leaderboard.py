@@ -226,13 +226,15 @@ def draw_confusion(split: str) -> None:
     from faults import CLASS_NAMES
     from pump_env.plotting import plot_confusion
 
-    matrices = {}
+    matrices, columns = {}, []
     for suite, agent in ROWS:
         out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
         if suite == "diagnose-v2" and out.exists():
-            matrices[_tag(agent)] = json.loads(out.read_text())["metrics"]["confusion_matrix"]
+            m = json.loads(out.read_text())["metrics"]
+            matrices[_tag(agent)] = m["confusion_matrix"]
+            columns = m["confusion_columns"]
     if matrices:
-        plot_confusion(matrices, CLASS_NAMES, HERE.parent / "docs" / f"diagnose-confusion-{split}.png",
+        plot_confusion(matrices, CLASS_NAMES, columns, HERE.parent / "docs" / f"diagnose-confusion-{split}.png",
                        title=f"diagnose-v2 [{get_suite('diagnose-v2').version_hash()}], {split} split: "
                              "episodes by true and declared class")
 
@@ -259,7 +261,7 @@ def by_kind(split: str) -> list[str]:
     (healthy row: share of flights with a false alarm) and Diagnose's share of episodes
     judged right; a markdown table's lines."""
     from pump_env.benchmark.metrics import score_alarms
-    from pump_env.benchmark.runner import class_at, episode_class_of, fault_intervals
+    from pump_env.benchmark.runner import diagnosis_truth, fault_intervals
 
     columns, cells, kinds = [], {}, set()
     for suite in ("detect-v2", "diagnose-v2"):
@@ -279,10 +281,11 @@ def by_kind(split: str) -> list[str]:
                     hits = [o["false_alarms"] > 0] if kind == "healthy" else \
                         [True] * o["detected"] + [False] * o["missed"]
                 else:
+                    whole, then, _ = diagnosis_truth(sc, rec["t_decision"])
                     if rec["terminated"] and rec["solver_ok"]:
-                        hits = [rec["action"] == class_at(sc, rec["t_decision"])]
+                        hits = [rec["action"] == then]
                     else:
-                        hits = [rec["solver_ok"] and episode_class_of(sc) == 0]
+                        hits = [rec["solver_ok"] and whole == 0]
                 cells.setdefault((kind, column), []).extend(hits)
     if not columns:
         return []

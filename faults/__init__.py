@@ -9,11 +9,11 @@ physical element it degrades (the seed paper's method).
 """
 
 from .kinds import CLASS_NAMES, CLASS_OF, KIND_NAMES, PHYSICAL, SENSOR
-from .labels import GROUP_CLASS, GROUPS, episode_class, labels
+from .labels import GROUP_CLASS, GROUPS, class_up_to, episode_class, first_onsets, labels
 from .onset import GammaDegradation, PoissonEpisodes
 from .schedules import Episode, FaultEvent, FaultSet
 from .sensor import apply_sensor_fault
 
-__all__ = ["CLASS_NAMES", "CLASS_OF", "KIND_NAMES", "PHYSICAL", "SENSOR", "GROUPS", "GROUP_CLASS", "labels", "episode_class",
+__all__ = ["CLASS_NAMES", "CLASS_OF", "KIND_NAMES", "PHYSICAL", "SENSOR", "GROUPS", "GROUP_CLASS", "labels", "first_onsets", "class_up_to", "episode_class",
            "GammaDegradation", "PoissonEpisodes", "Episode", "FaultEvent", "FaultSet",
            "apply_sensor_fault"]

@@ -38,13 +38,12 @@ def labels(events: list[FaultEvent], t: np.ndarray) -> dict[str, np.ndarray]:
     n, g = t.size, len(GROUPS)
     active = np.zeros((n, g), dtype=bool)
     severity = np.zeros((n, g))
-    first = np.full(g, np.inf)
+    first = first_onsets(events)
     for ev in events:
         j = GROUPS.index(_group(ev))
         on = np.zeros(n, dtype=bool)
         for a, b in ev.intervals():
             on |= (t >= a) & (t < b)
-            first[j] = min(first[j], a)
         active[:, j] |= on
         severity[:, j] += np.where(on, ev.severity_signal()(t) if ev.physical else 1.0, 0.0)
     onset = np.where(t[:, None] >= first[None, :], first[None, :], np.nan)
@@ -52,6 +51,26 @@ def labels(events: list[FaultEvent], t: np.ndarray) -> dict[str, np.ndarray]:
     cls = ranked.min(axis=1) if g else np.zeros(n, dtype=np.int64)
     cls = np.where(active.any(axis=1), cls, 0).astype(np.int64)
     return {"active": active, "severity": severity, "onset_time": onset, "fault_class": cls}
+
+
+def first_onsets(events: list[FaultEvent]) -> np.ndarray:
+    """The first onset [s] of each label group (G,), in :data:`GROUPS` order; inf for a
+    group that never appears."""
+    first = np.full(len(GROUPS), np.inf)
+    for ev in events:
+        j = GROUPS.index(_group(ev))
+        for a, _ in ev.intervals():
+            first[j] = min(first[j], a)
+    return first
+
+
+def class_up_to(onsets: np.ndarray, t) -> np.ndarray:
+    """The class present up to time ``t`` [s] from first onsets (N, G) per group (inf: none,
+    as :func:`first_onsets` gives them): the lowest class among the groups begun at or
+    before t, 0 if none. A fault that has cleared still counts: it was there."""
+    started = onsets <= np.asarray(t, dtype=np.float64).reshape(-1, 1)
+    ranked = np.where(started, GROUP_CLASS[None, :], np.iinfo(np.int64).max)
+    return np.where(started.any(axis=1), ranked.min(axis=1), 0).astype(np.int64)
 
 
 def episode_class(events: list[FaultEvent], duration: float) -> int:
@@ -62,4 +81,4 @@ def episode_class(events: list[FaultEvent], duration: float) -> int:
     return min(present, default=0)
 
 
-__all__ = ["GROUPS", "GROUP_CLASS", "CLASS_NAMES", "labels", "episode_class"]
+__all__ = ["GROUPS", "GROUP_CLASS", "CLASS_NAMES", "labels", "first_onsets", "class_up_to", "episode_class"]

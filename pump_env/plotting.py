@@ -113,11 +113,12 @@ def render_window(obs: np.ndarray, t_end: float, rate: float, names, windows, ti
     return image
 
 
-def plot_confusion(matrices: dict[str, list[list[int]]], class_names, path, title: str = "") -> None:
-    """Confusion matrices side by side, one per agent (rows true class, columns declared
-    class, last column "none"), each row as a share of its episodes."""
+def plot_confusion(matrices: dict[str, list[list[int]]], class_names, columns, path, title: str = "") -> None:
+    """Confusion matrices side by side, one per agent (rows the episode's class named by
+    ``class_names``, columns named by ``columns``, as the Diagnose result's
+    ``confusion_columns``), each row as a share of its episodes."""
     fig, axes = plt.subplots(1, len(matrices), figsize=(4.6 * len(matrices), 4.9), squeeze=False)
-    cols = list(class_names) + ["none"]
+    cols = list(columns)
     for ax, (agent, matrix) in zip(axes[0], matrices.items()):
         m = np.asarray(matrix, dtype=float)
         share = m / np.maximum(m.sum(axis=1, keepdims=True), 1.0)
@@ -130,7 +131,7 @@ def plot_confusion(matrices: dict[str, list[list[int]]], class_names, path, titl
         ax.set_yticks(range(len(class_names)), class_names, fontsize=7)
         ax.set_xlabel("declared class")
         ax.set_title(agent, fontsize=9)
-    axes[0][0].set_ylabel("true class of the episode")
+    axes[0][0].set_ylabel("class of the episode")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -15,10 +15,11 @@ is not scored.
 Diagnosis (:func:`diagnosis_metrics`), by the rules of Diagnose-v2: a declaration is
 judged against the class present when it is made; an episode monitored to the end is the
 healthy call, judged against its whole class. Headline: balanced accuracy (mean recall
-over the true classes present) and macro-F1; also plain accuracy, the confusion matrix
-(rows true class, columns declared class, then "solver failure"), mean time from onset to
-a correct diagnosis [s], and balanced accuracy when a fault must be named within 1, 5 and
-20 s of its onset.
+over the episodes' classes present) and macro-F1; also plain accuracy, the confusion
+matrix (rows the episode's class, columns declared class, then "premature" — the
+episode's class named before its fault appeared — then "solver failure"), mean time from
+onset to a correct diagnosis [s], and balanced accuracy when a fault must be named within
+1, 5 and 20 s of its onset.
 
 Maintenance (:func:`maintenance_metrics`): cost per flight hour, unscheduled failures per
 1000 flight hours, mean useful life thrown away [h] at each replacement.
@@ -98,35 +99,52 @@ def _balanced(confusion: np.ndarray, present: np.ndarray) -> float:
     return float(np.mean(recall)) if recall else float("nan")
 
 
-def diagnosis_metrics(true_class, declared, delay, n_classes: int) -> dict:
-    """Diagnosis metrics from per-episode ``true_class`` (int), ``declared`` (int: the
-    declared class, 0 for monitoring to the end, −1 for a solver failure) and ``delay``
-    [s] from the first onset to the declaration (NaN if none)."""
+def diagnosis_metrics(true_class, declared, delay, n_classes: int, judged_class=None) -> dict:
+    """Diagnosis metrics from per-episode ``true_class`` (int: the episode's class, its
+    confusion row), ``declared`` (int: the declared class, 0 for monitoring to the end, −1
+    for a solver failure), ``delay`` [s] from the first onset to the declaration (NaN if
+    none) and ``judged_class`` (the class the declaration is judged against: the class
+    present when it was made; default ``true_class``).
+
+    A declaration is right when it names ``judged_class``. Rows are the episode's class
+    (the judged class for a right declaration, which differs only when an episode has
+    several faults), so an agent cannot choose its row by when it declares; a declaration
+    naming the episode's class before that fault appeared is wrong, in the "premature"
+    column. Columns: declared class (0: no declaration), then "premature", then "solver
+    failure"."""
     true_class = np.asarray(true_class, dtype=np.int64)
     declared = np.asarray(declared, dtype=np.int64)
     delay = np.asarray(delay, dtype=np.float64)
-    if np.any((true_class < 0) | (true_class >= n_classes)) or np.any((declared < -1) | (declared >= n_classes)):
-        raise ValueError(f"classes must lie in 0 .. {n_classes - 1} (declared may be -1)")
+    judged = true_class if judged_class is None else np.asarray(judged_class, dtype=np.int64)
+    if judged.shape != true_class.shape:
+        raise ValueError("judged_class must have one entry per episode, as true_class")
+    for name, c, low in (("true_class", true_class, 0), ("judged_class", judged, 0), ("declared", declared, -1)):
+        if np.any((c < low) | (c >= n_classes)):
+            raise ValueError(f"classes must lie in 0 .. {n_classes - 1} ({name}: {low} .. {n_classes - 1})")
+    premature, failed = n_classes, n_classes + 1
 
     def confusion_of(decl):
-        m = np.zeros((n_classes, n_classes + 1), dtype=np.int64)
-        np.add.at(m, (true_class, np.where(decl >= 0, decl, n_classes)), 1)
+        right = decl == judged
+        row = np.where(right, judged, true_class)
+        col = np.where(decl < 0, failed, np.where(~right & (decl == row), premature, decl))
+        m = np.zeros((n_classes, n_classes + 2), dtype=np.int64)
+        np.add.at(m, (row, col), 1)
         return m
 
     confusion = confusion_of(declared)
-    present = np.unique(true_class)
+    present = np.flatnonzero(confusion.sum(axis=1))
     f1 = []
     for k in present:
         tp = confusion[k, k]
         fp = confusion[:, k].sum() - tp
         fn = confusion[k].sum() - tp
         f1.append(2 * tp / (2 * tp + fp + fn) if tp + fp + fn else 0.0)
-    right_fault = (declared == true_class) & (declared > 0)
+    right_fault = (declared == judged) & (declared > 0)
     out = {
         "episodes": int(true_class.size),
         "balanced_accuracy": _balanced(confusion, present),
         "macro_f1": float(np.mean(f1)) if f1 else float("nan"),
-        "accuracy": float(np.mean(declared == true_class)) if true_class.size else float("nan"),
+        "accuracy": float(np.mean(declared == judged)) if true_class.size else float("nan"),
         "confusion_matrix": confusion.tolist(),
         "mean_time_to_diagnosis_s": float(delay[right_fault].mean()) if right_fault.any() else float("nan"),
     }

@@ -17,11 +17,10 @@ import math
 import numpy as np
 from tqdm import tqdm
 
-from faults import CLASS_NAMES, PHYSICAL, GammaDegradation, episode_class
+from faults import CLASS_NAMES, PHYSICAL, GammaDegradation, class_up_to, episode_class, first_onsets
 
 from ..envs import task_of
 from ..envs.maintain import FLIGHT_HOURS, MaintainConfig, pump_seed
-from ..envs.tasks import class_up_to
 from ..scenarios import from_dict
 from ..vector import VECTOR_ENVS
 from . import metrics
@@ -39,28 +38,16 @@ def fault_intervals(record: dict) -> list[tuple[float, float]]:
     return [iv for ev in from_dict(record).fault_events() for iv in ev.intervals()]
 
 
-def first_onset(record: dict) -> float:
-    """The first fault onset [s] of a scenario record (NaN if healthy)."""
-    starts = [a for a, _ in fault_intervals(record)]
-    return min(starts) if starts else math.nan
-
-
-def episode_class_of(record: dict) -> int:
-    """The class of the whole episode of a scenario record (:func:`faults.episode_class`)."""
+def diagnosis_truth(record: dict, t_decision: float) -> tuple[int, int, float]:
+    """Of a scenario record: the class of the whole episode (:func:`faults.episode_class`),
+    the class present up to ``t_decision`` [s] (Diagnose's judge of a declaration made
+    then) and the first fault onset [s] (NaN if healthy), from one parse of the record."""
     scenario = from_dict(record)
-    return episode_class(scenario.fault_events(), scenario.duration)
-
-
-def class_at(record: dict, t: float) -> int:
-    """The class present up to time ``t`` [s] in a scenario record (Diagnose's judge)."""
-    from faults import GROUPS
-
-    onsets = np.full((1, len(GROUPS)), np.inf)
-    for ev in from_dict(record).fault_events():
-        j = GROUPS.index(ev.kind if ev.physical else "sensor")
-        for a, _ in ev.intervals():
-            onsets[0, j] = min(onsets[0, j], a)
-    return int(class_up_to(onsets, [t])[0])
+    events = scenario.fault_events()
+    onsets = first_onsets(events)
+    first = float(onsets.min()) if np.isfinite(onsets).any() else math.nan
+    return (episode_class(events, scenario.duration), int(class_up_to(onsets[None, :], [t_decision])[0]),
+            first)
 
 
 def useful_life_left(config: MaintainConfig, seed: int, age_h: float) -> float:
@@ -191,20 +178,22 @@ def score(task: str, split, records: list[dict]) -> dict:
         return metrics.detection_metrics(
             [metrics.score_alarms(fault_intervals(r["scenario"]), r["alarms"], r["t"]) for r in records])
     if task == "diagnose":
-        truth, declared, delay = [], [], []
+        truth, judged, declared, delay = [], [], [], []
         for r in records:
+            whole, then, onset = diagnosis_truth(r["scenario"], r["t_decision"])
             if not r["solver_ok"]:
-                d, c = -1, episode_class_of(r["scenario"])
+                d, j = -1, whole
             elif r["terminated"]:  # a declaration, judged at its decision time
-                d, c = r["action"], class_at(r["scenario"], r["t_decision"])
-            else:  # monitored to the end: the healthy call
-                d, c = 0, episode_class_of(r["scenario"])
-            truth.append(c)
+                d, j = r["action"], then
+            else:  # monitored to the end: the healthy call, judged on the whole episode
+                d, j = 0, whole
+            truth.append(whole)
+            judged.append(j)
             declared.append(d)
-            delay.append(r["t_decision"] - first_onset(r["scenario"]) if d > 0 else math.nan)
-        out = metrics.diagnosis_metrics(truth, declared, delay, len(CLASS_NAMES))
-        out["confusion_rows"] = list(CLASS_NAMES)  # true class
-        out["confusion_columns"] = ["no declaration"] + list(CLASS_NAMES[1:]) + ["solver failure"]
+            delay.append(r["t_decision"] - onset if d > 0 else math.nan)
+        out = metrics.diagnosis_metrics(truth, declared, delay, len(CLASS_NAMES), judged)
+        out["confusion_rows"] = list(CLASS_NAMES)  # the episode's class
+        out["confusion_columns"] = ["no declaration"] + list(CLASS_NAMES[1:]) + ["premature", "solver failure"]
         return out
     cfg = split.config
     thrown = [[useful_life_left(cfg, pump_seed(r["scenario"]["life_seed"], k), age)

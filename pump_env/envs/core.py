@@ -12,7 +12,7 @@ import numpy as np
 from dynamics.integrator import N_STATS, integrate, integrate_batch
 from dynamics.layout import N_INPUTS, N_PARAMETERS, N_SIGNALS, N_STATES, parameter_vector
 from dynamics.simulator import NOT_CONVERGED, input_tables, steady_states, tolerances
-from faults import GROUPS
+from faults import GROUPS, first_onsets
 from faults import labels as fault_labels
 
 from ..noise import member_normals, normals
@@ -101,7 +101,7 @@ class PumpBatch:
                             (self.lab_severity, "severity")):
             table[i, :steps + 1] = lab[name]
             table[i, steps + 1:] = lab[name][-1]  # held past the end, as the last step has it
-        self.lab_onset[i] = np.nan_to_num(lab["onset_time"][-1], nan=np.inf)
+        self.lab_onset[i] = first_onsets(events)
         self._sensor_faults[i] = [e for e in events if not e.physical]
         self._frozen[i] = {}
 

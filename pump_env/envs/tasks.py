@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from faults import CLASS_NAMES, GROUP_CLASS, episode_class
+from faults import CLASS_NAMES, GROUP_CLASS, class_up_to, episode_class
 
 MAX_DELAY = 5.0  # s: latest detection that counts, after a fault event's start
 GRACE = 1.0  # s: after an event ends, a raise still belongs to it (not a false alarm)
@@ -51,14 +51,6 @@ def fault_events(events, duration: float) -> np.ndarray:
                 close = min(a + MAX_DELAY, b + GRACE)
                 rows.append((a, b, 1.0 if close <= duration else 0.0))
     return np.array(sorted(rows), dtype=np.float64).reshape(-1, 3)
-
-
-def class_up_to(onsets: np.ndarray, t) -> np.ndarray:
-    """The class present up to time ``t`` [s] from first onsets (N, G) per fault group
-    (inf: none): the lowest class among groups begun at or before t, 0 if none."""
-    started = onsets <= np.asarray(t, dtype=np.float64).reshape(-1, 1)
-    ranked = np.where(started, GROUP_CLASS[None, :], np.iinfo(np.int64).max)
-    return np.where(started.any(axis=1), ranked.min(axis=1), 0).astype(np.int64)
 
 
 class DetectTask:

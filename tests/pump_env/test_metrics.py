@@ -64,7 +64,7 @@ def test_diagnosis_headline_is_balanced():
     assert m["accuracy"] == pytest.approx(4 / 6)
     assert m["balanced_accuracy"] == pytest.approx(1 / 3)
     m = diagnosis_metrics(true, [0, 0, 0, 1, 1, -1], [NAN, NAN, NAN, NAN, 3.0, NAN], n_classes=3)
-    assert m["confusion_matrix"] == [[3, 1, 0, 0], [0, 1, 0, 0], [0, 0, 0, 1]]
+    assert m["confusion_matrix"] == [[3, 1, 0, 0, 0], [0, 1, 0, 0, 0], [0, 0, 0, 0, 1]]
     assert m["balanced_accuracy"] == pytest.approx((3 / 4 + 1 + 0) / 3)
     f1 = [2 * 3 / (6 + 0 + 1), 2 * 1 / (2 + 1 + 0), 0.0]
     assert m["macro_f1"] == pytest.approx(np.mean(f1))
@@ -80,6 +80,29 @@ def test_a_wrong_early_declaration_never_becomes_right_at_a_deadline():
     m = diagnosis_metrics([0, 1], [1, 1], [NAN, 30.0], n_classes=2)
     assert m["balanced_accuracy_within_1s"] == pytest.approx(0.0)
     assert m["balanced_accuracy"] == pytest.approx(0.5)
+
+
+def test_rows_are_the_episode_class_whenever_the_agent_declares():
+    """Declaring one class at the first step, on a split where some faults are present
+    from t = 0, gets recall 1 only on those episodes: rows follow the episode, not the
+    class present at the declaration (which would make the row the agent's choice)."""
+    # episodes of class 1, 1, 2, 2; the first of each already faulty at the declaration
+    true, judged, declared = [1, 1, 2, 2], [1, 0, 2, 0], [1, 1, 1, 1]
+    m = diagnosis_metrics(true, declared, [0.0, NAN, NAN, NAN], n_classes=3, judged_class=judged)
+    # right, premature, right-when-present-but-wrong class, wrong
+    assert m["confusion_matrix"] == [[0, 0, 0, 0, 0], [0, 1, 0, 1, 0], [0, 2, 0, 0, 0]]
+    assert m["balanced_accuracy"] == pytest.approx((1 / 2 + 0) / 2)
+    assert m["accuracy"] == pytest.approx(1 / 4)
+    # the same declarations scored by the class present at the declaration would put the
+    # two early ones in row 0 and give recall 1 for class 1: (0 + 1 + 0) / 3 = 1/3
+    with pytest.raises(ValueError, match="judged_class"):
+        diagnosis_metrics(true, declared, [NAN] * 4, n_classes=3, judged_class=[1, 0])
+
+
+def test_a_right_declaration_in_a_two_fault_episode_counts_in_its_own_row():
+    # an episode of class 1 (a jam later) with class 2 present first, named as 2 while it was
+    m = diagnosis_metrics([1], [2], [1.0], n_classes=3, judged_class=[2])
+    assert m["confusion_matrix"][2][2] == 1 and m["accuracy"] == 1.0
 
 
 def test_maintenance_on_a_hand_made_case():

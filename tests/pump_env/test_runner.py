@@ -56,7 +56,7 @@ def test_every_baseline_runs_on_the_quick_split(agent, suite_name):
 def test_the_env_reward_agrees_with_the_metric(suite_name, agent):
     """Each episode's return from the env equals what the metric's rules pay for it."""
     from pump_env.benchmark.metrics import score_alarms
-    from pump_env.benchmark.runner import class_at, episode_class_of, fault_intervals, first_onset
+    from pump_env.benchmark.runner import diagnosis_truth, fault_intervals
     from pump_env.envs.tasks import DELAY_COST
 
     result = evaluate(agent, suite_name, "quick", progress=False)
@@ -65,15 +65,14 @@ def test_the_env_reward_agrees_with_the_metric(suite_name, agent):
         sc = scenarios[rec["seed"]]
         if suite_name == "detect-v2":
             expected = score_alarms(fault_intervals(sc), rec["alarms"], rec["t"])["reward"]
-        elif rec["terminated"]:
-            onset = first_onset(sc)
-            waited = 0 if np.isnan(onset) else int(round(max(0.0, rec["t_decision"] - onset) / 0.1))
-            right = rec["action"] == class_at(sc, rec["t_decision"])
-            expected = (1.0 if right else -1.0) - DELAY_COST * waited
         else:
-            onset = first_onset(sc)
-            waited = 0 if np.isnan(onset) else int(round((rec["t"] - 0.1 - onset) / 0.1 + 0.5))
-            expected = (1.0 if episode_class_of(sc) == 0 else -1.0) - DELAY_COST * waited
+            whole, then, onset = diagnosis_truth(sc, rec["t_decision"])
+            if rec["terminated"]:
+                waited = 0 if np.isnan(onset) else int(round(max(0.0, rec["t_decision"] - onset) / 0.1))
+                expected = (1.0 if rec["action"] == then else -1.0) - DELAY_COST * waited
+            else:
+                waited = 0 if np.isnan(onset) else int(round((rec["t"] - 0.1 - onset) / 0.1 + 0.5))
+                expected = (1.0 if whole == 0 else -1.0) - DELAY_COST * waited
         assert rec["return"] == pytest.approx(expected, abs=DELAY_COST * 1.01)
 
 
