@@ -250,6 +250,43 @@ def episode_scenarios(suite_name: str, split_name: str) -> list[dict]:
     return list(info["scenario"])
 
 
+def visibility(split: str, table_only: bool = False) -> dict | None:
+    """The twin oracle's ceiling on a Detect split (:mod:`pump_env.benchmark.visibility`):
+    which scored fault events any detector of the split's sensors could see within 5 s,
+    per episode kind; computed unless a fresh result is there (None if not, table-only)."""
+    out = RESULTS / f"detect-v2-visibility-{split}.json"
+    digest = get_suite("detect-v2").version_hash()
+    if _fresh(out, digest):
+        return json.loads(out.read_text())
+    if table_only:
+        print(f"no fresh {split} visibility result: run python benchmarks/leaderboard.py --split {split}")
+        return None
+    from tqdm import tqdm
+
+    from pump_env.benchmark.visibility import event_visibility
+
+    records = episode_scenarios("detect-v2", split)
+    channels = get_suite("detect-v2").split(split).channels
+    rows = []
+    for k in tqdm(range(0, len(records), 50), desc=f"twin oracle, {split}", unit="batch"):
+        rows += event_visibility(records[k:k + 50], channels)
+    per_kind, within_1 = {}, []
+    for sc, episode in zip(records, rows):
+        for r in episode:
+            if r["scored"]:
+                per_kind.setdefault(_kind(sc), []).append(r["visible"])
+                within_1.append(r["visible"] and r["delay"] <= 1.0)
+    seen = [v for vs in per_kind.values() for v in vs]
+    metrics = {"fault_events": len(seen), "visible_share": sum(seen) / len(seen),
+               "visible_within_1s_share": sum(within_1) / len(seen),
+               "visible_share_by_kind": {k: sum(v) / len(v) for k, v in sorted(per_kind.items())}}
+    tmp = out.with_name(out.name + ".tmp")
+    tmp.write_text(json.dumps({"suite_hash": digest, "model_hash": model_hash(), "split": split,
+                               "metrics": metrics, "records": rows}, indent=1))
+    tmp.replace(out)
+    return json.loads(out.read_text())
+
+
 def _kind(scenario: dict) -> str:
     kinds = sorted({f["kind"].split("-")[0] if f["kind"].startswith("sensor") else f["kind"]
                     for f in scenario["faults"]})
@@ -264,6 +301,12 @@ def by_kind(split: str) -> list[str]:
     from pump_env.benchmark.runner import diagnosis_truth, fault_intervals
 
     columns, cells, kinds = [], {}, set()
+    ceiling = visibility(split, table_only=True)
+    if ceiling is not None:
+        columns.append("visible (twin oracle)")
+        for kind, share in ceiling["metrics"]["visible_share_by_kind"].items():
+            cells[(kind, columns[0])] = [share]
+            kinds.add(kind)
     for suite in ("detect-v2", "diagnose-v2"):
         scenarios = None
         for s, agent in ROWS:
@@ -306,10 +349,18 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     lines = run(args.split, tuple(args.only), args.retrain, args.table_only)
     draw_confusion(args.split)
+    ceiling = visibility(args.split, args.table_only) if args.split != "quick" else None
     kinds = by_kind(args.split)
     if kinds:
         lines += ["", "Per fault kind: Detect, share of fault events detected within 5 s (healthy row: "
-                  "share of flights with a false alarm); Diagnose, share of episodes judged right.", ""] + kinds
+                  "share of flights with a false alarm); Diagnose, share of episodes judged right."]
+        if ceiling is not None:
+            m = ceiling["metrics"]
+            lines += ["", f"Twin-oracle ceiling (`pump_env.benchmark.visibility`): {_pct(m['visible_share'])} "
+                      f"of the {m['fault_events']} fault events are visible within 5 s "
+                      f"({_pct(m['visible_within_1s_share'])} within 1 s) to an oracle that knows each "
+                      "episode's healthy twin exactly; no detector of these sensors can detect more."]
+        lines += [""] + kinds
     table = "\n".join(lines) + "\n"
     (RESULTS / f"leaderboard-{args.split}.md").write_text(table)
     readme = HERE.parent / "README.md"

@@ -23,7 +23,7 @@ _ROOT = pathlib.Path(__file__).resolve().parents[2]
 SOURCES = ("dynamics", "faults", "pump_env/envs", "pump_env/scenarios", "pump_env/sampler.py",
            "pump_env/loads.py", "pump_env/sensors.py", "pump_env/noise.py", "pump_env/vector.py",
            "pump_env/datasets.py", "pump_env/benchmark/runner.py", "pump_env/benchmark/metrics.py",
-           "pump_env/benchmark/suites.py")
+           "pump_env/benchmark/suites.py", "pump_env/benchmark/visibility.py")
 
 
 def _without_docstrings(tree: ast.AST) -> ast.AST:
