@@ -83,14 +83,28 @@ def _walther(nu):
 
 
 @jit
+def walther_line(nu_40: float, nu_100: float) -> tuple[float, float]:
+    """Walther's line through ``nu_40`` at 40 °C and ``nu_100`` at 100 °C [m²/s]: its value
+    at 40 °C and its slope against log₁₀ T (parameters only: computed once per parameter
+    vector, :data:`dynamics.layout.DERIVED`)."""
+    z40 = _walther(nu_40)
+    return z40, (z40 - _walther(nu_100)) / (math.log10(_T100) - math.log10(_T40))
+
+
+@jit
+def viscosity_on_line(temperature_c: float, z40: float, slope: float) -> float:
+    """Kinematic viscosity [m²/s] at ``temperature_c`` [°C] on the Walther line (``z40``,
+    ``slope``) of :func:`walther_line`."""
+    z = z40 - slope * (math.log10(temperature_c + _KELVIN) - math.log10(_T40))
+    return (10.0 ** (10.0 ** z) - 0.7) * 1e-6
+
+
+@jit
 def kinematic_viscosity(temperature_c: float, nu_40: float, nu_100: float) -> float:
     """Kinematic viscosity [m²/s] at ``temperature_c`` [°C] by Walther's equation through
     ``nu_40`` at 40 °C and ``nu_100`` at 100 °C [m²/s]."""
-    z40 = _walther(nu_40)
-    z100 = _walther(nu_100)
-    slope = (z40 - z100) / (math.log10(_T100) - math.log10(_T40))
-    z = z40 - slope * (math.log10(temperature_c + _KELVIN) - math.log10(_T40))
-    return (10.0 ** (10.0 ** z) - 0.7) * 1e-6
+    z40, slope = walther_line(nu_40, nu_100)
+    return viscosity_on_line(temperature_c, z40, slope)
 
 
 @jit

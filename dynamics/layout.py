@@ -16,7 +16,7 @@ from collections import namedtuple
 import numpy as np
 
 from .blocks.shaft import RATED_SPEED
-from .fluid import DEFAULT_TEMPERATURE, TEMPERATURE_RANGE
+from .fluid import DEFAULT_TEMPERATURE, TEMPERATURE_RANGE, walther_line
 from .pump import build_pump
 
 PUMP = build_pump()
@@ -74,12 +74,17 @@ def _index(typename: str, names: tuple[str, ...]):
     return namedtuple(typename, fields)(*range(len(fields)))
 
 
-P = _index("ParameterIndex", PARAMETER_NAMES)
+#: Derived parameters: functions of the parameters alone, stored after them in every
+#: parameter vector (filled by :func:`with_derived`), so that the right-hand side does not
+#: recompute them at every call: the oil's Walther line (:func:`dynamics.fluid.walther_line`).
+DERIVED = ("fluid.walther_40", "fluid.walther_slope")
+
+P = _index("ParameterIndex", PARAMETER_NAMES + DERIVED)
 S = _index("StateIndex", STATE_NAMES)
 U = _index("InputIndex", INPUT_NAMES)
 G = _index("SignalIndex", SIGNAL_NAMES)
 
-N_PARAMETERS = len(PARAMETER_NAMES)
+N_PARAMETERS = len(PARAMETER_NAMES) + len(DERIVED)
 N_STATES = len(STATE_NAMES)
 N_INPUTS = len(INPUT_NAMES)
 N_SIGNALS = len(SIGNAL_NAMES)
@@ -88,9 +93,19 @@ N_SIGNALS = len(SIGNAL_NAMES)
 STATE_SCALES = np.array([spec.scale for _, spec in STATES], dtype=np.float64)
 
 
+def with_derived(vec: np.ndarray) -> np.ndarray:
+    """``vec`` (the parameters, SI; derived slots ignored) with its :data:`DERIVED` slots
+    computed from it: a new vector of length :data:`N_PARAMETERS`."""
+    out = np.empty(N_PARAMETERS, dtype=np.float64)
+    out[:len(PARAMETER_NAMES)] = vec[:len(PARAMETER_NAMES)]
+    out[P.fluid_walther_40], out[P.fluid_walther_slope] = walther_line(
+        out[P.fluid_viscosity_40], out[P.fluid_viscosity_100])
+    return out
+
+
 def default_parameters() -> np.ndarray:
-    """The default parameter vector (SI)."""
-    return np.array([spec.default for _, spec in PARAMETERS], dtype=np.float64)
+    """The default parameter vector (SI), derived slots filled."""
+    return with_derived(np.array([spec.default for _, spec in PARAMETERS], dtype=np.float64))
 
 
 def parameter_vector(overrides: dict[str, float] | None = None) -> np.ndarray:
@@ -111,4 +126,4 @@ def parameter_vector(overrides: dict[str, float] | None = None) -> np.ndarray:
         vec[PARAMETER_NAMES.index(name)] = value
     if vec[P.piston_bank_count] != round(vec[P.piston_bank_count]):
         raise ValueError("parameter 'piston_bank.count' must be a whole number of pistons")
-    return vec
+    return with_derived(vec)

@@ -14,7 +14,7 @@ import math
 from ._jit import jit
 from .blocks import (case_volume, leakage_gaps, piston_bank, rate_piston, relief_valve, shaft,
                      stroking_piston, swashplate)
-from .fluid import bulk_modulus, density, kinematic_viscosity
+from .fluid import bulk_modulus, density, viscosity_on_line
 from .laws.contact import end_stop_force
 from .laws.friction import spool_friction
 from .laws.orifice import critical_pressure, notched_edge, orifice_flow
@@ -31,7 +31,7 @@ def evaluate(y, p, u, dy, sig):
     """
     temperature = u[U.fluid_temperature]
     rho = density(temperature, p[P.fluid_density], p[P.fluid_expansion])
-    mu = rho * kinematic_viscosity(temperature, p[P.fluid_viscosity_40], p[P.fluid_viscosity_100])
+    mu = rho * viscosity_on_line(temperature, p[P.fluid_walther_40], p[P.fluid_walther_slope])
     e_liq = p[P.fluid_bulk_modulus]
     air = p[P.fluid_air_fraction]
     n_poly = p[P.fluid_polytropic_index]
