@@ -50,3 +50,14 @@ def test_a_stuck_sensor_is_visible_at_once_and_late_events_are_not_scored():
     # its detection window (5 s) closes after the 3 s episode: Detect does not score it
     assert not row["scored"]
     assert _one(_record([{**JAM, "duration": 0.5}]))["scored"]
+
+
+def test_the_benchmark_page_quotes_the_oracle_constants():
+    from tests.helpers import ROOT
+
+    flat = " ".join((ROOT / "docs" / "benchmark.md").read_text().split())
+    assert Z == 6.0 and "exceeds 6 σ/√n" in flat
+    assert SCALES == (10, 100, 1000) and "the last 10, 100 or 1000 samples" in flat
+    # the false-alarm bound the page claims: every sample of 5 channels at 3 scales, 1 kHz
+    tail = math.erfc(Z / math.sqrt(2.0))
+    assert 3600 * 1000 * len(SCALES) * 5 * tail < 0.11
