@@ -16,8 +16,9 @@ from __future__ import annotations
 import numpy as np
 
 from faults import CLASS_OF
-from pump_env.envs import task_of
 from pump_env.sampler import SamplerConfig
+
+from ._args import number_arg, require_task
 
 
 def most_common_class() -> int:
@@ -29,23 +30,12 @@ def most_common_class() -> int:
     return max(sorted(weights), key=lambda k: weights[k])
 
 
-def _time(arg, default: float, what: str) -> float:
-    try:
-        t = float(default if arg is None else arg)
-    except ValueError:
-        raise ValueError(f"{what}: the time must be a number of seconds, got {arg!r}") from None
-    if not t >= 0.0:
-        raise ValueError(f"{what}: time {t} s must be >= 0")
-    return t
-
-
 class AlarmAt:
     """Detect: alarm up from ``alarm-at=T`` seconds on (default 30 s), whatever it sees."""
 
     def __init__(self, env_id: str, arg: str | None = None):
-        if task_of(env_id) != "detect":
-            raise ValueError("alarm-at is a Detect baseline")
-        self.at = _time(arg, 30.0, "alarm-at")
+        require_task(env_id, "detect", "alarm-at")
+        self.at = number_arg(30.0 if arg is None else arg, "alarm-at", "s")
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         return (np.asarray(info["t"]) >= self.at - 1e-9).astype(np.int64)
@@ -58,9 +48,8 @@ class DeclareAtEnd:
     default = 59.9
 
     def __init__(self, env_id: str, arg: str | None = None):
-        if task_of(env_id) != "diagnose":
-            raise ValueError(f"{type(self).__name__} is a Diagnose baseline")
-        self.at = _time(arg, self.default, "declare time")
+        require_task(env_id, "diagnose", type(self).__name__)
+        self.at = number_arg(self.default if arg is None else arg, "declare time", "s")
         self.cls = most_common_class()
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:

@@ -12,6 +12,8 @@ import numpy as np
 
 from pump_env.envs import task_of
 
+from ._args import number_arg
+
 P_OUT, P_CASE, Q_CASE, SPEED = range(4)  # the first four channels of every suite
 JAMMING, LEAKAGE, SENSOR = 1, 3, 5  # classes of faults.CLASS_NAMES
 
@@ -46,8 +48,11 @@ class ThresholdDetector:
 
     def __init__(self, env_id: str, pressure_band: float = 0.1, drain_limit: float = 2.0,
                  excursion: float = 0.5, persistence: int = 5):
+        if task_of(env_id) not in ("detect", "diagnose"):
+            raise ValueError(f"threshold is a Detect or Diagnose baseline, not for {env_id}")
         self.diagnose = task_of(env_id) == "diagnose"
-        self.pressure_band, self.drain_limit = pressure_band, drain_limit
+        self.pressure_band = number_arg(pressure_band, "threshold pressure band", "x nominal", above=True)
+        self.drain_limit = drain_limit
         self.excursion = excursion
         self.persistence = persistence
         self._runs = Persistence()

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._args import number_arg, require_task
 from .detectors import NeverAlarm
 
 Q_CASE = 2
@@ -23,7 +24,8 @@ class FixedInterval:
     """Replaces the pump every ``interval_h`` flight hours of its age."""
 
     def __init__(self, env_id: str, interval_h: float = 500.0):
-        self.interval_h = interval_h
+        require_task(env_id, "maintain", "fixed-interval")
+        self.interval_h = number_arg(interval_h, "fixed-interval", "flight hours", above=True)
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         age_h = np.asarray(info["t"]) / 3600.0
@@ -34,7 +36,8 @@ class ConditionBased:
     """Replaces when the BIT's steady case drain exceeds ``drain_limit`` x nominal."""
 
     def __init__(self, env_id: str, drain_limit: float = 2.0):
-        self.drain_limit = drain_limit
+        require_task(env_id, "maintain", "condition-based")
+        self.drain_limit = number_arg(drain_limit, "condition-based drain limit", "x nominal", above=True)
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         drain = obs[:, STEADY, Q_CASE].mean(axis=1)
@@ -55,6 +58,8 @@ class Predictive:
 
     def __init__(self, env_id: str, drain_failure: float = 1.5 / 0.63, margin: float = 0.1,
                  lead_h: float = 30.0, window: int = 40, min_points: int = 10):
+        require_task(env_id, "maintain", "predictive")
+        drain_failure = number_arg(drain_failure, "predictive drain failure limit", "x nominal", above=True)
         self.drain_failure, self.margin, self.lead_h = drain_failure, margin, lead_h
         self.window, self.min_points = window, min_points
         self._ages: list[list[float]] = []

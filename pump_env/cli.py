@@ -18,13 +18,33 @@ LPM = 6e4  # m^3/s -> L/min
 BAR = 1e-5  # Pa -> bar
 
 
+def _fail(err: Exception) -> SystemExit:
+    """The exit of a refused input: its message on one line (a multi-line message, such as a
+    scenario's list of bad fields, joined with '; ')."""
+    lines = [line.strip() for line in str(err).splitlines() if line.strip()]
+    head, rest = (lines[0], lines[1:]) if lines else (type(err).__name__, [])
+    return SystemExit("pump-env: " + head + (" " + "; ".join(rest) if head.endswith(":") else
+                                              "; ".join([""] + rest)))
+
+
+def _out_file(target, flag: str) -> None:
+    """Refuse an output path whose folder is missing or that names a folder, before any work."""
+    if target is None:
+        return
+    path = pathlib.Path(target)
+    if path.is_dir():
+        raise SystemExit(f"pump-env: {flag} {target} is a folder; give a file name")
+    if not path.parent.exists():
+        raise SystemExit(f"pump-env: folder of {target} does not exist")
+
+
 def _scenario(source: str):
     from .scenarios import ScenarioError, load
 
     try:
         return load(source)
     except ScenarioError as err:
-        raise SystemExit(f"pump-env: {err}") from None
+        raise _fail(err) from None
 
 
 def _panels_for(scenario):
@@ -71,9 +91,8 @@ def cmd_simulate(args) -> int:
     if args.fidelity != "mean":
         raise SystemExit("pump-env: --fidelity piston is not available yet; use --fidelity mean")
     scenario = _scenario(args.scenario)
-    for target in (args.out, args.plot):
-        if target is not None and not pathlib.Path(target).parent.exists():
-            raise SystemExit(f"pump-env: folder of {target} does not exist")
+    _out_file(args.out, "--out")
+    _out_file(args.plot, "--plot")
     t0 = time.perf_counter()
     traj = simulate(scenario.case())
     wall = time.perf_counter() - t0
@@ -144,12 +163,11 @@ def cmd_evaluate(args) -> int:
 
     from .benchmark.runner import evaluate
 
-    if args.json and not pathlib.Path(args.json).parent.exists():
-        raise SystemExit(f"pump-env: folder of {args.json} does not exist")
+    _out_file(args.json, "--json")
     try:
         result = evaluate(args.agent, args.suite, args.split, num_envs=args.num_envs, episodes=args.episodes)
     except ValueError as err:
-        raise SystemExit(f"pump-env: {err}") from None
+        raise _fail(err) from None
     print(f"{args.agent} on {args.suite}/{args.split} (suite {result['suite_hash']}, "
           f"{result['episodes']} episodes): {_metrics_line(result['metrics'])}")
     if args.json:
@@ -179,7 +197,7 @@ def cmd_dataset(args) -> int:
                              "only monitoring")
         path = write_dataset(args.suite, args.split, args.out, workers=args.workers, limit=args.limit)
     except ValueError as err:
-        raise SystemExit(f"pump-env: {err}") from None
+        raise _fail(err) from None
     print(f"wrote {path}")
     return 0
 
@@ -189,15 +207,14 @@ def cmd_train(args) -> int:
     ``pump_env.trainers``: the CLI does not import the baselines' package itself)."""
     import importlib.metadata
 
-    if not pathlib.Path(args.out).parent.exists():
-        raise SystemExit(f"pump-env: folder of {args.out} does not exist")
+    _out_file(args.out, "--out")
     trainers = {ep.name: ep for ep in importlib.metadata.entry_points(group="pump_env.trainers")}
     if args.agent not in trainers:
         raise SystemExit(f"pump-env: no trainer {args.agent!r}; installed: {', '.join(sorted(trainers))}")
     try:
         print(trainers[args.agent].load()(args))
     except (ValueError, KeyError) as err:
-        raise SystemExit(f"pump-env: {err}") from None
+        raise _fail(err) from None
     return 0
 
 

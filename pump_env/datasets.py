@@ -27,6 +27,7 @@ same whatever ``workers`` is.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import multiprocessing as mp
 import os
@@ -243,15 +244,42 @@ def _append(grp, ep: dict, index: int) -> None:
     sc[index] = ep["scenario"]
 
 
+@contextlib.contextmanager
+def open_dataset(path):
+    """A dataset file opened for reading; a folder, a file that is not HDF5, or a split
+    missing one of its arrays is a ``ValueError`` naming the file (never h5py's own)."""
+    import h5py
+
+    path = pathlib.Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path} is a folder, not a dataset file")
+    if not path.is_file():
+        raise ValueError(f"{path}: no such dataset file")
+    try:
+        f = h5py.File(path, "r")
+    except OSError as err:
+        raise ValueError(f"{path}: not a pump-env dataset file (HDF5: {str(err).splitlines()[0]})") from None
+    with f:
+        try:
+            yield f
+        except KeyError as err:  # an array or attribute the format has is missing
+            raise ValueError(f"{path}: incomplete dataset ({err.args[0] if err.args else err}): "
+                             "write it again with pump-env dataset") from None
+
+
+def _split_of(f, path, split: str):
+    if split not in f:
+        raise ValueError(f"{path} has no split {split!r}; splits: {list(f)}")
+    return f[split]
+
+
 class WindowDataset:
     """A ``torch.utils.data.Dataset`` over one split of a dataset file: items are
     ``(obs, fault_class)`` tensors (float32 (window, channels), int64)."""
 
     def __init__(self, path, split: str):
-        import h5py
-
-        with h5py.File(path, "r") as f:
-            grp = f[split]
+        with open_dataset(path) as f:
+            grp = _split_of(f, path, split)
             self.obs = grp["obs"][:]
             self.fault_class = grp["fault_class"][:]
             self.severity = grp["severity"][:]
@@ -288,12 +316,18 @@ class Recording:
 
     @classmethod
     def open(cls, spec) -> "Recording":
-        import h5py
-
         path, _, split = str(spec).partition("::")
         if not pathlib.Path(path).is_file():
             raise ValueError(f"episodes: no dataset file {path!r}")
-        with h5py.File(path, "r") as f:
+        try:
+            return cls._read(path, split)
+        except ValueError as err:
+            msg = str(err)
+            raise ValueError(msg if msg.startswith("episodes:") else f"episodes: {msg}") from None
+
+    @classmethod
+    def _read(cls, path: str, split: str) -> "Recording":
+        with open_dataset(path) as f:
             splits = list(f)
             if not split:
                 if len(splits) != 1:
@@ -337,8 +371,6 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
     or ``$PUMP_ENV_CACHE``), writing it first with :func:`write_dataset` if it is not
     there. Scaled channels are multiples of ``meta["nominal"]`` (SI).
     """
-    import h5py
-
     from dynamics.layout import SIGNAL_SPECS
 
     suite = get_suite(suite_name)
@@ -351,10 +383,8 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
     path = pathlib.Path(path)
     if not path.exists():
         write_dataset(suite_name, split_name, path, workers=workers, limit=limit, progress=progress)
-    with h5py.File(path, "r") as f:
-        if split_name not in f:
-            raise ValueError(f"{path} has no split {split_name!r}; splits: {list(f)}")
-        grp = f[split_name]
+    with open_dataset(path) as f:
+        grp = _split_of(f, path, split_name)
         if grp.attrs.get("suite_hash") != suite.version_hash():
             raise ValueError(f"{path} holds suite {grp.attrs.get('suite')} [{grp.attrs.get('suite_hash')}], "
                              f"not {suite_name} [{suite.version_hash()}]: write it again")

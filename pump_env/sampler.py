@@ -47,6 +47,10 @@ from .sensors import CHANNELS, DEFAULT_CHANNELS
 _SENSOR_KINDS = ("sensor-bias", "sensor-drift", "sensor-stuck", "sensor-dropout")
 
 
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+
+
 @dataclass(frozen=True)
 class SamplerConfig:
     """A distribution over scenarios (see the module docstring for each field's role)."""
@@ -70,6 +74,19 @@ class SamplerConfig:
     flight_time_range: tuple[float, float] = (0.0, 2400.0)
 
     def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):  # types first, so the range checks below can compare
+            v = getattr(self, f.name)
+            if f.name.endswith("_range"):
+                if not (isinstance(v, (tuple, list)) and len(v) == 2 and all(map(_is_number, v))):
+                    raise ValueError(f"{f.name} = {v!r}: give (low, high), two numbers")
+            elif f.type == "float" and not _is_number(v):
+                raise ValueError(f"{f.name} = {v!r}: must be a number")
+        if not (math.isfinite(self.output_rate) and 1.0 <= self.output_rate <= 1e6):
+            raise ValueError(f"output_rate = {self.output_rate} Hz: allowed 1 .. 1e6 Hz")
+        if not (math.isfinite(self.jam_rate) and 0.0 <= self.jam_rate <= 100.0):
+            raise ValueError(f"jam_rate = {self.jam_rate} per s: allowed 0 .. 100 per s")
+        if not (math.isfinite(self.jam_median_duration) and 0.0 < self.jam_median_duration <= 3600.0):
+            raise ValueError(f"jam_median_duration = {self.jam_median_duration} s: allowed (0, 3600] s")
         bad = [f for f in self.families if f not in loads.FAMILIES]
         if bad or not self.families:
             raise ValueError(f"families {list(self.families)}: give one or more of {', '.join(loads.FAMILIES)}")

@@ -19,7 +19,7 @@ from gymnasium.vector.utils import batch_space
 
 from .envs import env_id
 from .envs.maintain import MaintainEnv
-from .envs.monitor import DetectEnv, DiagnoseEnv
+from .envs.monitor import DetectEnv, DiagnoseEnv, reset_options
 
 
 #: Most sub-envs one vector env may hold (each keeps its own input tables and labels).
@@ -43,7 +43,7 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
                  autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
                  render_mode: str | None = None, **kwargs):
         mode = AutoresetMode(autoreset_mode) if isinstance(autoreset_mode, str) else autoreset_mode
-        if not 1 <= int(num_envs) <= MAX_ENVS:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or not 1 <= num_envs <= MAX_ENVS:
             raise ValueError(f"num_envs = {num_envs}: allowed 1 .. {MAX_ENVS}")
         self.num_envs = int(num_envs)
         self._ep = self.scalar.make_episodes(self.num_envs, **kwargs)
@@ -72,12 +72,17 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
         return self._ep.first_observation(np.flatnonzero(members))
 
     def reset(self, *, seed=None, options=None):
-        options = options or {}
-        mask = np.asarray(options.get("reset_mask", np.ones(self.num_envs, dtype=bool)), dtype=bool)
+        options = reset_options(options, ("scenario", "reset_mask"))
+        mask = np.asarray(options.get("reset_mask", np.ones(self.num_envs, dtype=bool)))
+        if mask.shape != (self.num_envs,) or mask.dtype != bool:
+            raise ValueError(f"options['reset_mask'] of shape {mask.shape} and type {mask.dtype}: "
+                             f"give {self.num_envs} booleans, one per sub-env")
         if seed is None:
             seeds = None
         elif isinstance(seed, (int, np.integer)):
             seeds = [int(seed) + i for i in range(self.num_envs)]
+        elif not isinstance(seed, (list, tuple, np.ndarray)):
+            raise ValueError(f"seed {seed!r}: give a non-negative integer or a list of {self.num_envs}")
         else:
             seeds = list(seed)
             if len(seeds) != self.num_envs:

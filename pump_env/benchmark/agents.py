@@ -21,6 +21,7 @@ from __future__ import annotations
 import importlib
 import importlib.metadata
 import importlib.util
+import inspect
 import pathlib
 import sys
 from typing import Callable, Protocol, runtime_checkable
@@ -67,9 +68,13 @@ def _factory(name: str) -> Callable:
                          "or give module:callable or path/to/file.py:callable")
     module, attr = name.rsplit(":", 1)
     try:
-        return getattr(_import_module(module), attr)
+        factory = getattr(_import_module(module), attr)
     except (ImportError, AttributeError, OSError, SyntaxError) as err:
         raise ValueError(f"cannot load agent {name!r}: {err}") from None
+    if not callable(factory):
+        raise ValueError(f"agent {name!r}: {attr} is a {type(factory).__name__}, not a callable "
+                         "that makes an agent from the env id")
+    return factory
 
 
 def _import_module(module: str):
@@ -92,7 +97,16 @@ def load_agent(spec: str, env_id: str) -> Agent:
     name, eq, arg = spec.partition("=")
     if eq and not arg:
         raise ValueError(f"agent {spec!r}: give a value after '=' (for instance a model file)")
-    agent = _factory(name)(env_id, arg) if eq else _factory(spec)(env_id)
+    factory = _factory(name) if eq else _factory(spec)
+    args = (env_id, arg) if eq else (env_id,)
+    try:
+        inspect.signature(factory).bind(*args)
+    except TypeError:
+        raise ValueError(f"agent {spec!r}: {name} takes no argument after '='" if eq else
+                         f"agent {spec!r}: it needs an argument, {name}=VALUE") from None
+    except ValueError:  # no signature to inspect (a builtin): let the call decide
+        pass
+    agent = factory(*args)
     if not isinstance(agent, Agent):
         raise ValueError(f"agent {spec!r}: its factory returned {type(agent).__name__}, which has no "
                          "act(obs, info) method")

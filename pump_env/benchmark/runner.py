@@ -111,6 +111,8 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
     seeds = list(split.seeds)
     if episodes is not None:
         episodes = _checked_recording(suite, split, split_name, episodes)
+    if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+        raise ValueError(f"num_envs = {num_envs!r}: give a whole number >= 1 of sub-envs")
     venv = make_vector_env(suite, split, num_envs, episodes)
     task = task_of(suite.env_id)
     records: list[dict] = []
@@ -149,7 +151,7 @@ def _checked_recording(suite, split, split_name: str, episodes) -> str:
     import json
     import pathlib
 
-    import h5py
+    from ..datasets import open_dataset
 
     path, _, name = str(episodes).partition("::")
     name = name or split_name
@@ -157,18 +159,23 @@ def _checked_recording(suite, split, split_name: str, episodes) -> str:
         raise ValueError("episodes: Maintain is not replayed (its observations depend on the actions)")
     if not pathlib.Path(path).is_file():
         raise ValueError(f"episodes: no dataset file {path!r}")
-    with h5py.File(path, "r") as f:
-        if name not in f:
-            raise ValueError(f"episodes: {path} has no split {name!r}")
-        attrs = f[name].attrs
-        if json.loads(attrs["sampler"]) != json.loads(json.dumps(split.config.asdict())) or \
-                json.loads(attrs["channels"]) != list(split.channels) or \
-                int(attrs.get("episodes_done", 0)) < split.count:
-            raise ValueError(f"episodes: {path}::{name} does not hold the whole {split_name} split of "
-                             f"{suite.name}")
-        if attrs.get("model_hash") != model_hash():
-            raise ValueError(f"episodes: {path} was computed by model {attrs.get('model_hash')}, not "
-                             f"today's {model_hash()}: write it again")
+    try:
+        with open_dataset(path) as f:
+            if name not in f:
+                raise ValueError(f"{path} has no split {name!r}")
+            attrs = dict(f[name].attrs)
+    except ValueError as err:
+        raise ValueError(f"episodes: {err}") from None
+    if {"sampler", "channels"} - set(attrs):
+        raise ValueError(f"episodes: {path}::{name} is not a pump-env split recording (no sampler or channels)")
+    if json.loads(attrs["sampler"]) != json.loads(json.dumps(split.config.asdict())) or \
+            json.loads(attrs["channels"]) != list(split.channels) or \
+            int(attrs.get("episodes_done", 0)) < split.count:
+        raise ValueError(f"episodes: {path}::{name} does not hold the whole {split_name} split of "
+                         f"{suite.name}")
+    if attrs.get("model_hash") != model_hash():
+        raise ValueError(f"episodes: {path} was computed by model {attrs.get('model_hash')}, not "
+                         f"today's {model_hash()}: write it again")
     return f"{path}::{name}"
 
 

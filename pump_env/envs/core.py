@@ -77,7 +77,8 @@ class PumpBatch:
             raise ValueError(f"output_rate {scenario.output_rate} Hz must give a whole number of "
                              f"samples per {self.dt} s decision step")
         if self.m and m != self.m:
-            raise ValueError("all sub-environments must share one output rate")
+            raise ValueError(f"scenario {scenario.name!r}: output_rate {scenario.output_rate:g} Hz; this "
+                             f"environment runs at {self.m / self.dt:g} Hz (all sub-environments share one)")
         self.m = m
         how = np.zeros(1, dtype=np.int64)
         if simulate:

@@ -60,8 +60,12 @@ class MaintainConfig:
             raise ValueError("max_flights must be >= 1")
         if set(self.wear_rates) - set(WEAR_KINDS):
             raise ValueError(f"wear_rates: kinds allowed {', '.join(WEAR_KINDS)}")
-        if min(self.inspect_cost, self.replace_cost, self.failure_cost) < 0:
-            raise ValueError("costs must be >= 0")
+        for name in ("inspect_cost", "replace_cost", "failure_cost"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"{name} = {getattr(self, name)!r}: costs must be >= 0")
+        lo, hi = self.pressure_band
+        if not 0 < lo < hi:
+            raise ValueError(f"pressure_band = {self.pressure_band!r} Pa: need 0 < low < high")
 
 
 class MaintainEpisodes:
@@ -110,7 +114,12 @@ class MaintainEpisodes:
         if seed is not None:
             self.rngs[i] = np.random.default_rng(seed)
         if scenario is not None:  # replay a recorded service life
-            self.life_seed[i] = int(scenario["life_seed"])
+            seed_of_life = scenario.get("life_seed") if isinstance(scenario, dict) else None
+            if isinstance(seed_of_life, bool) or not isinstance(seed_of_life, (int, np.integer)) \
+                    or not 0 <= seed_of_life < 2**63:
+                raise ValueError(f"scenario {scenario!r}: a Maintain scenario is a service-life record "
+                                 "{'life_seed': an integer 0 .. 2**63 - 1} (info['scenario'] of a reset)")
+            self.life_seed[i] = int(seed_of_life)
         else:
             self.life_seed[i] = int(self.rngs[i].integers(2**62))
         self.pumps_fitted[i] = 0

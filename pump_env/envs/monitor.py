@@ -15,7 +15,7 @@ from faults import GROUPS
 from ..sampler import SamplerConfig
 from ..scenarios import Scenario, from_dict, load
 from ..scenarios.schema import SensorSpec
-from ..sensors import DEFAULT_CHANNELS, SensorSuite, decimate
+from ..sensors import CHANNELS, DEFAULT_CHANNELS, SensorSuite, decimate
 from . import tasks
 from .core import PumpBatch, row_info
 
@@ -35,6 +35,25 @@ def resolve_scenario(value) -> Scenario:
     raise TypeError("options['scenario'] must be a Scenario, a dict, or a file path")
 
 
+def reset_options(options, allowed=("scenario",)) -> dict:
+    """A reset's ``options`` checked: a dict whose keys are among ``allowed`` ({} if None)."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise ValueError(f"options must be a dict (keys {', '.join(map(repr, allowed))}), "
+                         f"got {type(options).__name__}")
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise ValueError(f"options {unknown}: unknown key(s); allowed: {', '.join(map(repr, allowed))}")
+    return options
+
+
+def check_seed(seed) -> None:
+    """Refuse a scalar env's seed that is not None or a non-negative integer."""
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
+        raise ValueError(f"seed {seed!r}: must be a non-negative integer (or None)")
+
+
 class Episodes:
     """N monitoring episodes stepped together (the scalar env is N = 1)."""
 
@@ -49,6 +68,8 @@ class Episodes:
         self.task = task
         self.rules = tasks.TASKS[task](n)
         self.n_actions = self.rules.n_actions
+        if not len(channels):
+            raise ValueError(f"channels []: give one or more of {', '.join(CHANNELS)}")
         self.sensors = SensorSuite(channels)
         sampler = sampler or SamplerConfig()
         read = tuple(c for c in sampler.sensor_channels if c in self.sensors.names)
@@ -56,6 +77,9 @@ class Episodes:
             sampler = dataclasses.replace(sampler, sensor_channels=read or self.sensors.names)
         self.sampler = sampler
         self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical")
+        if sample_rate is not None and (isinstance(sample_rate, bool)
+                                        or not isinstance(sample_rate, (int, float, np.integer, np.floating))):
+            raise ValueError(f"sample_rate {sample_rate!r}: must be a number of Hz (or None: the output rate)")
         rate = self.sampler.output_rate if sample_rate is None else float(sample_rate)
         if not (np.isfinite(rate) and rate > 0):
             raise ValueError(f"sample_rate {sample_rate!r} Hz: must be a positive divisor of the output "
@@ -262,6 +286,8 @@ def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = N
     else:
         if isinstance(sampler, dict):
             sampler = SamplerConfig(**sampler)
+        elif sampler is not None and not isinstance(sampler, SamplerConfig):
+            raise ValueError(f"sampler {sampler!r}: give a SamplerConfig or a dict of its fields")
         out = Episodes(task, n, sampler, tuple(channels), obs_mode, sample_rate)
     out.flat = obs_shape == "flat"
     return out
@@ -287,11 +313,13 @@ class PumpHealthEnv(gym.Env):
         self._args = dict(kwargs, render_mode=render_mode)
 
     def reset(self, *, seed=None, options=None):
+        check_seed(seed)
+        options = reset_options(options)
         super().reset(seed=seed)
         if seed is not None or not hasattr(self, "_seeded"):
             self._episodes.rngs[0] = self.np_random
             self._seeded = True
-        self._episodes.reset_member(0, scenario=(options or {}).get("scenario"))
+        self._episodes.reset_member(0, scenario=options.get("scenario"))
         obs = self._episodes.first_observation([0])
         self._history = [self._rows(obs[0])]
         info = self._episodes.info(0, np.zeros(1))

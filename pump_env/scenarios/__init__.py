@@ -23,6 +23,21 @@ __all__ = ["Scenario", "ScenarioError", "builtin_names", "builtin", "load", "fro
 MAX_FILE_BYTES = 10_000_000
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing a key given twice in one mapping (plain YAML keeps the
+    last, silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
 def builtin_names() -> list[str]:
     """Names of the built-in scenarios."""
     return sorted(p.stem for p in _BUILTIN_DIR.glob("*.yaml"))
@@ -81,7 +96,7 @@ def load(source: str | pathlib.Path) -> Scenario:
         raise ScenarioError(f"{path}: not UTF-8 text ({err.reason} at byte {err.start})") from None
     kind = "JSON" if path.suffix.lower() == ".json" else "YAML"
     try:
-        data = json.loads(raw) if kind == "JSON" else yaml.safe_load(raw)
+        data = json.loads(raw) if kind == "JSON" else yaml.load(raw, Loader=_UniqueKeyLoader)
     except (json.JSONDecodeError, yaml.YAMLError) as err:
         raise ScenarioError(f"{path}: not valid {kind}: {err}") from None
     except RecursionError:

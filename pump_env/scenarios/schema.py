@@ -41,7 +41,8 @@ from __future__ import annotations
 from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, ValidationError, field_validator,
+                      model_validator)
 
 from dynamics import signals as sg
 from dynamics.layout import INPUT_SPECS, MODULATED, SIGNAL_NAMES, parameter_vector
@@ -50,8 +51,17 @@ from faults import labels as fault_labels
 from faults.kinds import EROSION_EDGES, KIND_NAMES, PHYSICAL
 from faults.schedules import Episode, FaultEvent
 
-Time = Annotated[float, Field(ge=0.0, le=36000.0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+def _not_a_bool(v):
+    """Refuse True/False where a number is meant (YAML reads ``yes`` as True, and pydantic
+    would take it for 1)."""
+    if isinstance(v, bool):
+        raise ValueError(f"a number is required, got {v!r}")
+    return v
+
+
+NotBool = BeforeValidator(_not_a_bool)
+Time = Annotated[float, Field(ge=0.0, le=36000.0, allow_inf_nan=False), NotBool]
+Finite = Annotated[float, Field(allow_inf_nan=False), NotBool]
 
 
 #: Most breakpoints one signal of a scenario may have (a sweep's pulses, a fault's
@@ -171,6 +181,8 @@ class SweepAndPulse(_SignalBase):
 
     @model_validator(mode="after")
     def _fits(self):
+        if self.pulse_end < self.pulse_start:
+            raise ValueError(f"pulse_end ({self.pulse_end} s) must not precede pulse_start ({self.pulse_start} s)")
         if self.pulse_width >= self.pulse_period:
             raise ValueError(f"pulse_width ({self.pulse_width} s) must be shorter than "
                              f"pulse_period ({self.pulse_period} s)")
@@ -278,6 +290,8 @@ class FaultSpec(_Strict):
     def _make_event(self) -> FaultEvent:
         if self.kind not in PHYSICAL and self.sensor is None:
             raise ValueError(f"{self.kind} needs 'sensor' (the signal it acts on)")
+        if self.kind in PHYSICAL and self.sensor is not None:
+            raise ValueError(f"'sensor' is only for sensor faults; {self.kind} acts on the pump itself")
         if self.episodes:
             if self.severity is not None or self.value is not None:
                 raise ValueError("give 'episodes' or a severity/value, not both")
@@ -314,8 +328,8 @@ class Scenario(_Strict):
     name: str = "custom"
     description: str = ""
     base: str | None = None
-    duration: Annotated[float, Field(gt=0.0, le=36000.0, allow_inf_nan=False)]
-    output_rate: Annotated[float, Field(ge=1.0, le=1e6, allow_inf_nan=False)] = 1000.0
+    duration: Annotated[float, Field(gt=0.0, le=36000.0, allow_inf_nan=False), NotBool]
+    output_rate: Annotated[float, Field(ge=1.0, le=1e6, allow_inf_nan=False), NotBool] = 1000.0
     fidelity: Literal["mean"] = "mean"
     load_opening: SignalSpec = Constant(kind="constant", value=1.0)
     speed: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["shaft.speed"][3])
@@ -323,7 +337,7 @@ class Scenario(_Strict):
     parameters: dict[str, float] = Field(default_factory=dict)
     modulations: list[Modulation] = Field(default_factory=list)
     faults: list[FaultSpec] = Field(default_factory=list)
-    noise_seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
+    noise_seed: Annotated[int, Field(ge=0, lt=2**63), NotBool] = 0
     sensors: SensorSpec | None = None
     _case: Case | None = PrivateAttr(default=None)
 
@@ -411,13 +425,26 @@ class ScenarioError(ValueError):
 def format_errors(err: ValidationError) -> str:
     lines = []
     for e in err.errors():
-        loc = ".".join(str(x) for x in e["loc"] if not (isinstance(x, str) and x in _KINDS)) or "(scenario)"
+        loc = ".".join(str(x) for x in _without_tags(e["loc"])) or "(scenario)"
         msg = e["msg"].removeprefix("Value error, ")
         lines.append(f"  field '{loc}': {msg}")
     return "invalid scenario:\n" + "\n".join(lines)
 
 
 _KINDS = {"constant", "step", "window", "ramp", "steps", "piecewise", "sweep-and-pulse"}
+
+
+def _without_tags(loc) -> list:
+    """An error location without the signal-kind tags pydantic inserts after a signal
+    field (a field may share a kind's name: ``steps`` of a ``steps`` signal is kept)."""
+    out, tagged = [], False
+    for x in loc:
+        if isinstance(x, str) and x in _KINDS and not tagged:
+            tagged = True
+            continue
+        tagged = False
+        out.append(x)
+    return out
 
 
 def validate(data: dict) -> Scenario:
