@@ -58,3 +58,17 @@ def test_figures_and_demo_write_the_papers_figures(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "Rated point" in out and "160.00 bar" in out and "27.170 L/min" in out
     assert len(list((tmp_path / "d").glob("figure1*.png"))) == 3
+
+
+def test_the_examples_take_help_and_write_only_into_their_out_folder(tmp_path, monkeypatch, capsys):
+    from tests.helpers import load_script
+
+    monkeypatch.chdir(tmp_path)
+    for script in ("examples/paper_jamming.py", "examples/random_policy.py"):
+        with pytest.raises(SystemExit) as done:
+            load_script(script).main(["--help"])
+        assert done.value.code == 0 and "--out" in capsys.readouterr().out
+    jam = load_script("examples/paper_jamming.py").main(["--out", "figs"])
+    policy = load_script("examples/random_policy.py").main(["--out", "figs"], sampler={"duration": 2.0})
+    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == sorted(p.name for p in [jam] + policy)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["figs"]
