@@ -421,4 +421,4 @@ def test_malformed_input_is_a_clear_error(make, error, pattern, files, capsys):
 def test_the_table_is_the_audit_of_record():
     ids = [row.id for row in ROWS]
     assert len(ids) == len(set(ids)), "row ids must be unique"
-    assert 100 <= len(ROWS) <= 150
+    assert len(ROWS) >= 140  # the README says "at least 140"
