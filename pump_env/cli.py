@@ -295,7 +295,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("evaluate", help="score an agent on a benchmark suite split (metrics as JSON)")
     p.add_argument("agent", help="an installed agent by name (never, threshold, cusum, alarm-at[=T], "
                                  "declare-at-once, declare-at-end[=T], run-to-failure, fixed-interval, "
-                                 "condition-based, predictive), a trained one (features=MODEL.npz, "
+                                 "condition-based, predictive), a trained one (features=MODEL.skops, "
                                  "cnn=MODEL.pt, ppo=MODEL.zip), or module:callable / file.py:callable "
                                  "(imported and run: only code you trust)")
     p.add_argument("--suite", required=True, help="detect-v2, diagnose-v2 or maintain-v2")
@@ -321,7 +321,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--features", metavar="MODEL.skops", default=None,
                    help="ppo: learn on the engineered features (healthy map from this features model) "
                         "instead of the raw window")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="seed of the training run")
     p.add_argument("--workers", type=int, default=1, help="processes writing the dataset")
     p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")
     p.set_defaults(func=cmd_train)
@@ -329,20 +329,21 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("dataset", help="write a labelled dataset of a suite split (HDF5 windows, "
                                        "or env episodes as a Minari dataset)")
     p.add_argument("suite", help="detect-v2 or diagnose-v2 (hdf5); any suite (minari)")
-    p.add_argument("--split", default="quick", help="train, val, test or quick (default: %(default)s)")
+    p.add_argument("--split", default="quick", help="train, val, test, test-severity, healthy-hours (detect) "
+                                                    "or quick (default: %(default)s)")
     p.add_argument("--format", choices=("hdf5", "minari"), default="hdf5",
                    help="hdf5: labelled windows in FILE.h5; minari: episodes as a Minari dataset "
                         "pump-env/SUITE-SPLIT-AGENT-v0 in the Minari datasets folder --out")
     p.add_argument("--out", required=True, metavar="FILE.h5|DIR",
                    help="output file (hdf5) or a Minari datasets folder (minari); written atomically")
-    p.add_argument("--agent", default=None, help="minari: behaviour policy, any agent of `pump-env evaluate` "
+    p.add_argument("--agent", default=None, help="minari: behaviour policy, any agent of pump-env evaluate "
                                                  "(default: never for Detect/Diagnose, run-to-failure for Maintain)")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default: %(default)s)")
     p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")
     p.set_defaults(func=cmd_dataset)
 
     p = sub.add_parser("simulate", help="run a built-in scenario or a scenario file (YAML/JSON)")
-    p.add_argument("scenario", help="built-in name (see `pump-env scenarios`) or path to a file")
+    p.add_argument("scenario", help="built-in name (see pump-env scenarios) or path to a file")
     p.add_argument("--out", metavar="FILE.npz", help="write t and every signal (SI) as arrays")
     p.add_argument("--readings", action="store_true",
                    help="with --out, also the sensor readings an env would see (noise and sensor faults "
@@ -364,8 +365,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_architecture)
     for action in sub._choices_actions:  # each subcommand: its help as description, defaults shown
         sub.choices[action.dest].description = action.help
-        sub.choices[action.dest].formatter_class = argparse.ArgumentDefaultsHelpFormatter
+        sub.choices[action.dest].formatter_class = _DefaultsShown
     return parser
+
+
+class _DefaultsShown(argparse.ArgumentDefaultsHelpFormatter):
+    """Each option's default after its help, unless it has none (None) or the help says it."""
+
+    def _get_help_string(self, action):
+        if action.default is None or "default" in (action.help or ""):
+            return action.help
+        return super()._get_help_string(action)
 
 
 #: Optional packages -> the extra of pyproject.toml that installs them.
