@@ -144,13 +144,19 @@ def result_line(m: dict, beside: dict) -> str:
                "of life thrown away each" if m["replacements"] else "no replacement"))
 
 
+#: Models trained by this run (``--retrain`` trains each once, however many rows use it).
+_TRAINED: set[str] = set()
+
+
 def train_model(agent: str, retrain: bool = False) -> None:
-    """Train the model a learned agent (``ppo=benchmarks/models/NAME``) names, if missing."""
+    """Train the model a learned agent (``ppo=benchmarks/models/NAME``) names, if missing
+    (or, with ``retrain``, if not yet trained by this run)."""
     name = pathlib.Path(agent.split("=", 1)[1]).name
     path = MODELS / name
     if name in NEEDS:
-        train_model(f"x={NEEDS[name]}", retrain=False)
-    if retrain or not path.exists():
+        train_model(f"x={NEEDS[name]}", retrain=retrain)
+    if (retrain and name not in _TRAINED) or not path.exists():
+        _TRAINED.add(name)
         MODELS.mkdir(exist_ok=True)
         print(f"$ {_command(TRAINING[name] + ['--out', str(path.relative_to(HERE.parent))])}")
         pump_env(TRAINING[name] + ["--out", str(path)])
