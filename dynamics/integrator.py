@@ -9,6 +9,12 @@ the model at the step's start (generated from the model's source by
 inputs. L-stability damps the fast modes (microsecond chamber and
 contact time constants, the spool's stick band) at steps set by accuracy alone.
 
+Why this method: at the accuracy target of :mod:`dynamics.reference`'s tests (outlet
+pressure within 0.5 bar RMS of Radau at 1e-8) it is faster than the fourth-order Rodas4,
+measured side by side by ``benchmarks/bench_methods.py`` (results in
+``benchmarks/results/methods.json``): the jammed flights' error is set by when the spool
+slips, not by truncation, so the higher order buys little there.
+
 Step sizes follow the usual controller, h·min(5, max(0.2, 0.9·err^(−1/3))), except that a
 step accepted right after a rejection does not grow (Hairer & Wanner, *Solving Ordinary
 Differential Equations II*, §IV.8): at the model's kinks (friction stick band, metering
