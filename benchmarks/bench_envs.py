@@ -10,7 +10,8 @@ in training. Measured, in env steps (sub-env steps) per second:
 * replay mode (``episodes=`` a dataset file of recorded episodes, N = 256);
 * stable-baselines3 PPO (default ``MlpPolicy``) learning on :class:`pump_env.sb3.PumpVecEnv`
   (N = 16, 2 threads), the steps/s of ``learn``;
-* the t = 0 steady state of one pump and a whole reset of one sub-env, in microseconds.
+* the t = 0 steady state of one pump and a whole reset of one sub-env, in microseconds
+  (median of 200, best of 3 rounds).
 
 Prints and writes JSON (default ``benchmarks/results/envs.json``), the numbers the README's
 speed section quotes (a test checks the README against this file).
@@ -65,8 +66,18 @@ def _scalar_rate(seconds: float) -> float:
     return steps / (time.perf_counter() - t0)
 
 
-def _reset_us(repeats: int = 200) -> dict:
-    """Median microseconds of one steady-state solve and of one sub-env reset."""
+def _reset_us(repeats: int = 200, rounds: int = 3) -> dict:
+    """Microseconds of one steady-state solve and of one sub-env reset: the median of
+    ``repeats`` in each of ``rounds`` rounds, the best round (a shared machine's background
+    load only ever adds time)."""
+    best = None
+    for _ in range(rounds):
+        got = _reset_round(repeats)
+        best = got if best is None else {k: min(best[k], got[k]) for k in got}
+    return best
+
+
+def _reset_round(repeats: int) -> dict:
     from dynamics.layout import parameter_vector
     from dynamics.simulator import steady_states, tolerances
 
