@@ -19,12 +19,10 @@ BAR = 1e-5  # Pa -> bar
 
 
 def _fail(err: Exception) -> SystemExit:
-    """The exit of a refused input: its message on one line (a multi-line message, such as a
-    scenario's list of bad fields, joined with '; ')."""
-    lines = [line.strip() for line in str(err).splitlines() if line.strip()]
-    head, rest = (lines[0], lines[1:]) if lines else (type(err).__name__, [])
-    return SystemExit("pump-env: " + head + (" " + "; ".join(rest) if head.endswith(":") else
-                                              "; ".join([""] + rest)))
+    """The exit of a refused input: its message on one line (the lines after the first, such
+    as a scenario's bad fields, joined with '; ')."""
+    lines = [line.strip() for line in str(err).splitlines() if line.strip()] or [type(err).__name__]
+    return SystemExit(f"pump-env: {lines[0]} {'; '.join(lines[1:])}".rstrip())
 
 
 def _out_file(target, flag: str) -> None:
