@@ -103,9 +103,12 @@ def with_derived(vec: np.ndarray) -> np.ndarray:
     return out
 
 
+_DEFAULTS = with_derived(np.array([spec.default for _, spec in PARAMETERS], dtype=np.float64))
+
+
 def default_parameters() -> np.ndarray:
-    """The default parameter vector (SI), derived slots filled."""
-    return with_derived(np.array([spec.default for _, spec in PARAMETERS], dtype=np.float64))
+    """The default parameter vector (SI), derived slots filled (a fresh copy)."""
+    return _DEFAULTS.copy()
 
 
 def parameter_vector(overrides: dict[str, float] | None = None) -> np.ndarray:
@@ -126,4 +129,4 @@ def parameter_vector(overrides: dict[str, float] | None = None) -> np.ndarray:
         vec[PARAMETER_NAMES.index(name)] = value
     if vec[P.piston_bank_count] != round(vec[P.piston_bank_count]):
         raise ValueError("parameter 'piston_bank.count' must be a whole number of pistons")
-    return with_derived(vec)
+    return with_derived(vec) if overrides else vec

@@ -322,8 +322,7 @@ class Recording:
         try:
             return cls._read(path, split)
         except ValueError as err:
-            msg = str(err)
-            raise ValueError(msg if msg.startswith("episodes:") else f"episodes: {msg}") from None
+            raise ValueError(f"episodes: {err}") from None
 
     @classmethod
     def _read(cls, path: str, split: str) -> "Recording":
@@ -331,17 +330,17 @@ class Recording:
             splits = list(f)
             if not split:
                 if len(splits) != 1:
-                    raise ValueError(f"episodes: {path} holds splits {splits}; name one as {path}::SPLIT")
+                    raise ValueError(f"{path} holds splits {splits}; name one as {path}::SPLIT")
                 split = splits[0]
             if split not in f:
-                raise ValueError(f"episodes: {path} has no split {split!r}; splits: {splits}")
+                raise ValueError(f"{path} has no split {split!r}; splits: {splits}")
             grp = f[split]
             if int(grp.attrs.get("format", 1)) != FORMAT:
-                raise ValueError(f"episodes: {path} is dataset format {int(grp.attrs.get('format', 1))}; "
+                raise ValueError(f"{path} is dataset format {int(grp.attrs.get('format', 1))}; "
                                  f"replay needs format {FORMAT}: write it again with pump-env dataset")
             episode = grp["episode"][:]
             if np.any(np.diff(episode) < 0):
-                raise ValueError(f"episodes: {path} has its windows out of episode order")
+                raise ValueError(f"{path} has its windows out of episode order")
             scenarios = [x.decode() if isinstance(x, bytes) else x for x in grp["scenarios"][:]]
             return cls(grp["obs"][:], grp["cost"][:], grp["solver_ok"][:], grp["clipped"][:], episode,
                        scenarios, json.loads(grp.attrs["sampler"]), f"{path}::{split}",

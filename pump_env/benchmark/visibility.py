@@ -64,14 +64,14 @@ def event_visibility(records: list[dict], channels) -> list[list[dict]]:
     fault interval: ``kind``, ``start`` [s], ``scored`` (its window closes within the
     episode, as Detect scores it), ``visible`` (bool) and ``delay`` [s] from its start to
     the first visible sample (NaN if never), as the module docstring defines them."""
-    twins = [from_dict({**r, "faults": []}).case() for r in records]
-    faulty = [from_dict({**r, "faults": [f for f in r["faults"] if f["kind"] in PHYSICAL]}).case()
-              for r in records]
-    runs = simulate_batch(twins + faulty)
-    n = len(records)
-    out = []
-    for i, record in enumerate(records):
-        twin, bad = runs[i], runs[n + i]
+    faulty = [i for i, r in enumerate(records) if r["faults"]]  # healthy episodes have no events
+    twins = [from_dict({**records[i], "faults": []}).case() for i in faulty]
+    physical = [from_dict({**records[i], "faults": [f for f in records[i]["faults"] if f["kind"] in PHYSICAL]}).case()
+                for i in faulty]
+    runs = simulate_batch(twins + physical)
+    out = [[] for _ in records]
+    for j, i in enumerate(faulty):
+        record, twin, bad = records[i], runs[j], runs[len(faulty) + j]
         if not (twin.ok and bad.ok):
             raise RuntimeError(f"scenario {record.get('name')!r}: the simulation failed "
                                f"({twin.status}, {bad.status})")
@@ -100,7 +100,7 @@ def event_visibility(records: list[dict], channels) -> list[list[dict]]:
                 rows.append({"kind": ev.kind, "start": a, "scored": bool(close <= scenario.duration),
                              "visible": first is not None,
                              "delay": float(t[first] - a) if first is not None else float("nan")})
-        out.append(rows)
+        out[i] = rows
     return out
 
 

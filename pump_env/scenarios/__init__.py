@@ -38,6 +38,16 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
 
+def _safe_yaml(text: str):
+    """``text`` parsed by :class:`_UniqueKeyLoader` (a ``yaml.SafeLoader``: plain data only,
+    no tags that construct objects)."""
+    loader = _UniqueKeyLoader(text)
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
+
+
 def builtin_names() -> list[str]:
     """Names of the built-in scenarios."""
     return sorted(p.stem for p in _BUILTIN_DIR.glob("*.yaml"))
@@ -96,7 +106,7 @@ def load(source: str | pathlib.Path) -> Scenario:
         raise ScenarioError(f"{path}: not UTF-8 text ({err.reason} at byte {err.start})") from None
     kind = "JSON" if path.suffix.lower() == ".json" else "YAML"
     try:
-        data = json.loads(raw) if kind == "JSON" else yaml.load(raw, Loader=_UniqueKeyLoader)
+        data = json.loads(raw) if kind == "JSON" else _safe_yaml(raw)
     except (json.JSONDecodeError, yaml.YAMLError) as err:
         raise ScenarioError(f"{path}: not valid {kind}: {err}") from None
     except RecursionError:

@@ -41,8 +41,7 @@ from __future__ import annotations
 from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, ValidationError, field_validator,
-                      model_validator)
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from dynamics import signals as sg
 from dynamics.layout import INPUT_SPECS, MODULATED, SIGNAL_NAMES, parameter_vector
@@ -51,17 +50,9 @@ from faults import labels as fault_labels
 from faults.kinds import EROSION_EDGES, KIND_NAMES, PHYSICAL
 from faults.schedules import Episode, FaultEvent
 
-def _not_a_bool(v):
-    """Refuse True/False where a number is meant (YAML reads ``yes`` as True, and pydantic
-    would take it for 1)."""
-    if isinstance(v, bool):
-        raise ValueError(f"a number is required, got {v!r}")
-    return v
-
-
-NotBool = BeforeValidator(_not_a_bool)
-Time = Annotated[float, Field(ge=0.0, le=36000.0, allow_inf_nan=False), NotBool]
-Finite = Annotated[float, Field(allow_inf_nan=False), NotBool]
+#: Numbers are strict: True/False (YAML's yes/no) or a quoted "60" is refused, not read as 1 or 60.
+Time = Annotated[float, Field(ge=0.0, le=36000.0, allow_inf_nan=False, strict=True)]
+Finite = Annotated[float, Field(allow_inf_nan=False, strict=True)]
 
 
 #: Most breakpoints one signal of a scenario may have (a sweep's pulses, a fault's
@@ -328,8 +319,8 @@ class Scenario(_Strict):
     name: str = "custom"
     description: str = ""
     base: str | None = None
-    duration: Annotated[float, Field(gt=0.0, le=36000.0, allow_inf_nan=False), NotBool]
-    output_rate: Annotated[float, Field(ge=1.0, le=1e6, allow_inf_nan=False), NotBool] = 1000.0
+    duration: Annotated[float, Field(gt=0.0, le=36000.0, allow_inf_nan=False, strict=True)]
+    output_rate: Annotated[float, Field(ge=1.0, le=1e6, allow_inf_nan=False, strict=True)] = 1000.0
     fidelity: Literal["mean"] = "mean"
     load_opening: SignalSpec = Constant(kind="constant", value=1.0)
     speed: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["shaft.speed"][3])
@@ -337,7 +328,7 @@ class Scenario(_Strict):
     parameters: dict[str, float] = Field(default_factory=dict)
     modulations: list[Modulation] = Field(default_factory=list)
     faults: list[FaultSpec] = Field(default_factory=list)
-    noise_seed: Annotated[int, Field(ge=0, lt=2**63), NotBool] = 0
+    noise_seed: Annotated[int, Field(ge=0, lt=2**63, strict=True)] = 0
     sensors: SensorSpec | None = None
     _case: Case | None = PrivateAttr(default=None)
 
