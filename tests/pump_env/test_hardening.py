@@ -311,3 +311,14 @@ def test_a_failed_write_leaves_the_old_file_whole_and_no_temporary(tmp_path, mon
         main(["simulate", "rated", "--out", str(out)])
     assert out.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["t.npz"]
+
+
+def test_a_scenario_file_cannot_construct_objects(tmp_path):
+    """The YAML loader is a SafeLoader subclass: a tag that would call code is an error,
+    and nothing runs."""
+    marker = tmp_path / "ran"
+    path = tmp_path / "evil.yaml"
+    path.write_text(f"duration: 1\nname: !!python/object/apply:os.system ['touch {marker}']\n")
+    with pytest.raises(ValueError, match="evil.yaml: not valid YAML"):
+        __import__("pump_env").scenarios.load(path)
+    assert not marker.exists()
