@@ -1,5 +1,15 @@
 """A torch 1-D CNN fault classifier trained on a suite's dataset, and its Diagnose agent.
 
+The CNN classifies one 0.1 s window at a time (the class active in it). The agent
+accumulates that evidence over the episode: for each fault class k a CUSUM (Page's test)
+of the log-likelihood ratio of k against healthy, S_k <- max(0, S_k + log p_k - log p_0 -
+``drift``), and it declares the class whose S_k first reaches ``threshold``. A jam of a
+few windows and an erosion seen faintly in every window both add up; a transient that
+looks like a fault for one window does not, as long as ``drift`` exceeds what healthy
+windows give. The training data is the suite's train split: its episodes already vary
+load profile, shaft speed (the governor band) and oil temperature, so the CNN sees the
+operating envelope rather than one condition.
+
 Checkpoint format (``torch.save`` of a dict, loaded with ``weights_only=True``):
 ``state_dict`` (the :class:`WindowCNN` weights), ``config`` (``channels``, ``window``,
 ``n_classes``, ``width``), ``suite`` and ``suite_hash`` (what it was trained on),
@@ -15,7 +25,8 @@ from torch import nn
 from faults import CLASS_NAMES
 from pump_env.envs import task_of
 
-from .detectors import Persistence
+#: Evidence accumulation defaults [nats], chosen on the val split of diagnose-v2.
+DRIFT, THRESHOLD = 3.0, 10.0
 
 
 class WindowCNN(nn.Module):
@@ -34,8 +45,9 @@ class WindowCNN(nn.Module):
 
 
 def train_cnn(dataset, epochs: int = 5, batch_size: int = 256, lr: float = 2e-3, seed: int = 0,
-              width: int = 32, progress: bool = True) -> dict:
-    """Train on a :class:`pump_env.datasets.WindowDataset`; returns the checkpoint dict."""
+              width: int = 32, progress: bool = True, stride: int = 1) -> dict:
+    """Train on a :class:`pump_env.datasets.WindowDataset` (every ``stride``-th window:
+    neighbouring 0.1 s windows of an episode are much alike); returns the checkpoint dict."""
     from tqdm import tqdm
 
     torch.manual_seed(seed)
@@ -49,8 +61,9 @@ def train_cnn(dataset, epochs: int = 5, batch_size: int = 256, lr: float = 2e-3,
     weight = (counts.sum() / counts.clamp_min(1.0)) / len(CLASS_NAMES)
     loss_fn = nn.CrossEntropyLoss(weight=weight)
     gen = torch.Generator().manual_seed(seed)
+    rows = torch.arange(0, x.shape[0], stride)
     for _ in tqdm(range(epochs), desc="training cnn", unit="epoch", disable=not progress):
-        for idx in torch.randperm(x.shape[0], generator=gen).split(batch_size):
+        for idx in rows[torch.randperm(rows.numel(), generator=gen)].split(batch_size):
             opt.zero_grad()
             loss = loss_fn(model((x[idx] - mean) / std), y[idx])
             loss.backward()
@@ -63,11 +76,11 @@ def train_cnn(dataset, epochs: int = 5, batch_size: int = 256, lr: float = 2e-3,
 
 
 class CnnDiagnoser:
-    """Diagnose-v2 agent (``cnn=CHECKPOINT``): declares the CNN's fault class once it is
-    ``confidence`` sure of it for ``persistence`` windows in a row (monitoring to the end
-    is the healthy call)."""
+    """Diagnose-v2 agent (``cnn=CHECKPOINT``): declares the fault class whose accumulated
+    evidence (the per-class CUSUM of the module docstring, ``drift`` and ``threshold`` in
+    nats) first reaches ``threshold``; monitoring to the end is the healthy call."""
 
-    def __init__(self, env_id: str, checkpoint: str, confidence: float = 0.9, persistence: int = 3):
+    def __init__(self, env_id: str, checkpoint: str, drift: float = DRIFT, threshold: float = THRESHOLD):
         if task_of(env_id) != "diagnose":
             raise ValueError("the cnn agent is a Diagnose baseline")
         try:
@@ -82,15 +95,20 @@ class CnnDiagnoser:
                              f"({type(err).__name__}: {str(err).splitlines()[0][:120]})") from None
         self.model.eval()
         self.mean, self.std = ckpt["mean"], ckpt["std"]
-        self.confidence, self.persistence = confidence, persistence
-        self._runs = Persistence()
+        self.drift, self.threshold = drift, threshold
+        self._evidence = None
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         with torch.no_grad():
-            p = torch.softmax(self.model((torch.from_numpy(obs) - self.mean) / self.std), dim=1).numpy()
-        cls, conf = p.argmax(axis=1), p.max(axis=1)
-        run = self._runs.update(cls, (conf >= self.confidence) & (cls > 0), info["t"])
-        return np.where(run >= self.persistence, cls, 0).astype(np.int64)
+            logp = torch.log_softmax(self.model((torch.from_numpy(obs) - self.mean) / self.std), dim=1).numpy()
+        ratio = logp[:, 1:] - logp[:, :1] - self.drift  # each fault class against healthy
+        first = np.asarray(info["t"]) <= 0.15
+        if self._evidence is None or self._evidence.shape != ratio.shape:
+            self._evidence = np.zeros_like(ratio)
+        self._evidence = np.maximum(0.0, np.where(first[:, None], 0.0, self._evidence) + ratio)
+        best = self._evidence.argmax(axis=1)
+        sure = self._evidence[np.arange(best.size), best] >= self.threshold
+        return np.where(sure, best + 1, 0).astype(np.int64)
 
 
 def train_command(args) -> str:
@@ -108,7 +126,7 @@ def train_command(args) -> str:
             path = write_dataset(args.suite, args.split, pathlib.Path(tmp) / "train.h5",
                                  workers=args.workers, limit=args.limit)
             data = WindowDataset(path, args.split)
-    ckpt = train_cnn(data, epochs=args.epochs, seed=args.seed)
+    ckpt = train_cnn(data, epochs=args.epochs, seed=args.seed, stride=args.stride)
     tmp = pathlib.Path(str(args.out) + ".tmp")
     torch.save(ckpt, tmp)
     tmp.replace(args.out)

@@ -212,7 +212,7 @@ class FeatureAgent:
     declares the class present so far once its probability has been at least
     ``confidence`` for ``persistence`` windows in a row."""
 
-    def __init__(self, env_id: str, path: str, confidence: float = 0.9, persistence: int = 3,
+    def __init__(self, env_id: str, path: str, confidence: float = 0.94, persistence: int = 3,
                  release: float = 0.5):
         self.task = task_of(env_id)
         if self.task == "maintain":

@@ -4,8 +4,13 @@ adapter (:class:`pump_env.sb3.PumpVecEnv`), and their agent for the evaluation r
 A model is saved as SB3's zip (``PPO.save``); ``ppo=MODEL.zip`` names it to
 ``pump-env evaluate``. The policy is SB3's ``MlpPolicy`` on the flattened window, or,
 trained with ``--features MODEL.skops``, on the standardised engineered features of
-:mod:`agents.features` (the healthy map and the standardisation are saved beside the zip
-as ``MODEL.zip.features.npz``, plain arrays, and read back without pickle).
+:mod:`agents.features` followed by that features model's class probabilities for the task
+(Detect: healthy / fault now; Diagnose: the class present so far): the classifier is the
+evidence, and PPO learns the decision, when to raise the alarm or to declare, from the
+env's reward. The healthy map, the standardisation and the features model's file name and
+SHA-256 are saved beside the zip as ``MODEL.zip.features.npz`` (plain arrays, read back
+without pickle); the agent finds the features model by that name, beside the zip or as
+given, and refuses a file whose digest differs.
 
 Loading never unpickles: SB3's own ``PPO.load`` rebuilds cloudpickled fields of the zip
 (spaces, schedules, the policy class), so a crafted model file could run code. The agent
@@ -22,12 +27,21 @@ import numpy as np
 from pump_env.envs import task_of
 
 
-def feature_env(venv, coef: np.ndarray, running: bool, warmup: int = 256):
-    """``venv`` (an SB3 VecEnv of Detect or Diagnose windows) seen through the engineered
-    features of :class:`agents.features.FeatureState` (``running`` extremes for Diagnose,
-    leaky for Detect), standardised by their mean and
-    standard deviation over a ``warmup``-step monitoring rollout (recorded in the wrapper
-    as ``mean`` and ``std``, to be saved beside the model)."""
+def belief_observation(state, clf, mean, std, obs: np.ndarray, first: np.ndarray) -> np.ndarray:
+    """The policy's input for a step's windows ``obs`` (N, samples, 5): the engineered
+    features of ``state`` standardised by ``mean``/``std``, then ``clf``'s class
+    probabilities for them (``first`` marks sub-envs whose episode starts here)."""
+    f = state.update(obs.astype(np.float64), first)
+    return np.concatenate([(f - mean) / std, clf.predict_proba(f)], axis=1).astype(np.float32)
+
+
+def feature_env(venv, coef: np.ndarray, clf, running: bool, warmup: int = 256):
+    """``venv`` (an SB3 VecEnv of Detect or Diagnose windows) seen through
+    :func:`belief_observation`: the engineered features of
+    :class:`agents.features.FeatureState` (``running`` extremes for Diagnose, leaky for
+    Detect), standardised by their mean and standard deviation over a ``warmup``-step
+    monitoring rollout (recorded in the wrapper as ``mean`` and ``std``, to be saved beside
+    the model), and the classifier ``clf``'s probabilities."""
     import gymnasium as gym
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
@@ -35,7 +49,7 @@ def feature_env(venv, coef: np.ndarray, running: bool, warmup: int = 256):
 
     class FeatureVecEnv(VecEnvWrapper):
         def __init__(self):
-            space = gym.spaces.Box(-np.inf, np.inf, (N_FEATURES,), np.float32)
+            space = gym.spaces.Box(-np.inf, np.inf, (N_FEATURES + len(clf.classes_),), np.float32)
             super().__init__(venv, observation_space=space)
             self.state = FeatureState(coef, running)
             self.mean, self.std = np.zeros(N_FEATURES), np.ones(N_FEATURES)
@@ -47,12 +61,11 @@ def feature_env(venv, coef: np.ndarray, running: bool, warmup: int = 256):
             rows = np.concatenate(rows)
             self.mean, self.std = rows.mean(axis=0), np.maximum(rows.std(axis=0), 1e-6)
 
-        def _scaled(self, f):
-            return ((f - self.mean) / self.std).astype(np.float32)
+        def _observe(self, obs, first):
+            return belief_observation(self.state, clf, self.mean, self.std, obs, first)
 
         def reset(self):
-            obs = self.venv.reset().astype(np.float64)
-            return self._scaled(self.state.update(obs, np.ones(self.num_envs, dtype=bool)))
+            return self._observe(self.venv.reset(), np.ones(self.num_envs, dtype=bool))
 
         def step_wait(self):
             obs, reward, done, infos = self.venv.step_wait()
@@ -60,10 +73,9 @@ def feature_env(venv, coef: np.ndarray, running: bool, warmup: int = 256):
                 saved = self.state.snapshot()
                 term = obs.copy()
                 term[i] = infos[i]["terminal_observation"]
-                infos[i]["terminal_observation"] = self._scaled(
-                    self.state.update(term.astype(np.float64), np.zeros(self.num_envs, dtype=bool)))[i]
+                infos[i]["terminal_observation"] = self._observe(term, np.zeros(self.num_envs, dtype=bool))[i]
                 self.state.restore(saved)
-            return self._scaled(self.state.update(obs.astype(np.float64), done)), reward, done, infos
+            return self._observe(obs, done), reward, done, infos
 
     return FeatureVecEnv()
 
@@ -72,8 +84,9 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
               out=None, progress: bool = True, features=None):
     """Train PPO on ``env_id``; saves to ``out`` if given and returns the model. With
     ``features`` (a features model file, for its healthy map) the policy sees the
-    standardised engineered features instead of the raw window, and the healthy map and
-    the standardisation are saved beside the model as ``OUT.features.npz``."""
+    standardised engineered features and that model's class probabilities instead of the
+    raw window, and the healthy map, the standardisation and the features model's name and
+    digest are saved beside the model as ``OUT.features.npz``."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm import tqdm
@@ -95,8 +108,9 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
     if features is not None:
         from .features import load_model
 
-        coef = np.asarray(load_model(features)["coef"])
-        venv = feature_env(venv, coef, running=task_of(env_id) == "diagnose")
+        fmodel = load_model(features)
+        coef = np.asarray(fmodel["coef"])
+        venv = feature_env(venv, coef, fmodel[task_of(env_id)], running=task_of(env_id) == "diagnose")
     model = PPO("MlpPolicy", venv, n_steps=max(16, 2048 // num_envs), batch_size=256, seed=seed,
                 device="cpu", verbose=0)
     model.learn(total_timesteps=timesteps, callback=_Bar())
@@ -113,12 +127,37 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
         side = sidecar(out)
         if features is not None:
             side_tmp = side.with_name(f".{side.name}.{os.getpid()}.tmp.npz")
-            np.savez(side_tmp, coef=coef, mean=venv.mean, std=venv.std)
+            np.savez(side_tmp, coef=coef, mean=venv.mean, std=venv.std,
+                     features_model=np.str_(pathlib.Path(features).name), features_sha256=np.str_(_sha256(features)))
             os.replace(side_tmp, side)
         else:
             side.unlink(missing_ok=True)
         os.replace(tmp, out)
     return model
+
+
+def _sha256(path) -> str:
+    import hashlib
+    import pathlib
+
+    return hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()
+
+
+def _features_model_of(zip_path, name: str, digest: str):
+    """The features model a PPO-on-features zip was trained with: ``name`` beside the zip
+    (or as a path), refused unless its SHA-256 is ``digest``."""
+    import pathlib
+
+    from .features import load_model
+
+    zip_path = pathlib.Path(zip_path)
+    for path in (zip_path.with_name(name), pathlib.Path(name)):
+        if path.is_file():
+            if _sha256(path) != digest:
+                raise ValueError(f"ppo model {str(zip_path)!r} was trained with another {name!r} "
+                                 f"(SHA-256 {digest[:12]}..., found {_sha256(path)[:12]}...)")
+            return load_model(path)
+    raise ValueError(f"ppo model {str(zip_path)!r} needs its features model {name!r} beside it")
 
 
 def sidecar(path):
@@ -141,13 +180,18 @@ class PpoAgent:
             from .features import FeatureState
 
             with np.load(side, allow_pickle=False) as f:
+                if "features_sha256" not in f:
+                    raise ValueError(f"ppo model {str(path)!r}: its features sidecar predates the class "
+                                     f"probabilities in the observation; train it again")
                 self.mean, self.std = f["mean"], f["std"]
                 self.features = FeatureState(f["coef"], running=task_of(env_id) == "diagnose")
+                self.clf = _features_model_of(path, str(f["features_model"]),
+                                              str(f["features_sha256"]))[task_of(env_id)]
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         if self.features is not None:
             first = np.asarray(info["t"]) <= 0.15
-            x = (self.features.update(obs.astype(np.float64), first) - self.mean) / self.std
+            x = belief_observation(self.features, self.clf, self.mean, self.std, obs, first)
         else:
             x = obs.reshape(obs.shape[0], -1)
         actions, _ = self.policy.predict(x.astype(np.float32), deterministic=True)

@@ -37,12 +37,14 @@ RESULTS = HERE / "leaderboard"
 DATA = HERE / "data"
 
 #: Learned baselines: model file -> the ``pump-env train`` arguments that make it. The
-#: features model and the CNN train on the first 600 / 400 episodes of the train split.
+#: features model trains on the first 600 episodes of the train split (on all 2000 it
+#: fits the training families closer and raises more false alarms on the held-out
+#: profile), the CNN on every second window of all 2000.
 TRAINING = {
     "features-v2.skops": ["train", "features", "--suite", "diagnose-v2", "--split", "train", "--limit", "600",
                           "--workers", "2"],
-    "cnn-diagnose-v2.pt": ["train", "cnn", "--suite", "diagnose-v2", "--split", "train", "--limit", "400",
-                           "--epochs", "10", "--workers", "2"],
+    "cnn-diagnose-v2.pt": ["train", "cnn", "--suite", "diagnose-v2", "--split", "train", "--stride", "2",
+                           "--epochs", "4", "--workers", "2"],
     "ppo-detect-v2.zip": ["train", "ppo", "--suite", "detect-v2", "--split", "train", "--timesteps", "200000"],
     "ppo-diagnose-v2.zip": ["train", "ppo", "--suite", "diagnose-v2", "--split", "train",
                             "--timesteps", "50000"],

@@ -206,6 +206,9 @@ def cmd_train(args) -> int:
     import importlib.metadata
 
     _out_file(args.out, "--out")
+    for flag in ("epochs", "stride", "timesteps"):
+        if getattr(args, flag) < 1:
+            raise SystemExit(f"pump-env: --{flag} = {getattr(args, flag)}: must be >= 1")
     trainers = {ep.name: ep for ep in importlib.metadata.entry_points(group="pump_env.trainers")}
     if args.agent not in trainers:
         raise SystemExit(f"pump-env: no trainer {args.agent!r}; installed: {', '.join(sorted(trainers))}")
@@ -315,10 +318,11 @@ def build_parser() -> argparse.ArgumentParser:
                                                       "instead of a temporary one, deleted after training")
     p.add_argument("--out", required=True, metavar="MODEL.pt", help="checkpoint to write")
     p.add_argument("--epochs", type=int, default=5, help="cnn: training epochs")
+    p.add_argument("--stride", type=int, default=1, help="cnn: train on every N-th window of the split")
     p.add_argument("--timesteps", type=int, default=100_000, help="ppo: environment steps")
     p.add_argument("--features", metavar="MODEL.skops", default=None,
-                   help="ppo: learn on the engineered features (healthy map from this features model) "
-                        "instead of the raw window")
+                   help="ppo: learn on the engineered features and the class probabilities of this "
+                        "features model (keep it beside the PPO model) instead of the raw window")
     p.add_argument("--seed", type=int, default=0, help="seed of the training run")
     p.add_argument("--workers", type=int, default=1, help="processes writing the dataset")
     p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")

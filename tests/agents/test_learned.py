@@ -127,9 +127,19 @@ def test_features_baseline_trains_scores_and_refuses_untrusted_files(tmp_path, c
     assert main(["train", "ppo", "--suite", "detect-v2", "--split", "quick", "--timesteps", "512",
                  "--features", str(model), "--out", str(ppo)]) == 0
     side = tmp_path / "pf.zip.features.npz"
-    assert side.exists() and set(np.load(side)) == {"coef", "mean", "std"}
+    assert side.exists() and set(np.load(side)) == {"coef", "mean", "std", "features_model", "features_sha256"}
     result = evaluate(f"ppo={ppo}", "detect-v2", "quick", progress=False)
     assert 0.0 <= result["metrics"]["event_detection_rate"] <= 1.0
+    from agents.rl import PpoAgent
+
+    first = PpoAgent("PumpHealth/Detect-v2", str(ppo)).policy.mlp_extractor.policy_net[0]
+    assert first.in_features == 35 + 2  # features, then the detect classifier's two probabilities
+    model.write_bytes(model.read_bytes() + b"\0")  # another features model under the same name
+    with pytest.raises(ValueError, match="trained with another 'f.skops'"):
+        PpoAgent("PumpHealth/Detect-v2", str(ppo))
+    model.unlink()
+    with pytest.raises(ValueError, match="needs its features model 'f.skops' beside it"):
+        PpoAgent("PumpHealth/Detect-v2", str(ppo))
 
 
 def _garbage(folder):
