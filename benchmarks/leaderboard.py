@@ -49,7 +49,7 @@ TRAINING = {
     "ppo-diagnose-v2.zip": ["train", "ppo", "--suite", "diagnose-v2", "--split", "train",
                             "--timesteps", "50000"],
     "ppo-features-detect-v2.zip": ["train", "ppo", "--suite", "detect-v2", "--split", "train",
-                                   "--timesteps", "1000000", "--features", "benchmarks/models/features-v2.skops"],
+                                   "--timesteps", "500000", "--features", "benchmarks/models/features-v2.skops"],
     "ppo-features-diagnose-v2.zip": ["train", "ppo", "--suite", "diagnose-v2", "--split", "train",
                                      "--timesteps", "300000", "--features",
                                      "benchmarks/models/features-v2.skops"],

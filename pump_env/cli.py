@@ -156,6 +156,16 @@ def _metrics_line(metrics: dict) -> str:
     return ", ".join(f"{k} {metrics[k]:.3g}" for k in keys if k in metrics)
 
 
+def _backend_arguments(p, workers_help: str) -> None:
+    """--backend, --address and --workers of the commands that can run on Ray."""
+    p.add_argument("--backend", choices=("local", "ray"), default="local",
+                   help="local: this machine; ray: Ray tasks (pip install 'pump-env[distributed]'), the "
+                        "same result")
+    p.add_argument("--address", default=None, help="ray: join the cluster at this address (auto, "
+                                                   "HOST:6379, ray://HOST:10001) instead of starting one here")
+    p.add_argument("--workers", type=int, default=1, help=workers_help)
+
+
 def cmd_evaluate(args) -> int:
     import json
 
@@ -163,7 +173,12 @@ def cmd_evaluate(args) -> int:
 
     _out_file(args.json, "--json")
     try:
-        result = evaluate(args.agent, args.suite, args.split, num_envs=args.num_envs, episodes=args.episodes)
+        if args.workers < 1:
+            raise ValueError(f"workers = {args.workers}: must be >= 1")
+        if args.address is not None and args.backend != "ray":
+            raise ValueError("--address joins a Ray cluster: give it with --backend ray")
+        result = evaluate(args.agent, args.suite, args.split, num_envs=args.num_envs, episodes=args.episodes,
+                          backend=args.backend, address=args.address, workers=args.workers)
     except ValueError as err:
         raise _fail(err) from None
     print(f"{args.agent} on {args.suite}/{args.split} (suite {result['suite_hash']}, "
@@ -181,9 +196,9 @@ def cmd_dataset(args) -> int:
         if args.format == "minari":
             from .minari_export import record_minari
 
-            if args.workers != 1:
-                raise ValueError("--workers applies to --format hdf5; Minari episodes are recorded "
-                                 "in one batched vector env")
+            if args.workers != 1 or args.backend != "local":
+                raise ValueError("--workers and --backend apply to --format hdf5; Minari episodes are "
+                                 "recorded in one batched vector env")
             path = record_minari(args.suite, args.split, args.out, agent_name=args.agent, limit=args.limit)
             print(f"wrote {path}; load it with MINARI_DATASETS_PATH={args.out} and "
                   f"minari.load_dataset({path.relative_to(args.out).as_posix()!r})")
@@ -193,7 +208,10 @@ def cmd_dataset(args) -> int:
         if args.agent is not None:
             raise ValueError("--agent applies to --format minari; HDF5 windows are recorded while "
                              "only monitoring")
-        path = write_dataset(args.suite, args.split, args.out, workers=args.workers, limit=args.limit)
+        if args.address is not None and args.backend != "ray":
+            raise ValueError("--address joins a Ray cluster: give it with --backend ray")
+        path = write_dataset(args.suite, args.split, args.out, workers=args.workers, limit=args.limit,
+                             backend=args.backend, address=args.address)
     except ValueError as err:
         raise _fail(err) from None
     print(f"wrote {path}")
@@ -307,6 +325,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", metavar="FILE.h5[::SPLIT]",
                    help="Detect/Diagnose: replay the split from a dataset file (pump-env dataset) instead of "
                         "simulating it; the same result, much faster for many agents")
+    _backend_arguments(p, "CPUs of the local Ray instance (--backend ray without --address)")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("train", help="train a baseline (features: gradient boosting on window features; "
@@ -340,7 +359,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="output file (hdf5) or a Minari datasets folder (minari); written atomically")
     p.add_argument("--agent", default=None, help="minari: behaviour policy, any agent of pump-env evaluate "
                                                  "(default: never for Detect/Diagnose, run-to-failure for Maintain)")
-    p.add_argument("--workers", type=int, default=1, help="worker processes (default: %(default)s)")
+    _backend_arguments(p, "worker processes (local), or CPUs of the local Ray instance (--backend ray "
+                          "without --address)")
     p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")
     p.set_defaults(func=cmd_dataset)
 

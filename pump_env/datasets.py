@@ -22,7 +22,8 @@ Writing is atomic and resumable: episodes go to ``PATH.partial`` (flushed after 
 with the count of complete episodes in an attribute); only a complete file is renamed to
 ``PATH``. An interrupted run leaves ``PATH`` untouched, and the next run resumes from the
 last complete episode. Episodes depend only on their seeds, so the file's contents are the
-same whatever ``workers`` is.
+same whatever ``workers`` is, and with ``backend="ray"`` (batches of episodes as Ray
+tasks, each stepping its batch through the native vector env: :mod:`pump_env.distributed`).
 """
 
 from __future__ import annotations
@@ -67,12 +68,41 @@ def episode_windows(env_id: str, env_kwargs: dict, seed: int) -> dict:
         obs, _, terminated, truncated, info = env.step(0)
         rows.append((obs, info))
         done = terminated or truncated
-    column = {"fault_class": np.int64, "t": np.float64, "cost": np.float64, "solver_ok": np.bool_,
-              "clipped": np.int64}
     return {"obs": np.stack([o for o, _ in rows]).astype(np.float32),
             "severity": np.stack([i["severity"] for _, i in rows]).astype(np.float64),
-            **{k: np.array([i[k] for _, i in rows], dtype=dtype) for k, dtype in column.items()},
+            **{k: np.array([i[k] for _, i in rows], dtype=dtype) for k, dtype in _INFO_COLUMNS.items()},
             "scenario": scenario_key(scenario)}
+
+
+#: Columns of a step's info that :func:`episode_windows` keeps, with their dtypes.
+_INFO_COLUMNS = {"fault_class": np.int64, "t": np.float64, "cost": np.float64, "solver_ok": np.bool_,
+                 "clipped": np.int64}
+
+
+def episode_batch(env_id: str, env_kwargs: dict, seeds) -> list[dict]:
+    """:func:`episode_windows` of each seed, stepped together through the native vector env
+    (the batched integrator; the same arrays, bit for bit: the vector env equals the scalar
+    envs)."""
+    from .vector import VECTOR_ENVS
+
+    seeds = [int(s) for s in seeds]
+    venv = VECTOR_ENVS[env_id](num_envs=len(seeds), **env_kwargs)
+    obs, info = venv.reset(seed=seeds)
+    scenarios = [scenario_key(r) for r in info["scenario"]]
+    steps = [(obs, info)]
+    end = np.full(len(seeds), -1)
+    while (end < 0).any():
+        obs, _, terminated, truncated, info = venv.step(np.zeros(len(seeds), dtype=np.int64))
+        steps.append((obs, info))
+        end = np.where((end < 0) & (terminated | truncated), len(steps), end)
+    out = []
+    for i, scenario in enumerate(scenarios):
+        rows = steps[:end[i]]
+        out.append({"obs": np.stack([o[i] for o, _ in rows]).astype(np.float32),
+                    "severity": np.stack([inf["severity"][i] for _, inf in rows]).astype(np.float64),
+                    **{k: np.array([inf[k][i] for _, inf in rows], dtype=dtype) for k, dtype in _INFO_COLUMNS.items()},
+                    "scenario": scenario})
+    return out
 
 
 def scenario_key(record: dict) -> str:
@@ -93,8 +123,12 @@ def _one_thread():
 
 
 def write_dataset(suite_name: str, split_name: str, path, workers: int = 1,
-                  limit: int | None = None, progress: bool = True) -> pathlib.Path:
-    """Write the split's dataset to ``path`` (HDF5); returns the path."""
+                  limit: int | None = None, progress: bool = True, backend: str = "local",
+                  address: str | None = None, batch: int = 8) -> pathlib.Path:
+    """Write the split's dataset to ``path`` (HDF5); returns the path. ``backend``:
+    ``"local"`` (``workers`` processes, one episode per job) or ``"ray"`` (``batch``
+    episodes per Ray task, on the cluster at ``address`` or, without one, on a Ray
+    instance started here with ``workers`` CPUs)."""
     import h5py
 
     suite = get_suite(suite_name)
@@ -103,6 +137,10 @@ def write_dataset(suite_name: str, split_name: str, path, workers: int = 1,
         raise ValueError("datasets are written for the monitoring suites (detect-v2, diagnose-v2)")
     if workers < 1:
         raise ValueError(f"workers = {workers}: must be >= 1")
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend {backend!r}: allowed local, ray")
+    if isinstance(batch, bool) or not isinstance(batch, int) or not 1 <= batch <= 1024:
+        raise ValueError(f"batch = {batch!r}: allowed 1 .. 1024 episodes per Ray task")
     if limit is not None and limit < 1:
         raise ValueError(f"limit = {limit}: must be >= 1 (or none for the whole split)")
     path = pathlib.Path(path)
@@ -115,7 +153,33 @@ def write_dataset(suite_name: str, split_name: str, path, workers: int = 1,
     seeds = list(split.seeds)[:limit]
     partial = path.with_name(path.name + ".partial")
     with _Lock(path.with_name(path.name + ".lock")):
-        return _write(suite, split_name, split, seeds, path, partial, workers, progress)
+        run = _ray_runner(address, workers, batch) if backend == "ray" else _local_runner(workers)
+        return _write(suite, split_name, split, seeds, path, partial, run, progress)
+
+
+def _local_runner(workers: int):
+    """Episodes of ``jobs`` in order, from ``workers`` local processes (or this one)."""
+    @contextlib.contextmanager
+    def run(jobs):
+        pool = mp.get_context("spawn").Pool(workers, initializer=_one_thread) if workers > 1 else None
+        try:
+            yield pool.imap(_work, jobs) if pool else map(_work, jobs)
+        finally:
+            if pool:
+                pool.terminate()
+    return run
+
+
+def _ray_runner(address: str | None, workers: int, batch: int):
+    """Episodes of ``jobs`` in order, ``batch`` per Ray task (:func:`episode_batch`)."""
+    from .distributed import ordered_results
+
+    @contextlib.contextmanager
+    def run(jobs):
+        tasks = [(jobs[0][0], jobs[0][1], [s for _, _, s in jobs[k:k + batch]])
+                 for k in range(0, len(jobs), batch)]
+        yield (ep for episodes in ordered_results(episode_batch, tasks, address, workers) for ep in episodes)
+    return run
 
 
 class _Lock:
@@ -158,7 +222,7 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _write(suite, split_name, split, seeds, path, partial, workers, progress) -> pathlib.Path:
+def _write(suite, split_name, split, seeds, path, partial, run, progress) -> pathlib.Path:
     """Write (or resume) ``partial`` up to ``seeds`` and rename it to ``path``."""
     import h5py
 
@@ -175,17 +239,14 @@ def _write(suite, split_name, split, seeds, path, partial, workers, progress) ->
                          sample_rate=float(split.config.output_rate))
         bar = tqdm(total=len(seeds), initial=done, desc=f"dataset {suite_name}/{split_name}",
                    unit="episode", disable=not progress)
-        pool = mp.get_context("spawn").Pool(workers, initializer=_one_thread) if workers > 1 else None
         try:
-            results = pool.imap(_work, jobs) if pool else map(_work, jobs)
-            for k, ep in enumerate(results, start=done):
-                _append(grp, ep, k)
-                grp.attrs["episodes_done"] = k + 1
-                f.flush()
-                bar.update()
+            with run(jobs) as results:
+                for k, ep in enumerate(results, start=done):
+                    _append(grp, ep, k)
+                    grp.attrs["episodes_done"] = k + 1
+                    f.flush()
+                    bar.update()
         finally:
-            if pool:
-                pool.terminate()
             bar.close()
     os.replace(partial, path)
     return path

@@ -100,19 +100,52 @@ def make_vector_env(suite, split, num_envs: int, episodes=None):
 
 
 def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 8,
-             progress: bool = True, episodes=None) -> dict:
+             progress: bool = True, episodes=None, backend: str = "local", address: str | None = None,
+             workers: int = 1) -> dict:
     """Run ``agent_name`` over every episode of a split; metrics and per-episode records.
     ``episodes``: a dataset file of the split (``pump-env dataset``) to replay instead of
     simulating (Detect and Diagnose: observations do not depend on actions, so the
-    result is the same, bit for bit); it must hold the split's episodes and today's model."""
+    result is the same, bit for bit); it must hold the split's episodes and today's model.
+    ``backend="ray"``: each group of ``num_envs`` episodes is a Ray task (on the cluster at
+    ``address``, or on a local instance of ``workers`` CPUs), each with its own agent; the
+    groups are those a local run steps together, so the records are the same."""
     suite = get_suite(suite_name)
     split = suite.split(split_name)
-    agent = load_agent(agent_name, suite.env_id)
+    agent = load_agent(agent_name, suite.env_id)  # a bad spec fails here, before any work
     seeds = list(split.seeds)
     if episodes is not None:
         episodes = _checked_recording(suite, split, split_name, episodes)
     if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
         raise ValueError(f"num_envs = {num_envs!r}: give a whole number >= 1 of sub-envs")
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend {backend!r}: allowed local, ray")
+    n = max(1, min(num_envs, split.count))
+    with tqdm(total=len(seeds), desc=f"{agent_name} on {suite_name}/{split_name}", unit="episode",
+              disable=not progress) as bar:
+        if backend == "local":
+            records = episode_records(agent_name, suite_name, split_name, seeds, n, episodes, bar, agent)
+        else:
+            from ..distributed import ordered_results
+
+            shards = [(agent_name, suite_name, split_name, seeds[k:k + n], n, episodes)
+                      for k in range(0, len(seeds), n)]
+            records = []
+            for shard in ordered_results(episode_records, shards, address, workers):
+                records += shard
+                bar.update(len(shard))
+    return {"agent": agent_name, "suite": suite_name, "split": split_name,
+            "suite_hash": suite.version_hash(), "model_hash": model_hash(), "episodes": len(records),
+            "metrics": score(task_of(suite.env_id), split, records), "records": _plain(records)}
+
+
+def episode_records(agent_name: str, suite_name: str, split_name: str, seeds, num_envs: int,
+                    episodes=None, bar=None, agent=None) -> list[dict]:
+    """The runner's record of each episode of ``seeds`` (``agent``, or a fresh
+    ``agent_name``, acting; ``num_envs`` sub-envs stepped together; replayed from
+    ``episodes`` if given)."""
+    suite = get_suite(suite_name)
+    split = suite.split(split_name)
+    agent = load_agent(agent_name, suite.env_id) if agent is None else agent
     venv = make_vector_env(suite, split, num_envs, episodes)
     task = task_of(suite.env_id)
     records: list[dict] = []
@@ -138,12 +171,8 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
                 rec.update(terminated=bool(term[i]), action=int(actions[i]), t=float(info["t"][i]),
                            t_decision=t_decision, solver_ok=bool(info["solver_ok"][i]))
 
-    with tqdm(total=len(seeds), desc=f"{agent_name} on {suite_name}/{split_name}", unit="episode",
-              disable=not progress) as bar:
-        drive(venv, agent, seeds, on_reset, on_step, bar)
-    return {"agent": agent_name, "suite": suite_name, "split": split_name,
-            "suite_hash": suite.version_hash(), "model_hash": model_hash(), "episodes": len(records),
-            "metrics": score(task, split, records), "records": _plain(records)}
+    drive(venv, agent, seeds, on_reset, on_step, bar)
+    return records
 
 
 def _checked_recording(suite, split, split_name: str, episodes) -> str:
