@@ -113,6 +113,21 @@ class FeatureState:
         return np.concatenate([w, self.ema[0], self.ema[1], self.high, self.low], axis=1)
 
 
+_THREADS = None
+
+
+def one_thread():
+    """A context in which OpenMP runs one thread: the classifiers' predictions for a few
+    sub-envs per step are too small to share, and spinning OpenMP teams beside the
+    simulator's or torch's threads slow everything down many times over."""
+    global _THREADS
+    if _THREADS is None:
+        from threadpoolctl import ThreadpoolController
+
+        _THREADS = ThreadpoolController()
+    return _THREADS.limit(limits=1, user_api="openmp")
+
+
 def present_class(severity: np.ndarray) -> np.ndarray:
     """Per window of one episode (T, groups severities), the class present so far."""
     seen = np.maximum.accumulate(severity != 0.0, axis=0)
@@ -231,7 +246,8 @@ class FeatureAgent:
             raise ValueError("the features agent needs the suites' five channels (oil temperature last)")
         first = np.asarray(info["t"]) <= 0.15
         x = self.state.update(obs.astype(np.float64), first)
-        p = self.clf.predict_proba(x)
+        with one_thread():
+            p = self.clf.predict_proba(x)
         cls = self.clf.classes_[p.argmax(axis=1)]
         sure = (p.max(axis=1) >= self.confidence) & (cls > 0)
         n = obs.shape[0]

@@ -31,8 +31,12 @@ def belief_observation(state, clf, mean, std, obs: np.ndarray, first: np.ndarray
     """The policy's input for a step's windows ``obs`` (N, samples, 5): the engineered
     features of ``state`` standardised by ``mean``/``std``, then ``clf``'s class
     probabilities for them (``first`` marks sub-envs whose episode starts here)."""
+    from .features import one_thread
+
     f = state.update(obs.astype(np.float64), first)
-    return np.concatenate([(f - mean) / std, clf.predict_proba(f)], axis=1).astype(np.float32)
+    with one_thread():
+        p = clf.predict_proba(f)
+    return np.concatenate([(f - mean) / std, p], axis=1).astype(np.float32)
 
 
 def feature_env(venv, coef: np.ndarray, clf, running: bool, warmup: int = 256):

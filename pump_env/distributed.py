@@ -74,3 +74,31 @@ def ordered_results(fn: Callable, tasks: Iterable[tuple], address: str | None = 
             pending.append(remote.remote(fn, tuple(args), cwd))
             break
         yield result
+
+
+def rllib_env(env_id: str, env_config: dict | None = None):
+    """The env ``env_id`` for RLlib: made with ``env_config`` as its keyword arguments (for
+    instance a suite split's ``env_kwargs()``), its window observation flattened to one
+    vector (RLlib's default encoders take 1-D or image observations)."""
+    import gymnasium as gym
+
+    import pump_env  # noqa: F401  (registers the ids)
+
+    return gym.wrappers.FlattenObservation(gym.make(env_id, **dict(env_config or {})))
+
+
+def register_rllib_envs() -> list[str]:
+    """Register every PumpHealth env with Ray Tune's registry (``ray.tune.register_env``),
+    under its Gymnasium id, so ``PPOConfig().environment("PumpHealth/Detect-v2",
+    env_config=...)`` builds it through :func:`rllib_env`; returns the ids."""
+    import functools
+
+    import gymnasium as gym
+    from ray.tune import register_env
+
+    import pump_env  # noqa: F401
+
+    ids = [name for name in gym.registry if name.startswith("PumpHealth/")]
+    for env_id in ids:
+        register_env(env_id, functools.partial(rllib_env, env_id))
+    return ids

@@ -35,8 +35,9 @@ def test_dataset_contents_and_worker_independence(tmp_path):
         assert f["quick"].attrs["model_hash"] == model_hash()
 
 
-def test_interrupted_writer_leaves_no_file_and_resumes_to_the_same_contents(tmp_path, monkeypatch):
-    reference = _read(ds.write_dataset("detect-v2", "quick", tmp_path / "ref.h5", limit=3, progress=False))
+def interrupt_at_third_episode(target, limit: int, monkeypatch) -> None:
+    """Write the quick split's first ``limit`` episodes to ``target``, interrupted (Ctrl-C)
+    while the third is simulated: two complete episodes stay in ``target.partial``."""
     real = ds.episode_windows
     calls = {"n": 0}
 
@@ -46,12 +47,17 @@ def test_interrupted_writer_leaves_no_file_and_resumes_to_the_same_contents(tmp_
             raise KeyboardInterrupt
         return real(*args)
 
-    target = tmp_path / "out.h5"
     monkeypatch.setattr(ds, "episode_windows", dies_on_third)
     with pytest.raises(KeyboardInterrupt):
-        ds.write_dataset("detect-v2", "quick", target, limit=3, progress=False)
-    assert not target.exists() and (tmp_path / "out.h5.partial").exists()
+        ds.write_dataset("detect-v2", "quick", target, limit=limit, progress=False)
     monkeypatch.setattr(ds, "episode_windows", real)
+
+
+def test_interrupted_writer_leaves_no_file_and_resumes_to_the_same_contents(tmp_path, monkeypatch):
+    reference = _read(ds.write_dataset("detect-v2", "quick", tmp_path / "ref.h5", limit=3, progress=False))
+    target = tmp_path / "out.h5"
+    interrupt_at_third_episode(target, 3, monkeypatch)
+    assert not target.exists() and (tmp_path / "out.h5.partial").exists()
     ds.write_dataset("detect-v2", "quick", target, limit=3, progress=False)
     assert _same(_read(target), reference)
     assert not (tmp_path / "out.h5.partial").exists()
