@@ -225,7 +225,9 @@ class FeatureAgent:
     windows in a row, and comes down only after ``persistence`` windows below ``release``
     (hysteresis: one alarm per episode of evidence, not one per flicker). Diagnose:
     declares the class present so far once its probability has been at least
-    ``confidence`` for ``persistence`` windows in a row."""
+    ``confidence`` for ``persistence`` windows in a row. The defaults are Detect's
+    operating point chosen on the val split: the highest val event detection with no val
+    false alarm (of confidence 0.90..0.96 and persistence 3..8)."""
 
     def __init__(self, env_id: str, path: str, confidence: float = 0.94, persistence: int = 3,
                  release: float = 0.5):

@@ -27,25 +27,30 @@ import numpy as np
 from pump_env.envs import task_of
 
 
-def belief_observation(state, clf, mean, std, obs: np.ndarray, first: np.ndarray) -> np.ndarray:
+def belief_observation(state, clf, mean, std, obs: np.ndarray, first: np.ndarray, alarm=None) -> np.ndarray:
     """The policy's input for a step's windows ``obs`` (N, samples, 5): the engineered
     features of ``state`` standardised by ``mean``/``std``, then ``clf``'s class
-    probabilities for them (``first`` marks sub-envs whose episode starts here)."""
+    probabilities for them, then (Detect) whether the agent's ``alarm`` is up (``first``
+    marks sub-envs whose episode starts here). Detect pays for *raising* an alarm, so the
+    alarm's state is part of what the policy acts on: without it, it cannot tell holding
+    the alarm from raising it again, and flickers."""
     from .features import one_thread
 
     f = state.update(obs.astype(np.float64), first)
     with one_thread():
         p = clf.predict_proba(f)
-    return np.concatenate([(f - mean) / std, p], axis=1).astype(np.float32)
+    parts = [(f - mean) / std, p] + ([np.where(first, 0.0, alarm)[:, None]] if alarm is not None else [])
+    return np.concatenate(parts, axis=1).astype(np.float32)
 
 
-def feature_env(venv, coef: np.ndarray, clf, running: bool, warmup: int = 256):
+def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup: int = 256):
     """``venv`` (an SB3 VecEnv of Detect or Diagnose windows) seen through
     :func:`belief_observation`: the engineered features of
     :class:`agents.features.FeatureState` (``running`` extremes for Diagnose, leaky for
     Detect), standardised by their mean and standard deviation over a ``warmup``-step
     monitoring rollout (recorded in the wrapper as ``mean`` and ``std``, to be saved beside
-    the model), and the classifier ``clf``'s probabilities."""
+    the model), the classifier ``clf``'s probabilities and, with ``alarm`` (Detect), the
+    alarm's state after the previous action.""" 
     import gymnasium as gym
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
@@ -53,7 +58,8 @@ def feature_env(venv, coef: np.ndarray, clf, running: bool, warmup: int = 256):
 
     class FeatureVecEnv(VecEnvWrapper):
         def __init__(self):
-            space = gym.spaces.Box(-np.inf, np.inf, (N_FEATURES + len(clf.classes_),), np.float32)
+            width = N_FEATURES + len(clf.classes_) + int(alarm)
+            space = gym.spaces.Box(-np.inf, np.inf, (width,), np.float32)
             super().__init__(venv, observation_space=space)
             self.state = FeatureState(coef, running)
             self.mean, self.std = np.zeros(N_FEATURES), np.ones(N_FEATURES)
@@ -64,9 +70,15 @@ def feature_env(venv, coef: np.ndarray, clf, running: bool, warmup: int = 256):
                 rows.append(self.state.update(obs.astype(np.float64), done))
             rows = np.concatenate(rows)
             self.mean, self.std = rows.mean(axis=0), np.maximum(rows.std(axis=0), 1e-6)
+            self.alarm = np.zeros(venv.num_envs) if alarm else None
 
         def _observe(self, obs, first):
-            return belief_observation(self.state, clf, self.mean, self.std, obs, first)
+            return belief_observation(self.state, clf, self.mean, self.std, obs, first, self.alarm)
+
+        def step_async(self, actions):
+            if self.alarm is not None:
+                self.alarm = (np.asarray(actions) == 1).astype(np.float64)
+            self.venv.step_async(actions)
 
         def reset(self):
             return self._observe(self.venv.reset(), np.ones(self.num_envs, dtype=bool))
@@ -114,7 +126,8 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
 
         fmodel = load_model(features)
         coef = np.asarray(fmodel["coef"])
-        venv = feature_env(venv, coef, fmodel[task_of(env_id)], running=task_of(env_id) == "diagnose")
+        task = task_of(env_id)
+        venv = feature_env(venv, coef, fmodel[task], running=task == "diagnose", alarm=task == "detect")
     model = PPO("MlpPolicy", venv, n_steps=max(16, 2048 // num_envs), batch_size=256, seed=seed,
                 device="cpu", verbose=0)
     model.learn(total_timesteps=timesteps, callback=_Bar())
@@ -179,6 +192,7 @@ class PpoAgent:
     def __init__(self, env_id: str, path: str):
         self.policy = load_policy(path, env_id)
         self.features = None
+        self.alarm = np.zeros(0) if task_of(env_id) == "detect" else None  # Detect: the alarm's state
         side = sidecar(path)
         if side.is_file():  # trained on engineered features: compute them the same way
             from .features import FeatureState
@@ -195,11 +209,16 @@ class PpoAgent:
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         if self.features is not None:
             first = np.asarray(info["t"]) <= 0.15
-            x = belief_observation(self.features, self.clf, self.mean, self.std, obs, first)
+            if self.alarm is not None and self.alarm.size != obs.shape[0]:
+                self.alarm = np.zeros(obs.shape[0])
+            x = belief_observation(self.features, self.clf, self.mean, self.std, obs, first, self.alarm)
         else:
             x = obs.reshape(obs.shape[0], -1)
         actions, _ = self.policy.predict(x.astype(np.float32), deterministic=True)
-        return np.asarray(actions, dtype=np.int64)
+        actions = np.asarray(actions, dtype=np.int64)
+        if self.alarm is not None:
+            self.alarm = (actions == 1).astype(np.float64)
+        return actions
 
 
 def train_command(args) -> str:

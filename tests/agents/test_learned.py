@@ -133,7 +133,7 @@ def test_features_baseline_trains_scores_and_refuses_untrusted_files(tmp_path, c
     from agents.rl import PpoAgent
 
     first = PpoAgent("PumpHealth/Detect-v2", str(ppo)).policy.mlp_extractor.policy_net[0]
-    assert first.in_features == 35 + 2  # features, then the detect classifier's two probabilities
+    assert first.in_features == 35 + 2 + 1  # features, the detect classifier's two probabilities, the alarm
     model.write_bytes(model.read_bytes() + b"\0")  # another features model under the same name
     with pytest.raises(ValueError, match="trained with another 'f.skops'"):
         PpoAgent("PumpHealth/Detect-v2", str(ppo))

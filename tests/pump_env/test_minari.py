@@ -68,7 +68,7 @@ def test_cli_minari_maintain_and_refusals(tmp_path, monkeypatch, capsys):
         main(["dataset", "maintain-v2", "--format", "minari", "--out", str(tmp_path), "--limit", "2"])
     with pytest.raises(SystemExit, match="limit must be in 1 .. 8"):
         main(["dataset", "maintain-v2", "--format", "minari", "--out", str(tmp_path), "--limit", "9"])
-    with pytest.raises(SystemExit, match="--workers applies to --format hdf5"):
+    with pytest.raises(SystemExit, match="--workers and --backend apply to --format hdf5"):
         main(["dataset", "detect-v2", "--format", "minari", "--out", str(tmp_path), "--workers", "2"])
     with pytest.raises(SystemExit, match="does not exist"):
         main(["dataset", "maintain-v2", "--format", "minari", "--out", str(tmp_path / "no" / "such")])
