@@ -10,6 +10,7 @@ import pytest
 import pump_env.datasets as ds
 from pump_env.benchmark.runner import evaluate
 from pump_env.cli import main
+from tests.helpers import load_script
 
 from .test_datasets import _read, _same, interrupt_at_third_episode
 
@@ -64,12 +65,5 @@ def test_the_cli_runs_on_ray_and_checks_its_flags(tmp_path, capsys):
 
 def test_rllib_trains_ppo_on_detect_with_two_env_runners():
     pytest.importorskip("ray.rllib", reason="RLlib is not installed: pip install 'pump-env[distributed]'")
-    import importlib.util
-    import pathlib
-
-    path = pathlib.Path(__file__).parents[2] / "examples" / "rllib_ppo_detect.py"
-    spec = importlib.util.spec_from_file_location("rllib_ppo_detect", path)
-    example = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(example)
-    returns = example.main(["--iterations", "1", "--split", "quick", "--batch", "200"])
+    returns = load_script("examples/rllib_ppo_detect.py").main(["--iterations", "1", "--split", "quick", "--batch", "200"])
     assert len(returns) == 1 and np.isfinite(returns[0])  # quick episodes are 100 steps: some end
