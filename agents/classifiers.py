@@ -25,6 +25,8 @@ from torch import nn
 from faults import CLASS_NAMES
 from pump_env.envs import task_of
 
+from .detectors import episode_starts
+
 #: Evidence accumulation defaults [nats], chosen on the val split of diagnose-v2.
 DRIFT, THRESHOLD = 3.0, 10.0
 
@@ -102,7 +104,7 @@ class CnnDiagnoser:
         with torch.no_grad():
             logp = torch.log_softmax(self.model((torch.from_numpy(obs) - self.mean) / self.std), dim=1).numpy()
         ratio = logp[:, 1:] - logp[:, :1] - self.drift  # each fault class against healthy
-        first = np.asarray(info["t"]) <= 0.15
+        first = episode_starts(info["t"])
         if self._evidence is None or self._evidence.shape != ratio.shape:
             self._evidence = np.zeros_like(ratio)
         self._evidence = np.maximum(0.0, np.where(first[:, None], 0.0, self._evidence) + ratio)

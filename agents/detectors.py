@@ -18,6 +18,12 @@ P_OUT, P_CASE, Q_CASE, SPEED = range(4)  # the first four channels of every suit
 JAMMING, LEAKAGE, SENSOR = 1, 3, 5  # classes of faults.CLASS_NAMES
 
 
+def episode_starts(t) -> np.ndarray:
+    """Which sub-envs begin an episode with this decision: their decision time ``t`` [s]
+    (``info["t"]``) is the first step's (t <= 0.15 s; a step is 0.1 s)."""
+    return np.asarray(t) <= 0.15
+
+
 class Persistence:
     """Per sub-env, how many windows in a row the same valid verdict has come (restarting
     with each episode, recognised by its first decision time t <= 0.15 s)."""
@@ -30,7 +36,7 @@ class Persistence:
         if self._run is None or self._run.size != verdict.size:
             self._run = np.zeros(verdict.size, dtype=np.int64)
             self._last = np.full(verdict.size, -1, dtype=np.int64)
-        same = valid & (verdict == self._last) & (np.asarray(t) > 0.15)
+        same = valid & (verdict == self._last) & ~episode_starts(t)
         self._run = np.where(same, self._run + 1, np.where(valid, 1, 0))
         self._last = verdict
         return self._run
@@ -149,7 +155,7 @@ class CusumDetector:
         n = obs.shape[0]
         if self._g is None or self._g.shape[0] != n:
             self._g = np.zeros((n, 2))
-        self._g[np.asarray(info["t"]) <= 0.15] = 0.0
+        self._g[episode_starts(info["t"])] = 0.0
         mean = obs.mean(axis=1)
         resid, inside = self._residuals(mean)
         r = resid / self.sigma

@@ -36,6 +36,8 @@ import numpy as np
 from faults import CLASS_NAMES, GROUP_CLASS
 from pump_env.envs import task_of
 
+from .detectors import episode_starts
+
 P_OUT, P_CASE, Q_CASE, SPEED, TEMP = range(5)
 ALPHAS = (0.1, 0.01)  # EMA weights per 0.1 s step: time constants 1 s and 10 s
 LEAK = 0.01  # leaky extremes relax toward the current value with a 10 s time constant
@@ -246,7 +248,7 @@ class FeatureAgent:
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         if obs.shape[2] < 5:
             raise ValueError("the features agent needs the suites' five channels (oil temperature last)")
-        first = np.asarray(info["t"]) <= 0.15
+        first = episode_starts(info["t"])
         x = self.state.update(obs.astype(np.float64), first)
         with one_thread():
             p = self.clf.predict_proba(x)

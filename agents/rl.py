@@ -26,6 +26,8 @@ import numpy as np
 
 from pump_env.envs import task_of
 
+from .detectors import episode_starts
+
 
 def belief_observation(state, clf, mean, std, obs: np.ndarray, first: np.ndarray, alarm=None) -> np.ndarray:
     """The policy's input for a step's windows ``obs`` (N, samples, 5): the engineered
@@ -192,7 +194,7 @@ class PpoAgent:
     def __init__(self, env_id: str, path: str):
         self.policy = load_policy(path, env_id)
         self.features = None
-        self.alarm = np.zeros(0) if task_of(env_id) == "detect" else None  # Detect: the alarm's state
+        self.alarm = None  # Detect on features: the alarm's state after the last action
         side = sidecar(path)
         if side.is_file():  # trained on engineered features: compute them the same way
             from .features import FeatureState
@@ -205,10 +207,12 @@ class PpoAgent:
                 self.features = FeatureState(f["coef"], running=task_of(env_id) == "diagnose")
                 self.clf = _features_model_of(path, str(f["features_model"]),
                                               str(f["features_sha256"]))[task_of(env_id)]
+            if task_of(env_id) == "detect":
+                self.alarm = np.zeros(0)
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         if self.features is not None:
-            first = np.asarray(info["t"]) <= 0.15
+            first = episode_starts(info["t"])
             if self.alarm is not None and self.alarm.size != obs.shape[0]:
                 self.alarm = np.zeros(obs.shape[0])
             x = belief_observation(self.features, self.clf, self.mean, self.std, obs, first, self.alarm)

@@ -166,6 +166,12 @@ def _backend_arguments(p, workers_help: str) -> None:
     p.add_argument("--workers", type=int, default=1, help=workers_help)
 
 
+def _check_backend(args) -> None:
+    """--address only with --backend ray."""
+    if args.address is not None and args.backend != "ray":
+        raise ValueError("--address joins a Ray cluster: give it with --backend ray")
+
+
 def cmd_evaluate(args) -> int:
     import json
 
@@ -175,8 +181,7 @@ def cmd_evaluate(args) -> int:
     try:
         if args.workers < 1:
             raise ValueError(f"workers = {args.workers}: must be >= 1")
-        if args.address is not None and args.backend != "ray":
-            raise ValueError("--address joins a Ray cluster: give it with --backend ray")
+        _check_backend(args)
         result = evaluate(args.agent, args.suite, args.split, num_envs=args.num_envs, episodes=args.episodes,
                           backend=args.backend, address=args.address, workers=args.workers)
     except ValueError as err:
@@ -208,8 +213,7 @@ def cmd_dataset(args) -> int:
         if args.agent is not None:
             raise ValueError("--agent applies to --format minari; HDF5 windows are recorded while "
                              "only monitoring")
-        if args.address is not None and args.backend != "ray":
-            raise ValueError("--address joins a Ray cluster: give it with --backend ray")
+        _check_backend(args)
         path = write_dataset(args.suite, args.split, args.out, workers=args.workers, limit=args.limit,
                              backend=args.backend, address=args.address)
     except ValueError as err:
