@@ -2,8 +2,13 @@
 
 The model is structured *by topology* (seed paper, section 2.2.2): one block per physical
 part, power bonds between blocks through typed ports, signal ports where a block is
-modulated. This module holds the data types only; the equations live in each block's
-module and are composed by :mod:`dynamics.model`.
+modulated. This module holds the data types; each block's constitutive laws are compiled
+kernels in its own module, listed on the block as :class:`Law` entries, and
+:mod:`dynamics.assemble` writes the model's right-hand side from the bonds: it reads
+every junction's effort (or common flow) from the element that stores it, passes it to
+the laws of the blocks bonded there, and sums their port flows (or efforts) into the
+junction's balance. :mod:`dynamics.assemble` documents the naming contract of the laws'
+arguments and outputs.
 """
 
 from __future__ import annotations
@@ -35,11 +40,35 @@ class Domain(enum.Enum):
 
 @dataclass(frozen=True)
 class Port:
-    """A connection point of a block: a power port (effort/flow pair) or a signal port."""
+    """A connection point of a block: a power port (effort/flow pair) or a signal port.
+
+    ``state`` names the block's state that *is* the junction variable at this port (the
+    pressure of a capacitance on a 0-junction, the common flow of an inertia on a
+    1-junction); ``displacement`` names the state integrating that common flow (the swash
+    angle of the tilt junction). ``channel`` is the input channel a signal source's port
+    carries (:data:`dynamics.layout.INPUT_SPECS`).
+    """
 
     name: str
     domain: Domain
     description: str
+    state: str | None = None
+    displacement: str | None = None
+    channel: str | None = None
+
+
+@dataclass(frozen=True)
+class Law:
+    """One compiled constitutive law of a block: a kernel and the names of what it returns.
+
+    The kernel's argument names say what it reads and its ``outputs`` what it gives
+    (the contract is in :mod:`dynamics.assemble`); ``junction=True`` marks a law of the
+    medium evaluated once per 0-junction whose bulk modulus a block asks for.
+    """
+
+    kernel: object
+    outputs: tuple[str, ...]
+    junction: bool = False
 
 
 @dataclass(frozen=True)
@@ -91,6 +120,7 @@ class Block:
     parameters: tuple[Parameter, ...]
     states: tuple[StateVar, ...] = ()
     spare_ports: tuple[str, ...] = ()
+    laws: tuple[Law, ...] = ()
 
     def port(self, name: str) -> Port:
         for p in self.ports:
@@ -131,6 +161,10 @@ class Assembly:
     junctions: list[Junction]
     bonds: list[Bond]
     positions: dict[str, tuple[float, float]] = field(default_factory=dict)
+    #: Flow sensors: signal name -> the ports whose inflows (storage included) it sums.
+    flow_sensors: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    #: The block whose laws give the oil's properties to every other block.
+    medium: str = "fluid"
 
     def block(self, name: str) -> Block:
         for b in self.blocks:

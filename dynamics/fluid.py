@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 
 from ._jit import jit
-from .bondgraph import Block, Domain, Parameter, Port
+from .bondgraph import Block, Domain, Law, Parameter, Port
 
 #: Default oil temperature [°C] and the range a scenario may set.
 DEFAULT_TEMPERATURE = 60.0
@@ -53,6 +53,8 @@ def block(name: str = "fluid") -> Block:
         ports=(Port("properties", Domain.SIGNAL, "property source read by every hydraulic block"),
                Port("temperature", Domain.SIGNAL, "oil temperature [degC] (input fluid.temperature)")),
         spare_ports=("properties",),
+        laws=(Law(properties, ("rho", "mu", "g_oil_temperature", "g_viscosity")),
+              Law(node_bulk_modulus, ("k",), junction=True)),
         parameters=(
             Parameter("density", 813.0, "kg/m^3", 600.0, 1100.0,
                       "density at 60 degC, MIL-PRF-83282 typical"),
@@ -108,13 +110,13 @@ def kinematic_viscosity(temperature_c: float, nu_40: float, nu_100: float) -> fl
 
 
 @jit
-def density(temperature_c: float, rho_60: float, expansion: float) -> float:
+def density_at(temperature_c: float, rho_60: float, expansion: float) -> float:
     """Density [kg/m³] at ``temperature_c`` [°C]."""
     return rho_60 * (1.0 - expansion * (temperature_c - 60.0))
 
 
 @jit
-def bulk_modulus(p_gauge: float, e_liquid: float, air0: float, n_poly: float,
+def effective_bulk_modulus(p_gauge: float, e_liquid: float, air0: float, n_poly: float,
                  p_atm: float, p_vap: float) -> float:
     """Effective bulk modulus [Pa] of oil with entrained air at gauge pressure [Pa]."""
     p_abs = p_gauge + p_atm
@@ -125,3 +127,23 @@ def bulk_modulus(p_gauge: float, e_liquid: float, air0: float, n_poly: float,
     r = air0 / (1.0 - air0) * (p_atm / p_abs) ** (1.0 / n_poly)
     compliance = (1.0 / (1.0 + r)) / e_liquid + (r / (1.0 + r)) / (n_poly * p_abs)
     return 1.0 / compliance
+
+
+@jit
+def properties(s_temperature: float, density: float, expansion: float, walther_40: float,
+               walther_slope: float) -> tuple[float, float, float, float]:
+    """The medium's law: density [kg/m³] and dynamic viscosity [Pa·s] at the oil
+    temperature ``s_temperature`` [°C], and the temperature and viscosity as signals."""
+    rho = density_at(s_temperature, density, expansion)
+    mu = rho * viscosity_on_line(s_temperature, walther_40, walther_slope)
+    return rho, mu, s_temperature, mu
+
+
+@jit
+def node_bulk_modulus(pressure: float, bulk_modulus: float, air_fraction: float,
+                      polytropic_index: float, atmospheric_pressure: float,
+                      vapour_pressure: float) -> float:
+    """The medium's law at one 0-junction: effective bulk modulus [Pa] at its gauge
+    ``pressure`` [Pa]."""
+    return effective_bulk_modulus(pressure, bulk_modulus, air_fraction, polytropic_index,
+                                  atmospheric_pressure, vapour_pressure)

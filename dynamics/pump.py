@@ -2,8 +2,8 @@
 
 ``build_pump()`` returns the :class:`~dynamics.bondgraph.Assembly`: the blocks of
 the pump, the 0-junctions (common pressure nodes) and 1-junctions (common motion)
-that join them, and the bonds. The compiled equations in :mod:`dynamics.model` follow
-this structure block by block.
+that join them, the bonds, and the flow sensors. :mod:`dynamics.assemble` writes the
+compiled equations (:mod:`dynamics.model`) from it.
 """
 
 from __future__ import annotations
@@ -41,6 +41,7 @@ def build_pump() -> Assembly:
         ("compensator.pressure", "supply"), ("leakage.high", "supply"),
         ("compensator.load", "control"), ("stroking_piston.chamber", "control"),
         ("compensator.return", "case_node"), ("leakage.case", "case_node"),
+        ("stroking_piston.case", "case_node"),
         ("case.port", "case_node"),
         ("piston_bank.inlet", "tank"), ("leakage.low", "tank"), ("case.drain", "tank"),
         ("load_circuit.outlet", "tank"), ("relief.outlet", "tank"), ("reservoir.port", "tank"),
@@ -62,6 +63,8 @@ def build_pump() -> Assembly:
         "case": (4.4, -1.2), "tank": (8.8, -1.2), "reservoir": (8.8, 0.2),
         "fluid": (8.8, 6.6),
     }
-    asm = Assembly("helicopter-pump", blocks, junctions, bonds, positions)
+    # the delivered flow is measured where the circuit leaves the outlet gallery
+    sensors = {"q_out": ("load_circuit.inlet", "relief.inlet")}
+    asm = Assembly("helicopter-pump", blocks, junctions, bonds, positions, sensors)
     asm.check()
     return asm

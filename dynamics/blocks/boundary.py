@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ..bondgraph import Block, Domain, Port
+from .._jit import jit
+from ..bondgraph import Block, Domain, Law, Port
 
 
 def reservoir(name: str = "reservoir") -> Block:
@@ -13,19 +14,29 @@ def reservoir(name: str = "reservoir") -> Block:
         content="Se effort source, 0 Pa gauge",
         ports=(Port("port", Domain.HYDRAULIC, "reservoir pressure"),),
         parameters=(),
+        laws=(Law(reservoir_pressure, ("e_port",)),),
     )
 
 
+@jit
+def reservoir_pressure() -> float:
+    """The effort source: the reservoir's pressure, 0 Pa gauge by definition."""
+    return 0.0
+
+
 def signal_sources(name: str = "bench") -> Block:
-    """The test bench's inputs: load cycle, shaft speed, oil temperature and the fault modulation signals."""
+    """The test bench's inputs: load cycle, shaft speed, oil temperature and the fault
+    modulation signals. A port with a ``channel`` carries that input channel to the signal
+    port it is bonded to; the modulation ports stand for the channels that are added to
+    the modulable parameters of the block they are bonded to (``Parameter.modulable``)."""
     return Block(
         name=name,
         kind="SignalSources",
         content="scenario signals: load-valve opening, shaft speed, oil temperature, parameter modulations",
         ports=(
-            Port("opening", Domain.SIGNAL, "loading valve opening"),
-            Port("speed", Domain.SIGNAL, "shaft speed command"),
-            Port("temperature", Domain.SIGNAL, "oil temperature"),
+            Port("opening", Domain.SIGNAL, "loading valve opening", channel="load_circuit.opening"),
+            Port("speed", Domain.SIGNAL, "shaft speed command", channel="shaft.speed"),
+            Port("temperature", Domain.SIGNAL, "oil temperature", channel="fluid.temperature"),
             Port("friction", Domain.SIGNAL, "compensator breakaway modulation"),
             Port("edges", Domain.SIGNAL, "compensator edge-radius modulation"),
             Port("wear", Domain.SIGNAL, "leakage gap modulation"),

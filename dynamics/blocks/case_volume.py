@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Parameter, Port, StateVar
+from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
 
 
 def block(name: str = "case") -> Block:
@@ -33,7 +33,8 @@ def block(name: str = "case") -> Block:
         kind="CaseVolume",
         content="C case volume + drain: Se return pressure, check valve, R filter and line",
         ports=(
-            Port("port", Domain.HYDRAULIC, "leakage and compensator return into the case"),
+            Port("port", Domain.HYDRAULIC, "leakage and compensator return into the case",
+                 state="pressure"),
             Port("drain", Domain.HYDRAULIC, "case drain line to the reservoir"),
             Port("tap", Domain.HYDRAULIC, "case-pressure sensor tap"),
         ),
@@ -56,6 +57,7 @@ def block(name: str = "case") -> Block:
             Parameter("drain.line.length", 2.0, "m", 0.0, 50.0, "case-drain line length (guess)"),
             Parameter("drain.line.diameter", 6.0e-3, "m", 1e-3, 0.05, "line bore (guess)"),
         ),
+        laws=(Law(laws, ("q_port", "q_drain", "c_port", "g_p_case", "g_q_case")),),
     )
 
 
@@ -71,3 +73,15 @@ def drain_flow(p_case: float, p_return: float, p_crack: float, transition: float
     r_lam = mu / permeance + 128.0 * mu * length / (math.pi * diameter ** 4)
     k_turb = rho / (2.0 * (cd * area) ** 2)
     return 2.0 * drive / (r_lam + math.sqrt(r_lam * r_lam + 4.0 * k_turb * drive))
+
+
+@jit
+def laws(e_port, e_drain, k_port, rho, mu, volume, drain_return_pressure, drain_check_cracking,
+         drain_check_transition, drain_check_area, drain_check_discharge_coefficient,
+         drain_filter_permeance, drain_line_length, drain_line_diameter):
+    """Drain flow [m³/s] (into the case block from its node, out at the drain port), the
+    case's capacitance [m³/Pa], and case pressure and drain flow as signals."""
+    q = drain_flow(e_port - e_drain, drain_return_pressure, drain_check_cracking,
+                   drain_check_transition, drain_check_area, drain_check_discharge_coefficient,
+                   drain_filter_permeance, drain_line_length, drain_line_diameter, mu, rho)
+    return q, -q, volume / k_port, e_port, q

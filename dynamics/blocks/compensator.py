@@ -19,7 +19,12 @@ each steady flow force pulling toward closing its own edge.
 
 from __future__ import annotations
 
-from ..bondgraph import Block, Domain, Parameter, Port, StateVar
+from .._jit import jit
+from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
+from ..fluid import effective_bulk_modulus
+from ..laws.contact import end_stop_force
+from ..laws.friction import spool_friction
+from ..laws.orifice import notched_edge
 
 #: The three metering edges, in the order their parameters appear.
 EDGES = ("edge_supply", "edge_feed", "edge_return")
@@ -120,4 +125,59 @@ def block(name: str = "compensator") -> Block:
             Parameter("annulus.volume", 5.0e-8, "m^3", 1e-11, 1e-5,
                       "annular chamber between the series edges (guess, small)"),
         ),
+        laws=(Law(laws, ("q_pressure", "q_load", "q_return", "d_annulus_pressure",
+                         "d_spool_position", "d_spool_velocity", "g_x_spool", "g_v_spool",
+                         "g_p_annulus", "g_q_pilot", "g_q_return", "g_spool_friction",
+                         "g_breakaway_force")),),
     )
+
+
+@jit
+def laws(e_pressure, e_load, e_return, rho, mu, annulus_pressure, spool_position, spool_velocity,
+         sensing_area, spring_preload, spring_stiffness, spool_mass, spool_stroke,
+         friction_breakaway, friction_kinetic_ratio, friction_coulomb, friction_smooth_velocity,
+         friction_stribeck_velocity, friction_viscous, friction_stick_velocity,
+         friction_stick_time, stop_stiffness, stop_damping, stop_depth, clearance,
+         edge_supply_radius, edge_supply_width, edge_supply_notch_width,
+         edge_supply_notch_length, edge_supply_lap,
+         edge_feed_radius, edge_feed_width, edge_feed_notch_width, edge_feed_notch_length,
+         edge_feed_lap,
+         edge_return_radius, edge_return_width, edge_return_notch_width,
+         edge_return_notch_length, edge_return_lap,
+         discharge_coefficient, critical_reynolds, jet_angle, annulus_volume,
+         fluid__bulk_modulus, fluid__air_fraction, fluid__polytropic_index,
+         fluid__atmospheric_pressure, fluid__vapour_pressure):
+    """Port flows [m³/s] into the valve from the P, A and T junctions (pressures
+    ``e_pressure``, ``e_load``, ``e_return`` [Pa]), the derivatives of the annulus pressure,
+    spool position and velocity, and the valve's signals (spool motion, annulus pressure,
+    supply- and return-edge flows, friction, breakaway)."""
+    x = spool_position
+    v = spool_velocity
+    o1 = x - edge_supply_lap
+    o2 = x - edge_feed_lap
+    o3 = -x - edge_return_lap
+    q1, f1 = notched_edge(o1, edge_supply_width, edge_supply_notch_width, edge_supply_notch_length,
+                          clearance, edge_supply_radius, e_pressure - annulus_pressure,
+                          discharge_coefficient, critical_reynolds, rho, mu, jet_angle)
+    q2, f2 = notched_edge(o2, edge_feed_width, edge_feed_notch_width, edge_feed_notch_length,
+                          clearance, edge_feed_radius, annulus_pressure - e_load,
+                          discharge_coefficient, critical_reynolds, rho, mu, jet_angle)
+    q3, f3 = notched_edge(o3, edge_return_width, edge_return_notch_width, edge_return_notch_length,
+                          clearance, edge_return_radius, e_load - e_return,
+                          discharge_coefficient, critical_reynolds, rho, mu, jet_angle)
+    f_flow = -f1 - f2 + f3
+    f_applied = (sensing_area * (e_pressure - e_return) - (spring_preload + spring_stiffness * x)
+                 + f_flow - friction_viscous * v)
+    # The stop reaction is left out of the force that decides stick or slip: it only
+    # holds the spool at the stop and so must not set the spool sliding on its contact spring.
+    f_stop = end_stop_force(x, v, -spool_stroke, spool_stroke, stop_stiffness, stop_damping,
+                            stop_depth)
+    f_fric = spool_friction(v, f_applied, spool_mass, friction_coulomb, friction_smooth_velocity,
+                            friction_breakaway, friction_kinetic_ratio, friction_stribeck_velocity,
+                            friction_stick_velocity, friction_stick_time)
+    e_ann = effective_bulk_modulus(annulus_pressure, fluid__bulk_modulus, fluid__air_fraction,
+                                   fluid__polytropic_index, fluid__atmospheric_pressure,
+                                   fluid__vapour_pressure)
+    return (q1, q3 - q2, -q3, e_ann / annulus_volume * (q1 - q2), v,
+            (f_applied + f_stop - f_fric) / spool_mass, x, v, annulus_pressure, q1, q3, f_fric,
+            friction_breakaway)

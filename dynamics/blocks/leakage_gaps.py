@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Parameter, Port
+from ..bondgraph import Block, Domain, Law, Parameter, Port
 
 
 def block(name: str = "leakage") -> Block:
@@ -53,6 +53,7 @@ def block(name: str = "leakage") -> Block:
             Parameter("valve_plate.kidney_angle", math.pi, "rad", 0.1, 2 * math.pi,
                       "angular extent of each kidney's sealing land (guess: half a turn)"),
         ),
+        laws=(Law(laws, ("q_high", "q_low", "q_case", "g_q_leakage", "g_q_leak_suction")),),
     )
 
 
@@ -76,3 +77,30 @@ def valve_plate_flow(dp: float, film: float, r1: float, r2: float, r3: float, r4
     """Leakage [m^3/s] across the lands of one kidney under ``dp`` [Pa]."""
     lands = 1.0 / math.log(r2 / r1) + 1.0 / math.log(r4 / r3)
     return kidney_angle / (2.0 * math.pi) * math.pi * film ** 3 * dp / (6.0 * mu) * lands
+
+
+@jit
+def laws(e_high, e_low, e_case, mu, piston_clearance, piston_length, piston_eccentricity,
+         slipper_film, slipper_pocket_radius, slipper_outer_radius, slipper_pocket_ratio,
+         valve_plate_film, valve_plate_r1, valve_plate_r2, valve_plate_r3, valve_plate_r4,
+         valve_plate_kidney_angle, piston_bank__count, piston_bank__piston_diameter):
+    """Leakage flows [m³/s] into the gaps from the high- and low-pressure kidneys, half the
+    pistons on each, and out into the case; the total and the suction side's share as
+    signals."""
+    half = 0.5 * piston_bank__count
+    q_hp = 0.0
+    q_lp = 0.0
+    for side in range(2):
+        p_side = e_high if side == 0 else e_low
+        q_side = half * (
+            piston_bore_flow(p_side - e_case, piston_bank__piston_diameter, piston_clearance,
+                             piston_length, piston_eccentricity, mu)
+            + slipper_flow(slipper_pocket_ratio * p_side - e_case, slipper_film,
+                           slipper_pocket_radius, slipper_outer_radius, mu)
+        ) + valve_plate_flow(p_side - e_case, valve_plate_film, valve_plate_r1, valve_plate_r2,
+                             valve_plate_r3, valve_plate_r4, valve_plate_kidney_angle, mu)
+        if side == 0:
+            q_hp = q_side
+        else:
+            q_lp = q_side
+    return q_hp, q_lp, -(q_hp + q_lp), q_hp + q_lp, q_lp

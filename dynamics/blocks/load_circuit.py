@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import math
 
-from ..bondgraph import Block, Domain, Parameter, Port
+from .._jit import jit
+from ..bondgraph import Block, Domain, Law, Parameter, Port
+from ..laws.orifice import critical_pressure, orifice_flow
 
 _RATED_FLOW = 27.17e-3 / 60.0  # m^3/s, seed paper section 3.2.2
 _RATED_DP = 160.0e5  # Pa
@@ -40,4 +42,19 @@ def block(name: str = "load_circuit") -> Block:
             Parameter("valve.hydraulic_diameter", 2.0e-3, "m", 1e-5, 0.05,
                       "sets the laminar branch near zero flow"),
         ),
+        laws=(Law(laws, ("q_inlet", "q_outlet", "c_inlet", "g_q_load", "g_load_opening")),),
     )
+
+
+@jit
+def laws(e_inlet: float, e_outlet: float, k_inlet: float, s_opening: float, rho: float,
+         mu: float, volume: float, valve_area: float, valve_discharge_coefficient: float,
+         valve_hydraulic_diameter: float, compensator__critical_reynolds: float):
+    """Loading-valve flow [m³/s] through the circuit (into it at the inlet, out at the
+    outlet), the circuit's capacitance at the inlet node [m³/Pa], and the flow and the
+    opening (``s_opening`` clipped to 0..1) as signals."""
+    opening = min(max(s_opening, 0.0), 1.0)
+    q = orifice_flow(valve_discharge_coefficient, valve_area * opening, e_inlet - e_outlet, rho,
+                     critical_pressure(compensator__critical_reynolds, mu, rho,
+                                       valve_discharge_coefficient, valve_hydraulic_diameter))
+    return q, -q, volume / k_inlet, q, opening

@@ -6,7 +6,8 @@ one 0-junction are one energy store, so the node has one pressure state, p_out.
 
 from __future__ import annotations
 
-from ..bondgraph import Block, Domain, Parameter, Port, StateVar
+from .._jit import jit
+from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
 
 
 def block(name: str = "outlet") -> Block:
@@ -15,7 +16,7 @@ def block(name: str = "outlet") -> Block:
         kind="OutletVolume",
         content="C pump outlet gallery and line",
         ports=(
-            Port("port", Domain.HYDRAULIC, "supply node"),
+            Port("port", Domain.HYDRAULIC, "supply node", state="pressure"),
             Port("tap", Domain.HYDRAULIC, "discharge-pressure sensor tap"),
         ),
         spare_ports=("tap",),
@@ -23,4 +24,12 @@ def block(name: str = "outlet") -> Block:
         parameters=(
             Parameter("volume", 5.0e-5, "m^3", 1e-7, 1e-2, "outlet gallery and line, 50 cm^3 (guess)"),
         ),
+        laws=(Law(laws, ("c_port", "g_p_out")),),
     )
+
+
+@jit
+def laws(e_port: float, k_port: float, volume: float) -> tuple[float, float]:
+    """Capacitance [m³/Pa] of the gallery at its node's bulk modulus ``k_port`` [Pa], and
+    the discharge pressure as a signal."""
+    return volume / k_port, e_port

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Parameter, Port
+from ..bondgraph import Block, Domain, Law, Parameter, Port
 
 
 def block(name: str = "piston_bank") -> Block:
@@ -44,6 +44,8 @@ def block(name: str = "piston_bank") -> Block:
             Parameter("timing_offset_2", 0.105, "rad", -0.3, 0.3,
                       "valve-plate timing offset at BDC, 6 deg (guess)"),
         ),
+        laws=(Law(laws, ("q_outlet", "q_inlet", "e_swash", "e_rotation", "g_q_geometric",
+                         "g_q_precompression")),),
     )
 
 
@@ -70,3 +72,23 @@ def swash_moment(beta: float, dp: float, count: float, d_piston: float, radius: 
     area = 0.25 * math.pi * d_piston * d_piston
     c = math.cos(beta)
     return -count * area * radius * dp * (math.sin(delta1) + math.sin(delta2)) / (2.0 * math.pi * c * c)
+
+
+@jit
+def laws(e_outlet: float, e_inlet: float, k_outlet: float, f_rotation: float, x_swash: float,
+         count: float, piston_diameter: float, pitch_radius: float, dead_volume: float,
+         timing_offset_1: float, timing_offset_2: float):
+    """Port flows [m³/s] (into the bank from the outlet and inlet junctions), the moment on
+    the swashplate and the load torque on the barrel [N m], and the geometric and
+    pre-compression flows as signals; ``x_swash`` is the swash angle [rad], ``f_rotation``
+    the shaft speed [rad/s]."""
+    dp = e_outlet - e_inlet
+    rev = f_rotation / (2.0 * math.pi)
+    disp = displacement(x_swash, count, piston_diameter, pitch_radius)
+    q_geo = disp * rev
+    q_pre = precompression_flow(x_swash, rev, dp, k_outlet, count, piston_diameter, pitch_radius,
+                                dead_volume)
+    m_swash = swash_moment(x_swash, dp, count, piston_diameter, pitch_radius, timing_offset_1,
+                           timing_offset_2)
+    q_net = q_geo - q_pre
+    return -q_net, q_net, m_swash, -dp * disp / (2.0 * math.pi), q_geo, q_pre

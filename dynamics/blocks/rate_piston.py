@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Parameter, Port
+from ..bondgraph import Block, Domain, Law, Parameter, Port
 
 
 def block(name: str = "rate_piston") -> Block:
@@ -30,6 +30,7 @@ def block(name: str = "rate_piston") -> Block:
             Parameter("lever", 50.0e-3, "m", 5e-3, 100e-3, "as the stroking piston's lever (guess)"),
             Parameter("damping", 130.0, "N s/m", 0.0, 1e4, "(guess)"),
         ),
+        laws=(Law(laws, ("e_tilt",)),),
     )
 
 
@@ -42,3 +43,10 @@ def moment(beta: float, rate: float, beta_max: float, preload: float, stiffness:
     travel_rate = -lever * rate / c2
     force = preload + stiffness * travel + damping * travel_rate
     return force * lever / c2
+
+
+@jit
+def laws(f_tilt: float, x_tilt: float, preload: float, stiffness: float, lever: float,
+         damping: float, swashplate__max_angle: float) -> float:
+    """Moment [N m] of spring and damper on the tilt junction (positive = stroking)."""
+    return moment(x_tilt, f_tilt, swashplate__max_angle, preload, stiffness, lever, damping)

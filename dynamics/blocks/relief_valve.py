@@ -26,7 +26,9 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Parameter, Port, StateVar
+from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
+from ..laws.contact import end_stop_force
+from ..laws.orifice import critical_pressure, orifice_flow
 from ..laws.friction import smoothstep
 
 _CRACKING = 230.0e5  # Pa, seed paper section 3.2.2
@@ -76,6 +78,8 @@ def block(name: str = "relief") -> Block:
                       "contact damping: about half critical with the poppet mass on the seat stiffness"),
             Parameter("stop.depth", 1.0e-6, "m", 1e-9, 1e-4, "penetration of full contact damping"),
         ),
+        laws=(Law(laws, ("q_inlet", "q_outlet", "d_lift", "d_velocity", "g_q_relief",
+                         "g_relief_lift")),),
     )
 
 
@@ -98,3 +102,26 @@ def pressure_force(dp: float, lift: float, diameter: float, pop_ratio: float, po
 def flow_force(dp: float, area: float, cd: float, cone_angle: float, fraction: float) -> float:
     """Closing flow force [N] of the seat jet, what the skirt leaves of 2·Cd·A·Δp·cos α."""
     return fraction * 2.0 * cd * area * dp * math.cos(cone_angle)
+
+
+@jit
+def laws(e_inlet, e_outlet, rho, mu, lift, velocity, seat_diameter, cone_angle,
+         discharge_coefficient, spring_preload, spring_stiffness, mass, damping,
+         flow_force_fraction, pop_area_ratio, pop_lift, max_lift, stop_stiffness, stop_damping,
+         stop_depth, compensator__critical_reynolds):
+    """Seat flow [m³/s] through the valve (into it at the inlet, out at the outlet), the
+    derivatives of the poppet's lift and velocity, and the flow and lift as signals."""
+    dp = e_inlet - e_outlet
+    a_relief = seat_area(lift, seat_diameter, cone_angle)
+    # hydraulic diameter of the seat gap, floored at 1 nm so the shut valve's critical
+    # pressure stays finite (its flow is 0 either way; the analytic Jacobian needs no 0 x inf)
+    q = orifice_flow(discharge_coefficient, a_relief, dp, rho,
+                     critical_pressure(compensator__critical_reynolds, mu, rho, discharge_coefficient,
+                                       max(2.0 * lift * math.sin(cone_angle), 1e-9)))
+    force = (pressure_force(dp, lift, seat_diameter, pop_area_ratio, pop_lift)
+             - spring_preload - spring_stiffness * lift
+             - flow_force(dp, a_relief, discharge_coefficient, cone_angle, flow_force_fraction)
+             - damping * velocity
+             + end_stop_force(lift, velocity, 0.0, max_lift, stop_stiffness, stop_damping,
+                              stop_depth))
+    return q, -q, velocity, force / mass, q, lift

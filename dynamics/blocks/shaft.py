@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Parameter, Port
+from ..bondgraph import Block, Domain, Law, Parameter, Port
 
 #: Rated speed: 4600 rpm (seed paper, section 3.2.2) in rad/s.
 RATED_SPEED = 4600.0 * 2.0 * math.pi / 60.0
@@ -30,6 +30,7 @@ def block(name: str = "shaft") -> Block:
             Parameter("bearing.viscous", 2.0e-4, "N m s/rad", 0.0, 0.1,
                       "churning loss in the case (guess: ~1 % of rated power)"),
         ),
+        laws=(Law(speed, ("f_barrel", "g_speed")), Law(torque, ("g_torque",))),
     )
 
 
@@ -37,3 +38,17 @@ def block(name: str = "shaft") -> Block:
 def friction_torque(omega: float, coulomb: float, viscous: float) -> float:
     """Bearing friction torque [N m] at shaft speed ``omega`` [rad/s] (smooth Coulomb)."""
     return coulomb * math.tanh(omega / 1.0) + viscous * omega
+
+
+@jit
+def speed(s_speed_command: float) -> tuple[float, float]:
+    """The flow source: the barrel's speed [rad/s] is the commanded speed; also the
+    ``speed`` signal."""
+    return s_speed_command, s_speed_command
+
+
+@jit
+def torque(f_barrel: float, e_barrel: float, bearing_coulomb: float, bearing_viscous: float) -> float:
+    """Shaft torque [N m]: the barrel's load torque (``e_barrel``, the moment the bonded
+    blocks exert, negative when they resist) reversed, plus bearing friction."""
+    return -e_barrel + friction_torque(f_barrel, bearing_coulomb, bearing_viscous)

@@ -14,7 +14,8 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Parameter, Port, StateVar
+from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
+from ..laws.orifice import critical_pressure, orifice_flow
 
 
 def block(name: str = "stroking_piston") -> Block:
@@ -23,7 +24,9 @@ def block(name: str = "stroking_piston") -> Block:
         kind="StrokingPiston",
         content="C control chamber + TF area + MTF lever L/cos^2(beta)",
         ports=(
-            Port("chamber", Domain.HYDRAULIC, "control chamber, fed by the compensator load port"),
+            Port("chamber", Domain.HYDRAULIC, "control chamber, fed by the compensator load port",
+                 state="pressure"),
+            Port("case", Domain.HYDRAULIC, "back face and bleed orifice, open to the case"),
             Port("tilt", Domain.ROTATION, "destroking moment on the swashplate"),
         ),
         states=(StateVar("pressure", "Pa", 1e6, "control pressure p_control (gauge)"),),
@@ -40,6 +43,7 @@ def block(name: str = "stroking_piston") -> Block:
                       "(guess: 0.25 mm, 0.2 to 0.3 L/min)"),
             Parameter("bleed.discharge_coefficient", 0.7, "1", 0.1, 1.0, "short bleed orifice"),
         ),
+        laws=(Law(laws, ("q_chamber", "c_chamber", "q_case", "e_tilt", "g_p_control")),),
     )
 
 
@@ -54,3 +58,24 @@ def chamber_volume(beta: float, beta_max: float, diameter: float, lever: float,
                    v_dead: float) -> float:
     """Control chamber volume [m^3] at swash angle ``beta`` [rad]."""
     return v_dead + area(diameter) * lever * (math.tan(beta_max) - math.tan(beta))
+
+
+@jit
+def laws(e_chamber: float, e_case: float, k_chamber: float, f_tilt: float, x_tilt: float,
+         rho: float, mu: float, diameter: float, lever: float, dead_volume: float,
+         bleed_diameter: float, bleed_discharge_coefficient: float,
+         swashplate__max_angle: float, compensator__critical_reynolds: float):
+    """Flows [m³/s] into the piston from the control junction (bleed minus the volume the
+    tilt sweeps out of the chamber) and from the case (the bleed's return), the chamber's
+    capacitance [m³/Pa], its destroking moment on the tilt junction [N m], and the
+    control pressure as a signal."""
+    cos2 = math.cos(x_tilt) ** 2
+    a_sp = area(diameter)
+    v_ctl = chamber_volume(x_tilt, swashplate__max_angle, diameter, lever, dead_volume)
+    q_bleed = orifice_flow(bleed_discharge_coefficient, 0.25 * math.pi * bleed_diameter * bleed_diameter,
+                           e_chamber - e_case, rho,
+                           critical_pressure(compensator__critical_reynolds, mu, rho,
+                                             bleed_discharge_coefficient, max(bleed_diameter, 1e-6)))
+    q_swept = a_sp * lever * f_tilt / cos2
+    m_stroking = a_sp * (e_chamber - e_case) * lever / cos2
+    return q_bleed - q_swept, v_ctl / k_chamber, -q_bleed, -m_stroking, e_chamber

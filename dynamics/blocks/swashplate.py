@@ -10,7 +10,8 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Parameter, Port, StateVar
+from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
+from ..laws.contact import end_stop_force
 
 
 def block(name: str = "swashplate") -> Block:
@@ -19,7 +20,8 @@ def block(name: str = "swashplate") -> Block:
         kind="Swashplate",
         content="I tilt inertia + R cradle friction + C end stops",
         ports=(
-            Port("tilt", Domain.ROTATION, "tilt axis: pistons, stroking and rate pistons"),
+            Port("tilt", Domain.ROTATION, "tilt axis: pistons, stroking and rate pistons",
+                 state="rate", displacement="angle"),
             Port("cradle_modulation", Domain.SIGNAL, "added cradle Coulomb moment (fault)"),
         ),
         states=(
@@ -43,6 +45,7 @@ def block(name: str = "swashplate") -> Block:
                       "stop damping: about half critical with J and the stiffness"),
             Parameter("stop.depth", 1.0e-3, "rad", 1e-6, 0.1, "penetration of full contact damping"),
         ),
+        laws=(Law(laws, ("e_tilt", "i_tilt", "g_swash_angle", "g_swash_rate")),),
     )
 
 
@@ -50,3 +53,16 @@ def block(name: str = "swashplate") -> Block:
 def cradle_friction(rate: float, coulomb: float, viscous: float, rate_scale: float) -> float:
     """Cradle friction moment [N m] opposing the tilt ``rate`` [rad/s]."""
     return coulomb * math.tanh(rate / rate_scale) + viscous * rate
+
+
+@jit
+def laws(f_tilt: float, x_tilt: float, inertia: float, min_angle: float, max_angle: float,
+         cradle_coulomb: float, cradle_viscous: float, cradle_velocity_scale: float,
+         stop_stiffness: float, stop_damping: float, stop_depth: float):
+    """Moment [N m] of the cradle friction and the end stops on the tilt junction at tilt
+    rate ``f_tilt`` [rad/s] and angle ``x_tilt`` [rad], the tilt inertia [kg m²], and the
+    angle and rate as signals."""
+    m_cradle = cradle_friction(f_tilt, cradle_coulomb, cradle_viscous, cradle_velocity_scale)
+    m_stop = end_stop_force(x_tilt, f_tilt, min_angle, max_angle, stop_stiffness, stop_damping,
+                            stop_depth)
+    return m_stop - m_cradle, inertia, x_tilt, f_tilt

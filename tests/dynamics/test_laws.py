@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dynamics.blocks import leakage_gaps, piston_bank
-from dynamics.fluid import bulk_modulus
+from dynamics.fluid import effective_bulk_modulus
 from dynamics.laws.contact import end_stop_force
 from dynamics.laws.friction import karnopp_friction
 from dynamics.laws.orifice import critical_pressure, orifice_flow, rounded_edge_gap
@@ -79,11 +79,11 @@ def test_displacement_matches_the_datasheet_and_scales_with_piston_count():
 
 
 def test_bulk_modulus_softens_with_air_at_low_pressure():
-    e_high = bulk_modulus(160e5, 1.5e9, 0.005, 1.4, 101325.0, 2e3)
-    e_low = bulk_modulus(0.0, 1.5e9, 0.005, 1.4, 101325.0, 2e3)
+    e_high = effective_bulk_modulus(160e5, 1.5e9, 0.005, 1.4, 101325.0, 2e3)
+    e_low = effective_bulk_modulus(0.0, 1.5e9, 0.005, 1.4, 101325.0, 2e3)
     assert 0.97 * 1.5e9 < e_high < 1.5e9
     assert e_low < 0.1 * 1.5e9
-    assert bulk_modulus(160e5, 1.5e9, 0.0, 1.4, 101325.0, 2e3) == 1.5e9
+    assert effective_bulk_modulus(160e5, 1.5e9, 0.0, 1.4, 101325.0, 2e3) == 1.5e9
 
 
 def test_active_spans():

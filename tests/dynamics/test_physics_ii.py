@@ -8,7 +8,7 @@ import pytest
 
 from dynamics import signals as sg
 from dynamics.blocks import case_volume, relief_valve
-from dynamics.fluid import density, kinematic_viscosity
+from dynamics.fluid import density_at, kinematic_viscosity
 from dynamics.layout import PARAMETER_SPECS, S
 from dynamics.linear import WORN_EDGES, operating_point
 from dynamics.laws.friction import karnopp_friction, spool_friction
@@ -32,8 +32,8 @@ def test_walther_viscosity_through_its_two_points_and_density():
     assert nu(60.0) == pytest.approx(8.2, abs=0.05)  # the classic 60 degC figure
     assert 2000.0 < nu(-40.0) < 2600.0
     assert all(nu(a) > nu(b) for a, b in zip(range(-40, 135, 5), range(-35, 140, 5)))
-    assert density(60.0, 813.0, 7e-4) == 813.0
-    assert density(100.0, 813.0, 7e-4) == pytest.approx(813.0 * (1 - 0.028))
+    assert density_at(60.0, 813.0, 7e-4) == 813.0
+    assert density_at(100.0, 813.0, 7e-4) == pytest.approx(813.0 * (1 - 0.028))
 
 
 def test_clean_spool_friction_is_smooth_and_a_jam_adds_stiction_continuously():

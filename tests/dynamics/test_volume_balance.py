@@ -10,7 +10,7 @@ import numpy as np
 from scipy.integrate import trapezoid
 
 from dynamics.blocks import stroking_piston
-from dynamics.fluid import bulk_modulus
+from dynamics.fluid import effective_bulk_modulus
 from dynamics.layout import PARAMETER_SPECS
 from dynamics.simulator import simulate
 from pump_env import scenarios
@@ -23,7 +23,7 @@ def _p(name):
 def _compliance(p):
     fluid = [_p(f"fluid.{k}") for k in ("bulk_modulus", "air_fraction", "polytropic_index",
                                         "atmospheric_pressure", "vapour_pressure")]
-    return np.array([1.0 / bulk_modulus(x, *fluid) for x in p])
+    return np.array([1.0 / effective_bulk_modulus(x, *fluid) for x in p])
 
 
 def _stored(volume, p):
