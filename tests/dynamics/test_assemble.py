@@ -1,0 +1,126 @@
+"""The equations are written from the bond graph: the committed model is what the
+generator writes, re-bonding a port changes the equations, and graphs that cannot make
+equations are refused with the place named."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from dynamics import assemble
+from dynamics.bondgraph import Bond
+from dynamics.calibration import rated_steady_state
+from dynamics.layout import G, INPUT_SPECS, N_INPUTS, N_SIGNALS, N_STATES, P, S, U, default_parameters
+from dynamics.model import evaluate
+from dynamics.pump import build_pump
+
+
+def test_committed_model_is_what_the_generator_writes_from_the_pump():
+    assert assemble.TARGET.read_text() == assemble.model_source(), \
+        "dynamics/model.py is stale: run `python -m dynamics.assemble`"
+
+
+def _rebond(asm, end: str, junction: str):
+    return dataclasses.replace(asm, bonds=[b for b in asm.bonds if b.source != end] + [Bond(end, junction)])
+
+
+def _inputs() -> np.ndarray:
+    u = np.zeros(N_INPUTS)
+    for name, (_, _, _, default, _) in INPUT_SPECS.items():
+        u[getattr(U, name.replace(".", "_"))] = default
+    return u
+
+
+def _rhs(func, y, p, u):
+    dy, sig = np.empty(N_STATES), np.empty(N_SIGNALS)
+    func(y, p, u, dy, sig)
+    return dy, sig
+
+
+def test_rebonding_the_return_port_to_the_tank_changes_the_equations(tmp_path):
+    """Today's pump vents the compensator's return port into the case. Bonded to the tank
+    instead, the return-edge flow leaves the case balance (by exactly that flow over the
+    case capacitance) and the spool's spring chamber sees the reservoir, not the case."""
+    asm = build_pump()
+    moved = _rebond(asm, "compensator.return", "tank")
+    source = assemble.model_source(moved)
+    assert "e_return=e_tank" in source and "e_return=e_case_node" in assemble.model_source(asm)
+    new = assemble.load_model(moved, tmp_path).evaluate.py_func  # the laws stay compiled
+
+    p = default_parameters()
+    y = rated_steady_state(p)
+    y[S.compensator_spool_position] = -40e-6  # stroking side: the return edge is open
+    u = _inputs()
+    dy_old, sig_old = _rhs(evaluate, y, p, u)
+    dy_new, sig_new = _rhs(new, y, p, u)
+    q_return = sig_old[G.q_return]
+    assert q_return > 1e-6  # m^3/s: a real flow to move
+    # the case loses exactly the return flow: d(p_case)/dt * C_case changes by q_return
+    from dynamics.fluid import effective_bulk_modulus
+    k_case = effective_bulk_modulus(y[S.case_pressure], p[P.fluid_bulk_modulus], p[P.fluid_air_fraction],
+                                    p[P.fluid_polytropic_index], p[P.fluid_atmospheric_pressure],
+                                    p[P.fluid_vapour_pressure])
+    c_case = p[P.case_volume] / k_case
+    assert (dy_old[S.case_pressure] - dy_new[S.case_pressure]) * c_case == pytest.approx(q_return, rel=1e-9)
+    # the spool's force balance now uses p_out - 0 instead of p_out - p_case (plus the
+    # return edge's flow force, which grows with its drop: 1.4 % of the change here)
+    a_s = p[P.compensator_sensing_area]
+    dv = (dy_new[S.compensator_spool_velocity] - dy_old[S.compensator_spool_velocity]) * p[P.compensator_spool_mass]
+    assert dv == pytest.approx(a_s * y[S.case_pressure], rel=0.03)
+    # a larger drop across the return edge drains the control chamber faster
+    assert sig_new[G.q_return] > q_return
+    assert dy_new[S.stroking_piston_pressure] < dy_old[S.stroking_piston_pressure]
+    # what the bonds do not touch is unchanged, bit for bit
+    for state in (S.outlet_pressure, S.swashplate_rate, S.relief_velocity):
+        assert dy_new[state] == dy_old[state]
+
+
+def test_the_inlet_reads_the_junction_it_is_bonded_to(tmp_path):
+    """The suction kidney's pressure is the tank junction's effort, not a constant: bonded
+    to the case instead, the pistons draw from the case."""
+    moved = _rebond(build_pump(), "piston_bank.inlet", "case_node")
+    source = assemble.model_source(moved)
+    assert "e_inlet=e_case_node" in source
+    new = assemble.load_model(moved, tmp_path).evaluate.py_func
+    p = default_parameters()
+    y = rated_steady_state(p)
+    u = _inputs()
+    dy_old, sig_old = _rhs(evaluate, y, p, u)
+    dy_new, _ = _rhs(new, y, p, u)
+    # the case now supplies the geometric flow (less pre-compression): its pressure falls fast
+    assert dy_new[S.case_pressure] < dy_old[S.case_pressure] - 1e6
+    assert dy_new[S.outlet_pressure] != dy_old[S.outlet_pressure]
+
+
+def test_graphs_that_cannot_make_equations_are_refused_with_the_place_named():
+    asm = build_pump()
+    two_stores = _rebond(asm, "case.port", "supply")
+    with pytest.raises(assemble.AssemblyError, match=r"junction supply .*2 elements set its pressure"):
+        assemble.model_source(two_stores)
+    no_store = dataclasses.replace(asm, bonds=[b for b in asm.bonds if b.source != "outlet.port"],
+                                   blocks=asm.blocks)
+    outlet = dataclasses.replace(asm.block("outlet"), spare_ports=("port", "tap"))
+    no_store = dataclasses.replace(no_store, blocks=[outlet if b.name == "outlet" else b for b in asm.blocks])
+    with pytest.raises(assemble.AssemblyError, match=r"junction supply .*0 elements set its pressure"):
+        assemble.model_source(no_store)
+    hydraulic_direct = dataclasses.replace(
+        asm, bonds=[b for b in asm.bonds if b.source not in ("relief.inlet",)] + [Bond("relief.inlet", "outlet.tap")])
+    outlet_tap = dataclasses.replace(asm.block("outlet"), spare_ports=())
+    hydraulic_direct = dataclasses.replace(
+        hydraulic_direct, blocks=[outlet_tap if b.name == "outlet" else b for b in asm.blocks])
+    with pytest.raises(assemble.AssemblyError, match="hydraulic ports join through a 0-junction"):
+        assemble.model_source(hydraulic_direct)
+
+
+def test_every_law_argument_resolves_and_misspelt_ones_are_named():
+    """A law whose argument names nothing in the graph is refused naming block, kernel
+    and argument (here: a kernel reading a parameter the block does not have)."""
+    from dynamics.bondgraph import Law
+    from dynamics.blocks import rate_piston
+
+    asm = build_pump()
+    bad = dataclasses.replace(asm.block("rate_piston"),
+                              laws=(Law(rate_piston.moment, ("e_tilt",)),))
+    broken = dataclasses.replace(asm, blocks=[bad if b.name == "rate_piston" else b for b in asm.blocks])
+    with pytest.raises(assemble.AssemblyError, match=r"rate_piston\.moment: no parameter 'rate_piston_beta'"):
+        assemble.model_source(broken)
