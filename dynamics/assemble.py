@@ -26,14 +26,16 @@ Outputs: ``q_<port>`` volume flow from the junction into the block [m³/s];
 block exerts on a mechanical junction [N m] and ``i_<port>`` the inertia it adds
 [kg m²]; ``f_<port>`` the flow a source imposes; ``e_<port>`` of an effort source (the
 reservoir); ``d_<state>`` the derivative of one of its own states; ``g_<signal>`` an
-output signal of :data:`dynamics.layout.SIGNAL_SPECS`; any other name is a medium
+output signal of :data:`dynamics.layout.SIGNAL_SPECS` (a signal several laws give is the
+sum of their parts: the bank's flows at piston fidelity); any other name is a medium
 property.
 
 Junctions: a 0-junction's pressure is the state of the one port declared ``state=`` on it
 (a capacitance) or the effort of a source; its balance is
 dp/dt = −Σ q / Σ c over the bonded ports. A 1-junction's common flow is the state of the
 one inertia port declared ``state=`` (balance dω/dt = Σ e / Σ i, and d(angle)/dt = ω for
-its ``displacement``) or the flow of a source. A flow sensor sums the inflows of its ports,
+its ``displacement``) or the flow of a source (whose port may declare a displacement
+too: the shaft angle at piston fidelity). A flow sensor sums the inflows of its ports,
 storage included (q + c·dp/dt).
 
 ``python -m dynamics.assemble`` rewrites :mod:`dynamics.model` from
@@ -65,7 +67,7 @@ quantities SI, pressures gauge to the reservoir.
 
 {imports}
 from dynamics._jit import jit
-from dynamics.layout import G, P, S, U
+{layout}
 
 
 @jit
@@ -313,12 +315,11 @@ class _Writer:
                 self.emit(f"e_{jn} = {code}  # 0-junction {jn}: {state}")
         for jn, (code, state) in flow_of.items():
             if state is not None:
-                j = by_name[jn]
                 self.emit(f"f_{jn} = {code}  # 1-junction {jn}: {state}")
-                for block, port in j.ports:
-                    disp = block.port(port).displacement
-                    if disp:
-                        self.emit(f"x_{jn} = y[S.{_ident(block.name + '.' + disp)}]")
+            for block, port in by_name[jn].ports:
+                disp = block.port(port).displacement
+                if disp:
+                    self.emit(f"x_{jn} = y[S.{_ident(block.name + '.' + disp)}]  # its displacement")
         self.emit()
         self.emit("# block laws, each after what it reads")
         for n in order:
@@ -357,6 +358,10 @@ class _Writer:
                 derivatives[state] = f"de_{j.name}"
             else:
                 code, state = flow_of[j.name]
+                for block, port in j.ports:
+                    disp = block.port(port).displacement
+                    if disp:
+                        derivatives[f"{block.name}.{disp}"] = f"f_{j.name}"
                 if state is None:
                     continue
                 efforts = [self._var(b, f"e_{p}") for b, p in j.ports if f"e_{p}" in self._outputs(b)]
@@ -364,10 +369,6 @@ class _Writer:
                 if not inertias:
                     raise AssemblyError(f"junction {j.name}: no inertia for its flow state")
                 derivatives[state] = f"({' + '.join(efforts) or '0.0'}) / ({' + '.join(inertias)})"
-                for block, port in j.ports:
-                    disp = block.port(port).displacement
-                    if disp:
-                        derivatives[f"{block.name}.{disp}"] = f"f_{j.name}"
         for block in self.asm.blocks:
             for law in block.laws:
                 for o in law.outputs:
@@ -402,9 +403,9 @@ class _Writer:
             written.setdefault(name, []).append(" + ".join(terms))
         for name in self.signals:
             codes = written.pop(name, [])
-            if len(codes) != 1:
-                raise AssemblyError(f"signal {name!r} is given by {len(codes)} laws; exactly one must")
-            self.lines.append(f"        sig[G.{name}] = {codes[0]}")
+            if not codes:
+                raise AssemblyError(f"signal {name!r} is given by no law")
+            self.lines.append(f"        sig[G.{name}] = {' + '.join(codes)}")
         if written:
             raise AssemblyError(f"signals not in the layout: {sorted(written)}")
         return "\n".join(self.lines) + "\n", modules
@@ -422,15 +423,29 @@ def _derived() -> set[str]:
     return {_ident(n) for n in DERIVED}
 
 
-def model_source(asm: Assembly | None = None) -> str:
-    """The source of :mod:`dynamics.model` written from ``asm`` (default: the pump)."""
-    from .layout import MODULATED, PARAMETER_NAMES, SIGNAL_NAMES, STATE_NAMES
+#: How a written model imports the index tables of the default pump's layout.
+MEAN_VALUE_LAYOUT = "from dynamics.layout import G, P, S, U"
+
+
+def model_source(asm: Assembly | None = None, layout_import: str = MEAN_VALUE_LAYOUT,
+                 header: str | None = None) -> str:
+    """The source of :mod:`dynamics.model` written from ``asm`` (default: the pump).
+
+    ``layout_import`` is the code that binds ``G, P, S, U`` in the written module: the
+    default pump's tables, or those of ``asm``'s own :class:`dynamics.layout.Layout`;
+    ``header`` replaces the module docstring.
+    """
+    from .layout import SIGNAL_NAMES, Layout
     from .pump import build_pump
 
-    body, modules = _Writer(asm or build_pump(), PARAMETER_NAMES, MODULATED, STATE_NAMES,
-                            SIGNAL_NAMES).write()
+    layout = Layout(asm or build_pump())
+    body, modules = _Writer(layout.assembly, layout.parameter_names, layout.modulated,
+                            layout.state_names, SIGNAL_NAMES).write()
     imports = "\n".join(f"from {m.rsplit('.', 1)[0]} import {m.rsplit('.', 1)[1]}" for m in sorted(modules))
-    return HEADER.replace("{imports}", imports) + body
+    text = HEADER.replace("{imports}", imports).replace("{layout}", layout_import)
+    if header is not None:
+        text = header + text[text.index('"""', 3) + 3:]
+    return text + body
 
 
 def load_model(asm: Assembly, folder: pathlib.Path):

@@ -25,7 +25,8 @@ The supported subset is what the model uses: arithmetic, ``**``, ``math`` functi
 (sqrt, exp, log, log10, log1p, sin, cos, tan, tanh), ``abs``/``min``/``max``, comparisons,
 ``and``/``or``/``not``, conditional expressions, tuple returns and unpacking, augmented
 assignment, constant-index reads of the state ``y`` and of ``p`` and ``u``, writes to
-``dy``. Anything else raises :class:`UnsupportedSource` naming the construct.
+``dy``, and ``x % c`` for a constant ``c`` (an angle wrapped to one turn). Anything else
+raises :class:`UnsupportedSource` naming the construct.
 
 ``python -m dynamics.autodiff`` rewrites ``dynamics/model_jacobian.py``; a test checks the
 committed file is what the generator writes today, so it cannot drift from the model.
@@ -366,12 +367,17 @@ class Generator:
     def binop(self, node: ast.BinOp, scope: _Scope) -> Value:
         a, b = self.expr(node.left, scope), self.expr(node.right, scope)
         op = type(node.op)
-        symbol = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}.get(op)
+        symbol = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**",
+                  ast.Mod: "%"}.get(op)
         if symbol is None:
             raise UnsupportedSource(f"{scope.label}: operator {ast.unparse(node)!r}")
         code = f"{a.code} {symbol} {b.code}"
         if a.constant and b.constant:
             return self.bind(code, {})
+        if op is ast.Mod:  # x mod c: slope 1 between the jumps
+            if not b.constant:
+                raise UnsupportedSource(f"{scope.label}: modulo by a state-dependent value")
+            return self.bind(code, dict(a.tangents))
         comps = sorted(set(a.tangents) | set(b.tangents))
         ta, tb = a.tangents, b.tangents
         if op in (ast.Add, ast.Sub):

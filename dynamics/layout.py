@@ -19,15 +19,6 @@ from .blocks.shaft import RATED_SPEED
 from .fluid import DEFAULT_TEMPERATURE, TEMPERATURE_RANGE, walther_line
 from .pump import build_pump
 
-PUMP = build_pump()
-
-PARAMETERS = PUMP.parameters()
-PARAMETER_NAMES = tuple(name for name, _ in PARAMETERS)
-PARAMETER_SPECS = dict(PARAMETERS)
-STATES = PUMP.states()
-STATE_NAMES = tuple(name for name, _ in STATES)
-MODULATED = tuple(name for name, spec in PARAMETERS if spec.modulable)
-
 #: Input channels: name -> (unit, low, high, default, description).
 INPUT_SPECS = {
     "load_circuit.opening": ("1", 0.0, 1.0, 1.0, "loading valve opening, 0 closed .. 1 open"),
@@ -35,7 +26,6 @@ INPUT_SPECS = {
     "fluid.temperature": ("degC", *TEMPERATURE_RANGE, DEFAULT_TEMPERATURE,
                           "oil temperature (sets viscosity and density)"),
 }
-INPUT_NAMES = tuple(INPUT_SPECS) + MODULATED
 
 #: Output signals, SI: name -> (unit, description). The first ones are the public signal contract.
 SIGNAL_SPECS = {
@@ -75,58 +65,93 @@ def _index(typename: str, names: tuple[str, ...]):
 
 
 #: Derived parameters: functions of the parameters alone, stored after them in every
-#: parameter vector (filled by :func:`with_derived`), so that the right-hand side does not
-#: recompute them at every call: the oil's Walther line (:func:`dynamics.fluid.walther_line`).
+#: parameter vector (filled by :meth:`Layout.with_derived`), so that the right-hand side
+#: does not recompute them at every call: the oil's Walther line
+#: (:func:`dynamics.fluid.walther_line`).
 DERIVED = ("fluid.walther_40", "fluid.walther_slope")
 
-P = _index("ParameterIndex", PARAMETER_NAMES + DERIVED)
-S = _index("StateIndex", STATE_NAMES)
-U = _index("InputIndex", INPUT_NAMES)
-G = _index("SignalIndex", SIGNAL_NAMES)
 
-N_PARAMETERS = len(PARAMETER_NAMES) + len(DERIVED)
-N_STATES = len(STATE_NAMES)
-N_INPUTS = len(INPUT_NAMES)
+class Layout:
+    """The flat vectors of one assembly: parameters (then :data:`DERIVED`), states, input
+    channels (:data:`INPUT_SPECS`, then one per modulable parameter) and signals, each
+    with its index table (``P``, ``S``, ``U``, ``G``: namedtuples of the dotted names with
+    dots as underscores, which numba reads as compile-time constants)."""
+
+    def __init__(self, assembly):
+        self.assembly = assembly
+        self.parameters = assembly.parameters()
+        self.parameter_names = tuple(name for name, _ in self.parameters)
+        self.parameter_specs = dict(self.parameters)
+        self.states = assembly.states()
+        self.state_names = tuple(name for name, _ in self.states)
+        self.modulated = tuple(name for name, spec in self.parameters if spec.modulable)
+        self.input_names = tuple(INPUT_SPECS) + self.modulated
+        self.P = _index("ParameterIndex", self.parameter_names + DERIVED)
+        self.S = _index("StateIndex", self.state_names)
+        self.U = _index("InputIndex", self.input_names)
+        self.G = G
+        self.n_parameters = len(self.parameter_names) + len(DERIVED)
+        self.n_states = len(self.state_names)
+        self.n_inputs = len(self.input_names)
+        #: Typical magnitude of each state [SI], for error control and Jacobian increments.
+        self.state_scales = np.array([spec.scale for _, spec in self.states], dtype=np.float64)
+        self._defaults = self.with_derived(
+            np.array([spec.default for _, spec in self.parameters], dtype=np.float64))
+
+    def with_derived(self, vec: np.ndarray) -> np.ndarray:
+        """``vec`` (the parameters, SI; derived slots ignored) with its :data:`DERIVED`
+        slots computed from it: a new vector of length ``n_parameters``."""
+        out = np.empty(self.n_parameters, dtype=np.float64)
+        n = len(self.parameter_names)
+        out[:n] = vec[:n]
+        out[self.P.fluid_walther_40], out[self.P.fluid_walther_slope] = walther_line(
+            out[self.P.fluid_viscosity_40], out[self.P.fluid_viscosity_100])
+        return out
+
+    def default_parameters(self) -> np.ndarray:
+        """The default parameter vector (SI), derived slots filled (a fresh copy)."""
+        return self._defaults.copy()
+
+    def parameter_vector(self, overrides: dict[str, float] | None = None) -> np.ndarray:
+        """Default parameters with ``overrides`` (dotted name -> SI value) applied and checked.
+
+        Raises ``ValueError`` naming the parameter and its allowed range for an unknown
+        name or an out-of-range value.
+        """
+        vec = self.default_parameters()
+        for name, value in (overrides or {}).items():
+            if name not in self.parameter_specs:
+                raise ValueError(f"unknown parameter {name!r}; see `pump-env architecture` for names")
+            spec = self.parameter_specs[name]
+            value = float(value)
+            if not (np.isfinite(value) and spec.low <= value <= spec.high):
+                raise ValueError(f"parameter {name!r} = {value!r} is out of range: allowed "
+                                 f"{spec.low:g} .. {spec.high:g} {spec.unit}")
+            vec[self.parameter_names.index(name)] = value
+        if vec[self.P.piston_bank_count] != round(vec[self.P.piston_bank_count]):
+            raise ValueError("parameter 'piston_bank.count' must be a whole number of pistons")
+        return self.with_derived(vec) if overrides else vec
+
+
+G = _index("SignalIndex", SIGNAL_NAMES)
 N_SIGNALS = len(SIGNAL_NAMES)
 
-#: Typical magnitude of each state [SI], for error control and Jacobian increments.
-STATE_SCALES = np.array([spec.scale for _, spec in STATES], dtype=np.float64)
-
-
-def with_derived(vec: np.ndarray) -> np.ndarray:
-    """``vec`` (the parameters, SI; derived slots ignored) with its :data:`DERIVED` slots
-    computed from it: a new vector of length :data:`N_PARAMETERS`."""
-    out = np.empty(N_PARAMETERS, dtype=np.float64)
-    out[:len(PARAMETER_NAMES)] = vec[:len(PARAMETER_NAMES)]
-    out[P.fluid_walther_40], out[P.fluid_walther_slope] = walther_line(
-        out[P.fluid_viscosity_40], out[P.fluid_viscosity_100])
-    return out
-
-
-_DEFAULTS = with_derived(np.array([spec.default for _, spec in PARAMETERS], dtype=np.float64))
-
-
-def default_parameters() -> np.ndarray:
-    """The default parameter vector (SI), derived slots filled (a fresh copy)."""
-    return _DEFAULTS.copy()
-
-
-def parameter_vector(overrides: dict[str, float] | None = None) -> np.ndarray:
-    """Default parameters with ``overrides`` (dotted name -> SI value) applied and checked.
-
-    Raises ``ValueError`` naming the parameter and its allowed range for an unknown name
-    or an out-of-range value.
-    """
-    vec = default_parameters()
-    for name, value in (overrides or {}).items():
-        if name not in PARAMETER_SPECS:
-            raise ValueError(f"unknown parameter {name!r}; see `pump-env architecture` for names")
-        spec = PARAMETER_SPECS[name]
-        value = float(value)
-        if not (np.isfinite(value) and spec.low <= value <= spec.high):
-            raise ValueError(f"parameter {name!r} = {value!r} is out of range: allowed "
-                             f"{spec.low:g} .. {spec.high:g} {spec.unit}")
-        vec[PARAMETER_NAMES.index(name)] = value
-    if vec[P.piston_bank_count] != round(vec[P.piston_bank_count]):
-        raise ValueError("parameter 'piston_bank.count' must be a whole number of pistons")
-    return with_derived(vec) if overrides else vec
+#: The mean-value pump (:func:`dynamics.pump.build_pump`) and its layout; the module's
+#: names below are this layout's.
+PUMP = build_pump()
+MEAN_VALUE = Layout(PUMP)
+PARAMETERS = MEAN_VALUE.parameters
+PARAMETER_NAMES = MEAN_VALUE.parameter_names
+PARAMETER_SPECS = MEAN_VALUE.parameter_specs
+STATES = MEAN_VALUE.states
+STATE_NAMES = MEAN_VALUE.state_names
+MODULATED = MEAN_VALUE.modulated
+INPUT_NAMES = MEAN_VALUE.input_names
+P, S, U = MEAN_VALUE.P, MEAN_VALUE.S, MEAN_VALUE.U
+N_PARAMETERS = MEAN_VALUE.n_parameters
+N_STATES = MEAN_VALUE.n_states
+N_INPUTS = MEAN_VALUE.n_inputs
+STATE_SCALES = MEAN_VALUE.state_scales
+with_derived = MEAN_VALUE.with_derived
+default_parameters = MEAN_VALUE.default_parameters
+parameter_vector = MEAN_VALUE.parameter_vector

@@ -35,7 +35,7 @@ def evaluate(y, p, u, dy, sig):
     e_control = y[S.stroking_piston_pressure]  # 0-junction control: stroking_piston.pressure
     e_case_node = y[S.case_pressure]  # 0-junction case_node: case.pressure
     f_tilt = y[S.swashplate_rate]  # 1-junction tilt: swashplate.rate
-    x_tilt = y[S.swashplate_angle]
+    x_tilt = y[S.swashplate_angle]  # its displacement
 
     # block laws, each after what it reads
     # fluid
@@ -312,7 +312,7 @@ def evaluate(y, p, u, dy, sig):
     de_control = -(compensator__q_load + stroking_piston__q_chamber) / (stroking_piston__c_chamber)
     de_case_node = -(compensator__q_return + leakage__q_case + stroking_piston__q_case + case__q_port) / (case__c_port)
     dy[S.swashplate_angle] = f_tilt
-    dy[S.swashplate_rate] = (swashplate__e_tilt + piston_bank__e_swash + stroking_piston__e_tilt + rate_piston__e_tilt) / (swashplate__i_tilt)
+    dy[S.swashplate_rate] = (piston_bank__e_swash + swashplate__e_tilt + stroking_piston__e_tilt + rate_piston__e_tilt) / (swashplate__i_tilt)
     dy[S.stroking_piston_pressure] = de_control
     dy[S.compensator_annulus_pressure] = compensator__d_annulus_pressure
     dy[S.compensator_spool_position] = compensator__d_spool_position

@@ -8,6 +8,8 @@ compiled equations (:mod:`dynamics.model`) from it.
 
 from __future__ import annotations
 
+import math
+
 from .blocks import (boundary, case_volume, compensator, leakage_gaps, load_circuit,
                      outlet_volume, piston_bank, rate_piston, relief_valve, shaft,
                      stroking_piston, swashplate)
@@ -18,14 +20,27 @@ H = Domain.HYDRAULIC
 R = Domain.ROTATION
 
 
-def build_pump() -> Assembly:
-    """The default pump: 9 pistons, pressure compensated, on the paper's test bench."""
+#: Piston counts a piston-fidelity pump may have.
+PISTON_COUNTS = range(5, 14)
+
+
+def build_pump(pistons: int | None = None) -> Assembly:
+    """The default pump on the paper's test bench: pressure compensated, 9 pistons at
+    mean-value fidelity; with ``pistons`` = N (5..13), at piston fidelity: one chamber
+    block per piston on a rotation junction with the shaft (whose angle is then a state),
+    the valve plate's kidneys resolved, the gaps per piston."""
+    if pistons is not None and pistons not in PISTON_COUNTS:
+        raise ValueError(f"pistons = {pistons!r}: allowed {PISTON_COUNTS.start} .. {PISTON_COUNTS.stop - 1}")
+    resolved = pistons is not None
+    n = pistons or 0
+    bank = ([piston_bank.resolved_block(n)] + [piston_bank.chamber(k, n) for k in range(1, n + 1)]
+            if resolved else [piston_bank.block()])
     blocks = [
-        fluid.block(), shaft.block(), piston_bank.block(), swashplate.block(),
+        fluid.block(), shaft.block(angle=resolved), *bank, swashplate.block(),
         stroking_piston.block(), rate_piston.block(), compensator.block(),
-        leakage_gaps.block(), case_volume.block(), outlet_volume.block(),
+        leakage_gaps.block(resolved=resolved), case_volume.block(), outlet_volume.block(),
         load_circuit.block(), relief_valve.block(), boundary.reservoir(),
-        boundary.signal_sources(),
+        boundary.signal_sources(pistons=n),
     ]
     junctions = [
         Junction("supply", "0", H, "pump outlet node: p_out"),
@@ -34,18 +49,28 @@ def build_pump() -> Assembly:
         Junction("tank", "0", H, "reservoir node: 0 Pa gauge"),
         Junction("tilt", "1", R, "common tilt rate of the swashplate"),
     ]
+    if resolved:
+        junctions.append(Junction("barrel", "1", R, "common rotation of shaft and pistons"))
+        bank_bonds = [("shaft.barrel", "barrel")]
+        for k in range(1, n + 1):
+            bank_bonds += [(f"piston_{k}.rotation", "barrel"), (f"piston_{k}.swash", "tilt"),
+                           (f"piston_{k}.outlet", "supply"), (f"piston_{k}.inlet", "tank"),
+                           (f"piston_{k}.case", "case_node"), (f"bench.wear_{k}", f"piston_{k}.wear_modulation")]
+    else:
+        bank_bonds = [("shaft.barrel", "piston_bank.rotation"), ("piston_bank.outlet", "supply"),
+                      ("piston_bank.inlet", "tank"), ("piston_bank.swash", "tilt")]
     bonds = [Bond(a, b) for a, b in (
-        ("shaft.barrel", "piston_bank.rotation"),
-        ("piston_bank.outlet", "supply"), ("outlet.port", "supply"),
+        *bank_bonds,
+        ("outlet.port", "supply"),
         ("load_circuit.inlet", "supply"), ("relief.inlet", "supply"),
         ("compensator.pressure", "supply"), ("leakage.high", "supply"),
         ("compensator.load", "control"), ("stroking_piston.chamber", "control"),
         ("compensator.return", "case_node"), ("leakage.case", "case_node"),
         ("stroking_piston.case", "case_node"),
         ("case.port", "case_node"),
-        ("piston_bank.inlet", "tank"), ("leakage.low", "tank"), ("case.drain", "tank"),
+        ("leakage.low", "tank"), ("case.drain", "tank"),
         ("load_circuit.outlet", "tank"), ("relief.outlet", "tank"), ("reservoir.port", "tank"),
-        ("swashplate.tilt", "tilt"), ("piston_bank.swash", "tilt"),
+        ("swashplate.tilt", "tilt"),
         ("stroking_piston.tilt", "tilt"), ("rate_piston.tilt", "tilt"),
         ("bench.opening", "load_circuit.opening"), ("bench.speed", "shaft.speed_command"),
         ("bench.temperature", "fluid.temperature"),
@@ -63,8 +88,13 @@ def build_pump() -> Assembly:
         "case": (4.4, -1.2), "tank": (8.8, -1.2), "reservoir": (8.8, 0.2),
         "fluid": (8.8, 6.6),
     }
+    if resolved:
+        positions["barrel"] = (1.1, 3.0)
+        positions.update({f"piston_{k}": (2.2 + 0.9 * math.cos(2 * math.pi * k / n), 3.0 + 0.9 * math.sin(2 * math.pi * k / n))
+                          for k in range(1, n + 1)})
     # the delivered flow is measured where the circuit leaves the outlet gallery
     sensors = {"q_out": ("load_circuit.inlet", "relief.inlet")}
-    asm = Assembly("helicopter-pump", blocks, junctions, bonds, positions, sensors)
+    name = f"helicopter-pump-{n}-pistons" if resolved else "helicopter-pump"
+    asm = Assembly(name, blocks, junctions, bonds, positions, sensors)
     asm.check()
     return asm

@@ -19,8 +19,8 @@ import numpy as np
 from . import signals as sg
 from .integrator import (CONTINUATION_HALVINGS, NEWTON_TOLERANCE, N_STATS, STATUS_TEXT, continue_steady_state, continue_steady_states,
                          integrate_batch, newton_steady_state, physical)
-from .layout import (INPUT_NAMES, INPUT_SPECS, MODULATED, N_SIGNALS, P, PARAMETER_SPECS,
-                     SIGNAL_NAMES, STATE_NAMES, STATE_SCALES, S, U, parameter_vector)
+from .layout import (INPUT_SPECS, MEAN_VALUE, N_SIGNALS, P, SIGNAL_NAMES, STATE_NAMES, S, U,
+                     Layout, parameter_vector)
 
 #: Default relative tolerance of the compiled integrator (the absolute tolerance follows
 #: it, see :func:`tolerances`). The accuracy target it is chosen for, checked by
@@ -46,22 +46,32 @@ def check_input(name: str, sig: sg.Signal) -> None:
 
 #: Each input channel's signal when a case leaves it out: an input's nominal value, or no
 #: modulation (signals are frozen, so one of each serves every case).
-_CHANNEL_DEFAULTS = tuple(sg.constant(INPUT_SPECS[name][3]) if name in INPUT_SPECS else sg.constant(0.0)
-                          for name in INPUT_NAMES)
+def _channel_default(name: str) -> sg.Signal:
+    return sg.constant(INPUT_SPECS[name][3]) if name in INPUT_SPECS else sg.constant(0.0)
 
 
 @dataclass
 class Case:
-    """One simulation run of the mean-value model (SI units)."""
+    """One simulation run (SI units): of the mean-value model, or with ``pistons`` = N
+    (5..13) at piston fidelity (:mod:`dynamics.fidelity`)."""
 
     duration: float
     output_rate: float = 1000.0
     inputs: dict[str, sg.Signal] = field(default_factory=dict)
     modulations: dict[str, sg.Signal] = field(default_factory=dict)
     parameters: dict[str, float] = field(default_factory=dict)
+    pistons: int | None = None
+
+    def layout(self) -> Layout:
+        """The flat layout of this case's model."""
+        if self.pistons is None:
+            return MEAN_VALUE
+        from .fidelity import piston_layout
+        return piston_layout(self.pistons)
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the bad field and its allowed range."""
+        layout = self.layout()
         if not (np.isfinite(self.duration) and 0.0 < self.duration <= 36000.0):
             raise ValueError(f"duration = {self.duration!r} s is out of range: allowed 0 < duration <= 36000 s")
         if not (np.isfinite(self.output_rate) and 1.0 <= self.output_rate <= 1e6):
@@ -72,11 +82,11 @@ class Case:
                              "signals); lower output_rate or split the run")
         for name, sig in self.inputs.items():
             check_input(name, sig)
-        parameter_vector(self.parameters)
+        layout.parameter_vector(self.parameters)
         for name, sig in self.modulations.items():
-            if name not in MODULATED:
-                raise ValueError(f"parameter {name!r} cannot be modulated; modulable: {list(MODULATED)}")
-            spec = PARAMETER_SPECS[name]
+            if name not in layout.modulated:
+                raise ValueError(f"parameter {name!r} cannot be modulated; modulable: {list(layout.modulated)}")
+            spec = layout.parameter_specs[name]
             base = self.parameters.get(name, spec.default)
             if base + sig.low < spec.low or base + sig.high > spec.high:
                 raise ValueError(
@@ -84,9 +94,11 @@ class Case:
                     f"{spec.unit}: allowed {spec.low:g} .. {spec.high:g} {spec.unit}")
 
     def channel_signals(self) -> list[sg.Signal]:
-        """One signal per input channel of :data:`dynamics.layout.INPUT_NAMES`."""
-        return [self.inputs.get(name, default) if name in INPUT_SPECS else self.modulations.get(name, default)
-                for name, default in zip(INPUT_NAMES, _CHANNEL_DEFAULTS)]
+        """One signal per input channel of the layout (:data:`dynamics.layout.INPUT_NAMES`
+        at mean-value fidelity)."""
+        given = {**self.modulations, **self.inputs}
+        return [given[name] if name in given else _channel_default(name)
+                for name in self.layout().input_names]
 
     def output_times(self) -> np.ndarray:
         n = int(round(self.duration * self.output_rate))
@@ -126,17 +138,17 @@ class Trajectory:
             tmp.unlink(missing_ok=True)
 
 
-def tolerances(rtol: float = RTOL):
+def tolerances(rtol: float = RTOL, layout: Layout = MEAN_VALUE):
     """The one tolerance policy: relative ``rtol`` and absolute ``rtol`` x each state's
     scale (:data:`dynamics.layout.STATE_SCALES`), so tightening rtol tightens both."""
-    return float(rtol), (rtol * STATE_SCALES).astype(np.float64)
+    return float(rtol), (rtol * layout.state_scales).astype(np.float64)
 
 
 def input_tables(cases: list[Case]):
     """Pack every case's channel signals into the kernel's (N, C, K) breakpoint arrays."""
     chans = [c.channel_signals() for c in cases]
     k = max(len(s.times) for ch in chans for s in ch)
-    n, nc = len(cases), len(INPUT_NAMES)
+    n, nc = len(cases), len(chans[0])
     in_t = np.zeros((n, nc, k))
     in_v = np.zeros((n, nc, k))
     in_n = np.zeros((n, nc), dtype=np.int64)
@@ -243,19 +255,29 @@ def simulate_batch(cases: list[Case], rtol: float = RTOL,
     t_out = cases[0].output_times()
     if any(c.duration != cases[0].duration or c.output_rate != cases[0].output_rate for c in cases):
         raise ValueError("a batch shares one duration and output rate")
-    rtol_, atol = tolerances(rtol)
-    params = np.stack([parameter_vector(c.parameters) for c in cases])
+    if any(c.pistons != cases[0].pistons for c in cases):
+        raise ValueError("a batch shares one fidelity (Case.pistons)")
+    layout = cases[0].layout()
+    rtol_, atol = tolerances(rtol, layout)
+    params = np.stack([layout.parameter_vector(c.parameters) for c in cases])
     in_t, in_v, in_n = input_tables(cases)
     u0 = np.array([[s(0.0) for s in c.channel_signals()] for c in cases], dtype=np.float64)
     how = np.empty(len(cases), dtype=np.int64)
-    y0 = steady_states(params, u0, rtol_, atol, how)
+    steps = max_steps if max_steps is not None else int(2e5 + 2e5 * cases[0].duration)
+    if cases[0].pistons is None:
+        run = integrate_batch
+        y0 = steady_states(params, u0, rtol_, atol, how)
+    else:
+        from .fidelity import piston_model, run_in
+        model = piston_model(cases[0].pistons)
+        run = model.integrator.integrate_batch
+        y0 = run_in(model, cases, params, u0, rtol_, atol, how)
     out = np.empty((len(cases), t_out.size, N_SIGNALS))
     stats = np.zeros((len(cases), N_STATS), dtype=np.int64)
-    steps = max_steps if max_steps is not None else int(2e5 + 2e5 * cases[0].duration)
     y_end = np.empty_like(y0)
     grid = np.repeat(t_out[None, :], len(cases), axis=0)
-    integrate_batch(y0, params, in_t, in_v, in_n, grid, rtol_, atol, np.inf, steps, out, stats,
-                    y_end, np.ones(len(cases), dtype=np.bool_))
+    run(y0, params, in_t, in_v, in_n, grid, rtol_, atol, np.inf, steps, out, stats,
+        y_end, np.ones(len(cases), dtype=np.bool_))
     return [
         Trajectory(t=t_out.copy(), signals={n: out[i, :, g].copy() for g, n in enumerate(SIGNAL_NAMES)},
                    status=NO_STEADY_STATE if how[i] == NOT_CONVERGED else STATUS_TEXT[int(stats[i, 0])],

@@ -24,11 +24,12 @@ def reservoir_pressure() -> float:
     return 0.0
 
 
-def signal_sources(name: str = "bench") -> Block:
+def signal_sources(name: str = "bench", pistons: int = 0) -> Block:
     """The test bench's inputs: load cycle, shaft speed, oil temperature and the fault
     modulation signals. A port with a ``channel`` carries that input channel to the signal
     port it is bonded to; the modulation ports stand for the channels that are added to
-    the modulable parameters of the block they are bonded to (``Parameter.modulable``)."""
+    the modulable parameters of the block they are bonded to (``Parameter.modulable``).
+    At piston fidelity (``pistons`` > 0) one more per piston carries its own wear."""
     return Block(
         name=name,
         kind="SignalSources",
@@ -41,6 +42,8 @@ def signal_sources(name: str = "bench") -> Block:
             Port("edges", Domain.SIGNAL, "compensator edge-radius modulation"),
             Port("wear", Domain.SIGNAL, "leakage gap modulation"),
             Port("cradle", Domain.SIGNAL, "cradle friction modulation"),
+            *(Port(f"wear_{k}", Domain.SIGNAL, f"gap modulation of piston {k} alone")
+              for k in range(1, pistons + 1)),
         ),
         parameters=(),
     )

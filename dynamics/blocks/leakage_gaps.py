@@ -19,11 +19,14 @@ from .._jit import jit
 from ..bondgraph import Block, Domain, Law, Parameter, Port
 
 
-def block(name: str = "leakage") -> Block:
+def block(name: str = "leakage", resolved: bool = False) -> Block:
+    """The gaps; ``resolved`` (piston fidelity): each chamber block has its own piston and
+    slipper gaps (reading these parameters), and this block keeps the valve plate's lands."""
     return Block(
         name=name,
         kind="LeakageGaps",
-        content="modulated R: piston/bore, slipper/swashplate, barrel/valve plate",
+        content=("modulated R: barrel/valve plate (piston and slipper gaps in each chamber)" if resolved
+                 else "modulated R: piston/bore, slipper/swashplate, barrel/valve plate"),
         ports=(
             Port("high", Domain.HYDRAULIC, "high-pressure side (pump outlet)"),
             Port("low", Domain.HYDRAULIC, "low-pressure side (suction kidney)"),
@@ -53,7 +56,8 @@ def block(name: str = "leakage") -> Block:
             Parameter("valve_plate.kidney_angle", math.pi, "rad", 0.1, 2 * math.pi,
                       "angular extent of each kidney's sealing land (guess: half a turn)"),
         ),
-        laws=(Law(laws, ("q_high", "q_low", "q_case", "g_q_leakage", "g_q_leak_suction")),),
+        laws=(Law(valve_plate_laws if resolved else laws,
+                  ("q_high", "q_low", "q_case", "g_q_leakage", "g_q_leak_suction")),),
     )
 
 
@@ -103,4 +107,16 @@ def laws(e_high, e_low, e_case, mu, piston_clearance, piston_length, piston_ecce
             q_hp = q_side
         else:
             q_lp = q_side
+    return q_hp, q_lp, -(q_hp + q_lp), q_hp + q_lp, q_lp
+
+
+@jit
+def valve_plate_laws(e_high, e_low, e_case, mu, valve_plate_film, valve_plate_r1, valve_plate_r2,
+                     valve_plate_r3, valve_plate_r4, valve_plate_kidney_angle):
+    """Leakage flows [m³/s] across the valve plate's lands from the delivery and suction
+    kidneys into the case, as :func:`laws` without the pistons' gaps (piston fidelity)."""
+    q_hp = valve_plate_flow(e_high - e_case, valve_plate_film, valve_plate_r1, valve_plate_r2,
+                            valve_plate_r3, valve_plate_r4, valve_plate_kidney_angle, mu)
+    q_lp = valve_plate_flow(e_low - e_case, valve_plate_film, valve_plate_r1, valve_plate_r2,
+                            valve_plate_r3, valve_plate_r4, valve_plate_kidney_angle, mu)
     return q_hp, q_lp, -(q_hp + q_lp), q_hp + q_lp, q_lp

@@ -9,21 +9,25 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Law, Parameter, Port
+from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
 
 #: Rated speed: 4600 rpm (seed paper, section 3.2.2) in rad/s.
 RATED_SPEED = 4600.0 * 2.0 * math.pi / 60.0
 
 
-def block(name: str = "shaft") -> Block:
+def block(name: str = "shaft", angle: bool = False) -> Block:
+    """The shaft; with ``angle`` (piston fidelity) it also integrates the shaft angle,
+    which sets where each piston is on the valve plate."""
     return Block(
         name=name,
         kind="Shaft",
-        content="MSf speed source + R bearing friction",
+        content="MSf speed source + R bearing friction" + (" + shaft angle" if angle else ""),
         ports=(
-            Port("barrel", Domain.ROTATION, "drives the cylinder barrel"),
+            Port("barrel", Domain.ROTATION, "drives the cylinder barrel",
+                 displacement="angle" if angle else None),
             Port("speed_command", Domain.SIGNAL, "imposed shaft speed [rad/s] (input shaft.speed)"),
         ),
+        states=(StateVar("angle", "rad", 1.0, "shaft angle from piston 1 at top dead centre"),) if angle else (),
         parameters=(
             Parameter("bearing.coulomb", 0.3, "N m", 0.0, 20.0,
                       "bearing and seal drag torque (guess: ~2 % of rated torque)"),
