@@ -112,7 +112,7 @@ def laws(e_outlet: float, e_inlet: float, k_outlet: float, f_rotation: float, x_
 # V = V_dead + A·R·(tan β_max − tan β·cos φ): V_dead at TDC at full stroke, suction on
 # 0 < φ < π, delivery on π < φ < 2π.
 #
-# Valve plate (Ivantysyn & Ivantysynova, *Hydrostatic Pumps and Motors*, 2003, ch. 5:
+# Valve plate (Ivantysyn & Ivantysynova, *Hydrostatic Pumps and Motors*, 2001, ch. 5:
 # reversing the chamber pressure through sealed arcs and relief grooves): the suction
 # kidney opens after a sealed decompression arc past TDC, the delivery kidney after a
 # sealed pre-compression arc past BDC; each is entered first through a V-shaped relief
@@ -179,7 +179,10 @@ def chamber(k: int, count: int) -> Block:
             Port("case", Domain.HYDRAULIC, "piston/bore and slipper leakage into the case"),
             Port("wear_modulation", Domain.SIGNAL, "added gaps of this piston (its wear faults)"),
         ),
-        states=(StateVar("pressure", "Pa", 1e7, "chamber pressure (gauge)"),),
+        states=(StateVar("pressure", "Pa", 1e8, "chamber pressure (gauge); its scale sets an "
+                                                  "absolute tolerance of 0.1 bar at rtol 1e-4, which "
+                                                  "halves the rejected steps at the kidneys' edges "
+                                                  "with the same ripple (measured)"),),
         parameters=(
             Parameter("phase", _TWO_PI * (k - 1) / count, "rad", 0.0, _TWO_PI,
                       f"angle of piston {k} ahead of the shaft angle, 2 pi (k-1)/N"),
@@ -212,6 +215,19 @@ def kidney_area(phi: float, start: float, groove_length: float, groove_area: flo
 
 
 @jit
+def kinematics(phi: float, omega: float, beta: float, beta_rate: float, area: float,
+               radius: float, dead_volume: float, beta_max: float) -> tuple[float, float, float]:
+    """A chamber at angle ``phi`` from TDC [rad]: its volume [m³], the part of dV/dt the
+    shaft's turning at ``omega`` [rad/s] sweeps, and the whole dV/dt [m³/s] with the
+    swashplate at ``beta`` moving at ``beta_rate``."""
+    tan_b = math.tan(beta)
+    cos_phi = math.cos(phi)
+    volume = dead_volume + area * radius * (math.tan(beta_max) - tan_b * cos_phi)
+    swept = area * radius * tan_b * math.sin(phi) * omega
+    return volume, swept, swept - area * radius * cos_phi * beta_rate / math.cos(beta) ** 2
+
+
+@jit
 def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_swash, x_swash,
                  rho, mu, phase, slipper_wear, bore_wear,
                  piston_bank__piston_diameter, piston_bank__pitch_radius, piston_bank__dead_volume,
@@ -233,13 +249,8 @@ def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_
     area = 0.25 * math.pi * piston_bank__piston_diameter * piston_bank__piston_diameter
     radius = piston_bank__pitch_radius
     phi = (x_rotation + phase) % _TWO_PI
-    cos_phi = math.cos(phi)
-    sin_phi = math.sin(phi)
-    tan_b = math.tan(x_swash)
-    cos2 = math.cos(x_swash) ** 2
-    volume = piston_bank__dead_volume + area * radius * (math.tan(swashplate__max_angle) - tan_b * cos_phi)
-    swept = area * radius * tan_b * sin_phi * f_rotation  # dV/dt from the shaft's turning
-    volume_rate = swept - area * radius * cos_phi * f_swash / cos2
+    volume, swept, volume_rate = kinematics(phi, f_rotation, x_swash, f_swash, area, radius,
+                                            piston_bank__dead_volume, swashplate__max_angle)
     a_out = kidney_area(phi, math.pi + piston_bank__precompression_angle,
                         piston_bank__delivery_groove_length, piston_bank__delivery_groove_area,
                         piston_bank__port_ramp, _TWO_PI, piston_bank__port_area)
@@ -262,6 +273,8 @@ def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_
                                    fluid__vapour_pressure)
     dp = e_oil / volume * (-volume_rate - q_out - q_in - q_gap)
     force = area * (pressure - e_case)
+    cos_phi = math.cos(phi)
+    cos2 = math.cos(x_swash) ** 2
     if phi > math.pi:  # on the delivery half: its stroke is the bank's geometric flow
         q_geo = -swept
         q_pre = q_geo - q_out - q_gap
@@ -271,4 +284,4 @@ def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_
         q_pre = -q_out
         q_gap_suction = q_gap
     return (-q_out, -q_in, -q_gap, -force * radius * cos_phi / cos2,
-            force * radius * tan_b * sin_phi, dp, q_geo, q_pre, q_gap, q_gap_suction)
+            force * radius * math.tan(x_swash) * math.sin(phi), dp, q_geo, q_pre, q_gap, q_gap_suction)

@@ -1,0 +1,184 @@
+"""Piston fidelity: kinematics against closed forms, the rated point against the
+mean-value model, a volume balance per chamber, and a worn slipper's shaft-frequency line."""
+
+import inspect
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import trapezoid
+
+from dynamics import fluid
+from dynamics.blocks import piston_bank
+from dynamics.blocks.shaft import RATED_SPEED
+from dynamics.fidelity import piston_layout, piston_model, run_in
+from dynamics.pump import build_pump
+from dynamics.simulator import Case, input_tables, simulate, tolerances
+
+F_SHAFT = RATED_SPEED / (2 * math.pi)  # 76.67 Hz
+#: 10 whole revolutions at rated speed: cycle averages over them.
+TEN_REVOLUTIONS = 10.0 / F_SHAFT
+
+
+def _closed_form_ripple(n: int) -> float:
+    """Peak-to-peak over mean of the kinematic flow of n pistons (Ivantysyn & Ivantysynova,
+    *Hydrostatic Pumps and Motors*, 2001, ch. 3): the delivering pistons' sin φ summed."""
+    if n % 2:
+        return math.pi / (2 * n) * math.tan(math.pi / (4 * n))
+    return math.pi / n * math.tan(math.pi / (2 * n))
+
+
+@pytest.mark.parametrize("n", range(5, 14))
+def test_kinematic_flow_ripple_matches_the_closed_form_for_odd_and_even_counts(n):
+    """The geometric flow of the chambers as the assembly phases them: ripple 2N per
+    revolution for odd N (the delivering set changes at every half pitch), N for even,
+    with the closed-form peak-to-peak."""
+    lay = piston_layout(n)
+    spec = lay.parameter_specs
+    area = 0.25 * math.pi * spec["piston_bank.piston_diameter"].default ** 2
+    theta = np.linspace(0.0, 2 * math.pi, 4096, endpoint=False)
+    q = np.zeros(theta.size)
+    for k in range(1, n + 1):
+        phase = spec[f"piston_{k}.phase"].default
+        for i, th in enumerate(theta):
+            phi = (th + phase) % (2 * math.pi)
+            _, swept, _ = piston_bank.kinematics(phi, RATED_SPEED, 0.26, 0.0, area,
+                                                 spec["piston_bank.pitch_radius"].default,
+                                                 spec["piston_bank.dead_volume"].default,
+                                                 spec["swashplate.max_angle"].default)
+            if phi > math.pi:
+                q[i] -= swept
+    mean = n * area * 2 * spec["piston_bank.pitch_radius"].default * math.tan(0.26) * F_SHAFT
+    assert q.mean() == pytest.approx(mean, rel=1e-6)  # the mean-value model's geometric flow
+    assert np.ptp(q) / q.mean() == pytest.approx(_closed_form_ripple(n), rel=2e-3)
+    harmonics = np.abs(np.fft.rfft(q - q.mean()))
+    assert int(np.argmax(harmonics)) == (2 * n if n % 2 else n)
+
+
+@pytest.fixture(scope="module")
+def rated():
+    piston = simulate(Case(duration=0.2, output_rate=50_000.0, pistons=9))
+    mean = simulate(Case(duration=0.2, output_rate=50_000.0))
+    assert piston.ok and mean.ok
+    return piston, mean
+
+
+def test_rated_point_cycle_averages_equal_the_mean_value_model(rated):
+    piston, mean = rated
+    last = piston.t >= piston.t[-1] - TEN_REVOLUTIONS
+    for name, tol in (("p_out", 1.5e5), ("q_out", 0.01 * mean["q_out"][-1])):
+        assert abs(piston[name][last].mean() - mean[name][last].mean()) < tol, name
+    # and it carries the piston ripple the mean-value model has not. The geometric flow's
+    # line is the kinematic one, 2 N f for odd N; the outlet pressure's is the pumping
+    # frequency N f: each chamber's pre-compression through its groove draws a pulse of
+    # back-flow from the outlet once per revolution.
+    freq = np.fft.rfftfreq(int(last.sum()), 1 / 50_000.0)
+
+    def main_line(x):
+        return freq[np.argmax(np.abs(np.fft.rfft(x - x.mean())))]
+
+    assert main_line(piston["q_geometric"][last]) == pytest.approx(18 * F_SHAFT, rel=0.02)
+    assert main_line(piston["p_out"][last]) == pytest.approx(9 * F_SHAFT, rel=0.02)
+    assert np.ptp(piston["p_out"][last]) > 0.1e5 and np.ptp(mean["p_out"][last]) < 0.01e5
+
+
+def _chamber_flows(model, y, p, u, k):
+    """Flows out of chamber k [m^3/s] (kidneys and gaps), its volume [m^3] and bulk
+    modulus [Pa] at state y: the chamber's law evaluated with the graph's arguments."""
+    lay = model.layout
+    S, P = lay.S, lay.P
+    rho, mu, _, _ = fluid.properties(u[lay.U.fluid_temperature], p[P.fluid_density], p[P.fluid_expansion],
+                                     p[P.fluid_walther_40], p[P.fluid_walther_slope])
+    known = {"pressure": y[getattr(S, f"piston_{k}_pressure")], "e_outlet": y[S.outlet_pressure],
+             "e_inlet": 0.0, "e_case": y[S.case_pressure], "f_rotation": u[lay.U.shaft_speed],
+             "x_rotation": y[S.shaft_angle], "f_swash": y[S.swashplate_rate],
+             "x_swash": y[S.swashplate_angle], "rho": rho, "mu": mu}
+    args = {}
+    for name in inspect.signature(piston_bank.chamber_laws.py_func).parameters:
+        if name in known:
+            args[name] = known[name]
+        elif "__" in name:
+            args[name] = p[getattr(P, name.replace("__", "_"))]
+        else:
+            args[name] = p[getattr(P, f"piston_{k}_{name}")]
+    q_out, q_in, q_gap, *_ = piston_bank.chamber_laws(**args)
+    area = 0.25 * math.pi * args["piston_bank__piston_diameter"] ** 2
+    phi = (args["x_rotation"] + args["phase"]) % (2 * math.pi)
+    volume, _, _ = piston_bank.kinematics(phi, args["f_rotation"], args["x_swash"], 0.0, area,
+                                          args["piston_bank__pitch_radius"],
+                                          args["piston_bank__dead_volume"], args["swashplate__max_angle"])
+    k_oil = fluid.effective_bulk_modulus(args["pressure"], args["fluid__bulk_modulus"],
+                                         args["fluid__air_fraction"], args["fluid__polytropic_index"],
+                                         args["fluid__atmospheric_pressure"], args["fluid__vapour_pressure"])
+    return -(q_out + q_in + q_gap), volume, k_oil
+
+
+def test_volume_balance_of_every_chamber_over_a_revolution():
+    """Along one integrated revolution, each chamber's outflow (kidneys and gaps) equals
+    the volume its piston sweeps out plus what compressing its oil takes: the integrator's
+    chamber pressures are consistent with the chamber's flows."""
+    model = piston_model(9)
+    lay = model.layout
+    case = Case(duration=1.0, pistons=9)
+    params = lay.parameter_vector({})[None, :]
+    u0 = np.array([[s(0.0) for s in case.channel_signals()]])
+    rtol, atol = tolerances(1e-6, lay)
+    y = run_in(model, [case], params, u0, rtol, atol, np.empty(1, dtype=np.int64))[0]
+    held = input_tables([case])
+    samples, states = 720, []
+    dt = 1.0 / F_SHAFT / samples
+    out = np.empty((1, 2, 26))
+    stats = np.zeros((1, 4), dtype=np.int64)
+    for _ in range(samples + 1):
+        states.append(y.copy())
+        y_next = np.empty((1, lay.n_states))
+        model.integrator.integrate_batch(y[None, :].copy(), params, *held, np.array([[0.0, dt]]), rtol, atol,
+                                         np.inf, 10**6, out, stats, y_next, np.ones(1, dtype=np.bool_))
+        assert stats[0, 0] == 0
+        y = y_next[0]
+    t = np.arange(samples + 1) * dt
+    for k in range(1, 10):
+        rows = [_chamber_flows(model, s, params[0], u0[0], k) for s in states]
+        outflow, volume, k_oil = (np.array(c) for c in zip(*rows))
+        pressure = np.array([s[getattr(lay.S, f"piston_{k}_pressure")] for s in states])
+        compressed = np.sum(0.5 * (volume[1:] / k_oil[1:] + volume[:-1] / k_oil[:-1]) * np.diff(pressure))
+        # out of the chamber = what the piston pushes out (-dV) - what its oil's compression takes
+        imbalance = trapezoid(outflow, t) - (-(volume[-1] - volume[0]) - compressed)
+        swept = np.ptp(volume)
+        assert abs(imbalance) < 2e-3 * swept, k
+        assert abs(compressed) > 1e-3 * swept or np.ptp(pressure) < 1e6  # not trivially met
+
+
+def test_one_worn_slipper_shows_a_line_at_the_shaft_frequency(rated):
+    """A worn slipper on one piston leaks once per revolution, on its delivery half: the
+    case drain and the outlet pressure gain a line at the shaft frequency, 76.7 Hz, which
+    a healthy bank (identical pistons) and a uniformly worn one lack."""
+    healthy, _ = rated
+    one = simulate(Case(duration=0.2, output_rate=50_000.0, pistons=9,
+                        parameters={"piston_1.slipper_wear": 10e-6}))
+    uniform = simulate(Case(duration=0.2, output_rate=50_000.0, pistons=9,
+                            parameters={"leakage.slipper.film": 7.9e-6 + 10e-6 / 9}))
+    last = healthy.t >= healthy.t[-1] - TEN_REVOLUTIONS
+
+    def line(tr, name):
+        x = tr[name][last] - tr[name][last].mean()
+        freq = np.fft.rfftfreq(x.size, 1 / 50_000.0)
+        spectrum = np.abs(np.fft.rfft(x)) / x.size
+        return spectrum[np.argmin(np.abs(freq - F_SHAFT))]
+
+    for name in ("q_case", "p_out"):
+        assert line(one, name) > 20 * line(healthy, name), name
+        assert line(one, name) > 20 * line(uniform, name), name
+    # the worn piston leaks more: the mean case drain rises
+    assert one["q_case"][last].mean() > healthy["q_case"][last].mean() * 1.05
+
+
+def test_piston_fidelity_refuses_counts_and_parameters_it_cannot_build():
+    with pytest.raises(ValueError, match=r"pistons = 4: allowed 5 \.\. 13"):
+        build_pump(4)
+    with pytest.raises(ValueError, match=r"pistons = 14: piston fidelity allows 5 \.\. 13"):
+        Case(duration=1.0, pistons=14).validate()
+    with pytest.raises(ValueError, match=r"'piston_bank.count' = 7.0 is out of range: allowed 9 \.\. 9"):
+        Case(duration=1.0, pistons=9, parameters={"piston_bank.count": 7}).validate()
+    with pytest.raises(ValueError, match="unknown parameter 'piston_1.slipper_wear'"):
+        Case(duration=1.0, parameters={"piston_1.slipper_wear": 1e-6}).validate()
