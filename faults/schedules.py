@@ -10,7 +10,8 @@ Kinds of schedule (all piecewise linear, built on :class:`dynamics.signals.Signa
 * ``episodes``: intermittent episodes, a list of (start, duration, severity).
 
 A :class:`FaultEvent` is a kind, a schedule and the kind's target (erosion: which edge;
-sensor faults: which signal). Several events compose: modulations of one parameter add.
+slipper and piston wear: one piston, at piston fidelity; sensor faults: which signal).
+Several events compose: modulations of one parameter add.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import numpy as np
 
 from dynamics import signals as sg
 
-from .kinds import EROSION_EDGES, PHYSICAL, SENSOR
+from .kinds import EROSION_EDGES, PER_PISTON, PHYSICAL, SENSOR
 
 
 @dataclass(frozen=True)
@@ -52,6 +53,7 @@ class FaultEvent:
     edge: str = "all"
     sensor: str | None = None
     magnitude: float = 0.0
+    piston: int | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in PHYSICAL and self.kind not in SENSOR:
@@ -60,6 +62,11 @@ class FaultEvent:
             raise ValueError(f"edge {self.edge!r}: allowed {', '.join(EROSION_EDGES)}")
         if self.kind in SENSOR and not self.sensor:
             raise ValueError(f"fault kind {self.kind!r} needs the 'sensor' it acts on")
+        if self.piston is not None:
+            if self.kind not in PER_PISTON:
+                raise ValueError(f"'piston' is for {' and '.join(PER_PISTON)} only, not {self.kind}")
+            if not 1 <= self.piston <= 13:
+                raise ValueError(f"piston = {self.piston!r}: allowed 1 .. 13 (and at most the pump's count)")
 
     @property
     def physical(self) -> bool:
@@ -104,7 +111,12 @@ class FaultEvent:
         s = self.severity_signal()
         scale = kind.delta(1.0)
         delta = sg.Signal(s.times, tuple(v * scale for v in s.values))
-        targets = EROSION_EDGES[self.edge] if self.kind == "erosion" else kind.parameters
+        if self.piston is not None:  # the same gap growth on one piston only
+            targets = (f"piston_{self.piston}.{PER_PISTON[self.kind]}",)
+        elif self.kind == "erosion":
+            targets = EROSION_EDGES[self.edge]
+        else:
+            targets = kind.parameters
         return {p: delta for p in targets}
 
 

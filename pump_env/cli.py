@@ -86,9 +86,14 @@ def cmd_simulate(args) -> int:
 
     from .plotting import plot_trajectory
 
-    if args.fidelity != "mean":
-        raise SystemExit("pump-env: --fidelity piston is not available yet; use --fidelity mean")
     scenario = _scenario(args.scenario)
+    if args.fidelity is not None and args.fidelity != scenario.fidelity:
+        from .scenarios import ScenarioError, from_dict
+
+        try:
+            scenario = from_dict({**scenario.model_dump(mode="json"), "fidelity": args.fidelity})
+        except ScenarioError as err:
+            raise _fail(err) from None
     _out_file(args.out, "--out")
     _out_file(args.plot, "--plot")
     t0 = time.perf_counter()
@@ -375,8 +380,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --out, also the sensor readings an env would see (noise and sensor faults "
                         "applied, SI): t_reading and reading_<channel> at the scenario's sensor rate")
     p.add_argument("--plot", metavar="FILE.png", help="save a plot of the run")
-    p.add_argument("--fidelity", choices=("mean", "piston"), default="mean",
-                   help="model fidelity (only mean-value for now)")
+    p.add_argument("--fidelity", choices=("mean", "piston"), default=None,
+                   help="model fidelity: mean (cycle-averaged pistons) or piston (every piston, its "
+                        "kidneys and gaps resolved; slower); default: the scenario's")
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser("scenarios", help="list the built-in scenarios")

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from dynamics.integrator import N_STATS, integrate, integrate_batch
-from dynamics.layout import N_INPUTS, N_PARAMETERS, N_SIGNALS, N_STATES, parameter_vector
+from dynamics import integrator
+from dynamics.integrator import N_STATS
+from dynamics.layout import MEAN_VALUE, N_SIGNALS
 from dynamics.simulator import NOT_CONVERGED, input_tables, steady_states, tolerances
 from faults import GROUPS, first_onsets
 from faults import labels as fault_labels
@@ -29,21 +30,31 @@ def row_info(arrays: dict[str, np.ndarray], i: int) -> dict:
 
 
 class PumpBatch:
-    """N pumps with their scenarios, sensor readings and per-decision-step labels."""
+    """N pumps with their scenarios, sensor readings and per-decision-step labels; with
+    ``pistons`` = N, at piston fidelity (:mod:`dynamics.fidelity`)."""
 
-    def __init__(self, n: int, decision_dt: float, sensors: SensorSuite, physical: bool = False):
+    def __init__(self, n: int, decision_dt: float, sensors: SensorSuite, physical: bool = False,
+                 pistons: int | None = None):
         if n < 1:
             raise ValueError("num_envs must be >= 1")
         self.n = n
         self.dt = float(decision_dt)
         self.sensors = sensors
         self.physical = physical
-        self.rtol, self.atol = tolerances()
-        self.params = np.zeros((n, N_PARAMETERS))
-        self.y = np.zeros((n, N_STATES))
-        self.in_t = np.zeros((n, N_INPUTS, 1))
-        self.in_v = np.zeros((n, N_INPUTS, 1))
-        self.in_n = np.ones((n, N_INPUTS), dtype=np.int64)
+        self.pistons = pistons
+        if pistons is None:
+            self.model, self.layout, self.kernels = None, MEAN_VALUE, integrator
+        else:
+            from dynamics.fidelity import piston_model
+
+            self.model = piston_model(pistons)
+            self.layout, self.kernels = self.model.layout, self.model.integrator
+        self.rtol, self.atol = tolerances(layout=self.layout)
+        self.params = np.zeros((n, self.layout.n_parameters))
+        self.y = np.zeros((n, self.layout.n_states))
+        self.in_t = np.zeros((n, self.layout.n_inputs, 1))
+        self.in_v = np.zeros((n, self.layout.n_inputs, 1))
+        self.in_n = np.ones((n, self.layout.n_inputs), dtype=np.int64)
         self.k = np.zeros(n, dtype=np.int64)  # sample index reached
         self.step_index = np.zeros(n, dtype=np.int64)
         self.rate = np.ones(n)
@@ -72,6 +83,11 @@ class PumpBatch:
     def load(self, i: int, scenario: Scenario, simulate: bool = True) -> None:
         """Start member ``i`` on ``scenario`` at its t = 0 steady state (``simulate=False``:
         clock and labels only, for an episode replayed from a recording)."""
+        if scenario.pistons != self.pistons:
+            def fidelity(n):
+                return "mean-value fidelity" if n is None else f"piston fidelity with {n} pistons"
+            raise ValueError(f"scenario {scenario.name!r} is at {fidelity(scenario.pistons)}; this "
+                             f"environment runs at {fidelity(self.pistons)}")
         m = int(round(self.dt * scenario.output_rate))
         if abs(m - self.dt * scenario.output_rate) > 1e-9 or m < 1:
             raise ValueError(f"output_rate {scenario.output_rate} Hz must give a whole number of "
@@ -115,9 +131,14 @@ class PumpBatch:
         pad_t = np.concatenate([t_tab[0], np.repeat(t_tab[0][:, -1:], kk - t_tab.shape[2], 1)], 1)
         pad_v = np.concatenate([v_tab[0], np.repeat(v_tab[0][:, -1:], kk - v_tab.shape[2], 1)], 1)
         self.in_t[i], self.in_v[i], self.in_n[i] = pad_t, pad_v, n_tab[0]
-        self.params[i] = parameter_vector(case.parameters)
+        self.params[i] = self.layout.parameter_vector(case.parameters)
         u0 = np.array([[s(0.0) for s in case.channel_signals()]])
-        self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
+        if self.model is None:
+            self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
+        else:
+            from dynamics.fidelity import run_in
+
+            self.y[i] = run_in(self.model, [case], self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
 
     def advance(self, active: np.ndarray) -> np.ndarray:
         """Advance the ``active`` members by one decision step; returns the (N, M, C)
@@ -132,11 +153,13 @@ class PumpBatch:
         run = active & self.solver_ok
         out[~run] = 0.0  # members not simulated this step read zeros, as documented
         if self.n > 1:
-            integrate_batch(self.y, self.params, self.in_t, self.in_v, self.in_n, grid, self.rtol,
-                            self.atol, np.inf, self.max_steps, out, stats, y_end, run)
+            self.kernels.integrate_batch(self.y, self.params, self.in_t, self.in_v, self.in_n, grid,
+                                         self.rtol, self.atol, np.inf, self.max_steps, out, stats,
+                                         y_end, run)
         elif run[0]:  # one member (the scalar env): the kernel itself, no thread launch
-            integrate(self.y[0], self.params[0], self.in_t[0], self.in_v[0], self.in_n[0], grid[0],
-                      self.rtol, self.atol, np.inf, self.max_steps, out[0], stats[0], y_end[0])
+            self.kernels.integrate(self.y[0], self.params[0], self.in_t[0], self.in_v[0], self.in_n[0],
+                                   grid[0], self.rtol, self.atol, np.inf, self.max_steps, out[0],
+                                   stats[0], y_end[0])
         failed = run & (stats[:, 0] != 0)
         self.solver_ok &= ~failed
         self.y = np.where((run & ~failed)[:, None], y_end, self.y)

@@ -10,6 +10,7 @@ import gymnasium as gym
 import numpy as np
 
 from dynamics.layout import G
+from dynamics.pump import PISTON_COUNTS
 from faults import GROUPS
 
 from ..sampler import SamplerConfig
@@ -60,7 +61,7 @@ class Episodes:
     simulated = True  # False: windows come from a recording (:class:`ReplayEpisodes`)
 
     def __init__(self, task: str, n: int, sampler: SamplerConfig | None, channels, obs_mode: str,
-                 sample_rate: float | None = None):
+                 sample_rate: float | None = None, fidelity: str = "mean", pistons: int = 9):
         if task not in tasks.TASKS:
             raise ValueError(f"task {task!r}: allowed {', '.join(tasks.TASKS)}")
         if obs_mode not in ("scaled", "physical"):
@@ -76,7 +77,13 @@ class Episodes:
         if read != tuple(sampler.sensor_channels):  # sensor faults only on what this env reads
             sampler = dataclasses.replace(sampler, sensor_channels=read or self.sensors.names)
         self.sampler = sampler
-        self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical")
+        if fidelity not in ("mean", "piston"):
+            raise ValueError(f"fidelity {fidelity!r}: allowed 'mean' (cycle-averaged pistons) or 'piston'")
+        if fidelity == "piston" and (isinstance(pistons, bool) or pistons not in PISTON_COUNTS):
+            raise ValueError(f"pistons {pistons!r}: allowed {PISTON_COUNTS.start} .. {PISTON_COUNTS.stop - 1}")
+        self.fidelity = fidelity
+        self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical",
+                               pistons=pistons if fidelity == "piston" else None)
         if sample_rate is not None and (isinstance(sample_rate, bool)
                                         or not isinstance(sample_rate, (int, float, np.integer, np.floating))):
             raise ValueError(f"sample_rate {sample_rate!r}: must be a number of Hz (or None: the output rate)")
@@ -124,8 +131,11 @@ class Episodes:
 
     def draw(self, key: int) -> Scenario:
         """The sampler's scenario for ``key`` (the next draw of a member's random stream),
-        read by this env's sensors."""
-        return self.with_sensors(self.sampler.sample(key))
+        read by this env's sensors, at this env's fidelity."""
+        scenario = self.sampler.sample(key)
+        if self.batch.pistons is not None:
+            scenario = at_piston_fidelity(scenario, self.batch.pistons)
+        return self.with_sensors(scenario)
 
     def with_sensors(self, scenario: Scenario) -> Scenario:
         """``scenario`` with this env's sensor spec (an error if it was recorded with others)."""
@@ -268,9 +278,18 @@ class ReplayEpisodes(Episodes):
         return self._cost.copy()
 
 
+def at_piston_fidelity(scenario: Scenario, pistons: int) -> Scenario:
+    """``scenario`` (drawn at mean-value fidelity) run at piston fidelity with ``pistons``."""
+    data = scenario.model_dump(mode="json")
+    data["fidelity"] = "piston"
+    data["parameters"] = {**data["parameters"], "piston_bank.count": float(pistons)}
+    return from_dict(data)
+
+
 def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = None,
                      channels=DEFAULT_CHANNELS, obs_mode: str = "scaled",
-                     sample_rate: float | None = None, episodes=None, obs_shape: str = "window") -> Episodes:
+                     sample_rate: float | None = None, episodes=None, obs_shape: str = "window",
+                     fidelity: str = "mean", pistons: int = 9) -> Episodes:
     """Build the batched episodes of a monitoring task from the env keyword arguments;
     with ``episodes`` (a dataset file, optionally ``PATH::SPLIT``) they are replayed from it."""
     if obs_shape not in ("window", "flat"):
@@ -279,16 +298,16 @@ def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = N
         from ..datasets import Recording
 
         if sampler is not None or tuple(channels) != DEFAULT_CHANNELS or obs_mode != "scaled" \
-                or sample_rate is not None:
+                or sample_rate is not None or fidelity != "mean":
             raise ValueError("episodes=PATH replays the environment the file was recorded with: "
-                             "do not pass sampler, channels, obs_mode or sample_rate with it")
+                             "do not pass sampler, channels, obs_mode, sample_rate or fidelity with it")
         out = ReplayEpisodes(task, n, Recording.open(episodes))
     else:
         if isinstance(sampler, dict):
             sampler = SamplerConfig(**sampler)
         elif sampler is not None and not isinstance(sampler, SamplerConfig):
             raise ValueError(f"sampler {sampler!r}: give a SamplerConfig or a dict of its fields")
-        out = Episodes(task, n, sampler, tuple(channels), obs_mode, sample_rate)
+        out = Episodes(task, n, sampler, tuple(channels), obs_mode, sample_rate, fidelity, pistons)
     out.flat = obs_shape == "flat"
     return out
 
@@ -396,7 +415,9 @@ class DetectEnv(PumpHealthEnv):
     ``sampler`` (SamplerConfig or dict), ``channels`` (sensor names), ``obs_mode``
     (``"scaled"`` | ``"physical"``), ``sample_rate`` (Hz, a divisor of the 1 kHz output
     rate: readings are block-averaged down to it, which shortens the window),
-    ``render_mode`` (``"rgb_array"``), ``obs_shape`` (``"window"``, the default, or
+    ``render_mode`` (``"rgb_array"``), ``fidelity`` (``"mean"``, the default, or
+    ``"piston"``: every drawn scenario runs with its pistons resolved, ``pistons`` of them,
+    default 9; much slower than mean-value fidelity, see ``benchmarks/bench_dynamics.py``), ``obs_shape`` (``"window"``, the default, or
     ``"flat"``: the window as one vector of samples x channels, row by row), ``episodes`` (a dataset file written by ``pump-env
     dataset``, ``PATH`` or ``PATH::SPLIT``: replay its recorded episodes instead of
     simulating, bit for bit the same, see :class:`ReplayEpisodes`; the other arguments

@@ -4,7 +4,9 @@ A scenario is the unit of reproducibility: everything that makes a run. Fields (
 
 ``name`` (str), ``description`` (str), ``base`` (a built-in scenario to start from; the
 file's fields replace the base's, key by key), ``duration`` [s] (0 < d <= 36000),
-``output_rate`` [Hz] (1 .. 1e6), ``fidelity`` (``mean``), ``load_opening`` (a signal,
+``output_rate`` [Hz] (1 .. 1e6), ``fidelity`` (``mean``, the cycle-averaged model, or
+``piston``: every piston resolved, :mod:`dynamics.fidelity`; ``parameters`` may then set
+``piston_bank.count`` to 5 .. 13, default 9), ``load_opening`` (a signal,
 values 0 .. 1), ``speed`` (a signal [rad/s], values 0 .. 1500), ``oil_temperature`` (a
 signal [°C], values −40 .. 135, default 60: sets the oil's viscosity and density), ``parameters`` (dotted
 parameter name -> SI value, each within its documented range), ``modulations`` (a list:
@@ -19,7 +21,9 @@ optional ``duration`` [s] (absent: the fault never clears), and either ``severit
 units: N of added breakaway for jamming, m of edge radius, film or clearance, N m of
 cradle friction); optional ``ramp`` [s] (grow from ``initial`` severity to full over that
 time); or instead an ``episodes`` list of {``start``, ``duration``, ``severity``|``value``}.
-Erosion takes ``edge`` (all, supply, feed, return); sensor faults take ``sensor`` (a
+Erosion takes ``edge`` (all, supply, feed, return); slipper and piston wear take
+``piston`` (1 .. N: that piston's gap grows by what the severity gives, the others stay
+new; absent: every piston), at piston fidelity only; sensor faults take ``sensor`` (a
 signal name) and ``magnitude`` (reading units; per second for drift).
 
 A signal is a mapping with ``kind`` and that kind's fields:
@@ -45,15 +49,20 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
 
 from dynamics import signals as sg
 from dynamics.layout import INPUT_SPECS, MODULATED, SIGNAL_NAMES, parameter_vector
+from dynamics.fidelity import piston_layout
 from dynamics.simulator import Case, check_input
 from faults import labels as fault_labels
-from faults.kinds import EROSION_EDGES, KIND_NAMES, PHYSICAL
+from dynamics.pump import PISTON_COUNTS
+from faults.kinds import EROSION_EDGES, KIND_NAMES, PER_PISTON, PHYSICAL
 from faults.schedules import Episode, FaultEvent
 
 #: Numbers are strict: True/False (YAML's yes/no) or a quoted "60" is refused, not read as 1 or 60.
 Time = Annotated[float, Field(ge=0.0, le=36000.0, allow_inf_nan=False, strict=True)]
 Finite = Annotated[float, Field(allow_inf_nan=False, strict=True)]
 
+
+#: Pistons of a piston-fidelity scenario that does not set ``piston_bank.count``.
+DEFAULT_PISTONS = 9
 
 #: Most breakpoints one signal of a scenario may have (a sweep's pulses, a fault's
 #: episodes, a piecewise signal): bounds the work and memory a small file can demand.
@@ -210,9 +219,15 @@ class Modulation(_Strict):
     @field_validator("parameter")
     @classmethod
     def _modulable(cls, v):
-        if v not in MODULATED:
-            raise ValueError(f"{v!r} is not a modulable parameter; allowed: {', '.join(MODULATED)}")
+        # one piston's gaps are modulable too, at piston fidelity (the scenario checks the count)
+        if v not in MODULATED and v not in _PER_PISTON_MODULATED:
+            raise ValueError(f"{v!r} is not a modulable parameter; allowed: {', '.join(MODULATED)} "
+                             "(and piston_K.slipper_wear, piston_K.bore_wear at piston fidelity)")
         return v
+
+
+_PER_PISTON_MODULATED = {f"piston_{k}.{name}" for k in range(1, PISTON_COUNTS.stop)
+                         for name in PER_PISTON.values()}
 
 
 def _severity(kind: str, severity: float | None, value: float | None) -> float:
@@ -255,6 +270,7 @@ class FaultSpec(_Strict):
     edge: str = "all"
     sensor: str | None = None
     magnitude: Finite = 0.0
+    piston: Annotated[int, Field(ge=1, le=PISTON_COUNTS.stop - 1, strict=True)] | None = None
     _event: FaultEvent | None = PrivateAttr(default=None)
 
     @field_validator("kind", "edge", "sensor")
@@ -289,11 +305,11 @@ class FaultSpec(_Strict):
             eps = tuple(Episode(e.start, e.duration, _severity(self.kind, e.severity, e.value))
                         for e in self.episodes)
             return FaultEvent(self.kind, episodes=eps, edge=self.edge, sensor=self.sensor,
-                              magnitude=self.magnitude)
+                              magnitude=self.magnitude, piston=self.piston)
         return FaultEvent(self.kind, onset=self.onset, duration=self.duration,
                           severity=_severity(self.kind, self.severity, self.value),
                           ramp=self.ramp, initial=self.initial, edge=self.edge,
-                          sensor=self.sensor, magnitude=self.magnitude)
+                          sensor=self.sensor, magnitude=self.magnitude, piston=self.piston)
 
 
 class SensorSpec(_Strict):
@@ -321,7 +337,7 @@ class Scenario(_Strict):
     base: str | None = None
     duration: Annotated[float, Field(gt=0.0, le=36000.0, allow_inf_nan=False, strict=True)]
     output_rate: Annotated[float, Field(ge=1.0, le=1e6, allow_inf_nan=False, strict=True)] = 1000.0
-    fidelity: Literal["mean"] = "mean"
+    fidelity: Literal["mean", "piston"] = "mean"
     load_opening: SignalSpec = Constant(kind="constant", value=1.0)
     speed: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["shaft.speed"][3])
     oil_temperature: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["fluid.temperature"][3])
@@ -352,12 +368,33 @@ class Scenario(_Strict):
 
     @field_validator("parameters")
     @classmethod
-    def _parameters(cls, v):
-        parameter_vector(v)
+    def _parameters(cls, v, info):
+        if info.data.get("fidelity") == "piston":
+            count = v.get("piston_bank.count", DEFAULT_PISTONS)
+            if count not in PISTON_COUNTS:
+                raise ValueError(f"'piston_bank.count' = {count!r}: piston fidelity allows "
+                                 f"{PISTON_COUNTS.start} .. {PISTON_COUNTS.stop - 1}")
+            piston_layout(int(count)).parameter_vector(v)
+        else:
+            parameter_vector(v)
         return v
+
+    @property
+    def pistons(self) -> int | None:
+        """The piston count at piston fidelity (None at mean-value fidelity)."""
+        if self.fidelity != "piston":
+            return None
+        return int(self.parameters.get("piston_bank.count", DEFAULT_PISTONS))
 
     @model_validator(mode="after")
     def _modulated_ranges(self):
+        for k, f in enumerate(self.faults):
+            if f.piston is not None and self.pistons is None:
+                raise ValueError(f"faults.{k}: 'piston' (one piston's wear) needs fidelity: piston; at "
+                                 "mean-value fidelity the pistons are one cycle-averaged bank")
+            if f.piston is not None and f.piston > self.pistons:
+                raise ValueError(f"faults.{k}: piston {f.piston} of a {self.pistons}-piston pump: "
+                                 f"allowed 1 .. {self.pistons}")
         for k, f in enumerate(self.faults):
             starts = [e.start for e in f.episodes] if f.episodes else [f.onset]
             if min(starts) >= self.duration:
@@ -395,10 +432,12 @@ class Scenario(_Strict):
                         "fluid.temperature": self.oil_temperature.build()},
                 modulations=self.modulation_signals(),
                 parameters=dict(self.parameters),
+                pistons=self.pistons,
             ))
         c = self._case
         return Case(duration=c.duration, output_rate=c.output_rate, inputs=dict(c.inputs),
-                    modulations=dict(c.modulations), parameters=dict(c.parameters))
+                    modulations=dict(c.modulations), parameters=dict(c.parameters),
+                    pistons=c.pistons)
 
     def modulation_windows(self) -> list[tuple[float, float]]:
         """Time spans [s] in which any modulation or fault is active (for shading plots)."""

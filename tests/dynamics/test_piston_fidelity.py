@@ -182,3 +182,36 @@ def test_piston_fidelity_refuses_counts_and_parameters_it_cannot_build():
         Case(duration=1.0, pistons=9, parameters={"piston_bank.count": 7}).validate()
     with pytest.raises(ValueError, match="unknown parameter 'piston_1.slipper_wear'"):
         Case(duration=1.0, parameters={"piston_1.slipper_wear": 1e-6}).validate()
+
+
+def test_a_scenario_at_piston_fidelity_wears_one_piston_or_refuses_where_it_cannot():
+    from pump_env import scenarios
+
+    s = scenarios.from_dict({"duration": 0.3, "fidelity": "piston", "parameters": {"piston_bank.count": 7},
+                             "faults": [{"kind": "slipper-wear", "piston": 3, "onset": 0.1, "severity": 1.0}]})
+    case = s.case()
+    assert case.pistons == 7 and list(case.modulations) == ["piston_3.slipper_wear"]
+    assert case.modulations["piston_3.slipper_wear"](0.2) == pytest.approx(16e-6 - 7.9e-6)
+    assert s.labels(np.array([0.05, 0.2]))["fault_class"].tolist() == [0, 3]  # internal leakage
+    with pytest.raises(scenarios.ScenarioError, match="needs fidelity: piston"):
+        scenarios.from_dict({"duration": 0.3, "faults": [{"kind": "piston-wear", "piston": 1, "severity": 1.0}]})
+    with pytest.raises(scenarios.ScenarioError, match=r"piston 8 of a 7-piston pump: allowed 1 \.\. 7"):
+        scenarios.from_dict({"duration": 0.3, "fidelity": "piston", "parameters": {"piston_bank.count": 7},
+                             "faults": [{"kind": "piston-wear", "piston": 8, "severity": 1.0}]})
+    with pytest.raises(scenarios.ScenarioError, match="'piston' is for slipper-wear and piston-wear only"):
+        scenarios.from_dict({"duration": 0.3, "fidelity": "piston",
+                             "faults": [{"kind": "jamming", "piston": 1, "severity": 1.0}]})
+    with pytest.raises(scenarios.ScenarioError, match=r"piston fidelity allows 5 \.\. 13"):
+        scenarios.from_dict({"duration": 0.3, "fidelity": "piston", "parameters": {"piston_bank.count": 15}})
+
+
+def test_cli_simulates_at_piston_fidelity(tmp_path, capsys):
+    from pump_env.cli import main
+
+    out = tmp_path / "rated.npz"
+    assert main(["simulate", "rated", "--fidelity", "piston", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "rated: ok" in text
+    with np.load(out) as data:
+        p = data["p_out"][data["t"] > 0.5]
+    assert abs(p.mean() - 160e5) < 1.5e5 and np.ptp(p) > 0.1e5  # regulated, with its ripple

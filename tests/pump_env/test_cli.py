@@ -45,11 +45,6 @@ def test_scenarios_and_architecture(tmp_path, capsys):
     assert png.stat().st_size > 10_000
 
 
-def test_piston_fidelity_is_refused_clearly():
-    with pytest.raises(SystemExit, match="--fidelity piston is not available yet"):
-        main(["simulate", "rated", "--fidelity", "piston"])
-
-
 def test_figures_and_demo_write_the_papers_figures(tmp_path, capsys):
     assert main(["figures", "--out", str(tmp_path / "f")]) == 0
     names = sorted(p.name for p in (tmp_path / "f").iterdir())
