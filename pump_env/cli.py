@@ -249,7 +249,7 @@ def cmd_train(args) -> int:
 def cmd_figures(args) -> int:
     from .figures import all_figures
 
-    for path in all_figures(args.out):
+    for path in all_figures(args.out, piston=args.fidelity == "piston"):
         print(f"wrote {path}")
     return 0
 
@@ -390,6 +390,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("figures", help="redraw the seed paper's figures 13, 14 and 15 (PNG)")
     p.add_argument("--out", default="pump-env-figures", help="folder for the figures (default: %(default)s)")
+    p.add_argument("--fidelity", choices=("mean", "piston"), default="mean",
+                   help="piston: draw the piston-fidelity runs over the mean-value ones (*-piston.png)")
     p.set_defaults(func=cmd_figures)
 
     p = sub.add_parser("architecture", help="list the model's blocks, ports and bonds")

@@ -5,6 +5,9 @@
 * figure 14 — the erosion test, global: loading signal, delivered flow and discharge
   pressure for new (2.5 µm) and worn (50 µm) metering edges;
 * figure 15 — the same, zoomed on one transient.
+
+``pump-env figures --fidelity piston`` draws each with the piston-fidelity runs over the
+mean-value ones.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from dynamics.simulator import simulate_batch  # noqa: E402
 
-from .scenarios import builtin  # noqa: E402
+from .scenarios import builtin, from_dict  # noqa: E402
 
 _JAM_PANELS = (("p_out", 1e-5, "discharge pressure [bar]"), ("p_control", 1e-5, "control pressure [bar]"),
                ("x_spool", 1e3, "spool position [mm]"), ("swash_angle", 180 / math.pi, "swash angle [deg]"))
@@ -46,39 +49,74 @@ def _overlay(runs, labels, styles, panels, title, path, windows=(), xlim=None):
     plt.close(fig)
 
 
-def figure13(out: pathlib.Path) -> pathlib.Path:
-    jam, healthy = builtin("paper-jamming"), builtin("paper-jamming-healthy")
-    runs = simulate_batch([jam.case(), healthy.case()])
-    path = out / "figure13-jamming.png"
-    _overlay(runs, ("jammed (+25 N breakaway)", "healthy"), ("-", "--"), _JAM_PANELS,
-             "Figure 13: response to compensator jamming (jam window shaded)", path,
-             windows=jam.modulation_windows())
+def at_piston_fidelity(scenario):
+    """``scenario`` with every piston resolved (9 pistons, :mod:`dynamics.fidelity`)."""
+    return from_dict({**scenario.model_dump(mode="json"), "fidelity": "piston"})
+
+
+def _runs(names, piston: bool):
+    """Mean-value runs of the built-ins ``names``, then (``piston``) the same at piston fidelity."""
+    scenarios = [builtin(n) for n in names]
+    runs = simulate_batch([s.case() for s in scenarios])
+    if piston:
+        runs += simulate_batch([at_piston_fidelity(s).case() for s in scenarios])
+    return runs
+
+
+def _tags(labels, piston: bool):
+    if not piston:
+        return labels, ("-", "--")
+    return (tuple(f"{t}, mean-value" for t in labels) + tuple(f"{t}, piston" for t in labels),
+            ("-", "--", "-", "--"))
+
+
+def _name(stem: str, piston: bool) -> str:
+    return f"{stem}-piston.png" if piston else f"{stem}.png"
+
+
+def figure13(out: pathlib.Path, piston: bool = False) -> pathlib.Path:
+    runs = _runs(("paper-jamming", "paper-jamming-healthy"), piston)
+    path = out / _name("figure13-jamming", piston)
+    labels, styles = _tags(("jammed (+25 N breakaway)", "healthy"), piston)
+    _overlay(runs, labels, styles, _JAM_PANELS,
+             "Figure 13: response to compensator jamming (jam window shaded)"
+             + (": mean-value and piston fidelity" if piston else ""), path,
+             windows=builtin("paper-jamming").modulation_windows())
     return path
 
 
-def _erosion_runs():
-    return simulate_batch([builtin("paper-erosion-new").case(), builtin("paper-erosion-worn").case()])
+def _erosion_runs(piston: bool = False):
+    return _runs(("paper-erosion-new", "paper-erosion-worn"), piston)
 
 
-def figure14(out: pathlib.Path, runs=None) -> pathlib.Path:
-    runs = runs or _erosion_runs()
-    path = out / "figure14-erosion.png"
-    _overlay(runs, ("new edges (2.5 µm)", "worn edges (50 µm)"), ("-", "--"), _EROSION_PANELS,
-             "Figure 14: erosion of the metering edges, global response", path)
+_EROSION_LABELS = ("new edges (2.5 µm)", "worn edges (50 µm)")
+
+
+def figure14(out: pathlib.Path, runs=None, piston: bool = False) -> pathlib.Path:
+    runs = runs or _erosion_runs(piston)
+    path = out / _name("figure14-erosion", piston)
+    labels, styles = _tags(_EROSION_LABELS, piston)
+    _overlay(runs, labels, styles, _EROSION_PANELS,
+             "Figure 14: erosion of the metering edges, global response"
+             + (": mean-value and piston fidelity" if piston else ""), path)
     return path
 
 
-def figure15(out: pathlib.Path, runs=None) -> pathlib.Path:
-    runs = runs or _erosion_runs()
-    path = out / "figure15-erosion-zoom.png"
-    _overlay(runs, ("new edges (2.5 µm)", "worn edges (50 µm)"), ("-", "--"), _EROSION_PANELS[1:],
-             "Figure 15: erosion of the metering edges, transient response", path, xlim=(4.4, 5.1))
+def figure15(out: pathlib.Path, runs=None, piston: bool = False) -> pathlib.Path:
+    runs = runs or _erosion_runs(piston)
+    path = out / _name("figure15-erosion-zoom", piston)
+    labels, styles = _tags(_EROSION_LABELS, piston)
+    _overlay(runs, labels, styles, _EROSION_PANELS[1:],
+             "Figure 15: erosion of the metering edges, transient response"
+             + (": mean-value and piston fidelity" if piston else ""), path, xlim=(4.4, 5.1))
     return path
 
 
-def all_figures(out) -> list[pathlib.Path]:
-    """Figures 13, 14 and 15 as PNG files in folder ``out`` (created if needed)."""
+def all_figures(out, piston: bool = False) -> list[pathlib.Path]:
+    """Figures 13, 14 and 15 as PNG files in folder ``out`` (created if needed); with
+    ``piston``, each with the piston-fidelity runs drawn over the mean-value ones
+    (``figure13-jamming-piston.png`` ...)."""
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    erosion = _erosion_runs()
-    return [figure13(out), figure14(out, erosion), figure15(out, erosion)]
+    erosion = _erosion_runs(piston)
+    return [figure13(out, piston), figure14(out, erosion, piston), figure15(out, erosion, piston)]

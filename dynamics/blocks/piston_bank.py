@@ -143,8 +143,13 @@ def resolved_block(count: int, name: str = "piston_bank") -> Block:
             Parameter("port.ramp", 0.35, "rad", 0.01, 1.0,
                       "angle over which a barrel port crosses a kidney edge, 20 deg (guess)"),
             Parameter("port.discharge_coefficient", 0.7, "1", 0.1, 1.0, "port orifice"),
-            Parameter("port.hydraulic_diameter", 2.0e-3, "m", 1e-5, 0.05,
-                      "sets the laminar branch of the port flow near zero drop (guess)"),
+            Parameter("port.hydraulic_diameter", 0.1e-3, "m", 1e-5, 0.05,
+                      "sets the laminar branch of the port flow near zero drop: about the depth "
+                      "of a relief groove (guess). Below about 1 bar the port law is then "
+                      "laminar; with the kidney's 2 mm the near-zero drops of the delivering "
+                      "chambers at dead head make the linearly implicit integrator chatter "
+                      "(measured: paper-jamming-healthy runs out of steps at 2 mm and 0.5 mm; "
+                      "the rated point moves by 0.1 bar between 2 and 0.1 mm)"),
             Parameter("precompression_angle", 0.05, "rad", 0.0, 0.5,
                       "sealed arc after BDC before the delivery groove, 3 deg (guess)"),
             Parameter("delivery_groove.length", 0.17, "rad", 1e-3, 0.6,

@@ -215,3 +215,25 @@ def test_cli_simulates_at_piston_fidelity(tmp_path, capsys):
     with np.load(out) as data:
         p = data["p_out"][data["t"] > 0.5]
     assert abs(p.mean() - 160e5) < 1.5e5 and np.ptp(p) > 0.1e5  # regulated, with its ripple
+
+
+def test_papers_erosion_story_holds_at_piston_fidelity(builtin_run):
+    """Figure 14/15 at piston fidelity: worn edges 2 +/- 0.5 bar lower in every 3 L/min bin
+    of delivered flow, as at mean-value fidelity, and the piston pump's outlet pressure
+    within 1.5 bar of the mean-value one in every bin (cycle averages over the bin)."""
+    from dynamics.simulator import simulate_batch
+    from pump_env.figures import at_piston_fidelity
+    from pump_env.scenarios import builtin
+
+    new, worn = simulate_batch([at_piston_fidelity(builtin(n)).case()
+                                for n in ("paper-erosion-new", "paper-erosion-worn")])
+    mean_new = builtin_run("paper-erosion-new")
+    assert new.ok and worn.ok
+    t = new.t
+    quiet = (np.mod(t - 0.5, 2.0) > 0.55) & (t > 1.0)  # no load pulse in the last 0.3 s
+    flow = mean_new["q_out"] * 6e4
+    for lo in range(3, 24, 3):
+        sel = quiet & (flow >= lo) & (flow < lo + 3)
+        assert sel.sum() > 50, lo
+        assert -2.5e5 < np.mean(worn["p_out"][sel] - new["p_out"][sel]) < -1.5e5, lo
+        assert abs(np.mean(new["p_out"][sel] - mean_new["p_out"][sel])) < 1.5e5, lo
