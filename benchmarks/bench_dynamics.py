@@ -6,7 +6,8 @@ Prints and writes JSON (default ``benchmarks/results/dynamics.json``):
   whole ``simulate`` call (t = 0 steady state included), for every built-in scenario and
   for 60 s flight episodes, healthy and with jams (median over seeds);
 * a batch of 64 jammed flights with 1 and 2 threads, aggregate real-time factor;
-* the speed ratio against the scipy Radau reference (rtol 1e-8) on ``paper-jamming``.
+* the speed ratio against the scipy Radau reference (rtol 1e-8) on ``paper-jamming``;
+* at piston fidelity (9 pistons), the rated point and healthy 60 s flights.
 
 Usage: ``python benchmarks/bench_dynamics.py [--repeats N] [--seeds N] [--json PATH]``
 """
@@ -25,6 +26,7 @@ import numba
 from dynamics.reference import solve_reference
 from dynamics.simulator import simulate, simulate_batch
 from pump_env import scenarios
+from pump_env.figures import at_piston_fidelity
 from pump_env.sampler import SamplerConfig
 
 FLIGHTS = {
@@ -79,6 +81,18 @@ def main(argv=None) -> dict:
         result["batch"].append({"size": 64, "threads": threads, "real_time_factor_aggregate": 64 * 60.0 / wall})
         print(f"batch of 64 jammed flights, {threads} thread(s): {64 * 60.0 / wall:8.0f} x real time (aggregate)")
     numba.set_num_threads(1)
+
+    # piston fidelity, 9 pistons: the rated point and healthy flights (run-in included)
+    simulate(at_piston_fidelity(scenarios.builtin("rated")).case())  # compile or load
+    rated = _factor(at_piston_fidelity(scenarios.builtin("rated")).case(), args.repeats)
+    rows = [_factor(at_piston_fidelity(FLIGHTS["flight-healthy"].sample(seed)).case(), 1)
+            for seed in range(max(1, args.seeds // 2))]
+    result["piston"] = {"pistons": 9, "rated": rated, "flight-healthy": {
+        "real_time_factor": statistics.median(r["real_time_factor"] for r in rows), "seeds": len(rows),
+        "steps_median": statistics.median(r["steps"] for r in rows)}}
+    print(f"piston fidelity, rated         {rated['real_time_factor']:8.1f} x real time  ({rated['steps']} steps, "
+          f"{rated['us_per_step']:.2f} us/step)")
+    print(f"piston fidelity, flight-healthy {result['piston']['flight-healthy']['real_time_factor']:7.1f} x real time")
 
     case = scenarios.builtin("paper-jamming").case()
     t0 = time.perf_counter()

@@ -41,6 +41,10 @@ def section(dynamics: dict, envs: dict) -> str:
     lines += [f"| 60 s flight episode, healthy (median of {sc['flight-healthy']['seeds']}) | {rtf['flight-healthy']} |",
               f"| 60 s flight episode with jams (median of {sc['flight-jammed']['seeds']}) | {rtf['flight-jammed']} |",
               f"| 64 jammed flights in one batch, 1 / 2 threads (aggregate) | {batch[1]} / {batch[2]} |",
+              f"| piston fidelity ({dynamics['piston']['pistons']} pistons), `rated` (run-in included) | "
+              f"{dynamics['piston']['rated']['real_time_factor']:.1f} |",
+              f"| piston fidelity, 60 s healthy flight (median of {dynamics['piston']['flight-healthy']['seeds']}) | "
+              f"{dynamics['piston']['flight-healthy']['real_time_factor']:.1f} |",
               "",
               f"The compiled integrator is {dynamics['reference']['speed_ratio_compiled_vs_reference']:.0f} times "
               "faster than scipy's Radau at rtol 1e-8 on `paper-jamming`.",

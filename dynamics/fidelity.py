@@ -2,7 +2,7 @@
 
 ``build_pump(pistons=N)`` (:mod:`dynamics.pump`) is the piston-resolved assembly: one
 chamber block per piston, the shaft angle a state, the valve plate's kidneys and relief
-grooves resolved (:mod:`dynamics.blocks.piston_bank`). :func:`piston_model` turns it into
+grooves resolved (:mod:`dynamics.blocks.piston_chamber`). :func:`piston_model` turns it into
 compiled kernels the way the mean-value model is made, in three written modules kept in
 the kernel cache (keyed, like the numba cache, by the hash of the :mod:`dynamics` sources):
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 from .blocks import (boundary, case_volume, compensator, leakage_gaps, load_circuit,
-                     outlet_volume, piston_bank, rate_piston, relief_valve, shaft,
+                     outlet_volume, piston_bank, piston_chamber, rate_piston, relief_valve, shaft,
                      stroking_piston, swashplate)
 from . import fluid
 from .bondgraph import Assembly, Bond, Domain, Junction
@@ -33,7 +33,7 @@ def build_pump(pistons: int | None = None) -> Assembly:
         raise ValueError(f"pistons = {pistons!r}: allowed {PISTON_COUNTS.start} .. {PISTON_COUNTS.stop - 1}")
     resolved = pistons is not None
     n = pistons or 0
-    bank = ([piston_bank.resolved_block(n)] + [piston_bank.chamber(k, n) for k in range(1, n + 1)]
+    bank = ([piston_chamber.resolved_block(n)] + [piston_chamber.chamber(k, n) for k in range(1, n + 1)]
             if resolved else [piston_bank.block()])
     blocks = [
         fluid.block(), shaft.block(angle=resolved), *bank, swashplate.block(),

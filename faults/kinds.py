@@ -71,7 +71,7 @@ PHYSICAL = {
     )
 }
 #: Wear kinds that may target one piston (at piston fidelity), and the chamber block's
-#: parameter each grows (:func:`dynamics.blocks.piston_bank.chamber`).
+#: parameter each grows (:func:`dynamics.blocks.piston_chamber.chamber`).
 PER_PISTON = {"slipper-wear": "slipper_wear", "piston-wear": "bore_wear"}
 #: Which edge an erosion fault may target.
 EROSION_EDGES = {"all": _EDGES, "supply": _EDGES[:1], "feed": _EDGES[1:2], "return": _EDGES[2:]}

@@ -35,12 +35,18 @@ def _without_docstrings(tree: ast.AST) -> ast.AST:
     return tree
 
 
+#: Left out: modules only the piston-fidelity model runs (:mod:`dynamics.fidelity`). The
+#: benchmark's results are mean-value results, which these cannot change; a piston-fidelity
+#: result would need a hash of its own.
+PISTON_ONLY = ("dynamics/fidelity.py", "dynamics/blocks/piston_chamber.py")
+
+
 def _files() -> list[pathlib.Path]:
     out = []
     for rel in SOURCES:
         path = _ROOT / rel
         out += sorted(path.rglob("*.py")) if path.is_dir() else [path]
-    return out
+    return [p for p in out if p.relative_to(_ROOT).as_posix() not in PISTON_ONLY]
 
 
 @functools.lru_cache(maxsize=1)

@@ -119,6 +119,8 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
         raise ValueError(f"num_envs = {num_envs!r}: give a whole number >= 1 of sub-envs")
     if backend not in ("local", "ray"):
         raise ValueError(f"backend {backend!r}: allowed local, ray")
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise ValueError(f"workers = {workers!r}: give a whole number >= 1 of Ray CPUs")
     n = max(1, min(num_envs, split.count))
     with tqdm(total=len(seeds), desc=f"{agent_name} on {suite_name}/{split_name}", unit="episode",
               disable=not progress) as bar:

@@ -42,13 +42,6 @@ class PumpBatch:
         self.sensors = sensors
         self.physical = physical
         self.pistons = pistons
-        if pistons is None:
-            self.model, self.layout, self.kernels = None, MEAN_VALUE, integrator
-        else:
-            from dynamics.fidelity import piston_model
-
-            self.model = piston_model(pistons)
-            self.layout, self.kernels = self.model.layout, self.model.integrator
         self.rtol, self.atol = tolerances(layout=self.layout)
         self.params = np.zeros((n, self.layout.n_parameters))
         self.y = np.zeros((n, self.layout.n_states))
@@ -73,6 +66,25 @@ class PumpBatch:
         self._out = np.zeros((0, 0, N_SIGNALS))
         #: Integrator step budget per member and decision step; exhausting it is a solver failure.
         self.max_steps = 200000
+
+    # the model's layout and kernels are looked up, not held, so the batch pickles
+    @property
+    def model(self):
+        """The piston-fidelity model (:class:`dynamics.fidelity.PistonModel`), or None."""
+        if self.pistons is None:
+            return None
+        from dynamics.fidelity import piston_model
+
+        return piston_model(self.pistons)
+
+    @property
+    def layout(self):
+        return MEAN_VALUE if self.pistons is None else self.model.layout
+
+    @property
+    def kernels(self):
+        """The module whose ``integrate`` and ``integrate_batch`` advance these pumps."""
+        return integrator if self.pistons is None else self.model.integrator
 
     def _fit_tables(self, k: int) -> None:
         if k > self.in_t.shape[2]:

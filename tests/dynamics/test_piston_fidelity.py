@@ -9,7 +9,7 @@ import pytest
 from scipy.integrate import trapezoid
 
 from dynamics import fluid
-from dynamics.blocks import piston_bank
+from dynamics.blocks import piston_chamber
 from dynamics.blocks.shaft import RATED_SPEED
 from dynamics.fidelity import piston_layout, piston_model, run_in
 from dynamics.pump import build_pump
@@ -42,7 +42,7 @@ def test_kinematic_flow_ripple_matches_the_closed_form_for_odd_and_even_counts(n
         phase = spec[f"piston_{k}.phase"].default
         for i, th in enumerate(theta):
             phi = (th + phase) % (2 * math.pi)
-            _, swept, _ = piston_bank.kinematics(phi, RATED_SPEED, 0.26, 0.0, area,
+            _, swept, _ = piston_chamber.kinematics(phi, RATED_SPEED, 0.26, 0.0, area,
                                                  spec["piston_bank.pitch_radius"].default,
                                                  spec["piston_bank.dead_volume"].default,
                                                  spec["swashplate.max_angle"].default)
@@ -94,17 +94,17 @@ def _chamber_flows(model, y, p, u, k):
              "x_rotation": y[S.shaft_angle], "f_swash": y[S.swashplate_rate],
              "x_swash": y[S.swashplate_angle], "rho": rho, "mu": mu}
     args = {}
-    for name in inspect.signature(piston_bank.chamber_laws.py_func).parameters:
+    for name in inspect.signature(piston_chamber.chamber_laws.py_func).parameters:
         if name in known:
             args[name] = known[name]
         elif "__" in name:
             args[name] = p[getattr(P, name.replace("__", "_"))]
         else:
             args[name] = p[getattr(P, f"piston_{k}_{name}")]
-    q_out, q_in, q_gap, *_ = piston_bank.chamber_laws(**args)
+    q_out, q_in, q_gap, *_ = piston_chamber.chamber_laws(**args)
     area = 0.25 * math.pi * args["piston_bank__piston_diameter"] ** 2
     phi = (args["x_rotation"] + args["phase"]) % (2 * math.pi)
-    volume, _, _ = piston_bank.kinematics(phi, args["f_rotation"], args["x_swash"], 0.0, area,
+    volume, _, _ = piston_chamber.kinematics(phi, args["f_rotation"], args["x_swash"], 0.0, area,
                                           args["piston_bank__pitch_radius"],
                                           args["piston_bank__dead_volume"], args["swashplate__max_angle"])
     k_oil = fluid.effective_bulk_modulus(args["pressure"], args["fluid__bulk_modulus"],

@@ -27,6 +27,7 @@ import pytest
 
 import pump_env  # noqa: F401  (registers the env ids)
 from pump_env import scenarios
+from pump_env.benchmark import runner
 from pump_env.scenarios import ScenarioError
 
 SE = ScenarioError
@@ -382,6 +383,8 @@ ROWS = [
                  id="cli-dataset-format-unknown"),
     pytest.param(cli("dataset", "nope", "--out", "{d}/x.h5"), SystemExit, "unknown suite 'nope'", id="cli-dataset-unknown-suite"),
     pytest.param(cli("evaluate", "nope", "--suite", "detect-v2"), SystemExit, "unknown agent 'nope'", id="cli-evaluate-unknown-agent"),
+    pytest.param(lambda d: runner.evaluate("never", "detect-v2", "quick", backend="ray", workers=0), ValueError,
+                 r"workers = 0: give a whole number >= 1", id="evaluate-workers-zero"),
     pytest.param(cli("evaluate", "{d}/stop.py:make", "--suite", "detect-v2", "--num-envs", "0"), SystemExit, "num.envs",
                  id="cli-evaluate-num-envs-zero"),
     pytest.param(cli("evaluate", "never", "--suite", "detect-v2", "--episodes", "{d}/corrupt.h5"), SystemExit, "corrupt.h5",
