@@ -143,13 +143,18 @@ def sensor_readings(scenario, traj) -> dict:
 
 
 def cmd_architecture(args) -> int:
-    from dynamics.layout import PUMP
+    from dynamics.pump import build_pump
 
-    print(PUMP.describe())
+    _out_file(args.plot, "--plot")
+    try:
+        pump = build_pump(args.pistons)
+    except ValueError as err:
+        raise SystemExit(f"pump-env: --pistons: {err}") from None
+    print(pump.describe())
     if args.plot:
         from .plotting import plot_architecture
 
-        plot_architecture(PUMP, args.plot)
+        plot_architecture(pump, args.plot)
         print(f"wrote {args.plot}")
     return 0
 
@@ -396,6 +401,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("architecture", help="list the model's blocks, ports and bonds")
     p.add_argument("--plot", metavar="FILE.png", help="draw the bond graph by domain")
+    p.add_argument("--pistons", type=int, default=None, metavar="N",
+                   help="the piston-fidelity pump of N pistons (5..13) instead of the mean-value one")
     p.set_defaults(func=cmd_architecture)
     for action in sub._choices_actions:  # each subcommand: its help as description, defaults shown
         sub.choices[action.dest].description = action.help

@@ -67,3 +67,12 @@ def test_the_examples_take_help_and_write_only_into_their_out_folder(tmp_path, m
     policy = load_script("examples/random_policy.py").main(["--out", "figs"], sampler={"duration": 2.0})
     assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == sorted(p.name for p in [jam] + policy)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["figs"]
+
+
+def test_architecture_lists_the_piston_fidelity_graph(capsys):
+    assert main(["architecture", "--pistons", "7"]) == 0
+    text = capsys.readouterr().out
+    assert "[piston_7] PistonChamber" in text and "[piston_8]" not in text
+    assert "piston_3.outlet" in text and "1-junction barrel" in text
+    with pytest.raises(SystemExit, match=r"--pistons: pistons = 4: allowed 5 \.\. 13"):
+        main(["architecture", "--pistons", "4"])
