@@ -53,3 +53,29 @@ def test_bad_fidelity_arguments_are_named():
         gym.make("PumpHealth/Detect-v2", fidelity="pistons")
     with pytest.raises(ValueError, match=r"pistons 4: allowed 5 \.\. 13"):
         gym.make("PumpHealth/Detect-v2", fidelity="piston", pistons=4)
+
+
+def _p_out_line(scenario_faults, seconds=1.0):
+    """Amplitude [Pa] at the shaft frequency of the outlet-pressure readings a Diagnose env
+    at piston fidelity gives over ``seconds``, read at 10 kHz with the transducer's noise."""
+    sampler = {"duration": 2.0, "output_rate": 10_000.0, "p_healthy": 1.0}
+    env = gym.make("PumpHealth/Diagnose-v2", fidelity="piston", sampler=sampler, obs_mode="physical")
+    scenario = {"duration": 2.0, "output_rate": 10_000.0, "fidelity": "piston", "faults": scenario_faults,
+                "parameters": {"piston_bank.count": 9.0}}
+    obs, _ = env.reset(options={"scenario": scenario})
+    rows = [obs] + [env.step(0)[0] for _ in range(int(seconds / 0.1) - 1)]
+    p = np.concatenate(rows)[:, 0].astype(np.float64)
+    assert p.size == int(seconds * 10_000)
+    spectrum = np.abs(np.fft.rfft(p - p.mean())) * 2 / p.size
+    freq = np.fft.rfftfreq(p.size, 1e-4)
+    return spectrum[np.argmin(np.abs(freq - 4600 / 60))]
+
+
+def test_a_10_khz_pressure_channel_tells_one_worn_slipper_from_uniform_wear():
+    """Piston-fidelity observations at 10 kHz (sampler output_rate 10 kHz): one worn slipper
+    puts a line at the shaft frequency in the outlet-pressure readings, well above the
+    transducer's noise; the same wear spread over the nine slippers does not."""
+    one = _p_out_line([{"kind": "slipper-wear", "piston": 1, "severity": 1.0}])
+    uniform = _p_out_line([{"kind": "slipper-wear", "severity": 1.0 / 9}])
+    assert one > 0.02e5  # Pa
+    assert one > 10 * uniform
