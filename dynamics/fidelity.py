@@ -23,20 +23,21 @@ from __future__ import annotations
 import functools
 import importlib.util
 import inspect
+import os
 import pathlib
 import sys
+import tempfile
 
 import numba
 import numpy as np
 
 from . import assemble, autodiff, integrator
-from .layout import MEAN_VALUE, N_SIGNALS, SIGNAL_NAMES, Layout
+from ._jit import _source_hash
+from .layout import MEAN_VALUE, N_SIGNALS, Layout
 from .pump import PISTON_COUNTS, build_pump
 
 #: Seconds each run is run in with its t = 0 inputs held (30 revolutions at rated speed).
 RUN_IN = 0.4
-#: Default relative tolerance at piston fidelity (the absolute one follows it).
-RTOL = 1e-4
 
 _INTEGRATOR_IMPORTS = ("from ._jit import jit, jit_parallel\n"
                        "from .layout import N_SIGNALS, N_STATES, P, S\n"
@@ -58,16 +59,27 @@ def piston_layout(pistons: int) -> Layout:
 
 
 def _folder() -> pathlib.Path:
-    folder = pathlib.Path(numba.config.CACHE_DIR) / "piston-models"
+    """The written modules' folder, named after the hash of the :mod:`dynamics` sources
+    (also where ``NUMBA_CACHE_DIR`` is set by hand), so an edited law never meets a stale
+    file or kernel."""
+    folder = pathlib.Path(numba.config.CACHE_DIR) / f"piston-models-{_source_hash()}"
     folder.mkdir(parents=True, exist_ok=True)
     return folder
 
 
 def _write(path: pathlib.Path, text: str) -> None:
-    if not path.exists() or path.read_text() != text:
-        tmp = path.with_suffix(f".{id(text)}.tmp")
-        tmp.write_text(text)
-        tmp.replace(path)
+    """Write ``text`` to ``path`` unless it holds it already, atomically: through a
+    temporary file unique to this process, so writers of the same file never mix."""
+    if path.exists() and path.read_text() == text:
+        return
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
 
 
 def _import(name: str, path: pathlib.Path):
@@ -98,7 +110,8 @@ class PistonModel:
         _write(folder / f"{stem}_model.py",
                assemble.model_source(self.layout.assembly, layout_code, header))
         model = _import(f"{stem}_model", folder / f"{stem}_model.py")
-        jac = autodiff.MODULE_HEADER.replace("from ._jit import jit", "from dynamics._jit import jit")
+        jac = (f'"""Written by dynamics.fidelity: the exact Jacobian of ``{stem}_model.evaluate`` '
+               f'(:mod:`dynamics.autodiff`)."""\n\nimport math\n\nfrom dynamics._jit import jit\n\n\n@jit\n')
         _write(folder / f"{stem}_jacobian.py",
                jac + autodiff.Generator(model.evaluate, self.layout.n_states).generate())
         jacobian = _import(f"{stem}_jacobian", folder / f"{stem}_jacobian.py")
@@ -122,11 +135,10 @@ def piston_model(pistons: int) -> PistonModel:
     return PistonModel(pistons)
 
 
-def initial_states(model: PistonModel, params: np.ndarray, u0: np.ndarray,
-                   mean_states: np.ndarray) -> np.ndarray:
+def initial_states(model: PistonModel, params: np.ndarray, mean_states: np.ndarray) -> np.ndarray:
     """Piston-fidelity states (N, S) from mean-value equilibria ``mean_states``: shared
     states copied by name, shaft angle 0, each chamber at the pressure of the kidney
-    it faces (the outlet's on the delivery half, the inlet's on the suction half)."""
+    it faces (the outlet's on the delivery half, the reservoir's, 0, on the suction half)."""
     lay = model.layout
     y = np.zeros((mean_states.shape[0], lay.n_states))
     for name in lay.state_names:
@@ -145,15 +157,16 @@ def run_in(model: PistonModel, cases, params: np.ndarray, u0: np.ndarray, rtol: 
     """The t = 0 states (N, S) of piston-fidelity ``cases``: their mean-value equilibria
     (:func:`dynamics.simulator.steady_states`; ``how`` receives how each was found),
     spread over the chambers (:func:`initial_states`), then run for :data:`RUN_IN`
-    seconds with the t = 0 inputs held."""
-    from .simulator import N_STATS, steady_states, tolerances
+    seconds with the t = 0 inputs held. A member whose run-in fails is marked
+    ``NOT_CONVERGED`` in ``how``, as one whose equilibrium was not found."""
+    from .simulator import N_STATS, NOT_CONVERGED, steady_states, tolerances
 
     lay = model.layout
     p_mean = np.stack([MEAN_VALUE.parameter_vector(
         {**{k: v for k, v in c.parameters.items() if k in MEAN_VALUE.parameter_specs},
          "piston_bank.count": float(model.pistons)}) for c in cases])
     u_mean = u0[:, [lay.input_names.index(name) for name in MEAN_VALUE.input_names]]
-    y = initial_states(model, params, u0, steady_states(p_mean, u_mean, rtol, tolerances(rtol)[1], how))
+    y = initial_states(model, params, steady_states(p_mean, u_mean, rtol, tolerances(rtol)[1], how))
     n, nc = u0.shape
     held_t = np.zeros((n, nc, 1))
     held_n = np.ones((n, nc), dtype=np.int64)
@@ -163,4 +176,5 @@ def run_in(model: PistonModel, cases, params: np.ndarray, u0: np.ndarray, rtol: 
     grid = np.repeat(np.array([[0.0, RUN_IN]]), n, axis=0)
     model.integrator.integrate_batch(y, params, held_t, u0[:, :, None].copy(), held_n, grid, rtol,
                                      atol, np.inf, 10**7, out, stats, y_run, np.ones(n, dtype=np.bool_))
+    how[stats[:, 0] != 0] = NOT_CONVERGED
     return y_run

@@ -39,7 +39,7 @@ def resolved_block(count: int, name: str = "piston_bank") -> Block:
     """The piston bank's shared geometry and valve plate at piston fidelity (``count``
     pistons): parameters only, read by every chamber."""
     mean = mean_value_block(name)
-    shared = [p for p in mean.parameters if p.name in ("piston_diameter", "pitch_radius", "dead_volume")]
+    shared = [p for p in mean.parameters if p.name in ("piston_diameter", "pitch_radius")]
     return Block(
         name=name,
         kind="PistonBank (piston-resolved)",
@@ -49,6 +49,11 @@ def resolved_block(count: int, name: str = "piston_bank") -> Block:
             Parameter("count", float(count), "1", float(count), float(count),
                       "number of pistons N: structural at piston fidelity (one chamber block each)"),
             *shared,
+            Parameter("dead_volume", next(p.default for p in mean.parameters if p.name == "dead_volume"),
+                      "m^3", 0.0, 2e-5,
+                      "chamber volume at top dead centre at full stroke (guess, the mean-value "
+                      "bank's value); the swashplate tilts about the shaft axis, so at smaller "
+                      "angles the TDC volume grows by A R (tan b_max - tan b)"),
             Parameter("port.area", 30.0e-6, "m^2", 1e-7, 1e-3,
                       "barrel-port (and full kidney) flow area, about half the piston area (guess)"),
             Parameter("port.ramp", 0.35, "rad", 0.01, 1.0,
@@ -195,9 +200,9 @@ def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_
         q_geo = -swept
         q_pre = q_geo - q_out - q_gap
         q_gap_suction = 0.0
-    else:
+    else:  # the delivery kidney is shut on this half (a_out = 0)
         q_geo = 0.0
-        q_pre = -q_out
+        q_pre = 0.0
         q_gap_suction = q_gap
     return (-q_out, -q_in, -q_gap, -force * radius * cos_phi / cos2,
             force * radius * math.tan(x_swash) * math.sin(phi), dp, q_geo, q_pre, q_gap, q_gap_suction)
