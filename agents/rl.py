@@ -45,14 +45,18 @@ def belief_observation(state, clf, mean, std, obs: np.ndarray, first: np.ndarray
     return np.concatenate(parts, axis=1).astype(np.float32)
 
 
-def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup: int = 256):
+def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup: int = 256,
+                false_alarm_cost: float = 0.0):
     """``venv`` (an SB3 VecEnv of Detect or Diagnose windows) seen through
     :func:`belief_observation`: the engineered features of
     :class:`agents.features.FeatureState` (``running`` extremes for Diagnose, leaky for
     Detect), standardised by their mean and standard deviation over a ``warmup``-step
     monitoring rollout (recorded in the wrapper as ``mean`` and ``std``, to be saved beside
     the model), the classifier ``clf``'s probabilities and, with ``alarm`` (Detect), the
-    alarm's state after the previous action.""" 
+    alarm's state after the previous action. ``false_alarm_cost`` (Detect, training only)
+    is taken from the reward of every alarm raised while no fault is present: Detect-v2
+    prices a false alarm like a miss, and on the jam-dense training episodes a raise pays
+    often enough that the policy learns to flicker; the benchmark's rules are untouched."""
     import gymnasium as gym
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
@@ -73,13 +77,17 @@ def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup:
             rows = np.concatenate(rows)
             self.mean, self.std = rows.mean(axis=0), np.maximum(rows.std(axis=0), 1e-6)
             self.alarm = np.zeros(venv.num_envs) if alarm else None
+            self.first = np.ones(venv.num_envs, dtype=bool)
+            self.raised = np.zeros(venv.num_envs, dtype=bool)
 
         def _observe(self, obs, first):
             return belief_observation(self.state, clf, self.mean, self.std, obs, first, self.alarm)
 
         def step_async(self, actions):
             if self.alarm is not None:
-                self.alarm = (np.asarray(actions) == 1).astype(np.float64)
+                up = np.asarray(actions) == 1
+                self.raised = up & ((self.alarm == 0) | self.first)
+                self.alarm = up.astype(np.float64)
             self.venv.step_async(actions)
 
         def reset(self):
@@ -87,6 +95,10 @@ def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup:
 
         def step_wait(self):
             obs, reward, done, infos = self.venv.step_wait()
+            if false_alarm_cost:
+                healthy = np.array([info["fault_class"] == 0 for info in infos])
+                reward = reward - false_alarm_cost * (self.raised & healthy)
+            self.first = done
             for i in np.flatnonzero(done):  # the last window of the ended episode, as features
                 saved = self.state.snapshot()
                 term = obs.copy()
@@ -99,12 +111,13 @@ def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup:
 
 
 def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, seed: int = 0,
-              out=None, progress: bool = True, features=None):
+              out=None, progress: bool = True, features=None, false_alarm_cost: float = 0.0):
     """Train PPO on ``env_id``; saves to ``out`` if given and returns the model. With
     ``features`` (a features model file, for its healthy map) the policy sees the
     standardised engineered features and that model's class probabilities instead of the
     raw window, and the healthy map, the standardisation and the features model's name and
-    digest are saved beside the model as ``OUT.features.npz``."""
+    digest are saved beside the model as ``OUT.features.npz``. ``false_alarm_cost`` (Detect
+    on features): see :func:`feature_env`."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm import tqdm
@@ -129,7 +142,10 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
         fmodel = load_model(features)
         coef = np.asarray(fmodel["coef"])
         task = task_of(env_id)
-        venv = feature_env(venv, coef, fmodel[task], running=task == "diagnose", alarm=task == "detect")
+        venv = feature_env(venv, coef, fmodel[task], running=task == "diagnose", alarm=task == "detect",
+                           false_alarm_cost=false_alarm_cost)
+    elif false_alarm_cost:
+        raise ValueError("false_alarm_cost shapes the reward of PPO on features for Detect: give features")
     model = PPO("MlpPolicy", venv, n_steps=max(16, 2048 // num_envs), batch_size=256, seed=seed,
                 device="cpu", verbose=0)
     model.learn(total_timesteps=timesteps, callback=_Bar())
@@ -231,8 +247,13 @@ def train_command(args) -> str:
 
     s = get_suite(args.suite)
     split = s.split(args.split)
+    cost = getattr(args, "false_alarm_cost", 0.0)
+    if cost and task_of(s.env_id) != "detect":
+        raise ValueError("--false-alarm-cost is for Detect suites")
+    if not (np.isfinite(cost) and 0.0 <= cost <= 100.0):
+        raise ValueError(f"--false-alarm-cost {cost!r}: allowed 0 .. 100 (reward units)")
     train_ppo(s.env_id, split.env_kwargs(), args.timesteps, seed=args.seed, out=args.out,
-              features=args.features)
+              features=args.features, false_alarm_cost=cost)
     return (f"wrote {args.out} (PPO on {args.suite} [{s.version_hash()}] {args.split}); score it "
             f"with: pump-env evaluate ppo={args.out} --suite {args.suite} --split test")
 

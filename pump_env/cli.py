@@ -352,6 +352,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="MODEL.pt", help="checkpoint to write")
     p.add_argument("--epochs", type=int, default=5, help="cnn: training epochs")
     p.add_argument("--stride", type=int, default=1, help="cnn: train on every N-th window of the split")
+    p.add_argument("--false-alarm-cost", type=float, default=0.0,
+                   help="ppo on features, Detect: reward taken from each alarm raised with no fault present, "
+                        "in training only (default 0: the env's reward)")
     p.add_argument("--timesteps", type=int, default=100_000, help="ppo: environment steps")
     p.add_argument("--features", metavar="MODEL.skops", default=None,
                    help="ppo: learn on the engineered features and the class probabilities of this "

@@ -134,6 +134,7 @@ def test_features_baseline_trains_scores_and_refuses_untrusted_files(tmp_path, c
 
     first = PpoAgent("PumpHealth/Detect-v2", str(ppo)).policy.mlp_extractor.policy_net[0]
     assert first.in_features == 35 + 2 + 1  # features, the detect classifier's two probabilities, the alarm
+    _false_alarm_cost_is_taken_from_raises_with_no_fault(model)
     model.write_bytes(model.read_bytes() + b"\0")  # another features model under the same name
     with pytest.raises(ValueError, match="trained with another 'f.skops'"):
         PpoAgent("PumpHealth/Detect-v2", str(ppo))
@@ -146,3 +147,33 @@ def _garbage(folder):
     path = folder / "garbage.skops"
     path.write_bytes(b"not a zip")
     return path
+
+
+def _false_alarm_cost_is_taken_from_raises_with_no_fault(features_model):
+    """Training-only shaping of PPO Detect on features: each raise (not a held alarm) while
+    no fault is present costs ``false_alarm_cost`` more than the env's own reward."""
+    import numpy as np
+
+    from agents.features import load_model
+    from agents.rl import feature_env
+    from pump_env.benchmark.suites import suite as get_suite
+    from pump_env.sb3 import PumpVecEnv
+
+    kwargs = get_suite("detect-v2").split("quick").env_kwargs()
+    fm = load_model(features_model)
+    actions = ([1, 1], [1, 0], [0, 1], [1, 1])  # raise, hold / lower, lower / raise, raise / hold
+    raised = ([True, True], [False, False], [False, True], [True, False])
+
+    def run(cost):
+        venv = feature_env(PumpVecEnv("PumpHealth/Detect-v2", num_envs=2, seed=3, **kwargs), np.asarray(fm["coef"]),
+                           fm["detect"], running=False, alarm=True, warmup=4, false_alarm_cost=cost)
+        venv.reset()
+        out = []
+        for a in actions:
+            venv.step_async(np.array(a))
+            _, reward, _, infos = venv.step_wait()
+            out.append((reward, np.array([info["fault_class"] for info in infos])))
+        return out
+
+    for (plain, classes), (shaped, _), up in zip(run(0.0), run(3.0), raised):
+        np.testing.assert_allclose(shaped, plain - 3.0 * (np.array(up) & (classes == 0)))
