@@ -26,7 +26,7 @@ import numba
 from dynamics.reference import solve_reference
 from dynamics.simulator import simulate, simulate_batch
 from pump_env import scenarios
-from pump_env.figures import at_piston_fidelity
+from pump_env.envs.monitor import at_piston_fidelity
 from pump_env.sampler import SamplerConfig
 
 FLIGHTS = {
@@ -83,9 +83,9 @@ def main(argv=None) -> dict:
     numba.set_num_threads(1)
 
     # piston fidelity, 9 pistons: the rated point and healthy flights (run-in included)
-    simulate(at_piston_fidelity(scenarios.builtin("rated")).case())  # compile or load
-    rated = _factor(at_piston_fidelity(scenarios.builtin("rated")).case(), args.repeats)
-    rows = [_factor(at_piston_fidelity(FLIGHTS["flight-healthy"].sample(seed)).case(), 1)
+    simulate(at_piston_fidelity(scenarios.builtin("rated"), 9).case())  # compile or load
+    rated = _factor(at_piston_fidelity(scenarios.builtin("rated"), 9).case(), args.repeats)
+    rows = [_factor(at_piston_fidelity(FLIGHTS["flight-healthy"].sample(seed), 9).case(), 1)
             for seed in range(max(1, args.seeds // 2))]
     result["piston"] = {"pistons": 9, "rated": rated, "flight-healthy": {
         "real_time_factor": statistics.median(r["real_time_factor"] for r in rows), "seeds": len(rows),

@@ -67,11 +67,14 @@ def _folder() -> pathlib.Path:
     return folder
 
 
-def _write(path: pathlib.Path, text: str) -> None:
-    """Write ``text`` to ``path`` unless it holds it already, atomically: through a
-    temporary file unique to this process, so writers of the same file never mix."""
-    if path.exists() and path.read_text() == text:
-        return
+def _written(path: pathlib.Path, make) -> pathlib.Path:
+    """``path``, written from ``make()`` unless it exists: its folder is named after the
+    sources' hash, so an existing file is today's (a process does not generate it again).
+    Written atomically, through a temporary file unique to this process, so writers of
+    the same file never mix."""
+    if path.exists():
+        return path
+    text = make()
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w") as f:
@@ -80,6 +83,7 @@ def _write(path: pathlib.Path, text: str) -> None:
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+    return path
 
 
 def _import(name: str, path: pathlib.Path):
@@ -95,9 +99,8 @@ class PistonModel:
     the integrator module (``integrator.integrate_batch`` ...)."""
 
     def __init__(self, pistons: int):
-        _check(pistons)
         self.pistons = pistons
-        self.layout = piston_layout(pistons)
+        self.layout = piston_layout(pistons)  # checks the count
         folder = _folder()
         stem = f"pump_env_piston_{pistons}"
         layout_code = (f"from dynamics.fidelity import piston_layout\n"
@@ -107,25 +110,29 @@ class PistonModel:
                        f"N_STATES = _LAYOUT.n_states")
         header = (f'"""Written by dynamics.fidelity from ``dynamics.pump.build_pump(pistons={pistons})``: '
                   f'the piston-fidelity right-hand side (see :mod:`dynamics.assemble`)."""')
-        _write(folder / f"{stem}_model.py",
-               assemble.model_source(self.layout.assembly, layout_code, header))
-        model = _import(f"{stem}_model", folder / f"{stem}_model.py")
+        model = _import(f"{stem}_model", _written(
+            folder / f"{stem}_model.py",
+            lambda: assemble.model_source(self.layout.assembly, layout_code, header)))
         jac = (f'"""Written by dynamics.fidelity: the exact Jacobian of ``{stem}_model.evaluate`` '
                f'(:mod:`dynamics.autodiff`)."""\n\nimport math\n\nfrom dynamics._jit import jit\n\n\n@jit\n')
-        _write(folder / f"{stem}_jacobian.py",
-               jac + autodiff.Generator(model.evaluate, self.layout.n_states).generate())
-        jacobian = _import(f"{stem}_jacobian", folder / f"{stem}_jacobian.py")
-        source = inspect.getsource(integrator)
-        if _INTEGRATOR_IMPORTS not in source:
-            raise RuntimeError("dynamics.integrator's imports changed: update dynamics.fidelity")
-        source = source.replace(_INTEGRATOR_IMPORTS, (
-            "from dynamics._jit import jit, jit_parallel\n"
-            f"from {stem}_model import N_SIGNALS, N_STATES, P, S, evaluate\n"
-            f"from {stem}_jacobian import jacobian\n"))
-        _write(folder / f"{stem}_integrator.py", source)
-        self.integrator = _import(f"{stem}_integrator", folder / f"{stem}_integrator.py")
+        jacobian = _import(f"{stem}_jacobian", _written(
+            folder / f"{stem}_jacobian.py",
+            lambda: jac + autodiff.Generator(model.evaluate, self.layout.n_states).generate()))
+        self.integrator = _import(f"{stem}_integrator", _written(
+            folder / f"{stem}_integrator.py", lambda: _integrator_source(stem)))
         self.evaluate = model.evaluate
         self.jacobian = jacobian.jacobian
+
+
+def _integrator_source(stem: str) -> str:
+    """:mod:`dynamics.integrator`'s source importing the model ``stem`` instead."""
+    source = inspect.getsource(integrator)
+    if _INTEGRATOR_IMPORTS not in source:
+        raise RuntimeError("dynamics.integrator's imports changed: update dynamics.fidelity")
+    return source.replace(_INTEGRATOR_IMPORTS, (
+        "from dynamics._jit import jit, jit_parallel\n"
+        f"from {stem}_model import N_SIGNALS, N_STATES, P, S, evaluate\n"
+        f"from {stem}_jacobian import jacobian\n"))
 
 
 @functools.lru_cache(maxsize=None)

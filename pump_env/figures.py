@@ -22,7 +22,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from dynamics.simulator import simulate_batch  # noqa: E402
 
-from .scenarios import builtin, from_dict  # noqa: E402
+from .envs.monitor import at_piston_fidelity  # noqa: E402
+from .scenarios import builtin  # noqa: E402
+
+#: Pistons of the piston-fidelity runs drawn over the mean-value ones.
+PISTONS = 9
 
 _JAM_PANELS = (("p_out", 1e-5, "discharge pressure [bar]"), ("p_control", 1e-5, "control pressure [bar]"),
                ("x_spool", 1e3, "spool position [mm]"), ("swash_angle", 180 / math.pi, "swash angle [deg]"))
@@ -49,17 +53,12 @@ def _overlay(runs, labels, styles, panels, title, path, windows=(), xlim=None):
     plt.close(fig)
 
 
-def at_piston_fidelity(scenario):
-    """``scenario`` with every piston resolved (9 pistons, :mod:`dynamics.fidelity`)."""
-    return from_dict({**scenario.model_dump(mode="json"), "fidelity": "piston"})
-
-
 def _runs(names, piston: bool):
     """Mean-value runs of the built-ins ``names``, then (``piston``) the same at piston fidelity."""
     scenarios = [builtin(n) for n in names]
     runs = simulate_batch([s.case() for s in scenarios])
     if piston:
-        runs += simulate_batch([at_piston_fidelity(s).case() for s in scenarios])
+        runs += simulate_batch([at_piston_fidelity(s, PISTONS).case() for s in scenarios])
     return runs
 
 

@@ -35,6 +35,18 @@ from .piston_bank import block as mean_value_block
 _TWO_PI = 2.0 * math.pi
 
 
+def _kidney(kidney: str, sealed: str, after: str, area_reason: str) -> tuple[Parameter, ...]:
+    """The timing parameters of one kidney: the sealed arc before it, its relief groove."""
+    return (
+        Parameter(sealed, 0.05, "rad", 0.0, 0.5,
+                  f"sealed arc after {after} before the {kidney} groove, 3 deg (guess)"),
+        Parameter(f"{kidney}_groove.length", 0.17, "rad", 1e-3, 0.6,
+                  f"relief groove ahead of the {kidney} kidney, 10 deg (guess)"),
+        Parameter(f"{kidney}_groove.area", 1.0e-6, "m^2", 1e-9, 1e-4,
+                  f"groove flow area where the {kidney} kidney begins, 1 mm^2 (guess){area_reason}"),
+    )
+
+
 def resolved_block(count: int, name: str = "piston_bank") -> Block:
     """The piston bank's shared geometry and valve plate at piston fidelity (``count``
     pistons): parameters only, read by every chamber."""
@@ -66,19 +78,9 @@ def resolved_block(count: int, name: str = "piston_bank") -> Block:
                       "chambers at dead head make the linearly implicit integrator chatter "
                       "(measured: paper-jamming-healthy runs out of steps at 2 mm and 0.5 mm; "
                       "the rated point moves by 0.1 bar between 2 and 0.1 mm)"),
-            Parameter("precompression_angle", 0.05, "rad", 0.0, 0.5,
-                      "sealed arc after BDC before the delivery groove, 3 deg (guess)"),
-            Parameter("delivery_groove.length", 0.17, "rad", 1e-3, 0.6,
-                      "relief groove ahead of the delivery kidney, 10 deg (guess)"),
-            Parameter("delivery_groove.area", 1.0e-6, "m^2", 1e-9, 1e-4,
-                      "groove flow area where the kidney proper begins, 1 mm^2 (guess): fills "
-                      "the chamber's pre-compression over the groove without a flow spike"),
-            Parameter("decompression_angle", 0.05, "rad", 0.0, 0.5,
-                      "sealed arc after TDC before the suction groove, 3 deg (guess)"),
-            Parameter("suction_groove.length", 0.17, "rad", 1e-3, 0.6,
-                      "relief groove ahead of the suction kidney, 10 deg (guess)"),
-            Parameter("suction_groove.area", 1.0e-6, "m^2", 1e-9, 1e-4,
-                      "groove flow area where the suction kidney begins, 1 mm^2 (guess)"),
+            *_kidney("delivery", "precompression_angle", "BDC", ": it fills the chamber's "
+                     "pre-compression over the groove without a flow spike"),
+            *_kidney("suction", "decompression_angle", "TDC", ""),
         ),
     )
 

@@ -222,10 +222,10 @@ def test_papers_erosion_story_holds_at_piston_fidelity(builtin_run):
     of delivered flow, as at mean-value fidelity, and the piston pump's outlet pressure
     within 1.5 bar of the mean-value one in every bin (cycle averages over the bin)."""
     from dynamics.simulator import simulate_batch
-    from pump_env.figures import at_piston_fidelity
+    from pump_env.envs.monitor import at_piston_fidelity
     from pump_env.scenarios import builtin
 
-    new, worn = simulate_batch([at_piston_fidelity(builtin(n)).case()
+    new, worn = simulate_batch([at_piston_fidelity(builtin(n), 9).case()
                                 for n in ("paper-erosion-new", "paper-erosion-worn")])
     mean_new = builtin_run("paper-erosion-new")
     assert new.ok and worn.ok
