@@ -122,6 +122,47 @@ class _Writer:
         self.medium = asm.block(asm.medium)
 
     # -- structure ---------------------------------------------------------------------
+    def _check_outputs(self, block: Block) -> None:
+        """Refuse an output name outside the contract of the module docstring, or one
+        that two laws of ``block`` give."""
+        ports = {p.name: p for p in block.ports}
+        states = {s.name for s in block.states}
+        seen: set[str] = set()
+        for law in block.laws:
+            if law.junction:
+                continue
+            who = f"{block.name}.{law.kernel.__name__}"
+            for out in law.outputs:
+                if out in seen:
+                    raise AssemblyError(f"{who}: output {out!r} is given by two laws of {block.name}")
+                seen.add(out)
+                head, _, rest = out.partition("_")
+                if head in ("q", "c", "e", "i", "f"):
+                    port = ports.get(rest)
+                    if port is None:
+                        raise AssemblyError(f"{who}: output {out!r} names no port of {block.name} "
+                                            f"(ports: {', '.join(ports)})")
+                    hydraulic = port.domain is Domain.HYDRAULIC
+                    if (head in ("q", "c") and not hydraulic) or (head in ("i", "f") and hydraulic):
+                        raise AssemblyError(f"{who}: output {out!r} does not apply to a {port.domain.name.lower()} "
+                                            "port (q_, c_ on hydraulic ports; e_, i_, f_ on mechanical ones)")
+                elif head == "d":
+                    if rest not in states:
+                        raise AssemblyError(f"{who}: output {out!r} is the derivative of no state of "
+                                            f"{block.name} (states: {', '.join(sorted(states)) or 'none'})")
+                elif head == "g":
+                    if rest not in self.signals:
+                        raise AssemblyError(f"{who}: output {out!r}: no signal {rest!r} in the layout")
+                elif block is not self.medium:
+                    raise AssemblyError(f"{who}: output {out!r} is not a q_, c_, e_, i_, f_, d_ or g_ "
+                                        "name (other names are the medium's)")
+
+    def _given(self, j: _Junction, prefix: str, but: tuple[Block, str] | None = None) -> list[str]:
+        """The variables ``<prefix>_<port>`` that the ports on junction ``j`` give (all but
+        ``but``): the terms of its balance."""
+        return [self._var(b, f"{prefix}_{p}") for b, p in j.ports
+                if (b, p) != but and f"{prefix}_{p}" in self._outputs(b)]
+
     def _junctions(self) -> dict[tuple[str, str], _Junction]:
         """Port (block, port) -> the junction it is on; signal bonds are kept apart."""
         at: dict[tuple[str, str], _Junction] = {}
@@ -214,11 +255,12 @@ class _Writer:
             if head == "f":
                 return f"f_{j.name}"
             if head == "x":
+                if not any(b.port(p).displacement for b, p in j.ports):
+                    raise AssemblyError(f"{who}: {arg!r}: no port on junction {j.name} declares a "
+                                        "displacement")
                 return f"x_{j.name}"
             if head == "e" and f"f_{rest}" in self._outputs(block):
-                terms = [self._var(b, f"e_{p}") for b, p in j.ports
-                         if (b, p) != (block, rest) and f"e_{p}" in self._outputs(b)]
-                return " + ".join(terms) or "0.0"
+                return " + ".join(self._given(j, "e", but=(block, rest))) or "0.0"
             raise AssemblyError(f"{who}: {arg!r}: only a flow source reads the effort of a "
                                 "mechanical junction")
         if _ident(arg) in {_ident(s.name) for s in block.states}:
@@ -236,6 +278,8 @@ class _Writer:
         self.lines.append("    " + line if line else "")
 
     def write(self) -> tuple[str, set[str]]:
+        for block in self.asm.blocks:
+            self._check_outputs(block)
         modules: set[str] = set()
         effort_of: dict[str, tuple[str, str | None]] = {}
         flow_of: dict[str, tuple[str, str | None]] = {}
@@ -349,8 +393,7 @@ class _Writer:
                 code, state = effort_of[j.name]
                 if state is None:
                     continue
-                flows = [self._var(b, f"q_{p}") for b, p in j.ports if f"q_{p}" in self._outputs(b)]
-                caps = [self._var(b, f"c_{p}") for b, p in j.ports if f"c_{p}" in self._outputs(b)]
+                flows, caps = self._given(j, "q"), self._given(j, "c")
                 if not caps:
                     raise AssemblyError(f"junction {j.name}: no capacitance for its pressure state")
                 rates[j.name] = f"de_{j.name}"
@@ -364,8 +407,7 @@ class _Writer:
                         derivatives[f"{block.name}.{disp}"] = f"f_{j.name}"
                 if state is None:
                     continue
-                efforts = [self._var(b, f"e_{p}") for b, p in j.ports if f"e_{p}" in self._outputs(b)]
-                inertias = [self._var(b, f"i_{p}") for b, p in j.ports if f"i_{p}" in self._outputs(b)]
+                efforts, inertias = self._given(j, "e"), self._given(j, "i")
                 if not inertias:
                     raise AssemblyError(f"junction {j.name}: no inertia for its flow state")
                 derivatives[state] = f"({' + '.join(efforts) or '0.0'}) / ({' + '.join(inertias)})"
@@ -392,14 +434,25 @@ class _Writer:
                         written.setdefault(o[2:], []).append(self._var(block, o))
         for name, ports in self.asm.flow_sensors.items():
             terms = []
+            if len(set(ports)) != len(ports):
+                raise AssemblyError(f"flow sensor {name!r}: a port is listed twice ({', '.join(ports)})")
             for end in ports:
                 bname, port = Bond.split(end)
                 block = self.asm.block(bname)
+                if port not in {p.name for p in block.ports} or block.port(port).domain is not Domain.HYDRAULIC:
+                    raise AssemblyError(f"flow sensor {name!r}: {end} is not a hydraulic port")
                 j = self._junction_of(block, port, name)
-                term = self._var(block, f"q_{port}")
-                if f"c_{port}" in self._outputs(block):
-                    term += f" + {self._var(block, f'c_{port}')} * {rates[j.name]}"
-                terms.append(term)
+                given = self._outputs(block)
+                parts = [self._var(block, f"q_{port}")] if f"q_{port}" in given else []
+                if f"c_{port}" in given:
+                    if j.name not in rates:
+                        raise AssemblyError(f"flow sensor {name!r}: {end} stores oil on junction {j.name}, "
+                                            "whose pressure a source holds")
+                    parts.append(f"{self._var(block, f'c_{port}')} * {rates[j.name]}")
+                if not parts:
+                    raise AssemblyError(f"flow sensor {name!r}: {end} neither passes nor stores oil "
+                                        f"(no q_{port} or c_{port} output)")
+                terms.append(" + ".join(parts))
             written.setdefault(name, []).append(" + ".join(terms))
         for name in self.signals:
             codes = written.pop(name, [])
@@ -450,23 +503,26 @@ def model_source(asm: Assembly | None = None, layout_import: str = MEAN_VALUE_LA
 
 def load_model(asm: Assembly, folder: pathlib.Path):
     """Write the equations of ``asm`` to ``folder/<name>_model.py`` and import it: the
-    module's ``evaluate`` is that assembly's compiled right-hand side."""
+    module's ``evaluate`` is that assembly's compiled right-hand side, on the index tables
+    ``P, S, U`` of its own :class:`dynamics.layout.Layout` (bound before the module runs)."""
+    from .layout import Layout
+
+    layout = Layout(asm)
     name = f"{_ident(asm.name).replace('-', '_')}_model"
     path = pathlib.Path(folder) / f"{name}.py"
-    path.write_text(model_source(asm))
+    path.write_text(model_source(asm, "from dynamics.layout import G"))
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
+    module.P, module.S, module.U = layout.P, layout.S, layout.U
     spec.loader.exec_module(module)
     return module
 
 
 def main() -> None:
-    source = model_source()
-    tmp = TARGET.with_suffix(".py.tmp")
-    tmp.write_text(source)
-    tmp.replace(TARGET)
-    print(f"wrote {TARGET} ({source.count(chr(10))} lines)")
-    from . import autodiff, model
+    from . import autodiff
+
+    autodiff.write_source(TARGET, model_source())
+    from . import model
     importlib.reload(model)
     autodiff.main()
 

@@ -529,12 +529,16 @@ def model_jacobian_source() -> str:
     return MODULE_HEADER + Generator(evaluate, N_STATES).generate()
 
 
-def main() -> None:
-    source = model_jacobian_source()
-    tmp = TARGET.with_suffix(".py.tmp")
+def write_source(path: pathlib.Path, source: str) -> None:
+    """Write a generated module atomically (a temporary file, then a rename) and say so."""
+    tmp = path.with_suffix(".py.tmp")
     tmp.write_text(source)
-    tmp.replace(TARGET)
-    print(f"wrote {TARGET} ({source.count(chr(10))} lines)")
+    tmp.replace(path)
+    print(f"wrote {path} ({source.count(chr(10))} lines)")
+
+
+def main() -> None:
+    write_source(TARGET, model_jacobian_source())
 
 
 if __name__ == "__main__":

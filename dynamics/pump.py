@@ -89,8 +89,8 @@ def build_pump(pistons: int | None = None) -> Assembly:
         "fluid": (8.8, 6.6),
     }
     if resolved:
-        positions["barrel"] = (1.1, 3.0)
-        positions.update({f"piston_{k}": (2.2 + 0.9 * math.cos(2 * math.pi * k / n), 3.0 + 0.9 * math.sin(2 * math.pi * k / n))
+        positions["barrel"] = (0.8, 1.7)  # off the ring of chambers around the bank
+        positions.update({f"piston_{k}": (2.2 + 1.2 * math.cos(2 * math.pi * k / n), 3.1 + 1.0 * math.sin(2 * math.pi * k / n))
                           for k in range(1, n + 1)})
     # the delivered flow is measured where the circuit leaves the outlet gallery
     sensors = {"q_out": ("load_circuit.inlet", "relief.inlet")}

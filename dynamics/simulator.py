@@ -82,6 +82,11 @@ class Case:
                              "signals); lower output_rate or split the run")
         for name, sig in self.inputs.items():
             check_input(name, sig)
+        count = self.parameters.get("piston_bank.count")
+        if self.pistons is not None and count is not None and count != self.pistons:
+            raise ValueError(f"parameter 'piston_bank.count' = {count!r}: this case resolves {self.pistons} "
+                             "pistons (Case.pistons); a scenario's count is set with fidelity: piston "
+                             "and piston_bank.count together")
         layout.parameter_vector(self.parameters)
         for name, sig in self.modulations.items():
             if name not in layout.modulated:

@@ -8,12 +8,13 @@ physical element it degrades (the seed paper's method).
 * :mod:`faults.sensor` — sensor faults applied to a reading.
 """
 
-from .kinds import CLASS_NAMES, CLASS_OF, KIND_NAMES, PHYSICAL, SENSOR
-from .labels import GROUP_CLASS, GROUPS, class_up_to, episode_class, first_onsets, labels
+from .kinds import CLASS_NAMES, CLASS_OF, KIND_NAMES, ONE_PISTON_LABEL, PHYSICAL, PISTON_CLASS_NAMES, SENSOR
+from .labels import GROUP_CLASS, GROUPS, class_up_to, episode_class, first_onsets, labels, one_piston
 from .onset import GammaDegradation, PoissonEpisodes
 from .schedules import Episode, FaultEvent, FaultSet
 from .sensor import apply_sensor_fault
 
-__all__ = ["CLASS_NAMES", "CLASS_OF", "KIND_NAMES", "PHYSICAL", "SENSOR", "GROUPS", "GROUP_CLASS", "labels", "first_onsets", "class_up_to", "episode_class",
+__all__ = ["CLASS_NAMES", "CLASS_OF", "KIND_NAMES", "ONE_PISTON_LABEL", "PHYSICAL", "PISTON_CLASS_NAMES", "SENSOR",
+           "GROUPS", "GROUP_CLASS", "labels", "first_onsets", "class_up_to", "episode_class", "one_piston",
            "GammaDegradation", "PoissonEpisodes", "Episode", "FaultEvent", "FaultSet",
            "apply_sensor_fault"]

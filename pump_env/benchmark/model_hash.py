@@ -39,6 +39,10 @@ def _without_docstrings(tree: ast.AST) -> ast.AST:
 #: benchmark's results are mean-value results, which these cannot change; a piston-fidelity
 #: result would need a hash of its own.
 PISTON_ONLY = ("dynamics/fidelity.py", "dynamics/blocks/piston_chamber.py")
+#: Left out: the generators of :mod:`dynamics.model` and :mod:`dynamics.model_jacobian`.
+#: What they write is hashed, and tests hold both written files to them, so a change to a
+#: generator that changes the equations changes the hash through its output.
+GENERATORS = ("dynamics/assemble.py", "dynamics/autodiff.py")
 
 
 def _files() -> list[pathlib.Path]:
@@ -46,7 +50,7 @@ def _files() -> list[pathlib.Path]:
     for rel in SOURCES:
         path = _ROOT / rel
         out += sorted(path.rglob("*.py")) if path.is_dir() else [path]
-    return [p for p in out if p.relative_to(_ROOT).as_posix() not in PISTON_ONLY]
+    return [p for p in out if p.relative_to(_ROOT).as_posix() not in PISTON_ONLY + GENERATORS]
 
 
 @functools.lru_cache(maxsize=1)

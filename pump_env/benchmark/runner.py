@@ -17,7 +17,7 @@ import math
 import numpy as np
 from tqdm import tqdm
 
-from faults import CLASS_NAMES, PHYSICAL, GammaDegradation, class_up_to, episode_class, first_onsets
+from faults import CLASS_NAMES, PHYSICAL, GammaDegradation, class_up_to, episode_class, first_onsets, one_piston
 
 from ..envs import task_of
 from ..envs.maintain import FLIGHT_HOURS, MaintainConfig, pump_seed
@@ -46,8 +46,8 @@ def diagnosis_truth(record: dict, t_decision: float) -> tuple[int, int, float]:
     events = scenario.fault_events()
     onsets = first_onsets(events)
     first = float(onsets.min()) if np.isfinite(onsets).any() else math.nan
-    return (episode_class(events, scenario.duration), int(class_up_to(onsets[None, :], [t_decision])[0]),
-            first)
+    return (episode_class(events, scenario.duration),
+            int(class_up_to(onsets[None, :], [t_decision], one_piston(events))[0]), first)
 
 
 def useful_life_left(config: MaintainConfig, seed: int, age_h: float) -> float:

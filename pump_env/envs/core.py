@@ -12,6 +12,7 @@ import numpy as np
 from dynamics import integrator
 from dynamics.integrator import N_STATS
 from dynamics.layout import MEAN_VALUE, N_SIGNALS
+from dynamics.pump import PISTON_COUNTS
 from dynamics.simulator import NOT_CONVERGED, input_tables, steady_states, tolerances
 from faults import GROUPS, first_onsets
 from faults import labels as fault_labels
@@ -27,6 +28,18 @@ def row_info(arrays: dict[str, np.ndarray], i: int) -> dict:
             "severity": arrays["severity"][i].copy(), "onset_time": arrays["onset_time"][i].copy(),
             "t": float(arrays["t"][i]), "cost": float(arrays["cost"][i]),
             "solver_ok": bool(arrays["solver_ok"][i]), "clipped": int(arrays["clipped"][i])}
+
+
+def fidelity_pistons(fidelity: str, pistons) -> int | None:
+    """The envs' ``fidelity`` and ``pistons`` arguments checked: the piston count at
+    piston fidelity, None at mean-value fidelity."""
+    if fidelity not in ("mean", "piston"):
+        raise ValueError(f"fidelity {fidelity!r}: allowed 'mean' (cycle-averaged pistons) or 'piston'")
+    if fidelity == "mean":
+        return None
+    if isinstance(pistons, bool) or pistons not in PISTON_COUNTS:
+        raise ValueError(f"pistons {pistons!r}: allowed {PISTON_COUNTS.start} .. {PISTON_COUNTS.stop - 1}")
+    return int(pistons)
 
 
 class PumpBatch:

@@ -23,8 +23,8 @@ from faults import GROUPS, PHYSICAL, GammaDegradation
 
 from ..scenarios import from_dict
 from ..sensors import DEFAULT_CHANNELS, SensorSuite, decimate
-from .core import PumpBatch, row_info
-from .monitor import PumpHealthEnv
+from .core import PumpBatch, fidelity_pistons, row_info
+from .monitor import PumpHealthEnv, at_piston_fidelity
 
 FLIGHT_HOURS = 2.0
 BIT_DURATION = 1.0  # s
@@ -72,7 +72,7 @@ class MaintainEpisodes:
     """N pumps' service lives stepped flight by flight (the scalar env is N = 1)."""
 
     def __init__(self, n: int, config: MaintainConfig | dict | None = None, channels=DEFAULT_CHANNELS,
-                 obs_mode: str = "scaled"):
+                 obs_mode: str = "scaled", fidelity: str = "mean", pistons: int = 9):
         if isinstance(config, dict):
             config = MaintainConfig(**config)
         if obs_mode not in ("scaled", "physical"):
@@ -83,7 +83,9 @@ class MaintainEpisodes:
                              f"since its last observation row carries the {len(WEAR_KINDS)} wear "
                              "severities an inspection reveals and a flag")
         self.sensors = SensorSuite(tuple(channels))
-        self.batch = PumpBatch(n, BIT_DURATION, self.sensors, physical=obs_mode == "physical")
+        self.pistons = fidelity_pistons(fidelity, pistons)
+        self.batch = PumpBatch(n, BIT_DURATION, self.sensors, physical=obs_mode == "physical",
+                               pistons=self.pistons)
         self.processes = {k: GammaDegradation(k, r, self.config.rate_cv, self.config.shape_per_hour)
                           for k, r in self.config.wear_rates.items()}
         self.n = n
@@ -142,10 +144,11 @@ class MaintainEpisodes:
                 self.severity[i, GROUPS.index(k)] = level
                 if level > 0:
                     faults.append({"kind": k, "onset": 0.0, "severity": level})
-            self.batch.load(i, from_dict({
+            bit = from_dict({
                 "name": f"bit-{self.pump_seed[i]}-{self.flights[i]}", "duration": BIT_DURATION,
                 "output_rate": BIT_RATE, "load_opening": BIT_LOAD, "faults": faults,
-                "noise_seed": (int(self.pump_seed[i]) * 1_000_003 + int(self.flights[i])) % 2**62}))
+                "noise_seed": (int(self.pump_seed[i]) * 1_000_003 + int(self.flights[i])) % 2**62})
+            self.batch.load(i, bit if self.pistons is None else at_piston_fidelity(bit, self.pistons))
         window = decimate(self.batch.advance(members), DECIMATION)
         n, m, c = window.shape
         obs = np.zeros((n, m + 1, c), dtype=np.float32)
@@ -233,7 +236,10 @@ class MaintainEnv(PumpHealthEnv):
     Terminated by a failure (or a solver failure); truncated after ``max_flights``.
 
     ## Arguments
-    ``config`` (MaintainConfig or dict), ``channels``, ``obs_mode``, ``render_mode``.
+    ``config`` (MaintainConfig or dict), ``channels``, ``obs_mode``, ``render_mode``,
+    ``fidelity`` and ``pistons`` (as :class:`pump_env.envs.monitor.DetectEnv`: at
+    ``"piston"`` every BIT runs with its pistons resolved, after a 0.4 s run-in; the wear
+    stays uniform over the pistons).
     ``reset(options={"scenario": info["scenario"]})`` replays a recorded service life
     (``{"life_seed": ...}``), its replacement pumps included.
 

@@ -10,17 +10,20 @@ import gymnasium as gym
 import numpy as np
 
 from dynamics.layout import G
-from dynamics.pump import PISTON_COUNTS
-from faults import GROUPS
+from faults import GROUPS, PISTON_CLASS_NAMES
+from faults.kinds import PER_PISTON
 
 from ..sampler import SamplerConfig
 from ..scenarios import Scenario, from_dict, load
 from ..scenarios.schema import SensorSpec
 from ..sensors import CHANNELS, DEFAULT_CHANNELS, SensorSuite, decimate
 from . import tasks
-from .core import PumpBatch, row_info
+from .core import PumpBatch, fidelity_pistons, row_info
 
 DECISION_DT = 0.1  # s
+#: At piston fidelity, the share of drawn episodes with slipper or piston wear whose wear
+#: is one piston's (:func:`one_piston_wear`).
+ONE_PISTON_SHARE = 0.5
 #: Flight-control supply minimum [Pa]: a window whose outlet pressure dips below it costs 1.
 P_MIN = 140e5
 
@@ -67,7 +70,8 @@ class Episodes:
         if obs_mode not in ("scaled", "physical"):
             raise ValueError(f"obs_mode {obs_mode!r}: allowed 'scaled' or 'physical'")
         self.task = task
-        self.rules = tasks.TASKS[task](n)
+        pistons = fidelity_pistons(fidelity, pistons)
+        self.rules = tasks.TASKS[task](n, piston_fidelity=pistons is not None)
         self.n_actions = self.rules.n_actions
         if not len(channels):
             raise ValueError(f"channels []: give one or more of {', '.join(CHANNELS)}")
@@ -77,13 +81,8 @@ class Episodes:
         if read != tuple(sampler.sensor_channels):  # sensor faults only on what this env reads
             sampler = dataclasses.replace(sampler, sensor_channels=read or self.sensors.names)
         self.sampler = sampler
-        if fidelity not in ("mean", "piston"):
-            raise ValueError(f"fidelity {fidelity!r}: allowed 'mean' (cycle-averaged pistons) or 'piston'")
-        if fidelity == "piston" and (isinstance(pistons, bool) or pistons not in PISTON_COUNTS):
-            raise ValueError(f"pistons {pistons!r}: allowed {PISTON_COUNTS.start} .. {PISTON_COUNTS.stop - 1}")
         self.fidelity = fidelity
-        self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical",
-                               pistons=pistons if fidelity == "piston" else None)
+        self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical", pistons=pistons)
         if sample_rate is not None and (isinstance(sample_rate, bool)
                                         or not isinstance(sample_rate, (int, float, np.integer, np.floating))):
             raise ValueError(f"sample_rate {sample_rate!r}: must be a number of Hz (or None: the output rate)")
@@ -131,10 +130,11 @@ class Episodes:
 
     def draw(self, key: int) -> Scenario:
         """The sampler's scenario for ``key`` (the next draw of a member's random stream),
-        read by this env's sensors, at this env's fidelity."""
+        read by this env's sensors, at this env's fidelity (where the wear of
+        :data:`ONE_PISTON_SHARE` of the worn pumps is one piston's)."""
         scenario = self.sampler.sample(key)
         if self.batch.pistons is not None:
-            scenario = at_piston_fidelity(scenario, self.batch.pistons)
+            scenario = one_piston_wear(at_piston_fidelity(scenario, self.batch.pistons), key)
         return self.with_sensors(scenario)
 
     def with_sensors(self, scenario: Scenario) -> Scenario:
@@ -286,6 +286,21 @@ def at_piston_fidelity(scenario: Scenario, pistons: int) -> Scenario:
     return from_dict(data)
 
 
+def one_piston_wear(scenario: Scenario, key: int) -> Scenario:
+    """A piston-fidelity ``scenario`` whose slipper- and piston-wear entries, with
+    probability :data:`ONE_PISTON_SHARE` (drawn from ``key``), all wear one piston (the
+    same gap growth on that piston alone), drawn uniformly from the pump's."""
+    wear = [k for k, f in enumerate(scenario.faults) if f.kind in PER_PISTON]
+    rng = np.random.default_rng([int(key), 0x1B5])
+    if not wear or rng.random() >= ONE_PISTON_SHARE:
+        return scenario
+    data = scenario.model_dump(mode="json")
+    piston = int(rng.integers(1, scenario.pistons + 1))
+    for k in wear:
+        data["faults"][k]["piston"] = piston
+    return from_dict(data)
+
+
 def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = None,
                      channels=DEFAULT_CHANNELS, obs_mode: str = "scaled",
                      sample_rate: float | None = None, episodes=None, obs_shape: str = "window",
@@ -367,10 +382,8 @@ class PumpHealthEnv(gym.Env):
             return None
         from ..plotting import render_window
 
-        from faults import CLASS_NAMES
-
         t_end, rate, windows = self._episodes.render_data(0)
-        title = f"t = {t_end:.1f} s, fault now: {CLASS_NAMES[self._fault_class]} (fault windows shaded)"
+        title = f"t = {t_end:.1f} s, fault now: {PISTON_CLASS_NAMES[self._fault_class]} (fault windows shaded)"
         return render_window(np.concatenate(self._history), t_end, rate,
                              self._episodes.sensors.labels(self._episodes.batch.physical), windows, title)
 
@@ -456,6 +469,14 @@ class DiagnoseEnv(PumpHealthEnv):
     ``Discrete(6)``: 0 keep monitoring; k = 1..5 declare class k of
     :data:`faults.CLASS_NAMES` (jamming, erosion, internal-leakage, cradle-friction,
     sensor). There is no "healthy" declaration: monitoring to the end is the healthy call.
+    At piston fidelity ``Discrete(7)``: k = 6 declares one-piston leakage
+    (:data:`faults.PISTON_CLASS_NAMES`), the class of an episode whose slipper and piston
+    wear is all on one piston; half the drawn worn pumps have it
+    (:data:`ONE_PISTON_SHARE`), the others the uniform wear of internal leakage. Its
+    signature is a line at the shaft frequency in the outlet pressure and case drain
+    (76.7 Hz at 4600 rpm, under the 500 Hz Nyquist frequency of the 1 kHz windows); for the
+    piston ripple itself (N·f, 690 Hz at 9 pistons) pass ``sampler={"output_rate":
+    10000.0}`` and ``sample_rate=10000.0``: windows of 1000 samples.
 
     ## Observation Space
     As :class:`DetectEnv`.

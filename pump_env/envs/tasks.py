@@ -19,14 +19,17 @@ t (:func:`class_up_to`: the lowest class among the fault groups whose first onse
 before t): +1 if it names that class, −1 if not (naming a fault before any has begun is
 wrong). While a fault is present and undeclared each step costs :data:`DELAY_COST`, so
 waiting is not free. Monitoring to the end is the healthy call: +1 if the episode had no
-fault, −1 if it had one.
+fault, −1 if it had one. At piston fidelity there is a sixth fault class,
+one-piston leakage (:data:`faults.PISTON_CLASS_NAMES`): leakage whose every wear entry
+names one piston (:func:`faults.one_piston`) must be declared as that, not as
+internal leakage.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from faults import CLASS_NAMES, GROUP_CLASS, class_up_to, episode_class
+from faults import CLASS_NAMES, GROUP_CLASS, PISTON_CLASS_NAMES, class_up_to, episode_class, one_piston
 
 MAX_DELAY = 5.0  # s: latest detection that counts, after a fault event's start
 GRACE = 1.0  # s: after an event ends, a raise still belongs to it (not a false alarm)
@@ -58,7 +61,8 @@ class DetectTask:
 
     n_actions = 2
 
-    def __init__(self, n: int):
+    def __init__(self, n: int, piston_fidelity: bool = False):
+        # an event is scored alike at either fidelity: ``piston_fidelity`` changes nothing
         self.events = np.zeros((n, 0, 3))
         self.detected = np.zeros((n, 0), dtype=bool)
         self.closed = np.zeros((n, 0), dtype=bool)
@@ -101,22 +105,28 @@ class DetectTask:
 
 
 class DiagnoseTask:
-    """Diagnose-v2's rule for N sub-envs (see the module docstring)."""
+    """Diagnose-v2's rule for N sub-envs (see the module docstring); ``piston_fidelity``
+    adds the one-piston leakage class."""
 
-    n_actions = len(CLASS_NAMES)
+    n_actions = len(CLASS_NAMES)  # at mean-value fidelity
 
-    def __init__(self, n: int):
+    def __init__(self, n: int, piston_fidelity: bool = False):
+        if piston_fidelity:
+            self.n_actions = len(PISTON_CLASS_NAMES)
         self.onsets = np.full((n, GROUP_CLASS.size), np.inf)
         self.episode_class = np.zeros(n, dtype=np.int64)
+        self.one_piston = np.zeros(n, dtype=bool)
 
     def load(self, i: int, scenario, onsets: np.ndarray) -> None:
+        events = scenario.fault_events()
         self.onsets[i] = onsets
-        self.episode_class[i] = episode_class(scenario.fault_events(), scenario.duration)
+        self.episode_class[i] = episode_class(events, scenario.duration)
+        self.one_piston[i] = one_piston(events)
 
     def step(self, actions, t_decision, t_after, active, at_end):
         actions = np.asarray(actions)
         declare = (actions >= 1) & active
-        present = class_up_to(self.onsets, t_decision)
+        present = class_up_to(self.onsets, t_decision, self.one_piston)
         reward = np.where(declare, np.where(actions == present, 1.0, -1.0),
                           np.where(present > 0, -DELAY_COST, 0.0))
         healthy_call = ~declare & at_end

@@ -124,3 +124,58 @@ def test_every_law_argument_resolves_and_misspelt_ones_are_named():
     broken = dataclasses.replace(asm, blocks=[bad if b.name == "rate_piston" else b for b in asm.blocks])
     with pytest.raises(assemble.AssemblyError, match=r"rate_piston\.moment: no parameter 'rate_piston_beta'"):
         assemble.model_source(broken)
+
+
+def _with_block(asm, block):
+    return dataclasses.replace(asm, blocks=[block if b.name == block.name else b for b in asm.blocks])
+
+
+def test_law_outputs_outside_the_contract_are_refused_with_the_law_named():
+    """A misspelt output would drop out of its junction's balance, a doubled one would
+    overwrite the other: both are refused, as are outputs on the wrong kind of port."""
+    from dynamics.bondgraph import Law
+
+    asm = build_pump()
+    rate = asm.block("rate_piston")
+    law = rate.laws[0]
+    misspelt = _with_block(asm, dataclasses.replace(rate, laws=(Law(law.kernel, ("e_tlt",)),)))
+    with pytest.raises(assemble.AssemblyError, match=r"rate_piston\.laws: output 'e_tlt' names no port"):
+        assemble.model_source(misspelt)
+    doubled = _with_block(asm, dataclasses.replace(rate, laws=(law, law)))
+    with pytest.raises(assemble.AssemblyError, match=r"output 'e_tilt' is given by two laws of rate_piston"):
+        assemble.model_source(doubled)
+    flow_on_shaft = _with_block(asm, dataclasses.replace(rate, laws=(Law(law.kernel, ("q_tilt",)),)))
+    with pytest.raises(assemble.AssemblyError, match=r"'q_tilt' does not apply to a rotation port"):
+        assemble.model_source(flow_on_shaft)
+    no_state = _with_block(asm, dataclasses.replace(rate, laws=(Law(law.kernel, ("d_angle",)),)))
+    with pytest.raises(assemble.AssemblyError, match=r"'d_angle' is the derivative of no state of rate_piston"):
+        assemble.model_source(no_state)
+    unknown = _with_block(asm, dataclasses.replace(rate, laws=(Law(law.kernel, ("tilt_moment",)),)))
+    with pytest.raises(assemble.AssemblyError, match=r"'tilt_moment' is not a q_, c_, e_, i_, f_, d_ or g_ name"):
+        assemble.model_source(unknown)
+
+
+def test_a_displacement_read_where_none_is_integrated_is_refused():
+    """At mean-value fidelity the shaft's rotation junction integrates no angle."""
+    from dynamics.bondgraph import Law
+
+    def probe(x_rotation):
+        return x_rotation
+
+    asm = build_pump()
+    bank = asm.block("piston_bank")
+    probed = _with_block(asm, dataclasses.replace(bank, laws=bank.laws + (Law(probe, ("g_spool_friction",)),)))
+    with pytest.raises(assemble.AssemblyError, match=r"piston_bank\.probe: 'x_rotation': no port on junction "
+                                                     r".* declares a displacement"):
+        assemble.model_source(probed)
+
+
+def test_flow_sensors_are_checked_against_the_graph():
+    asm = build_pump()
+    for ports, message in ((("shaft.barrel",), "shaft.barrel is not a hydraulic port"),
+                           (("relief.inlet", "relief.inlet"), "a port is listed twice"),
+                           (("relief.nozzle",), "relief.nozzle is not a hydraulic port"),
+                           (("reservoir.port",), r"reservoir\.port neither passes nor stores oil")):
+        bad = dataclasses.replace(asm, flow_sensors={"q_out": ports})
+        with pytest.raises(assemble.AssemblyError, match=rf"flow sensor 'q_out': {message}"):
+            assemble.model_source(bad)

@@ -178,7 +178,7 @@ def test_piston_fidelity_refuses_counts_and_parameters_it_cannot_build():
         build_pump(4)
     with pytest.raises(ValueError, match=r"pistons = 14: piston fidelity allows 5 \.\. 13"):
         Case(duration=1.0, pistons=14).validate()
-    with pytest.raises(ValueError, match=r"'piston_bank.count' = 7.0 is out of range: allowed 9 \.\. 9"):
+    with pytest.raises(ValueError, match=r"'piston_bank.count' = 7: this case resolves 9 pistons \(Case.pistons\)"):
         Case(duration=1.0, pistons=9, parameters={"piston_bank.count": 7}).validate()
     with pytest.raises(ValueError, match="unknown parameter 'piston_1.slipper_wear'"):
         Case(duration=1.0, parameters={"piston_1.slipper_wear": 1e-6}).validate()
@@ -192,7 +192,7 @@ def test_a_scenario_at_piston_fidelity_wears_one_piston_or_refuses_where_it_cann
     case = s.case()
     assert case.pistons == 7 and list(case.modulations) == ["piston_3.slipper_wear"]
     assert case.modulations["piston_3.slipper_wear"](0.2) == pytest.approx(16e-6 - 7.9e-6)
-    assert s.labels(np.array([0.05, 0.2]))["fault_class"].tolist() == [0, 3]  # internal leakage
+    assert s.labels(np.array([0.05, 0.2]))["fault_class"].tolist() == [0, 6]  # one-piston leakage
     with pytest.raises(scenarios.ScenarioError, match="needs fidelity: piston"):
         scenarios.from_dict({"duration": 0.3, "faults": [{"kind": "piston-wear", "piston": 1, "severity": 1.0}]})
     with pytest.raises(scenarios.ScenarioError, match=r"piston 8 of a 7-piston pump: allowed 1 \.\. 7"):

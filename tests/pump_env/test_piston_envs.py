@@ -79,3 +79,95 @@ def test_a_10_khz_pressure_channel_tells_one_worn_slipper_from_uniform_wear():
     uniform = _p_out_line([{"kind": "slipper-wear", "severity": 1.0 / 9}])
     assert one > 0.02e5  # Pa
     assert one > 10 * uniform
+
+
+def _one_piston_scenario(piston=3):
+    from pump_env.scenarios import from_dict
+
+    return from_dict({"duration": 1.0, "fidelity": "piston", "parameters": {"piston_bank.count": 9.0},
+                      "faults": [{"kind": "slipper-wear", "piston": piston, "onset": 0.2, "severity": 1.0}]})
+
+
+def test_one_piston_wear_is_a_class_of_its_own_at_piston_fidelity():
+    """Leakage all on one piston is class 6 (one-piston leakage) in the labels, the
+    Diagnose rule and the benchmark's judge; uniform or mixed wear stays internal leakage;
+    the mean-value env keeps its six actions."""
+    from faults import CLASS_NAMES, ONE_PISTON_LABEL, PISTON_CLASS_NAMES, class_up_to, episode_class, labels
+    from faults import first_onsets
+    from pump_env.benchmark.runner import diagnosis_truth
+    from pump_env.envs.tasks import DiagnoseTask
+    from pump_env.scenarios import from_dict
+
+    assert PISTON_CLASS_NAMES[ONE_PISTON_LABEL] == "one-piston-leakage"
+    assert PISTON_CLASS_NAMES[:len(CLASS_NAMES)] == CLASS_NAMES
+    one = _one_piston_scenario()
+    mixed = from_dict({**one.model_dump(mode="json"), "faults": [
+        {"kind": "slipper-wear", "piston": 3, "onset": 0.2, "severity": 1.0},
+        {"kind": "piston-wear", "onset": 0.5, "severity": 1.0}]})
+    uniform = from_dict({**one.model_dump(mode="json"), "faults": [
+        {"kind": "slipper-wear", "onset": 0.2, "severity": 1.0}]})
+    t = np.array([0.1, 0.3, 0.6])
+    np.testing.assert_array_equal(labels(one.fault_events(), t)["fault_class"], [0, 6, 6])
+    np.testing.assert_array_equal(labels(mixed.fault_events(), t)["fault_class"], [0, 3, 3])
+    np.testing.assert_array_equal(labels(uniform.fault_events(), t)["fault_class"], [0, 3, 3])
+    assert [episode_class(s.fault_events(), 1.0) for s in (one, mixed, uniform)] == [6, 3, 3]
+    onsets = first_onsets(one.fault_events())[None, :]
+    assert class_up_to(onsets, [0.3], True)[0] == 6 and class_up_to(onsets, [0.3])[0] == 3
+    assert diagnosis_truth(one.model_dump(mode="json"), 0.5)[:2] == (6, 6)
+
+    rules = DiagnoseTask(3, piston_fidelity=True)
+    assert rules.n_actions == 7 and DiagnoseTask(1).n_actions == 6
+    for i, s in enumerate((one, mixed, uniform)):
+        rules.load(i, s, first_onsets(s.fault_events()))
+    active, end = np.ones(3, dtype=bool), np.zeros(3, dtype=bool)
+    reward, declared = rules.step(np.array([6, 6, 3]), np.full(3, 0.5), np.full(3, 0.6), active, end)
+    np.testing.assert_array_equal(reward, [1.0, -1.0, 1.0])
+    assert declared.all()
+
+    env = gym.make("PumpHealth/Diagnose-v2", fidelity="piston", sampler=SAMPLER)
+    assert env.action_space.n == 7 and gym.make("PumpHealth/Diagnose-v2").action_space.n == 6
+    env.reset(options={"scenario": _one_piston_scenario().model_dump(mode="json")})
+    for _ in range(3):
+        _, reward, terminated, _, info = env.step(0)
+    assert info["fault_class"] == 6 and not terminated
+    assert env.step(6)[1] == pytest.approx(1.0)
+
+
+def test_half_the_drawn_worn_pumps_wear_one_piston_and_the_draw_replays():
+    """At piston fidelity the env's draw moves every wear entry of half the worn pumps
+    onto one piston, drawn from the episode's key; other episodes are left alone."""
+    from pump_env.envs.monitor import ONE_PISTON_SHARE, at_piston_fidelity, one_piston_wear
+    from pump_env.sampler import SamplerConfig
+
+    sampler = SamplerConfig()
+    worn = moved = 0
+    for key in range(800):
+        scenario = at_piston_fidelity(sampler.sample(key), 9)
+        out = one_piston_wear(scenario, key)
+        assert out == one_piston_wear(scenario, key)
+        wear = [f for f in out.faults if f.kind in ("slipper-wear", "piston-wear")]
+        others = [f for f in out.faults if f.kind not in ("slipper-wear", "piston-wear")]
+        assert others == [f for f in scenario.faults if f.kind not in ("slipper-wear", "piston-wear")]
+        if not wear:
+            assert out == scenario
+            continue
+        worn += 1
+        pistons = {f.piston for f in wear}
+        assert pistons == {None} or (len(pistons) == 1 and 1 <= pistons.pop() <= 9)
+        moved += wear[0].piston is not None
+    assert worn > 60
+    assert abs(moved / worn - ONE_PISTON_SHARE) < 0.15
+
+
+def test_maintain_at_piston_fidelity_runs_its_built_in_test_on_the_resolved_pump():
+    env = gym.make("PumpHealth/Maintain-v2", fidelity="piston")
+    obs, _ = env.reset(seed=5)
+    batch = env.unwrapped._episodes.batch
+    assert batch.pistons == 9 and obs.shape == (101, 4)
+    obs, reward, terminated, _, info = env.step(0)
+    assert info["solver_ok"] and not terminated and reward == 0.0  # a new pump passes its BIT
+    from dynamics.layout import G
+    steady = batch.last_signals[0, 300:500, G.p_out]
+    assert abs(steady.mean() - 160e5) < 1.5e5 and np.ptp(steady) > 0.1e5  # regulated, with ripple
+    with pytest.raises(ValueError, match=r"pistons 14: allowed 5 \.\. 13"):
+        gym.make("PumpHealth/Maintain-v2", fidelity="piston", pistons=14)
