@@ -7,7 +7,9 @@
 * figure 15 — the same, zoomed on one transient.
 
 ``pump-env figures --fidelity piston`` draws each with the piston-fidelity runs over the
-mean-value ones.
+mean-value ones, and adds :func:`wear_spectra`: the outlet-pressure and case-drain
+spectra at the rated point of a healthy bank, one worn slipper and the same film growth
+spread over all the slippers.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from dynamics.simulator import simulate_batch  # noqa: E402
 
 from .envs.monitor import at_piston_fidelity  # noqa: E402
-from .scenarios import builtin  # noqa: E402
+from .scenarios import builtin, from_dict  # noqa: E402
 
 #: Pistons of the piston-fidelity runs drawn over the mean-value ones.
 PISTONS = 9
@@ -111,6 +113,51 @@ def figure15(out: pathlib.Path, runs=None, piston: bool = False) -> pathlib.Path
     return path
 
 
+#: The wear compared by :func:`wear_spectra`: full slipper wear of piston 1, the same
+#: film growth spread over the nine slippers, and none.
+_WEAR = (("one worn slipper (piston 1, +8.1 um)", [{"kind": "slipper-wear", "piston": 1, "severity": 1.0}]),
+         ("the same growth on all nine (+0.9 um each)", [{"kind": "slipper-wear", "severity": 1.0 / PISTONS}]),
+         ("healthy", []))
+
+
+def wear_spectra(out: pathlib.Path, seconds: float = 1.0, rate: float = 10_000.0) -> pathlib.Path:
+    """Amplitude spectra [bar, L/min] of the outlet pressure and the case drain at the
+    rated point, piston fidelity, sampled at ``rate`` [Hz] for ``seconds`` [s] after the
+    run-in: one worn slipper's line at the shaft frequency f stands out of the pumping
+    lines N·f and 2N·f, which every bank has."""
+    import numpy as np
+
+    rated = builtin("rated").model_dump(mode="json")
+    cases = [from_dict({**rated, "duration": seconds, "output_rate": rate, "fidelity": "piston",
+                        "parameters": {**rated["parameters"], "piston_bank.count": float(PISTONS)},
+                        "faults": faults}).case() for _, faults in _WEAR]
+    runs = simulate_batch(cases)
+    shaft = 4600.0 / 60.0  # Hz, the rated speed
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5.6), sharex=True)
+    for ax, (name, scale, label) in zip(axes, (("p_out", 1e-5, "outlet pressure [bar]"),
+                                               ("q_case", 6e4, "case drain [L/min]"))):
+        for (tag, _), tr, style in zip(_WEAR, runs, ("-", "--", ":")):
+            x = tr[name] * scale
+            amplitude = np.abs(np.fft.rfft(x - x.mean())) * 2.0 / x.size
+            ax.semilogy(np.fft.rfftfreq(x.size, 1.0 / rate), amplitude + 1e-9, style, lw=0.9, label=tag)
+        for k, mark in ((1, "f"), (PISTONS, "N f"), (2 * PISTONS, "2N f")):
+            ax.axvline(k * shaft, color="grey", lw=0.6, alpha=0.6)
+            ax.text(k * shaft, 1.02, mark, transform=ax.get_xaxis_transform(), fontsize=7, ha="center")
+        ax.set_ylabel(f"amplitude, {label}", fontsize=8)
+        ax.set_ylim(bottom=1e-6)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlim(0, 1600)
+    axes[-1].set_xlabel("frequency [Hz]")
+    fig.suptitle(f"{PISTONS}-piston pump at the rated point, {rate / 1e3:g} kHz for {seconds:g} s: "
+                 "one worn slipper's shaft-frequency line", fontsize=10)
+    fig.tight_layout()
+    path = out / "wear-spectra-piston.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def all_figures(out, piston: bool = False) -> list[pathlib.Path]:
     """Figures 13, 14 and 15 as PNG files in folder ``out`` (created if needed); with
     ``piston``, each with the piston-fidelity runs drawn over the mean-value ones
@@ -118,4 +165,5 @@ def all_figures(out, piston: bool = False) -> list[pathlib.Path]:
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     erosion = _erosion_runs(piston)
-    return [figure13(out, piston), figure14(out, erosion, piston), figure15(out, erosion, piston)]
+    figures = [figure13(out, piston), figure14(out, erosion, piston), figure15(out, erosion, piston)]
+    return figures + [wear_spectra(out)] if piston else figures
