@@ -145,7 +145,7 @@ class _Writer:
                     hydraulic = port.domain is Domain.HYDRAULIC
                     if (head in ("q", "c") and not hydraulic) or (head in ("i", "f") and hydraulic):
                         raise AssemblyError(f"{who}: output {out!r} does not apply to a {port.domain.name.lower()} "
-                                            "port (q_, c_ on hydraulic ports; e_, i_, f_ on mechanical ones)")
+                                            "port (q_, c_ on hydraulic ports; i_, f_ on mechanical ones; e_ on either)")
                 elif head == "d":
                     if rest not in states:
                         raise AssemblyError(f"{who}: output {out!r} is the derivative of no state of "
@@ -439,7 +439,9 @@ class _Writer:
             for end in ports:
                 bname, port = Bond.split(end)
                 block = self.asm.block(bname)
-                if port not in {p.name for p in block.ports} or block.port(port).domain is not Domain.HYDRAULIC:
+                if port not in {p.name for p in block.ports}:
+                    raise AssemblyError(f"flow sensor {name!r}: {bname} has no port {port!r}")
+                if block.port(port).domain is not Domain.HYDRAULIC:
                     raise AssemblyError(f"flow sensor {name!r}: {end} is not a hydraulic port")
                 j = self._junction_of(block, port, name)
                 given = self._outputs(block)

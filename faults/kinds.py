@@ -90,10 +90,10 @@ KIND_NAMES = tuple(PHYSICAL) + tuple(SENSOR)
 #: Class names by label index, for classifiers and confusion matrices.
 CLASS_NAMES = ("healthy", "jamming", "erosion", "internal-leakage", "cradle-friction", "sensor")
 #: Internal leakage (slipper and piston wear) of one piston, a class of its own at piston
-#: fidelity only: an episode whose every slipper- and piston-wear entry names a piston
-#: (:func:`faults.labels.one_piston`), whose leakage is in one piston's gaps, carries this
-#: class instead of ``internal-leakage``. Mean-value episodes never do (they refuse
-#: per-piston entries), so their classes stay :data:`CLASS_NAMES`.
+#: fidelity only: while every slipper- and piston-wear event begun is on one and the same
+#: piston (:func:`faults.labels.one_piston_until`), the leakage carries this class instead
+#: of ``internal-leakage``. Mean-value episodes never do (they refuse per-piston entries),
+#: so their classes stay :data:`CLASS_NAMES`.
 ONE_PISTON_LABEL = 6
 #: Class names at piston fidelity: :data:`CLASS_NAMES` and the one-piston class.
 PISTON_CLASS_NAMES = CLASS_NAMES + ("one-piston-leakage",)

@@ -130,7 +130,7 @@ def wear_spectra(out: pathlib.Path, seconds: float = 1.0, rate: float = 10_000.0
     rated = builtin("rated").model_dump(mode="json")
     cases = [from_dict({**rated, "duration": seconds, "output_rate": rate, "fidelity": "piston",
                         "parameters": {**rated["parameters"], "piston_bank.count": float(PISTONS)},
-                        "faults": faults}).case() for _, faults in _WEAR]
+                        "faults": faults}).case() for _, faults in _WEAR]  # per-piston faults: built at piston fidelity
     runs = simulate_batch(cases)
     shaft = 4600.0 / 60.0  # Hz, the rated speed
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.6), sharex=True)
@@ -161,7 +161,7 @@ def wear_spectra(out: pathlib.Path, seconds: float = 1.0, rate: float = 10_000.0
 def all_figures(out, piston: bool = False) -> list[pathlib.Path]:
     """Figures 13, 14 and 15 as PNG files in folder ``out`` (created if needed); with
     ``piston``, each with the piston-fidelity runs drawn over the mean-value ones
-    (``figure13-jamming-piston.png`` ...)."""
+    (``figure13-jamming-piston.png`` ...), and the wear spectra (:func:`wear_spectra`)."""
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     erosion = _erosion_runs(piston)

@@ -17,7 +17,8 @@ import math
 import numpy as np
 from tqdm import tqdm
 
-from faults import CLASS_NAMES, PHYSICAL, GammaDegradation, class_up_to, episode_class, first_onsets, one_piston
+from faults import (CLASS_NAMES, PHYSICAL, PISTON_CLASS_NAMES, GammaDegradation, class_up_to, episode_class,
+                    first_onsets, one_piston_until)
 
 from ..envs import task_of
 from ..envs.maintain import FLIGHT_HOURS, MaintainConfig, pump_seed
@@ -47,7 +48,7 @@ def diagnosis_truth(record: dict, t_decision: float) -> tuple[int, int, float]:
     onsets = first_onsets(events)
     first = float(onsets.min()) if np.isfinite(onsets).any() else math.nan
     return (episode_class(events, scenario.duration),
-            int(class_up_to(onsets[None, :], [t_decision], one_piston(events))[0]), first)
+            int(class_up_to(onsets[None, :], [t_decision], one_piston_until(events))[0]), first)
 
 
 def useful_life_left(config: MaintainConfig, seed: int, age_h: float) -> float:
@@ -229,9 +230,10 @@ def score(task: str, split, records: list[dict]) -> dict:
             judged.append(j)
             declared.append(d)
             delay.append(r["t_decision"] - onset if d > 0 else math.nan)
-        out = metrics.diagnosis_metrics(truth, declared, delay, len(CLASS_NAMES), judged)
-        out["confusion_rows"] = list(CLASS_NAMES)  # the episode's class
-        out["confusion_columns"] = ["no declaration"] + list(CLASS_NAMES[1:]) + ["premature", "solver failure"]
+        names = PISTON_CLASS_NAMES if max(truth + judged + declared) >= len(CLASS_NAMES) else CLASS_NAMES
+        out = metrics.diagnosis_metrics(truth, declared, delay, len(names), judged)
+        out["confusion_rows"] = list(names)  # the episode's class
+        out["confusion_columns"] = ["no declaration"] + list(names[1:]) + ["premature", "solver failure"]
         return out
     cfg = split.config
     thrown = [[useful_life_left(cfg, pump_seed(r["scenario"]["life_seed"], k), age)

@@ -121,6 +121,10 @@ class MaintainEpisodes:
                     or not 0 <= seed_of_life < 2**63:
                 raise ValueError(f"scenario {scenario!r}: a Maintain scenario is a service-life record "
                                  "{'life_seed': an integer 0 .. 2**63 - 1} (info['scenario'] of a reset)")
+            if scenario.get("pistons") != self.pistons:
+                raise ValueError(f"scenario {scenario!r}: a service life recorded with pistons = "
+                                 f"{scenario.get('pistons')!r} (None: mean-value fidelity); this environment "
+                                 f"runs pistons = {self.pistons!r}")
             self.life_seed[i] = int(seed_of_life)
         else:
             self.life_seed[i] = int(self.rngs[i].integers(2**62))
@@ -133,7 +137,8 @@ class MaintainEpisodes:
         self.inspected[i] = False
 
     def record(self, i: int) -> dict:
-        return {"life_seed": int(self.life_seed[i]), "config": dataclasses.asdict(self.config)}
+        return {"life_seed": int(self.life_seed[i]), "config": dataclasses.asdict(self.config),
+                "pistons": self.pistons}
 
     def _run_bit(self, members: np.ndarray) -> np.ndarray:
         for i in np.flatnonzero(members):

@@ -430,7 +430,10 @@ class DetectEnv(PumpHealthEnv):
     rate: readings are block-averaged down to it, which shortens the window),
     ``render_mode`` (``"rgb_array"``), ``fidelity`` (``"mean"``, the default, or
     ``"piston"``: every drawn scenario runs with its pistons resolved, ``pistons`` of them,
-    default 9; much slower than mean-value fidelity, see ``benchmarks/bench_dynamics.py``), ``obs_shape`` (``"window"``, the default, or
+    default 9, and the wear of half the worn pumps is moved onto one piston
+    (:func:`one_piston_wear`); a count other than 9 keeps the pistons' bore, so the
+    displacement scales with it; much slower than mean-value fidelity, see
+    ``benchmarks/bench_dynamics.py``), ``obs_shape`` (``"window"``, the default, or
     ``"flat"``: the window as one vector of samples x channels, row by row), ``episodes`` (a dataset file written by ``pump-env
     dataset``, ``PATH`` or ``PATH::SPLIT``: replay its recorded episodes instead of
     simulating, bit for bit the same, see :class:`ReplayEpisodes`; the other arguments

@@ -20,16 +20,16 @@ before t): +1 if it names that class, −1 if not (naming a fault before any has
 wrong). While a fault is present and undeclared each step costs :data:`DELAY_COST`, so
 waiting is not free. Monitoring to the end is the healthy call: +1 if the episode had no
 fault, −1 if it had one. At piston fidelity there is a sixth fault class,
-one-piston leakage (:data:`faults.PISTON_CLASS_NAMES`): leakage whose every wear entry
-names one piston (:func:`faults.one_piston`) must be declared as that, not as
-internal leakage.
+one-piston leakage (:data:`faults.PISTON_CLASS_NAMES`): leakage whose wear events begun
+so far are all on one and the same piston (:func:`faults.one_piston_until`) must be
+declared as that, not as internal leakage.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from faults import CLASS_NAMES, GROUP_CLASS, PISTON_CLASS_NAMES, class_up_to, episode_class, one_piston
+from faults import CLASS_NAMES, GROUP_CLASS, PISTON_CLASS_NAMES, class_up_to, episode_class, one_piston_until
 
 MAX_DELAY = 5.0  # s: latest detection that counts, after a fault event's start
 GRACE = 1.0  # s: after an event ends, a raise still belongs to it (not a false alarm)
@@ -115,18 +115,18 @@ class DiagnoseTask:
             self.n_actions = len(PISTON_CLASS_NAMES)
         self.onsets = np.full((n, GROUP_CLASS.size), np.inf)
         self.episode_class = np.zeros(n, dtype=np.int64)
-        self.one_piston = np.zeros(n, dtype=bool)
+        self.one_until = np.full(n, -np.inf)
 
     def load(self, i: int, scenario, onsets: np.ndarray) -> None:
         events = scenario.fault_events()
         self.onsets[i] = onsets
         self.episode_class[i] = episode_class(events, scenario.duration)
-        self.one_piston[i] = one_piston(events)
+        self.one_until[i] = one_piston_until(events)
 
     def step(self, actions, t_decision, t_after, active, at_end):
         actions = np.asarray(actions)
         declare = (actions >= 1) & active
-        present = class_up_to(self.onsets, t_decision, self.one_piston)
+        present = class_up_to(self.onsets, t_decision, self.one_until)
         reward = np.where(declare, np.where(actions == present, 1.0, -1.0),
                           np.where(present > 0, -DELAY_COST, 0.0))
         healthy_call = ~declare & at_end

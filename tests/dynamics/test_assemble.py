@@ -174,7 +174,7 @@ def test_flow_sensors_are_checked_against_the_graph():
     asm = build_pump()
     for ports, message in ((("shaft.barrel",), "shaft.barrel is not a hydraulic port"),
                            (("relief.inlet", "relief.inlet"), "a port is listed twice"),
-                           (("relief.nozzle",), "relief.nozzle is not a hydraulic port"),
+                           (("relief.nozzle",), "relief has no port 'nozzle'"),
                            (("reservoir.port",), r"reservoir\.port neither passes nor stores oil")):
         bad = dataclasses.replace(asm, flow_sensors={"q_out": ports})
         with pytest.raises(assemble.AssemblyError, match=rf"flow sensor 'q_out': {message}"):

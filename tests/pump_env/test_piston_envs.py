@@ -90,38 +90,51 @@ def _one_piston_scenario(piston=3):
 
 def test_one_piston_wear_is_a_class_of_its_own_at_piston_fidelity():
     """Leakage all on one piston is class 6 (one-piston leakage) in the labels, the
-    Diagnose rule and the benchmark's judge; uniform or mixed wear stays internal leakage;
-    the mean-value env keeps its six actions."""
-    from faults import CLASS_NAMES, ONE_PISTON_LABEL, PISTON_CLASS_NAMES, class_up_to, episode_class, labels
-    from faults import first_onsets
-    from pump_env.benchmark.runner import diagnosis_truth
+    Diagnose rule and the benchmark's judge, up to the onset of wear on another piston
+    or on all of them; the mean-value env keeps its six actions."""
+    from faults import (CLASS_NAMES, ONE_PISTON_LABEL, PISTON_CLASS_NAMES, class_up_to, episode_class,
+                        first_onsets, labels, one_piston_until)
+    from pump_env.benchmark.runner import diagnosis_truth, score
     from pump_env.envs.tasks import DiagnoseTask
     from pump_env.scenarios import from_dict
 
     assert PISTON_CLASS_NAMES[ONE_PISTON_LABEL] == "one-piston-leakage"
     assert PISTON_CLASS_NAMES[:len(CLASS_NAMES)] == CLASS_NAMES
     one = _one_piston_scenario()
-    mixed = from_dict({**one.model_dump(mode="json"), "faults": [
-        {"kind": "slipper-wear", "piston": 3, "onset": 0.2, "severity": 1.0},
-        {"kind": "piston-wear", "onset": 0.5, "severity": 1.0}]})
-    uniform = from_dict({**one.model_dump(mode="json"), "faults": [
-        {"kind": "slipper-wear", "onset": 0.2, "severity": 1.0}]})
+
+    def with_faults(*faults):
+        return from_dict({**one.model_dump(mode="json"), "faults": list(faults)})
+
+    later_uniform = with_faults({"kind": "slipper-wear", "piston": 3, "onset": 0.2, "severity": 1.0},
+                                {"kind": "piston-wear", "onset": 0.5, "severity": 1.0})
+    two_pistons = with_faults({"kind": "slipper-wear", "piston": 2, "onset": 0.2, "severity": 1.0},
+                              {"kind": "piston-wear", "piston": 5, "onset": 0.5, "severity": 1.0})
+    uniform = with_faults({"kind": "slipper-wear", "onset": 0.2, "severity": 1.0})
     t = np.array([0.1, 0.3, 0.6])
-    np.testing.assert_array_equal(labels(one.fault_events(), t)["fault_class"], [0, 6, 6])
-    np.testing.assert_array_equal(labels(mixed.fault_events(), t)["fault_class"], [0, 3, 3])
-    np.testing.assert_array_equal(labels(uniform.fault_events(), t)["fault_class"], [0, 3, 3])
-    assert [episode_class(s.fault_events(), 1.0) for s in (one, mixed, uniform)] == [6, 3, 3]
-    onsets = first_onsets(one.fault_events())[None, :]
-    assert class_up_to(onsets, [0.3], True)[0] == 6 and class_up_to(onsets, [0.3])[0] == 3
-    assert diagnosis_truth(one.model_dump(mode="json"), 0.5)[:2] == (6, 6)
+    for scenario, classes, until in ((one, [0, 6, 6], np.inf), (later_uniform, [0, 6, 3], 0.5),
+                                     (two_pistons, [0, 6, 3], 0.5), (uniform, [0, 3, 3], -np.inf)):
+        events = scenario.fault_events()
+        assert one_piston_until(events) == until
+        np.testing.assert_array_equal(labels(events, t)["fault_class"], classes)
+        onsets = np.repeat(first_onsets(events)[None, :], 3, axis=0)
+        np.testing.assert_array_equal(class_up_to(onsets, t, np.full(3, until)), classes)
+        assert episode_class(events, 1.0) == classes[-1]
+        assert episode_class(events, 0.4) == classes[1]  # the later wear is past this end
+        assert diagnosis_truth(scenario.model_dump(mode="json"), 0.3)[1] == classes[1]
+    assert class_up_to(first_onsets(one.fault_events())[None, :], [0.3])[0] == 3  # without the flag
+
+    record = {"scenario": one.model_dump(mode="json"), "t_decision": 0.5, "solver_ok": True,
+              "terminated": True, "action": 6, "t": 0.5}
+    metrics = score("diagnose", None, [record])
+    assert metrics["confusion_rows"][6] == "one-piston-leakage" and metrics["balanced_accuracy"] == 1.0
 
     rules = DiagnoseTask(3, piston_fidelity=True)
     assert rules.n_actions == 7 and DiagnoseTask(1).n_actions == 6
-    for i, s in enumerate((one, mixed, uniform)):
+    for i, s in enumerate((one, later_uniform, uniform)):
         rules.load(i, s, first_onsets(s.fault_events()))
     active, end = np.ones(3, dtype=bool), np.zeros(3, dtype=bool)
-    reward, declared = rules.step(np.array([6, 6, 3]), np.full(3, 0.5), np.full(3, 0.6), active, end)
-    np.testing.assert_array_equal(reward, [1.0, -1.0, 1.0])
+    reward, declared = rules.step(np.array([6, 6, 3]), np.full(3, 0.6), np.full(3, 0.7), active, end)
+    np.testing.assert_array_equal(reward, [1.0, -1.0, 1.0])  # at 0.6 s the second's wear is on all
     assert declared.all()
 
     env = gym.make("PumpHealth/Diagnose-v2", fidelity="piston", sampler=SAMPLER)
@@ -157,6 +170,18 @@ def test_half_the_drawn_worn_pumps_wear_one_piston_and_the_draw_replays():
         moved += wear[0].piston is not None
     assert worn > 60
     assert abs(moved / worn - ONE_PISTON_SHARE) < 0.15
+    # through the env: a seed whose draw wears one piston, its severity and onset kept
+    env = gym.make("PumpHealth/Diagnose-v2", fidelity="piston", sampler={"duration": 1.0})
+    episodes = env.unwrapped._episodes
+    seed = next(s for s in range(200) if any(
+        f.piston for f in episodes.draw(int(np.random.default_rng(s).integers(2**62))).faults))
+    _, info = env.reset(seed=seed)
+    drawn = [f for f in info["scenario"]["faults"] if f["piston"] is not None]
+    mean_draw = episodes.sampler.sample(int(np.random.default_rng(seed).integers(2**62)))
+    assert drawn and [(f["kind"], f["onset"], f["severity"]) for f in drawn] == \
+        [(f.kind, f.onset, f.severity) for f in mean_draw.faults if f.kind in ("slipper-wear", "piston-wear")]
+    _, again = env.reset(seed=seed)
+    assert again["scenario"] == info["scenario"]
 
 
 def test_maintain_at_piston_fidelity_runs_its_built_in_test_on_the_resolved_pump():
@@ -169,5 +194,15 @@ def test_maintain_at_piston_fidelity_runs_its_built_in_test_on_the_resolved_pump
     from dynamics.layout import G
     steady = batch.last_signals[0, 300:500, G.p_out]
     assert abs(steady.mean() - 160e5) < 1.5e5 and np.ptp(steady) > 0.1e5  # regulated, with ripple
+    # the wear reaches the resolved pump: a pump 3000 h old drains more case oil at its BIT
+    q_new = batch.last_signals[0, 300:500, G.q_case].mean()
+    env.unwrapped._episodes.age[0] = 3000.0
+    _, _, _, _, info = env.step(0)
+    assert info["severity"].max() > 0.5
+    assert batch.last_signals[0, 300:500, G.q_case].mean() > 1.3 * q_new
+    record = env.unwrapped._episodes.record(0)
+    assert record["pistons"] == 9
+    with pytest.raises(ValueError, match=r"recorded with pistons = 9 .*this environment runs pistons = None"):
+        gym.make("PumpHealth/Maintain-v2").reset(options={"scenario": record})
     with pytest.raises(ValueError, match=r"pistons 14: allowed 5 \.\. 13"):
         gym.make("PumpHealth/Maintain-v2", fidelity="piston", pistons=14)

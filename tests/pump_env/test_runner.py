@@ -111,7 +111,7 @@ def test_a_maintain_life_replays_exactly_past_replacements():
     record, first = run(seed=7)
     _, again = run(options={"scenario": record})
     np.testing.assert_array_equal(first, again)
-    assert set(record) == {"life_seed", "config"}
+    assert set(record) == {"life_seed", "config", "pistons"} and record["pistons"] is None
 
 
 def test_life_thrown_away_is_scored_against_the_pump_replaced():
