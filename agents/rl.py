@@ -282,12 +282,18 @@ def load_policy(path, env_id: str):
     except Exception as err:  # torch raises UnpicklingError and others for what it refuses
         raise ValueError(f"ppo model {str(path)!r}: policy.pth holds more than tensors; "
                          f"refused ({type(err).__name__})") from None
+    from faults import PISTON_CLASS_NAMES
     from pump_env.envs.tasks import TASKS
 
     first = state.get("mlp_extractor.policy_net.0.weight") if isinstance(state, dict) else None
     if first is None or first.ndim != 2:
         raise ValueError(f"ppo model {str(path)!r}: no MlpPolicy weights in policy.pth")
-    n_actions = TASKS[task_of(env_id)].n_actions if task_of(env_id) != "maintain" else 3
+    task = task_of(env_id)
+    # Diagnose at piston fidelity has the one-piston class too (faults.PISTON_CLASS_NAMES)
+    allowed = {"maintain": (3,), "diagnose": (TASKS["diagnose"].n_actions, len(PISTON_CLASS_NAMES))}.get(
+        task, (TASKS[task].n_actions,))
+    head = state.get("action_net.weight")
+    n_actions = int(head.shape[0]) if head is not None and int(head.shape[0]) in allowed else allowed[0]
     policy = ActorCriticPolicy(gym.spaces.Box(-np.inf, np.inf, (int(first.shape[1]),), np.float32),
                                gym.spaces.Discrete(n_actions), lr_schedule=lambda _: 0.0)
     try:

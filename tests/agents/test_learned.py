@@ -177,3 +177,33 @@ def _false_alarm_cost_is_taken_from_raises_with_no_fault(features_model):
 
     for (plain, classes), (shaped, _), up in zip(run(0.0), run(3.0), raised):
         np.testing.assert_allclose(shaped, plain - 3.0 * (np.array(up) & (classes == 0)))
+
+
+def test_a_diagnose_policy_of_the_piston_fidelity_classes_loads(tmp_path):
+    """A Diagnose policy with the one-piston class (7 actions) loads; a head of any other
+    size is refused."""
+    import io
+    import zipfile
+
+    import gymnasium as gym
+    import numpy as np
+    import pytest
+    import torch
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    from agents.rl import load_policy
+
+    def saved(n_actions, name):
+        policy = ActorCriticPolicy(gym.spaces.Box(-np.inf, np.inf, (12,), np.float32),
+                                   gym.spaces.Discrete(n_actions), lr_schedule=lambda _: 0.0)
+        buf = io.BytesIO()
+        torch.save(policy.state_dict(), buf)
+        path = tmp_path / name
+        with zipfile.ZipFile(path, "w") as archive:
+            archive.writestr("policy.pth", buf.getvalue())
+        return path
+
+    assert load_policy(saved(7, "seven.zip"), "PumpHealth/Diagnose-v2").action_space.n == 7
+    assert load_policy(saved(6, "six.zip"), "PumpHealth/Diagnose-v2").action_space.n == 6
+    with pytest.raises(ValueError, match="does not fit the MlpPolicy of PumpHealth/Detect-v2"):
+        load_policy(saved(7, "seven.zip"), "PumpHealth/Detect-v2")
