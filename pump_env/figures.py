@@ -128,9 +128,8 @@ def wear_spectra(out: pathlib.Path, seconds: float = 1.0, rate: float = 10_000.0
     import numpy as np
 
     rated = builtin("rated").model_dump(mode="json")
-    cases = [from_dict({**rated, "duration": seconds, "output_rate": rate, "fidelity": "piston",
-                        "parameters": {**rated["parameters"], "piston_bank.count": float(PISTONS)},
-                        "faults": faults}).case() for _, faults in _WEAR]  # per-piston faults: built at piston fidelity
+    bank = at_piston_fidelity(from_dict({**rated, "duration": seconds, "output_rate": rate}), PISTONS)
+    cases = [from_dict({**bank.model_dump(mode="json"), "faults": faults}).case() for _, faults in _WEAR]
     runs = simulate_batch(cases)
     shaft = 4600.0 / 60.0  # Hz, the rated speed
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.6), sharex=True)
