@@ -36,7 +36,8 @@ import numpy as np
 from faults import CLASS_NAMES, GROUP_CLASS
 from pump_env.envs import task_of
 
-from .detectors import episode_starts
+from ._args import number_arg
+from .detectors import Persistence, episode_starts
 
 P_OUT, P_CASE, Q_CASE, SPEED, TEMP = range(5)
 ALPHAS = (0.1, 0.01)  # EMA weights per 0.1 s step: time constants 1 s and 10 s
@@ -221,55 +222,94 @@ def load_model(path) -> dict:
     return model
 
 
-class FeatureAgent:
-    """``features=MODEL.skops`` on Detect or Diagnose. Detect: the alarm goes up once the
-    probability of a fault now has been at least ``confidence`` for ``persistence``
-    windows in a row, and comes down only after ``persistence`` windows below ``release``
-    (hysteresis: one alarm per episode of evidence, not one per flicker). Diagnose:
-    declares the class present so far once its probability has been at least
-    ``confidence`` for ``persistence`` windows in a row. The defaults are Detect's
-    operating point chosen on the val split: the highest val event detection with no val
-    false alarm (of confidence 0.90..0.96 and persistence 3..8)."""
+class AlarmRule:
+    """Detect's alarm from a fault probability per window, with hysteresis: it goes up
+    once the probability has been at least ``confidence`` for ``persistence`` windows in a
+    row and comes down only after ``persistence`` windows in a row below ``release`` (one
+    alarm per episode of evidence, not one per flicker). ``confidence`` must exceed 0.5
+    (above the classifier's own decision) and ``release`` must not."""
 
-    def __init__(self, env_id: str, path: str, confidence: float = 0.94, persistence: int = 3,
-                 release: float = 0.5):
+    def __init__(self, confidence: float, persistence: int, release: float):
+        confidence = number_arg(confidence, "features confidence", "(a probability)")
+        release = number_arg(release, "features release", "(a probability)")
+        if not 0.5 < confidence < 1.0:
+            raise ValueError(f"features confidence = {confidence:g}: must lie in (0.5, 1)")
+        if not 0.0 < release <= 0.5:
+            raise ValueError(f"features release = {release:g}: must lie in (0, 0.5]")
+        persistence = number_arg(persistence, "features persistence", "windows", low=1.0)
+        if persistence != int(persistence):
+            raise ValueError(f"features persistence = {persistence:g}: give a whole number of windows")
+        self.confidence, self.persistence, self.release = confidence, int(persistence), release
+        self._runs = Persistence()
+        self._up = None
+        self._quiet = None
+
+    def update(self, p_fault: np.ndarray, t) -> np.ndarray:
+        """The alarm state (bool per sub-env) after this window's ``p_fault``; ``t`` the
+        decision times [s] (``info["t"]``), which mark where episodes begin."""
+        n = p_fault.size
+        first = episode_starts(t)
+        ones = np.ones(n, dtype=np.int64)
+        sure = self._runs.update(ones, p_fault >= self.confidence, t) >= self.persistence
+        if self._up is None or self._up.size != n:
+            self._up, self._quiet = np.zeros(n, dtype=bool), np.zeros(n, dtype=np.int64)
+        self._quiet = np.where(p_fault < self.release, np.where(first, 0, self._quiet) + 1, 0)
+        self._up = (np.where(first, False, self._up) | sure) & (self._quiet < self.persistence)
+        return self._up.copy()
+
+
+#: Detect's operating point, chosen on val by ``benchmarks/detect_operating_point.py``
+#: (:func:`choose` there; results in ``benchmarks/results/detect-operating-point.json``):
+#: the highest val event detection with no val false alarm, of confidence 0.90..0.96 and
+#: persistence 3..8.
+DETECT_CONFIDENCE, DETECT_PERSISTENCE, DETECT_RELEASE = 0.92, 3, 0.5
+#: Diagnose's: a class is declared once it has been the most probable, at least 0.94, for
+#: 3 windows in a row.
+DIAGNOSE_CONFIDENCE, DIAGNOSE_PERSISTENCE = 0.94, 3
+
+
+class FeatureAgent:
+    """``features=MODEL.skops`` on Detect or Diagnose. Detect: the alarm of an
+    :class:`AlarmRule` on the probability of a fault now (operating point
+    :data:`DETECT_CONFIDENCE` ...). Diagnose: declares the class present so far once its
+    probability has been at least ``confidence`` for ``persistence`` windows in a row."""
+
+    def __init__(self, env_id: str, path: str, confidence: float | None = None,
+                 persistence: int | None = None, release: float = DETECT_RELEASE):
         self.task = task_of(env_id)
         if self.task == "maintain":
             raise ValueError("the features agent is a Detect and Diagnose baseline")
         model = load_model(path)
         self.clf = model[self.task]
         self.state = FeatureState(np.asarray(model["coef"]), running=self.task == "diagnose")
-        self.confidence, self.persistence, self.release = confidence, persistence, release
-        self._run = None
-        self._last = None
-        self._up = None
-        self._quiet = None
+        detect = self.task == "detect"
+        confidence = (DETECT_CONFIDENCE if detect else DIAGNOSE_CONFIDENCE) if confidence is None else confidence
+        persistence = (DETECT_PERSISTENCE if detect else DIAGNOSE_PERSISTENCE) if persistence is None else persistence
+        self.rule = AlarmRule(confidence, persistence, release) if detect else None
+        self.confidence, self.persistence = confidence, persistence
+        self._runs = Persistence()
 
-    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+    def probabilities(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        """The classifier's class probabilities (N, classes) for this step's windows
+        (the episode accumulators advance)."""
         if obs.shape[2] < 5:
             raise ValueError("the features agent needs the suites' five channels (oil temperature last)")
-        first = episode_starts(info["t"])
-        x = self.state.update(obs.astype(np.float64), first)
+        x = self.state.update(obs.astype(np.float64), episode_starts(info["t"]))
         with one_thread():
-            p = self.clf.predict_proba(x)
+            return self.clf.predict_proba(x)
+
+    def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
+        p = self.probabilities(obs, info)
+        if self.rule is not None:
+            return self.rule.update(fault_probability(p, self.clf.classes_), info["t"]).astype(np.int64)
         cls = self.clf.classes_[p.argmax(axis=1)]
         sure = (p.max(axis=1) >= self.confidence) & (cls > 0)
-        n = obs.shape[0]
-        if self._run is None or self._run.size != n:
-            self._run, self._last = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
-        same = sure & (cls == self._last) & ~first
-        self._run = np.where(same, self._run + 1, np.where(sure, 1, 0))
-        self._last = cls
-        verdict = np.where(self._run >= self.persistence, cls, 0)
-        if self.task == "diagnose":
-            return verdict.astype(np.int64)
-        if self._up is None or self._up.size != n:
-            self._up, self._quiet = np.zeros(n, dtype=bool), np.zeros(n, dtype=np.int64)
-        p_fault = 1.0 - p[:, list(self.clf.classes_).index(0)]
-        self._quiet = np.where(p_fault < self.release, self._quiet + 1, 0)
-        self._up = np.where(first, False, self._up)
-        self._up = (self._up | (verdict > 0)) & (self._quiet < self.persistence)
-        return self._up.astype(np.int64)
+        return np.where(self._runs.update(cls, sure, info["t"]) >= self.persistence, cls, 0).astype(np.int64)
+
+
+def fault_probability(p: np.ndarray, classes) -> np.ndarray:
+    """The probability of any fault (1 - that of class 0) from class probabilities."""
+    return 1.0 - p[:, list(classes).index(0)]
 
 
 def train_command(args) -> str:

@@ -31,6 +31,7 @@ def test_readme_analysis_quotes_the_results():
     sources = _block(readme, "test") + " ".join(
         json.dumps(json.loads(f.read_text())["metrics"]) for f in sorted(results.glob("*-v2-*.json")))
     sources += (ROOT / "docs" / "fault-signatures.md").read_text()
+    sources += (ROOT / "benchmarks" / "results" / "detect-operating-point.json").read_text()
     quoted = re.findall(r"\d+\.\d+|\d+ %", analysis)
     assert len(quoted) >= 15
     for number in quoted:

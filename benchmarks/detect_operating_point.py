@@ -1,0 +1,286 @@
+"""Detect's operating point for the features baseline, chosen without the test splits,
+and its whole detection / false-alarm curve.
+
+The features model gives a probability of a fault per 0.1 s window; the alarm follows
+:class:`agents.features.AlarmRule` (up after ``persistence`` windows at or above
+``confidence``, down after as many below 0.5). Each rule of a grid is replayed on the
+probabilities the agent computes, episode by episode, exactly as ``pump-env evaluate``
+would run it (the same :class:`agents.features.FeatureAgent`, the same runner), and
+scored by the benchmark's own :func:`pump_env.benchmark.metrics.score_alarms`, on:
+
+* ``val`` (200 one-minute episodes of the training families, 2 healthy hours): event
+  detection and false alarms, which choose the rule (:func:`choose`: the highest val
+  detection with no val false alarm, of confidence 0.90..0.96 and persistence 3..8);
+* ``calibration``: healthy hour-long ``flight`` missions (a training family; seeds
+  600 000.., in no suite split), false alarms per flight hour: what a longer healthy run
+  of the training families says about a rule;
+* ``test`` and ``healthy-hours`` (the held-out profile): the curve shown in the figure,
+  never used to choose.
+
+``agents.features.DETECT_*`` must be the chosen rule (a test holds them to the results
+file). The probed probabilities are kept in ``benchmarks/data/probe-*.npz`` while the
+features model, the model hash and the split stay the same.
+
+Usage: ``python benchmarks/detect_operating_point.py [--hours N]`` (writes
+``benchmarks/results/detect-operating-point.json`` and ``docs/detect-operating-curve.png``;
+about 20 minutes on 2 cores; the recorded splits and the features model are made first
+if missing, as ``benchmarks/leaderboard.py`` makes them).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import pathlib
+import sys
+
+import numpy as np
+
+HERE = pathlib.Path(__file__).parent
+sys.path.insert(0, str(HERE))
+
+#: The rule grid: confidence x persistence (release 0.5).
+CONFIDENCES = (0.9, 0.92, 0.94, 0.95, 0.96, 0.97, 0.98, 0.99, 0.995)
+PERSISTENCES = tuple(range(1, 11))
+RELEASE = 0.5
+#: The rules the operating point is chosen from (confidence 0.90..0.96, persistence 3..8).
+CANDIDATES = {(c, k) for c in CONFIDENCES if c <= 0.96 for k in range(3, 9)}
+#: The Detect aim of the benchmark: 90 % of fault events at <= 0.1 false alarms/FH.
+AIM = (0.1, 0.9)
+MODEL = "benchmarks/models/features-v2.skops"
+RESULT = HERE / "results" / "detect-operating-point.json"
+FIGURE = HERE.parent / "docs" / "detect-operating-curve.png"
+
+
+class Probe:
+    """The features agent's fault probability per window, recorded per step (``t``,
+    ``p``: one row of all sub-envs per call); it never raises the alarm."""
+
+    def __init__(self, agent):
+        self.agent = agent
+        self.t, self.p = [], []
+
+    def act(self, obs, info):
+        from agents.features import fault_probability
+
+        p = self.agent.probabilities(obs, info)
+        self.t.append(np.asarray(info["t"], dtype=np.float64).copy())
+        self.p.append(fault_probability(p, self.agent.clf.classes_))
+        return np.zeros(obs.shape[0], dtype=np.int64)
+
+
+def probe_split(split_obj, split_name: str, episodes, num_envs: int = 40):
+    """Per episode of a split: (scenario record, decision times (T,), fault probability
+    (T,)), from one run of the features agent through the benchmark's runner."""
+    from agents.features import FeatureAgent
+    from pump_env.benchmark.runner import drive, make_vector_env
+    from pump_env.benchmark.suites import suite as get_suite
+
+    suite = get_suite("detect-v2")
+    agent = FeatureAgent(suite.env_id, str(HERE.parent / MODEL))
+    probe = Probe(agent)
+    seeds = list(split_obj.seeds)
+    n = max(1, min(num_envs, len(seeds)))
+    venv = make_vector_env(suite, split_obj, n, episodes)
+    scenarios = []
+    drive(venv, probe, seeds, lambda first, obs, info: scenarios.extend(
+        info["scenario"][:min(n, len(seeds) - first)]), lambda *a: None)
+    t, p = np.array(probe.t), np.array(probe.p)  # (calls, n): one chunk of episodes after another
+    starts = np.flatnonzero(t[:, 0] <= 0.15)  # a chunk begins where its first decision is
+    out = []
+    for first, a, b in zip(range(0, len(seeds), n), starts, np.r_[starts[1:], len(t)]):
+        for i in range(min(n, len(seeds) - first)):
+            out.append((scenarios[first + i], t[a:b, i], p[a:b, i]))
+    print(f"{split_name}: {len(out)} episodes probed")
+    return out
+
+
+def probe_cached(split_obj, split_name: str, episodes, num_envs: int = 40):
+    """:func:`probe_split`, kept in ``benchmarks/data/`` (beside the recorded splits) and
+    read back while the features model file, the model hash and the split are the same."""
+    from pump_env.benchmark.model_hash import model_hash
+
+    key = hashlib.sha256((HERE.parent / MODEL).read_bytes()).hexdigest()[:12] + model_hash() + \
+        hashlib.sha256(json.dumps([split_obj.config.asdict(), split_obj.first_seed, split_obj.count]).encode()
+                       ).hexdigest()[:12]
+    cache = HERE / "data" / f"probe-{split_name}.npz"
+    if cache.exists():
+        with np.load(cache) as f:
+            if str(f["key"]) == key:
+                t, p = f["t"], f["p"]
+                scenarios = json.loads(str(f["scenarios"]))
+                return [(sc, t[j], p[j]) for j, sc in enumerate(scenarios)]
+    out = probe_split(split_obj, split_name, episodes, num_envs)
+    cache.parent.mkdir(exist_ok=True)
+    tmp = cache.with_name(f".{cache.stem}.{os.getpid()}.npz")
+    np.savez(tmp, key=np.str_(key), t=np.stack([e[1] for e in out]), p=np.stack([e[2] for e in out]),
+             scenarios=np.str_(json.dumps([e[0] for e in out])))
+    os.replace(tmp, cache)
+    return out
+
+
+def score_rules(episodes, rules) -> list[dict]:
+    """The benchmark's Detect metrics of each (confidence, persistence) of ``rules`` on
+    probed episodes (all of one length, as a split's are)."""
+    from agents.features import AlarmRule
+    from pump_env.benchmark.metrics import detection_metrics, score_alarms
+    from pump_env.benchmark.runner import fault_intervals
+
+    if len({e[1].size for e in episodes}) != 1:
+        raise ValueError("probed episodes of one split must have one length")
+    t = np.stack([e[1] for e in episodes], axis=1)  # (steps, episodes)
+    p = np.stack([e[2] for e in episodes], axis=1)
+    intervals = [fault_intervals(e[0]) for e in episodes]
+    results = []
+    for confidence, persistence in rules:
+        rule = AlarmRule(confidence, persistence, RELEASE)
+        up = np.array([rule.update(p[k], t[k]) for k in range(t.shape[0])])
+        raised = up & ~np.r_[np.zeros((1, up.shape[1]), dtype=bool), up[:-1]]
+        results.append(detection_metrics([
+            score_alarms(iv, list(t[raised[:, j], j]), float(e[0]["duration"]))
+            for j, (e, iv) in enumerate(zip(episodes, intervals))]))
+    return results
+
+
+def calibration_split(hours: int):
+    """Healthy hour-long flights of the ``flight`` training family, outside every suite split."""
+    from pump_env.benchmark.suites import MONITOR_CHANNELS, Split
+    from pump_env.sampler import SamplerConfig
+
+    return Split(SamplerConfig(duration=3600.0, families=("flight",), p_healthy=1.0), 600_000, hours,
+                 MONITOR_CHANNELS)
+
+
+def main(argv=None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--hours", type=int, default=20, help="calibration flight hours (one per mission)")
+    args = parser.parse_args(argv)
+    import leaderboard as lb
+    from pump_env.benchmark.model_hash import model_hash
+    from pump_env.benchmark.suites import suite as get_suite
+
+    lb.train_model(f"features={MODEL}")
+    suite = get_suite("detect-v2")
+    probed = {}
+    for name in ("val", "test", "healthy-hours"):
+        lb.record_split(name)
+        probed[name] = probe_cached(suite.split(name), name, f"{lb.data_file(name)}::{name}")
+    probed["calibration"] = probe_cached(calibration_split(args.hours), "calibration", None,
+                                         num_envs=args.hours)
+    grid = [(c, k) for c in CONFIDENCES for k in PERSISTENCES]
+    scored = {s: score_rules(eps, grid) for s, eps in probed.items()}
+    rows = []
+    for j, (c, k) in enumerate(grid):
+        m = {s: scored[s][j] for s in probed}
+        rows.append({"confidence": c, "persistence": k,
+                     "val_detection": m["val"]["event_detection_rate"],
+                     "val_false_alarms": m["val"]["false_alarms"],
+                     "calibration_false_alarms_per_fh": m["calibration"]["false_alarms_per_flight_hour"],
+                     "test_detection": m["test"]["event_detection_rate"],
+                     "healthy_hours_false_alarms_per_fh": m["healthy-hours"]["false_alarms_per_flight_hour"]})
+        r = rows[-1]
+        print(f"confidence {c:.3f} x {k:2d}: val {r['val_detection']:.3f} ({r['val_false_alarms']} false), "
+              f"calibration {r['calibration_false_alarms_per_fh']:.3f} FA/FH | test {r['test_detection']:.3f}, "
+              f"healthy hours {r['healthy_hours_false_alarms_per_fh']:.3f} FA/FH")
+    chosen = choose(rows)
+    result = {"suite_hash": suite.version_hash(), "model_hash": model_hash(),
+              "features_model_sha256": hashlib.sha256((HERE.parent / MODEL).read_bytes()).hexdigest(),
+              "calibration_hours": args.hours, "release": RELEASE,
+              "val_healthy_hours": scored["val"][0]["healthy_flight_hours"],
+              "chosen": {"confidence": chosen["confidence"], "persistence": chosen["persistence"]},
+              "summary": summary(rows, chosen), "rows": rows}
+    RESULT.parent.mkdir(exist_ok=True)
+    tmp = RESULT.with_name(f".{RESULT.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(result, indent=1))
+    tmp.replace(RESULT)
+    print(f"chosen: confidence {chosen['confidence']}, persistence {chosen['persistence']} "
+          f"(val {chosen['val_detection']:.3f}; test {chosen['test_detection']:.3f} at "
+          f"{chosen['healthy_hours_false_alarms_per_fh']:.3f} FA/FH over the healthy hours)")
+    draw(result)
+    return result
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.0f} %"
+
+
+def summary(rows: list[dict], chosen: dict) -> dict:
+    """What the README quotes, formatted as it quotes it: the chosen rule on test; the
+    best test detection of any rule at the aim's false-alarm rate (chosen on test, so an
+    upper bound of this model with this rule); the false alarms of the rules of 2 or
+    more windows on the calibration hours and on the held-out profile's healthy hours."""
+    at_aim = [r for r in rows if r["healthy_hours_false_alarms_per_fh"] <= AIM[0]]
+    best = max(at_aim, key=lambda r: (r["test_detection"], -r["healthy_hours_false_alarms_per_fh"]))
+    steady = [r for r in rows if r["persistence"] >= 2]
+    return {
+        "chosen": {"rule": f"{chosen['confidence']:g} for {chosen['persistence']} windows",
+                   "val": _pct(chosen["val_detection"]), "test": _pct(chosen["test_detection"]),
+                   "false_alarms_per_fh": f"{chosen['healthy_hours_false_alarms_per_fh']:.2f}"},
+        "best_at_aim": {"rule": f"{best['confidence']:g} for {best['persistence']} windows",
+                        "test": _pct(best["test_detection"]),
+                        "false_alarms_per_fh": f"{best['healthy_hours_false_alarms_per_fh']:.3f}"},
+        "two_or_more_windows": {
+            "calibration_max_false_alarms_per_fh": f"{max(r['calibration_false_alarms_per_fh'] for r in steady):.2f}",
+            "healthy_hours_false_alarms_per_fh": [f"{min(r['healthy_hours_false_alarms_per_fh'] for r in steady):.2f}",
+                                                  f"{max(r['healthy_hours_false_alarms_per_fh'] for r in steady):.2f}"]},
+    }
+
+
+def choose(rows: list[dict]) -> dict:
+    """Detect's operating point: of the :data:`CANDIDATES`, the highest val event
+    detection with no false alarm in val's healthy time (ties: the stricter rule)."""
+    allowed = [r for r in rows if (r["confidence"], r["persistence"]) in CANDIDATES and r["val_false_alarms"] == 0]
+    return max(allowed, key=lambda r: (r["val_detection"], r["confidence"], r["persistence"]))
+
+
+def draw(result: dict, path: pathlib.Path = FIGURE) -> None:
+    """Test-split event detection against the false-alarm rate over the healthy hours for
+    every rule of the grid (one line per persistence), the chosen rule, the other Detect
+    rows of the leaderboard and the aim."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    import leaderboard as lb
+
+    floor = 0.01  # FA/FH plotted at this floor when none was raised (log axis)
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    rows = result["rows"]
+    for k in sorted({r["persistence"] for r in rows}):
+        line = sorted((r for r in rows if r["persistence"] == k), key=lambda r: r["confidence"])
+        ax.plot([max(r["healthy_hours_false_alarms_per_fh"], floor) for r in line],
+                [100 * r["test_detection"] for r in line], "-", lw=0.8, color=plt.cm.viridis(k / 11),
+                label=f"features, {k} window{'s' if k > 1 else ''}" if k in (1, 3, 5, 10) else None)
+    pick = next(r for r in rows if r["confidence"] == result["chosen"]["confidence"]
+                and r["persistence"] == result["chosen"]["persistence"])
+    ax.plot(max(pick["healthy_hours_false_alarms_per_fh"], floor), 100 * pick["test_detection"], "o",
+            ms=9, mfc="none", mec="red", mew=2, label="features, chosen without test")
+    for suite, agent in lb.ROWS:
+        tag = lb._tag(agent)
+        test, hours = (lb.RESULTS / f"{suite}-{tag}-{s}.json" for s in ("test", "healthy-hours"))
+        if suite != "detect-v2" or tag in ("never", "features") or not (test.exists() and hours.exists()):
+            continue
+        d = json.loads(test.read_text())["metrics"]["event_detection_rate"]
+        fa = json.loads(hours.read_text())["metrics"]["false_alarms_per_flight_hour"]
+        ax.plot(max(fa, floor), 100 * d, "s", ms=6, label=tag)
+    ax.axvspan(floor / 2, AIM[0], ymin=AIM[1], ymax=1.0, color="green", alpha=0.15, label="aim")
+    ax.set_xscale("log")
+    ax.set_xlim(floor / 2, 100)
+    ax.set_ylim(0, 100)
+    ax.set_xlabel(f"false alarms per flight hour over the 40 healthy hours (none plotted at {floor})")
+    ax.set_ylabel("test fault events detected within 5 s [%]")
+    ax.set_title(f"detect-v2 [{result['suite_hash']}], model {result['model_hash']}: operating points")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,95 @@
+"""The features baseline's Detect alarm rule, its operating point and the committed
+models the leaderboard's rows name."""
+
+import hashlib
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+from agents.features import DETECT_CONFIDENCE, DETECT_PERSISTENCE, DETECT_RELEASE, AlarmRule
+from tests.helpers import ROOT, load_script
+
+
+def _run(rule, p, t=None):
+    t = np.arange(1, len(p) + 1) * 0.1 + 0.1 if t is None else np.asarray(t)
+    return [bool(rule.update(np.array([x]), np.array([s]))[0]) for x, s in zip(p, t)]
+
+
+def test_the_alarm_goes_up_after_persistent_evidence_and_down_after_persistent_calm():
+    rule = AlarmRule(0.9, 3, 0.5)
+    # two sure windows are not enough; the third raises it
+    assert _run(rule, [0.95, 0.95, 0.2, 0.95, 0.95, 0.95]) == [False, False, False, False, False, True]
+    rule = AlarmRule(0.9, 3, 0.5)
+    up = _run(rule, [0.95] * 3 + [0.7, 0.4, 0.4, 0.6, 0.4, 0.4, 0.4, 0.95])
+    # up at the third; a window between release and confidence keeps it; two calm windows
+    # do not lower it, a third in a row does; one sure window alone does not raise it again
+    assert up == [False, False, True, True, True, True, True, True, True, False, False]
+
+
+def test_a_new_episode_restarts_the_rule():
+    rule = AlarmRule(0.9, 2, 0.5)
+    t = [0.1, 0.2, 0.3, 0.1, 0.2, 0.3]  # the fourth decision begins another episode
+    assert _run(rule, [0.95, 0.95, 0.95, 0.95, 0.2, 0.95], t) == [False, True, True, False, False, False]
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(confidence=0.5, persistence=3, release=0.5), "confidence = 0.5: must lie in"),
+    (dict(confidence=1.0, persistence=3, release=0.5), "confidence = 1: must lie in"),
+    (dict(confidence=0.9, persistence=0, release=0.5), "persistence = 0 windows: must be >= 1"),
+    (dict(confidence=0.9, persistence=2.5, release=0.5), "persistence = 2.5: give a whole number"),
+    (dict(confidence=0.9, persistence=3, release=0.6), "release = 0.6: must lie in"),
+    (dict(confidence="x", persistence=3, release=0.5), "confidence: give a number"),
+])
+def test_bad_rules_are_refused_naming_the_field(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        AlarmRule(**kwargs)
+
+
+def test_the_agents_operating_point_is_the_one_chosen_without_the_test_splits():
+    """``agents.features.DETECT_*`` are the committed choice, the choice follows its rule
+    from the committed rows (the best val detection with no val false alarm, of the
+    candidates), and the results are of the committed features model."""
+    sweep = load_script("benchmarks/detect_operating_point.py")
+    result = json.loads(sweep.RESULT.read_text())
+    assert (result["chosen"]["confidence"], result["chosen"]["persistence"]) == (DETECT_CONFIDENCE,
+                                                                                DETECT_PERSISTENCE)
+    assert result["release"] == DETECT_RELEASE
+    allowed = [r for r in result["rows"] if (r["confidence"], r["persistence"]) in sweep.CANDIDATES
+               and r["val_false_alarms"] == 0]
+    best = max(allowed, key=lambda r: (r["val_detection"], r["confidence"], r["persistence"]))
+    assert (best["confidence"], best["persistence"]) == (DETECT_CONFIDENCE, DETECT_PERSISTENCE)
+    assert sweep.choose(result["rows"]) == best
+    assert len(result["rows"]) == len(sweep.CONFIDENCES) * len(sweep.PERSISTENCES)
+    assert sweep.CANDIDATES <= {(r["confidence"], r["persistence"]) for r in result["rows"]}
+    model = ROOT / sweep.MODEL
+    assert hashlib.sha256(model.read_bytes()).hexdigest() == result["features_model_sha256"]
+
+
+def _tracked(path) -> bool:
+    out = subprocess.run(["git", "ls-files", "--error-unmatch", str(path)], cwd=ROOT, capture_output=True)
+    return out.returncode == 0
+
+
+def test_every_model_a_leaderboard_row_names_is_committed_and_consistent():
+    """A fresh clone can run every row's command: the model files are in the repository
+    (not retrained, since a retrained model is another model), and each PPO model on
+    features names the committed features model by its SHA-256."""
+    lb = load_script("benchmarks/leaderboard.py")
+    named = {agent.split("=", 1)[1] for _, agent in lb.ROWS if "=" in agent and "/" in agent}
+    assert named
+    for path in named:
+        assert _tracked(path), f"{path} is not committed"
+    for side in sorted((ROOT / "benchmarks" / "models").glob("*.features.npz")):
+        d = np.load(side)
+        features = ROOT / "benchmarks" / "models" / str(d["features_model"])
+        assert _tracked(features.relative_to(ROOT))
+        assert hashlib.sha256(features.read_bytes()).hexdigest() == str(d["features_sha256"]), side.name
+
+
+def test_the_operating_curve_is_drawn_from_the_committed_results(tmp_path):
+    sweep = load_script("benchmarks/detect_operating_point.py")
+    out = tmp_path / "curve.png"
+    sweep.draw(json.loads(sweep.RESULT.read_text()), out)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 20_000
