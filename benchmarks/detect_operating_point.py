@@ -257,7 +257,7 @@ def draw(result: dict, path: pathlib.Path = FIGURE) -> None:
     pick = next(r for r in rows if r["confidence"] == result["chosen"]["confidence"]
                 and r["persistence"] == result["chosen"]["persistence"])
     ax.plot(max(pick["healthy_hours_false_alarms_per_fh"], floor), 100 * pick["test_detection"], "o",
-            ms=9, mfc="none", mec="red", mew=2, label="features, chosen without test")
+            ms=9, mfc="none", mec="red", mew=2, label="features, rule chosen on val")
     for suite, agent in lb.ROWS:
         tag = lb._tag(agent)
         test, hours = (lb.RESULTS / f"{suite}-{tag}-{s}.json" for s in ("test", "healthy-hours"))
