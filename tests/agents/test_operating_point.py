@@ -93,3 +93,21 @@ def test_the_operating_curve_is_drawn_from_the_committed_results(tmp_path):
     out = tmp_path / "curve.png"
     sweep.draw(json.loads(sweep.RESULT.read_text()), out)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 20_000
+
+
+def test_the_sweeps_replay_of_the_chosen_rule_is_the_leaderboards_features_row():
+    """The sweep replays rules on the probabilities the agent computes; for the chosen rule
+    its numbers are those of the runner's own run of the agent (the leaderboard's row)."""
+    sweep = load_script("benchmarks/detect_operating_point.py")
+    result = json.loads(sweep.RESULT.read_text())
+    row = next(r for r in result["rows"] if (r["confidence"], r["persistence"]) == (DETECT_CONFIDENCE,
+                                                                                   DETECT_PERSISTENCE))
+    board = ROOT / "benchmarks" / "leaderboard"
+
+    def metric(split, key):
+        return json.loads((board / f"detect-v2-features-{split}.json").read_text())["metrics"][key]
+
+    assert row["val_detection"] == metric("val", "event_detection_rate")
+    assert row["val_false_alarms"] == metric("val", "false_alarms")
+    assert row["test_detection"] == metric("test", "event_detection_rate")
+    assert row["healthy_hours_false_alarms_per_fh"] == metric("healthy-hours", "false_alarms_per_flight_hour")
