@@ -89,6 +89,9 @@ def probe_split(split_obj, split_name: str, episodes, num_envs: int = 40):
         info["scenario"][:min(n, len(seeds) - first)]), lambda *a: None)
     t, p = np.array(probe.t), np.array(probe.p)  # (calls, n): one chunk of episodes after another
     starts = np.flatnonzero(t[:, 0] <= 0.15)  # a chunk begins where its first decision is
+    if len(starts) != -(-len(seeds) // n) or not (t == t[:, :1]).all():
+        raise RuntimeError(f"{split_name}: the sub-envs did not run their episodes in step "
+                           "(an episode ended early?); the probe needs whole episodes")
     out = []
     for first, a, b in zip(range(0, len(seeds), n), starts, np.r_[starts[1:], len(t)]):
         for i in range(min(n, len(seeds) - first)):
@@ -102,9 +105,14 @@ def probe_cached(split_obj, split_name: str, episodes, num_envs: int = 40):
     read back while the features model file, the model hash and the split are the same."""
     from pump_env.benchmark.model_hash import model_hash
 
+    import sklearn
+
+    import agents.features
+
+    what = [split_obj.config.asdict(), split_obj.first_seed, split_obj.count, list(split_obj.channels),
+            sklearn.__version__, pathlib.Path(agents.features.__file__).read_text()]
     key = hashlib.sha256((HERE.parent / MODEL).read_bytes()).hexdigest()[:12] + model_hash() + \
-        hashlib.sha256(json.dumps([split_obj.config.asdict(), split_obj.first_seed, split_obj.count]).encode()
-                       ).hexdigest()[:12]
+        hashlib.sha256(json.dumps(what).encode()).hexdigest()[:12]
     cache = HERE / "data" / f"probe-{split_name}.npz"
     if cache.exists():
         with np.load(cache) as f:
@@ -215,6 +223,8 @@ def summary(rows: list[dict], chosen: dict) -> dict:
     best = max(at_aim, key=lambda r: (r["test_detection"], -r["healthy_hours_false_alarms_per_fh"]))
     steady = [r for r in rows if r["persistence"] >= 2]
     return {
+        "grid": f"confidence {min(CONFIDENCES):g} .. {max(CONFIDENCES):g}, "
+                f"{min(PERSISTENCES)} .. {max(PERSISTENCES)} windows",
         "chosen": {"rule": f"{chosen['confidence']:g} for {chosen['persistence']} windows",
                    "val": _pct(chosen["val_detection"]), "test": _pct(chosen["test_detection"]),
                    "false_alarms_per_fh": f"{chosen['healthy_hours_false_alarms_per_fh']:.2f}"},
@@ -232,6 +242,8 @@ def choose(rows: list[dict]) -> dict:
     """Detect's operating point: of the :data:`CANDIDATES`, the highest val event
     detection with no false alarm in val's healthy time (ties: the stricter rule)."""
     allowed = [r for r in rows if (r["confidence"], r["persistence"]) in CANDIDATES and r["val_false_alarms"] == 0]
+    if not allowed:
+        raise RuntimeError("no candidate rule is free of val false alarms: widen CANDIDATES")
     return max(allowed, key=lambda r: (r["val_detection"], r["confidence"], r["persistence"]))
 
 
@@ -270,7 +282,7 @@ def draw(result: dict, path: pathlib.Path = FIGURE) -> None:
     ax.set_xscale("log")
     ax.set_xlim(floor / 2, 100)
     ax.set_ylim(0, 100)
-    ax.set_xlabel(f"false alarms per flight hour over the 40 healthy hours (none plotted at {floor})")
+    ax.set_xlabel(f"false alarms per flight hour over the healthy-hours split (none plotted at {floor})")
     ax.set_ylabel("test fault events detected within 5 s [%]")
     ax.set_title(f"detect-v2 [{result['suite_hash']}], model {result['model_hash']}: operating points")
     ax.grid(True, which="both", alpha=0.3)

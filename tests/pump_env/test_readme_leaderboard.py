@@ -31,7 +31,8 @@ def test_readme_analysis_quotes_the_results():
     sources = _block(readme, "test") + " ".join(
         json.dumps(json.loads(f.read_text())["metrics"]) for f in sorted(results.glob("*-v2-*.json")))
     sources += (ROOT / "docs" / "fault-signatures.md").read_text()
-    sources += (ROOT / "benchmarks" / "results" / "detect-operating-point.json").read_text()
+    operating = json.loads((ROOT / "benchmarks" / "results" / "detect-operating-point.json").read_text())
+    sources += json.dumps(operating["summary"])  # what the sweep formats for quoting, not its rows
     quoted = re.findall(r"\d+\.\d+|\d+ %", analysis)
     assert len(quoted) >= 15
     for number in quoted:
