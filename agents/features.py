@@ -282,12 +282,14 @@ class FeatureAgent:
         model = load_model(path)
         self.clf = model[self.task]
         self.state = FeatureState(np.asarray(model["coef"]), running=self.task == "diagnose")
-        detect = self.task == "detect"
-        confidence = (DETECT_CONFIDENCE if detect else DIAGNOSE_CONFIDENCE) if confidence is None else confidence
-        persistence = (DETECT_PERSISTENCE if detect else DIAGNOSE_PERSISTENCE) if persistence is None else persistence
-        self.rule = AlarmRule(confidence, persistence, release) if detect else None
-        self.confidence, self.persistence = confidence, persistence
-        self._runs = Persistence()
+        if self.task == "detect":
+            self.rule = AlarmRule(DETECT_CONFIDENCE if confidence is None else confidence,
+                                  DETECT_PERSISTENCE if persistence is None else persistence, release)
+        else:
+            self.rule = None
+            self.confidence = DIAGNOSE_CONFIDENCE if confidence is None else confidence
+            self.persistence = DIAGNOSE_PERSISTENCE if persistence is None else persistence
+            self._runs = Persistence()
 
     def probabilities(self, obs: np.ndarray, info: dict) -> np.ndarray:
         """The classifier's class probabilities (N, classes) for this step's windows

@@ -100,19 +100,22 @@ def probe_split(split_obj, split_name: str, episodes, num_envs: int = 40):
     return out
 
 
+def model_sha256() -> str:
+    """The SHA-256 of the features model file the sweep scores."""
+    return hashlib.sha256((HERE.parent / MODEL).read_bytes()).hexdigest()
+
+
 def probe_cached(split_obj, split_name: str, episodes, num_envs: int = 40):
     """:func:`probe_split`, kept in ``benchmarks/data/`` (beside the recorded splits) and
     read back while the features model file, the model hash and the split are the same."""
-    from pump_env.benchmark.model_hash import model_hash
-
     import sklearn
 
     import agents.features
+    from pump_env.benchmark.model_hash import model_hash
 
     what = [split_obj.config.asdict(), split_obj.first_seed, split_obj.count, list(split_obj.channels),
             sklearn.__version__, pathlib.Path(agents.features.__file__).read_text()]
-    key = hashlib.sha256((HERE.parent / MODEL).read_bytes()).hexdigest()[:12] + model_hash() + \
-        hashlib.sha256(json.dumps(what).encode()).hexdigest()[:12]
+    key = model_sha256()[:12] + model_hash() + hashlib.sha256(json.dumps(what).encode()).hexdigest()[:12]
     cache = HERE / "data" / f"probe-{split_name}.npz"
     if cache.exists():
         with np.load(cache) as f:
@@ -194,7 +197,7 @@ def main(argv=None) -> dict:
               f"healthy hours {r['healthy_hours_false_alarms_per_fh']:.3f} FA/FH")
     chosen = choose(rows)
     result = {"suite_hash": suite.version_hash(), "model_hash": model_hash(),
-              "features_model_sha256": hashlib.sha256((HERE.parent / MODEL).read_bytes()).hexdigest(),
+              "features_model_sha256": model_sha256(),
               "calibration_hours": args.hours, "release": RELEASE,
               "val_healthy_hours": scored["val"][0]["healthy_flight_hours"],
               "chosen": {"confidence": chosen["confidence"], "persistence": chosen["persistence"]},
