@@ -33,6 +33,8 @@ def test_readme_analysis_quotes_the_results():
     sources += (ROOT / "docs" / "fault-signatures.md").read_text()
     operating = json.loads((ROOT / "benchmarks" / "results" / "detect-operating-point.json").read_text())
     sources += json.dumps(operating["summary"])  # what the sweep formats for quoting, not its rows
+    seeds = json.loads((ROOT / "benchmarks" / "results" / "ppo-seeds.json").read_text())
+    sources += json.dumps([m["summary"] for m in seeds["models"].values()])  # the PPO seeds' spread
     quoted = re.findall(r"\d+\.\d+|\d+ %", analysis)
     assert len(quoted) >= 15
     for number in quoted:

@@ -1,0 +1,54 @@
+"""The PPO-on-features baselines' training seed is the one chosen on val, and the
+leaderboard trains with it."""
+
+import json
+
+import pytest
+
+from tests.helpers import ROOT, load_script
+
+
+@pytest.fixture(scope="module")
+def scripts():
+    return load_script("benchmarks/ppo_seeds.py"), load_script("benchmarks/leaderboard.py")
+
+
+def test_a_seed_is_set_in_a_training_command_without_touching_the_rest(scripts):
+    seeds, _ = scripts
+    command = ["train", "ppo", "--suite", "detect-v2", "--timesteps", "10"]
+    assert seeds.with_seed(command, 2) == command + ["--seed", "2"]
+    assert seeds.with_seed(command + ["--seed", "1"], 2) == command + ["--seed", "2"]
+    assert command == ["train", "ppo", "--suite", "detect-v2", "--timesteps", "10"]
+    assert seeds.seed_of(command) == 0 and seeds.seed_of(command + ["--seed", "7"]) == 7
+
+
+def test_the_seed_is_chosen_on_val_alone(scripts):
+    seeds, _ = scripts
+    per_seed = {0: {"val": {"x": 0.5}, "test": {"x": 0.9}}, 1: {"val": {"x": 0.7}, "test": {"x": 0.1}},
+                2: {"val": {"x": 0.7}, "test": {"x": 0.8}}}
+    assert seeds.choose(per_seed, "x") == 1  # the best val; the lowest seed on a tie; test unread
+
+
+def test_the_leaderboard_trains_each_ppo_features_model_with_the_seed_chosen_on_val(scripts):
+    seeds, lb = scripts
+    result = json.loads((ROOT / "benchmarks" / "results" / "ppo-seeds.json").read_text())
+    assert set(result["models"]) == set(seeds.CHOSEN_BY)
+    for name, entry in result["models"].items():
+        _, criterion, tried = seeds.CHOSEN_BY[name]
+        per_seed = {int(s): m for s, m in entry["per_seed"].items()}
+        assert sorted(per_seed) == list(tried)
+        assert entry["chosen_seed"] == seeds.choose(per_seed, criterion)
+        assert seeds.seed_of(lb.TRAINING[name]) == entry["chosen_seed"]
+        assert entry["summary"] == seeds.summary_of(name, per_seed, entry["chosen_seed"])
+
+
+def test_the_chosen_candidates_val_result_is_the_leaderboard_row(scripts):
+    """The committed model is the chosen candidate: its leaderboard val result is the one
+    the seed choice read."""
+    seeds, lb = scripts
+    result = json.loads((ROOT / "benchmarks" / "results" / "ppo-seeds.json").read_text())
+    for name, entry in result["models"].items():
+        suite, criterion, _ = seeds.CHOSEN_BY[name]
+        row = json.loads((lb.RESULTS / f"{suite}-{lb._tag(f'ppo=benchmarks/models/{name}')}-val.json").read_text())
+        chosen = entry["per_seed"][str(entry["chosen_seed"])]["val"]
+        assert row["metrics"][criterion] == pytest.approx(chosen[criterion], rel=1e-12)
