@@ -14,14 +14,17 @@ splits replayed), and chooses on val only:
 
 The chosen seed must be the one ``TRAINING`` gives (a test holds them together); the test
 numbers of the other seeds are the spread, reported, never used to choose. Candidates and
-their results live in ``benchmarks/data/ppo-seeds/`` (not committed; kept while their
-command, the model hash and the suite hash are the same); the chosen one is copied to
-``benchmarks/models/`` (with its ``.features.npz``) unless the committed model is already
-it. Results: ``benchmarks/results/ppo-seeds.json`` (with a formatted ``summary`` the
-README quotes).
+their scores live in ``benchmarks/data/ppo-seeds/`` (not committed; kept while their
+command, the model hash, the suite hash and the features model are the same); the chosen
+one is copied to ``benchmarks/models/`` (with its ``.features.npz``) unless the committed
+model is already it, and then its leaderboard rows' results are removed, to be scored
+again by ``benchmarks/leaderboard.py``. Results: ``benchmarks/results/ppo-seeds.json``
+(per model: the seeds' val and test numbers, the chosen seed and the SHA-256 of the chosen
+files, and a formatted ``summary`` the README quotes).
 
-Usage: ``python benchmarks/ppo_seeds.py [--only NAME ...]`` (about 12 minutes per Detect
-candidate and 9 per Diagnose candidate to train on 2 cores, a few minutes each to score).
+Usage, from the repository root: ``python benchmarks/ppo_seeds.py [--only NAME ...]``
+(about 12 minutes per Detect candidate and 9 per Diagnose candidate to train on 2 cores
+with nothing else running, a few minutes each to score).
 """
 
 from __future__ import annotations
@@ -59,41 +62,60 @@ def seed_of(command: list[str]) -> int:
     return int(command[command.index("--seed") + 1]) if "--seed" in command else 0
 
 
-def _key(command: list[str]) -> str:
+def _key(name: str, command: list[str], lb) -> str:
+    """What a candidate of model ``name`` trained by ``command`` depends on: the command,
+    the model hash, the suite's hash and the features model's SHA-256."""
+    from agents.rl import _sha256
     from pump_env.benchmark.model_hash import model_hash
 
-    return hashlib.sha256(json.dumps([command, model_hash()]).encode()).hexdigest()[:16]
+    features = HERE.parent / command[command.index("--features") + 1]
+    what = [command, model_hash(), lb.get_suite(CHOSEN_BY[name][0]).version_hash(), _sha256(features)]
+    return hashlib.sha256(json.dumps(what).encode()).hexdigest()[:16]
 
 
-def candidate(name: str, seed: int, lb) -> pathlib.Path:
-    """The model ``name`` trained with ``seed`` (trained unless already there for the same
-    command and model hash); the features model it reads is copied beside it."""
+def _stamped(path: pathlib.Path, key: str) -> bool:
+    """Whether ``path`` exists with the stamp ``key`` beside it (``PATH.key``)."""
+    stamp = path.with_name(path.name + ".key")
+    return path.exists() and stamp.exists() and stamp.read_text() == key
+
+
+def _stamp(path: pathlib.Path, key: str) -> None:
+    stamp = path.with_name(path.name + ".key")
+    tmp = stamp.with_name(f".{stamp.name}.{os.getpid()}.tmp")
+    tmp.write_text(key)
+    os.replace(tmp, stamp)
+
+
+def candidate(name: str, seed: int, lb) -> tuple[pathlib.Path, str]:
+    """The model ``name`` trained with ``seed`` and its key (:func:`_key`; trained unless
+    already there with that key), with the features model it reads copied beside it."""
     from agents.rl import sidecar
 
     command = with_seed(lb.TRAINING[name], seed)
     path = CANDIDATES / f"{pathlib.Path(name).stem}-seed{seed}.zip"
-    stamp = path.with_name(path.name + ".key")
+    key = _key(name, command, lb)
+    if _stamped(path, key):
+        return path, key
     features = pathlib.Path(command[command.index("--features") + 1])
     CANDIDATES.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(HERE.parent / features, CANDIDATES / features.name)
-    if path.exists() and stamp.exists() and stamp.read_text() == _key(command):
-        return path
     lb.train_model(f"x={lb.NEEDS[name]}")
     print(f"$ {lb._command(command + ['--out', str(path.relative_to(HERE.parent))])}")
     lb.pump_env(command + ["--out", str(path)])
     if not sidecar(path).exists():
         raise RuntimeError(f"{path}: trained without its features sidecar")
-    stamp.write_text(_key(command))
-    return path
+    _stamp(path, key)
+    return path, key
 
 
-def score(suite: str, path: pathlib.Path, split: str, lb) -> dict:
-    """The runner's metrics of the candidate at ``path`` on a recorded split (kept beside it
-    while the model hash and the suite hash are the same)."""
+def score(suite: str, path: pathlib.Path, key: str, split: str, lb) -> dict:
+    """The runner's metrics of the candidate at ``path`` (of key ``key``) on a recorded
+    split, kept beside it with the candidate's key."""
     out = path.with_name(f"{path.stem}-{split}.json")
-    if not lb._fresh(out, lb.get_suite(suite).version_hash()):
+    if not _stamped(out, key):
         lb.record_split(split)
         lb.pump_env(lb._evaluate_args(suite, f"ppo={path}", split, out))
+        _stamp(out, key)
     return json.loads(out.read_text())["metrics"]
 
 
@@ -103,12 +125,18 @@ def choose(per_seed: dict[int, dict], criterion: str) -> int:
 
 
 def _same_file(a: pathlib.Path, b: pathlib.Path) -> bool:
+    """Whether ``b`` exists with the bytes of ``a``."""
     return b.exists() and a.read_bytes() == b.read_bytes()
 
 
+#: The metrics kept per seed and split in the results file.
+KEEP = ("balanced_accuracy", "macro_f1", "event_detection_rate", "false_alarms_per_flight_hour", "mean_return")
+
+
 def summary_of(name: str, per_seed: dict[int, dict], chosen: int) -> dict:
-    """The numbers the README quotes, formatted as it prints them."""
-    if name.startswith("ppo-features-detect"):
+    """The numbers the README quotes, formatted as it prints them (Detect: detection,
+    false alarms per flight hour, return; Diagnose: balanced accuracy, macro-F1)."""
+    if CHOSEN_BY[name][0].startswith("detect"):
         def cell(m):
             return {"detection": f"{100 * m['event_detection_rate']:.0f} %",
                     "false_alarms_per_fh": f"{m['false_alarms_per_flight_hour']:.2f}",
@@ -122,45 +150,49 @@ def summary_of(name: str, per_seed: dict[int, dict], chosen: int) -> dict:
 
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--only", nargs="*", default=(), help="model names (default: both)")
+    parser.add_argument("--only", nargs="*", default=(), choices=sorted(CHOSEN_BY),
+                        help="model names (default: all)")
     args = parser.parse_args(argv)
     import leaderboard as lb
-    from agents.rl import sidecar
+    from agents.rl import _sha256, sidecar
     from pump_env.benchmark.model_hash import model_hash
 
-    previous = json.loads(RESULT.read_text()) if RESULT.exists() else {}
-    result = {"model_hash": model_hash(), "models": previous.get("models", {})}
+    previous = json.loads(RESULT.read_text())["models"] if RESULT.exists() else {}
+    models = {n: m for n, m in previous.items() if n in CHOSEN_BY and m.get("model_hash") == model_hash()}
     for name, (suite, criterion, seeds) in CHOSEN_BY.items():
         if args.only and name not in args.only:
             continue
-        per_seed = {}
+        per_seed, paths = {}, {}
         for seed in seeds:
-            path = candidate(name, seed, lb)
-            per_seed[seed] = {split: score(suite, path, split, lb) for split in ("val", "test")}
+            paths[seed], key = candidate(name, seed, lb)
+            per_seed[seed] = {split: score(suite, paths[seed], key, split, lb) for split in ("val", "test")}
             print(f"{name} seed {seed}: val {criterion} {per_seed[seed]['val'][criterion]:.3f}")
         chosen = choose(per_seed, criterion)
-        best = CANDIDATES / f"{pathlib.Path(name).stem}-seed{chosen}.zip"
-        target = lb.MODELS / name
+        best, target = paths[chosen], lb.MODELS / name
         if not (_same_file(best, target) and _same_file(sidecar(best), sidecar(target))):
             for src, dst in ((sidecar(best), sidecar(target)), (best, target)):
                 tmp = dst.with_name(f".{dst.name}.{os.getpid()}.tmp")
                 shutil.copyfile(src, tmp)
                 os.replace(tmp, dst)
-            print(f"copied seed {chosen} to {target}: re-score its rows with benchmarks/leaderboard.py")
+            # the rows' results name the model by path: they are stale now
+            tag = lb._tag(f"ppo=benchmarks/models/{name}")
+            for stale in lb.RESULTS.glob(f"{suite}-{tag}-*.json"):
+                stale.unlink()
+            print(f"copied seed {chosen} to {target} and removed its rows' results: "
+                  "run benchmarks/leaderboard.py to score them")
         if seed_of(lb.TRAINING[name]) != chosen:
             print(f"set --seed {chosen} in leaderboard.TRAINING[{name!r}]")
-        keep = ("balanced_accuracy", "macro_f1", "event_detection_rate", "false_alarms_per_flight_hour",
-                "mean_return")
-        result["models"][name] = {
-            "suite": suite, "criterion": f"val {criterion}", "chosen_seed": chosen,
-            "per_seed": {str(s): {sp: {k: m[sp][k] for k in keep if k in m[sp]} for sp in m}
+        models[name] = {
+            "suite": suite, "criterion": f"val {criterion}", "chosen_seed": chosen, "model_hash": model_hash(),
+            "chosen_sha256": _sha256(best), "chosen_features_sha256": _sha256(sidecar(best)),
+            "per_seed": {str(s): {sp: {k: m[sp][k] for k in KEEP if k in m[sp]} for sp in m}
                          for s, m in per_seed.items()},
             "summary": summary_of(name, per_seed, chosen)}
     RESULT.parent.mkdir(exist_ok=True)
     tmp = RESULT.with_name(f".{RESULT.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(result, indent=1) + "\n")
+    tmp.write_text(json.dumps({"models": models}, indent=1) + "\n")
     os.replace(tmp, RESULT)
-    return result
+    return models
 
 
 if __name__ == "__main__":

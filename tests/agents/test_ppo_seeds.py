@@ -24,12 +24,15 @@ def test_a_seed_is_set_in_a_training_command_without_touching_the_rest(scripts):
 
 def test_the_seed_is_chosen_on_val_alone(scripts):
     seeds, _ = scripts
-    per_seed = {0: {"val": {"x": 0.5}, "test": {"x": 0.9}}, 1: {"val": {"x": 0.7}, "test": {"x": 0.1}},
-                2: {"val": {"x": 0.7}, "test": {"x": 0.8}}}
-    assert seeds.choose(per_seed, "x") == 1  # the best val; the lowest seed on a tie; test unread
+    per_seed = {2: {"val": {"x": 0.7}}, 0: {"val": {"x": 0.5}}, 1: {"val": {"x": 0.7}}}
+    assert seeds.choose(per_seed, "x") == 1  # the best val; the lowest seed on a tie
+    assert seeds.choose({0: {"val": {"x": 0.5}, "test": {"x": 0.9}},
+                         1: {"val": {"x": 0.6}, "test": {"x": 0.1}}}, "x") == 1  # test is not read
 
 
 def test_the_leaderboard_trains_each_ppo_features_model_with_the_seed_chosen_on_val(scripts):
+    from pump_env.benchmark.model_hash import model_hash
+
     seeds, lb = scripts
     result = json.loads((ROOT / "benchmarks" / "results" / "ppo-seeds.json").read_text())
     assert set(result["models"]) == set(seeds.CHOSEN_BY)
@@ -37,18 +40,26 @@ def test_the_leaderboard_trains_each_ppo_features_model_with_the_seed_chosen_on_
         _, criterion, tried = seeds.CHOSEN_BY[name]
         per_seed = {int(s): m for s, m in entry["per_seed"].items()}
         assert sorted(per_seed) == list(tried)
+        assert entry["model_hash"] == model_hash()
         assert entry["chosen_seed"] == seeds.choose(per_seed, criterion)
         assert seeds.seed_of(lb.TRAINING[name]) == entry["chosen_seed"]
         assert entry["summary"] == seeds.summary_of(name, per_seed, entry["chosen_seed"])
 
 
-def test_the_chosen_candidates_val_result_is_the_leaderboard_row(scripts):
-    """The committed model is the chosen candidate: its leaderboard val result is the one
-    the seed choice read."""
+def test_the_committed_model_is_the_chosen_candidate_and_its_rows_read_it(scripts):
+    """The committed model and sidecar are the chosen candidate's files, and the
+    leaderboard's val and test results of the row are the numbers the choice read."""
+    from agents.rl import _sha256, sidecar
+
     seeds, lb = scripts
     result = json.loads((ROOT / "benchmarks" / "results" / "ppo-seeds.json").read_text())
     for name, entry in result["models"].items():
         suite, criterion, _ = seeds.CHOSEN_BY[name]
-        row = json.loads((lb.RESULTS / f"{suite}-{lb._tag(f'ppo=benchmarks/models/{name}')}-val.json").read_text())
-        chosen = entry["per_seed"][str(entry["chosen_seed"])]["val"]
-        assert row["metrics"][criterion] == pytest.approx(chosen[criterion], rel=1e-12)
+        assert _sha256(lb.MODELS / name) == entry["chosen_sha256"]
+        assert _sha256(sidecar(lb.MODELS / name)) == entry["chosen_features_sha256"]
+        chosen = entry["per_seed"][str(entry["chosen_seed"])]
+        for split in ("val", "test"):
+            row = json.loads((lb.RESULTS / f"{suite}-{lb._tag(f'ppo=benchmarks/models/{name}')}-{split}.json")
+                             .read_text())["metrics"]
+            for k, v in chosen[split].items():
+                assert row[k] == pytest.approx(v, rel=1e-12), (name, split, k)

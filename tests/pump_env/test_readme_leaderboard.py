@@ -35,7 +35,7 @@ def test_readme_analysis_quotes_the_results():
     sources += json.dumps(operating["summary"])  # what the sweep formats for quoting, not its rows
     seeds = json.loads((ROOT / "benchmarks" / "results" / "ppo-seeds.json").read_text())
     sources += json.dumps([m["summary"] for m in seeds["models"].values()])  # the PPO seeds' spread
-    quoted = re.findall(r"\d+\.\d+|\d+ %", analysis)
+    quoted = re.findall(r"(?<![\d.])-?\d+\.\d+|\d+ %", analysis)  # a sign is part of the number
     assert len(quoted) >= 15
     for number in quoted:
         assert number in sources, number
