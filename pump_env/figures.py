@@ -120,25 +120,39 @@ _WEAR = (("one worn slipper (piston 1, +8.1 um)", [{"kind": "slipper-wear", "pis
          ("healthy", []))
 
 
-def wear_spectra(out: pathlib.Path, seconds: float = 1.0, rate: float = 10_000.0) -> pathlib.Path:
-    """Amplitude spectra [bar, L/min] of the outlet pressure and the case drain at the
-    rated point, piston fidelity, sampled at ``rate`` [Hz] for ``seconds`` [s] after the
-    run-in: one worn slipper's line at the shaft frequency f stands out of the pumping
-    lines N·f and 2N·f, which every bank has."""
+#: The spectra :func:`wear_spectra` draws: signal, scale to plotting units, axis label.
+_SPECTRA = (("p_out", 1e-5, "outlet pressure [bar]"), ("q_case", 6e4, "case drain [L/min]"))
+
+
+def wear_spectra_data(seconds: float = 1.0, rate: float = 10_000.0):
+    """The one-sided amplitude spectra :func:`wear_spectra` draws: (frequencies [Hz],
+    {wear label: {"p_out": amplitude [bar], "q_case": amplitude [L/min]}}), of the rated
+    point at piston fidelity sampled at ``rate`` [Hz] for ``seconds`` [s] after the run-in."""
     import numpy as np
 
     rated = builtin("rated").model_dump(mode="json")
     bank = at_piston_fidelity(from_dict({**rated, "duration": seconds, "output_rate": rate}), PISTONS)
     cases = [from_dict({**bank.model_dump(mode="json"), "faults": faults}).case() for _, faults in _WEAR]
-    runs = simulate_batch(cases)
+    spectra = {}
+    for (tag, _), tr in zip(_WEAR, simulate_batch(cases)):
+        spectra[tag] = {}
+        for name, scale, _ in _SPECTRA:
+            x = tr[name] * scale
+            spectra[tag][name] = np.abs(np.fft.rfft(x - x.mean())) * 2.0 / x.size
+    return np.fft.rfftfreq(x.size, 1.0 / rate), spectra
+
+
+def wear_spectra(out: pathlib.Path, seconds: float = 1.0, rate: float = 10_000.0) -> pathlib.Path:
+    """Amplitude spectra [bar, L/min] of the outlet pressure and the case drain at the
+    rated point, piston fidelity, sampled at ``rate`` [Hz] for ``seconds`` [s] after the
+    run-in (:func:`wear_spectra_data`): one worn slipper's line at the shaft frequency f
+    stands out of the pumping lines N·f and 2N·f, which every bank has."""
+    freq, spectra = wear_spectra_data(seconds, rate)
     shaft = 4600.0 / 60.0  # Hz, the rated speed
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.6), sharex=True)
-    for ax, (name, scale, label) in zip(axes, (("p_out", 1e-5, "outlet pressure [bar]"),
-                                               ("q_case", 6e4, "case drain [L/min]"))):
-        for (tag, _), tr, style in zip(_WEAR, runs, ("-", "--", ":")):
-            x = tr[name] * scale
-            amplitude = np.abs(np.fft.rfft(x - x.mean())) * 2.0 / x.size
-            ax.semilogy(np.fft.rfftfreq(x.size, 1.0 / rate), amplitude + 1e-9, style, lw=0.9, label=tag)
+    for ax, (name, _, label) in zip(axes, _SPECTRA):
+        for (tag, _), style in zip(_WEAR, ("-", "--", ":")):
+            ax.semilogy(freq, spectra[tag][name] + 1e-9, style, lw=0.9, label=tag)
         for k, mark in ((1, "f"), (PISTONS, "N f"), (2 * PISTONS, "2N f")):
             ax.axvline(k * shaft, color="grey", lw=0.6, alpha=0.6)
             ax.text(k * shaft, 1.02, mark, transform=ax.get_xaxis_transform(), fontsize=7, ha="center")

@@ -76,3 +76,27 @@ def test_architecture_lists_the_piston_fidelity_graph(capsys):
     assert "piston_3.outlet" in text and "1-junction barrel" in text
     with pytest.raises(SystemExit, match=r"--pistons: pistons = 4: allowed 5 \.\. 13"):
         main(["architecture", "--pistons", "4"])
+
+
+def test_the_wear_spectra_figure_shows_one_worn_slippers_shaft_line(tmp_path):
+    """What the figure draws: a line at the shaft frequency f (76.7 Hz) in the outlet
+    pressure and the case drain of one worn slipper, ten times above the same growth
+    spread over the nine slippers, and the pumping line 2N·f in every bank."""
+    import numpy as np
+
+    from pump_env.figures import PISTONS, _WEAR, wear_spectra, wear_spectra_data
+
+    freq, spectra = wear_spectra_data(seconds=0.2)
+    one, uniform, healthy = (spectra[tag] for tag, _ in _WEAR)
+    shaft = 4600.0 / 60.0
+
+    def line(amplitude, f):
+        return amplitude[np.abs(freq - f) <= 5.0].max()  # 5 Hz bins over 0.2 s
+
+    for name in ("p_out", "q_case"):
+        assert line(one[name], shaft) > 10.0 * line(uniform[name], shaft), name
+        assert line(one[name], shaft) > 10.0 * line(healthy[name], shaft), name
+    for bank in (one, uniform, healthy):
+        assert line(bank["p_out"], 2 * PISTONS * shaft) > 10.0 * line(healthy["p_out"], shaft)
+    path = wear_spectra(tmp_path, seconds=0.05)
+    assert path.name == "wear-spectra-piston.png" and path.stat().st_size > 10_000
