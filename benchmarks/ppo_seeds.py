@@ -41,7 +41,7 @@ HERE = pathlib.Path(__file__).parent
 sys.path.insert(0, str(HERE))
 
 #: The models chosen this way: their suite, what chooses among seeds on val, the seeds tried.
-CHOSEN_BY = {"ppo-features-detect-v2.zip": ("detect-v2", "mean_return", (0, 1)),
+CHOSEN_BY = {"ppo-features-detect-v2.zip": ("detect-v2", "mean_return", (0, 1, 2)),
              "ppo-features-diagnose-v2.zip": ("diagnose-v2", "balanced_accuracy", (0, 1, 2))}
 CANDIDATES = HERE / "data" / "ppo-seeds"
 RESULT = HERE / "results" / "ppo-seeds.json"
