@@ -80,6 +80,7 @@ def _stamped(path: pathlib.Path, key: str) -> bool:
 
 
 def _stamp(path: pathlib.Path, key: str) -> None:
+    """Write ``key`` beside ``path`` (``PATH.key``), atomically."""
     stamp = path.with_name(path.name + ".key")
     tmp = stamp.with_name(f".{stamp.name}.{os.getpid()}.tmp")
     tmp.write_text(key)
@@ -91,15 +92,15 @@ def candidate(name: str, seed: int, lb) -> tuple[pathlib.Path, str]:
     already there with that key), with the features model it reads copied beside it."""
     from agents.rl import sidecar
 
+    lb.train_model(f"x={lb.NEEDS[name]}")  # the features model, if missing
     command = with_seed(lb.TRAINING[name], seed)
     path = CANDIDATES / f"{pathlib.Path(name).stem}-seed{seed}.zip"
     key = _key(name, command, lb)
-    if _stamped(path, key):
-        return path, key
     features = pathlib.Path(command[command.index("--features") + 1])
     CANDIDATES.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(HERE.parent / features, CANDIDATES / features.name)
-    lb.train_model(f"x={lb.NEEDS[name]}")
+    shutil.copyfile(HERE.parent / features, CANDIDATES / features.name)  # the agent reads it there
+    if _stamped(path, key):
+        return path, key
     print(f"$ {lb._command(command + ['--out', str(path.relative_to(HERE.parent))])}")
     lb.pump_env(command + ["--out", str(path)])
     if not sidecar(path).exists():
@@ -148,7 +149,15 @@ def summary_of(name: str, per_seed: dict[int, dict], chosen: int) -> dict:
             "seeds": {str(s): {split: cell(per_seed[s][split]) for split in ("val", "test")} for s in per_seed}}
 
 
+def row_results(name: str, lb) -> list[pathlib.Path]:
+    """The leaderboard's result files of the row that runs model ``name`` (every split)."""
+    tag = lb._tag(f"ppo=benchmarks/models/{name}")
+    return sorted(lb.RESULTS.glob(f"{CHOSEN_BY[name][0]}-{tag}-*.json"))
+
+
 def main(argv=None) -> dict:
+    """Try the seeds, choose on val, copy the choice in and write :data:`RESULT` (see the
+    module docstring); the results per model."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="*", default=(), choices=sorted(CHOSEN_BY),
                         help="model names (default: all)")
@@ -174,9 +183,7 @@ def main(argv=None) -> dict:
                 tmp = dst.with_name(f".{dst.name}.{os.getpid()}.tmp")
                 shutil.copyfile(src, tmp)
                 os.replace(tmp, dst)
-            # the rows' results name the model by path: they are stale now
-            tag = lb._tag(f"ppo=benchmarks/models/{name}")
-            for stale in lb.RESULTS.glob(f"{suite}-{tag}-*.json"):
+            for stale in row_results(name, lb):  # scored with the model replaced
                 stale.unlink()
             print(f"copied seed {chosen} to {target} and removed its rows' results: "
                   "run benchmarks/leaderboard.py to score them")

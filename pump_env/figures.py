@@ -124,7 +124,7 @@ _WEAR = (("one worn slipper (piston 1, +8.1 um)", [{"kind": "slipper-wear", "pis
 _SPECTRA = (("p_out", 1e-5, "outlet pressure [bar]"), ("q_case", 6e4, "case drain [L/min]"))
 
 
-def wear_spectra_data(seconds: float = 1.0, rate: float = 10_000.0):
+def wear_spectra_data(seconds: float = 1.0, rate: float = 10_000.0) -> tuple:
     """The one-sided amplitude spectra :func:`wear_spectra` draws: (frequencies [Hz],
     {wear label: {"p_out": amplitude [bar], "q_case": amplitude [L/min]}}), of the rated
     point at piston fidelity sampled at ``rate`` [Hz] for ``seconds`` [s] after the run-in."""
@@ -133,13 +133,14 @@ def wear_spectra_data(seconds: float = 1.0, rate: float = 10_000.0):
     rated = builtin("rated").model_dump(mode="json")
     bank = at_piston_fidelity(from_dict({**rated, "duration": seconds, "output_rate": rate}), PISTONS)
     cases = [from_dict({**bank.model_dump(mode="json"), "faults": faults}).case() for _, faults in _WEAR]
+    runs = simulate_batch(cases)
     spectra = {}
-    for (tag, _), tr in zip(_WEAR, simulate_batch(cases)):
+    for (tag, _), tr in zip(_WEAR, runs):
         spectra[tag] = {}
         for name, scale, _ in _SPECTRA:
             x = tr[name] * scale
             spectra[tag][name] = np.abs(np.fft.rfft(x - x.mean())) * 2.0 / x.size
-    return np.fft.rfftfreq(x.size, 1.0 / rate), spectra
+    return np.fft.rfftfreq(runs[0]["p_out"].size, 1.0 / rate), spectra
 
 
 def wear_spectra(out: pathlib.Path, seconds: float = 1.0, rate: float = 10_000.0) -> pathlib.Path:

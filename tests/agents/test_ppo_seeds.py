@@ -63,3 +63,12 @@ def test_the_committed_model_is_the_chosen_candidate_and_its_rows_read_it(script
                              .read_text())["metrics"]
             for k, v in chosen[split].items():
                 assert row[k] == pytest.approx(v, rel=1e-12), (name, split, k)
+
+
+def test_a_new_choice_removes_exactly_its_rows_results(scripts):
+    seeds, lb = scripts
+    for name, (suite, _, _) in seeds.CHOSEN_BY.items():
+        names = [p.name for p in seeds.row_results(name, lb)]
+        splits = ("healthy-hours", "test", "test-severity", "val") if suite.startswith("detect") \
+            else ("test", "test-severity", "val")
+        assert names == sorted(f"{suite}-ppo-features-{split}.json" for split in splits)  # not raw PPO's

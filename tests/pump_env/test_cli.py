@@ -96,7 +96,9 @@ def test_the_wear_spectra_figure_shows_one_worn_slippers_shaft_line(tmp_path):
     for name in ("p_out", "q_case"):
         assert line(one[name], shaft) > 10.0 * line(uniform[name], shaft), name
         assert line(one[name], shaft) > 10.0 * line(healthy[name], shaft), name
-    for bank in (one, uniform, healthy):
-        assert line(bank["p_out"], 2 * PISTONS * shaft) > 10.0 * line(healthy["p_out"], shaft)
+    for name in ("p_out", "q_case"):  # the pumping line: the same in every bank, far above the floor
+        pumping = [line(bank[name], 2 * PISTONS * shaft) for bank in (one, uniform, healthy)]
+        assert max(pumping) < 1.2 * min(pumping), name
+        assert min(pumping) > 100.0 * np.median(healthy[name]), name
     path = wear_spectra(tmp_path, seconds=0.05)
     assert path.name == "wear-spectra-piston.png" and path.stat().st_size > 10_000
