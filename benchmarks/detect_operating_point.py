@@ -213,15 +213,13 @@ def main(argv=None) -> dict:
     return result
 
 
-def _pct(x: float) -> str:
-    return f"{100 * x:.0f} %"
-
-
 def summary(rows: list[dict], chosen: dict) -> dict:
     """What the README quotes, formatted as it quotes it: the chosen rule on test; the
     best test detection of any rule at the aim's false-alarm rate (chosen on test, so an
     upper bound of this model with this rule); the false alarms of the rules of 2 or
     more windows on the calibration hours and on the held-out profile's healthy hours."""
+    from leaderboard import _pct
+
     at_aim = [r for r in rows if r["healthy_hours_false_alarms_per_fh"] <= AIM[0]]
     best = max(at_aim, key=lambda r: (r["test_detection"], -r["healthy_hours_false_alarms_per_fh"]))
     steady = [r for r in rows if r["persistence"] >= 2]
@@ -274,13 +272,12 @@ def draw(result: dict, path: pathlib.Path = FIGURE) -> None:
     ax.plot(max(pick["healthy_hours_false_alarms_per_fh"], floor), 100 * pick["test_detection"], "o",
             ms=9, mfc="none", mec="red", mew=2, label="features, rule chosen on val")
     for suite, agent in lb.ROWS:
-        tag = lb._tag(agent)
-        test, hours = (lb.RESULTS / f"{suite}-{tag}-{s}.json" for s in ("test", "healthy-hours"))
-        if suite != "detect-v2" or tag in ("never", "features") or not (test.exists() and hours.exists()):
+        if suite != "detect-v2" or lb._tag(agent) in ("never", "features"):
             continue
-        d = json.loads(test.read_text())["metrics"]["event_detection_rate"]
-        fa = json.loads(hours.read_text())["metrics"]["false_alarms_per_flight_hour"]
-        ax.plot(max(fa, floor), 100 * d, "s", ms=6, label=tag)
+        test, hours = (lb.score_row(suite, agent, split, table_only=True) for split in ("test", "healthy-hours"))
+        if test is not None and hours is not None:
+            ax.plot(max(hours["metrics"]["false_alarms_per_flight_hour"], floor),
+                    100 * test["metrics"]["event_detection_rate"], "s", ms=6, label=lb._tag(agent))
     ax.axvspan(floor / 2, AIM[0], ymin=AIM[1], ymax=1.0, color="green", alpha=0.15, label="aim")
     ax.set_xscale("log")
     ax.set_xlim(floor / 2, 100)

@@ -62,15 +62,20 @@ def seed_of(command: list[str]) -> int:
     return int(command[command.index("--seed") + 1]) if "--seed" in command else 0
 
 
-def _key(name: str, command: list[str], lb) -> str:
+def _key(name: str, command: list[str], features_sha256: str, lb) -> str:
     """What a candidate of model ``name`` trained by ``command`` depends on: the command,
     the model hash, the suite's hash and the features model's SHA-256."""
-    from agents.rl import _sha256
     from pump_env.benchmark.model_hash import model_hash
 
-    features = HERE.parent / command[command.index("--features") + 1]
-    what = [command, model_hash(), lb.get_suite(CHOSEN_BY[name][0]).version_hash(), _sha256(features)]
+    what = [command, model_hash(), lb.get_suite(CHOSEN_BY[name][0]).version_hash(), features_sha256]
     return hashlib.sha256(json.dumps(what).encode()).hexdigest()[:16]
+
+
+def _write_atomic(path: pathlib.Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file beside it."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
 
 
 def _stamped(path: pathlib.Path, key: str) -> bool:
@@ -81,24 +86,30 @@ def _stamped(path: pathlib.Path, key: str) -> bool:
 
 def _stamp(path: pathlib.Path, key: str) -> None:
     """Write ``key`` beside ``path`` (``PATH.key``), atomically."""
-    stamp = path.with_name(path.name + ".key")
-    tmp = stamp.with_name(f".{stamp.name}.{os.getpid()}.tmp")
-    tmp.write_text(key)
-    os.replace(tmp, stamp)
+    _write_atomic(path.with_name(path.name + ".key"), key.encode())
 
 
-def candidate(name: str, seed: int, lb) -> tuple[pathlib.Path, str]:
+def features_beside_candidates(name: str, lb) -> str:
+    """Make the features model that model ``name`` trains on (if missing), copy it beside
+    the candidates (the agent reads it there) and return its SHA-256."""
+    from agents.rl import _sha256
+
+    lb.train_model(f"x={lb.NEEDS[name]}")
+    command = lb.TRAINING[name]
+    features = HERE.parent / command[command.index("--features") + 1]
+    CANDIDATES.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(features, CANDIDATES / features.name)
+    return _sha256(features)
+
+
+def candidate(name: str, seed: int, features_sha256: str, lb) -> tuple[pathlib.Path, str]:
     """The model ``name`` trained with ``seed`` and its key (:func:`_key`; trained unless
-    already there with that key), with the features model it reads copied beside it."""
+    already there with that key), after :func:`features_beside_candidates`."""
     from agents.rl import sidecar
 
-    lb.train_model(f"x={lb.NEEDS[name]}")  # the features model, if missing
     command = with_seed(lb.TRAINING[name], seed)
     path = CANDIDATES / f"{pathlib.Path(name).stem}-seed{seed}.zip"
-    key = _key(name, command, lb)
-    features = pathlib.Path(command[command.index("--features") + 1])
-    CANDIDATES.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(HERE.parent / features, CANDIDATES / features.name)  # the agent reads it there
+    key = _key(name, command, features_sha256, lb)
     if _stamped(path, key):
         return path, key
     print(f"$ {lb._command(command + ['--out', str(path.relative_to(HERE.parent))])}")
@@ -125,11 +136,6 @@ def choose(per_seed: dict[int, dict], criterion: str) -> int:
     return max(sorted(per_seed), key=lambda s: per_seed[s]["val"][criterion])
 
 
-def _same_file(a: pathlib.Path, b: pathlib.Path) -> bool:
-    """Whether ``b`` exists with the bytes of ``a``."""
-    return b.exists() and a.read_bytes() == b.read_bytes()
-
-
 #: The metrics kept per seed and split in the results file.
 KEEP = ("balanced_accuracy", "macro_f1", "event_detection_rate", "false_alarms_per_flight_hour", "mean_return")
 
@@ -137,9 +143,11 @@ KEEP = ("balanced_accuracy", "macro_f1", "event_detection_rate", "false_alarms_p
 def summary_of(name: str, per_seed: dict[int, dict], chosen: int) -> dict:
     """The numbers the README quotes, formatted as it prints them (Detect: detection,
     false alarms per flight hour, return; Diagnose: balanced accuracy, macro-F1)."""
+    from leaderboard import _pct
+
     if CHOSEN_BY[name][0].startswith("detect"):
         def cell(m):
-            return {"detection": f"{100 * m['event_detection_rate']:.0f} %",
+            return {"detection": _pct(m["event_detection_rate"]),
                     "false_alarms_per_fh": f"{m['false_alarms_per_flight_hour']:.2f}",
                     "return": f"{m['mean_return']:.2f}"}
     else:
@@ -171,18 +179,19 @@ def main(argv=None) -> dict:
     for name, (suite, criterion, seeds) in CHOSEN_BY.items():
         if args.only and name not in args.only:
             continue
+        features_sha256 = features_beside_candidates(name, lb)
         per_seed, paths = {}, {}
         for seed in seeds:
-            paths[seed], key = candidate(name, seed, lb)
+            paths[seed], key = candidate(name, seed, features_sha256, lb)
             per_seed[seed] = {split: score(suite, paths[seed], key, split, lb) for split in ("val", "test")}
             print(f"{name} seed {seed}: val {criterion} {per_seed[seed]['val'][criterion]:.3f}")
         chosen = choose(per_seed, criterion)
         best, target = paths[chosen], lb.MODELS / name
-        if not (_same_file(best, target) and _same_file(sidecar(best), sidecar(target))):
+        digests = (_sha256(best), _sha256(sidecar(best)))
+        if not (target.exists() and sidecar(target).exists()) or \
+                (_sha256(target), _sha256(sidecar(target))) != digests:
             for src, dst in ((sidecar(best), sidecar(target)), (best, target)):
-                tmp = dst.with_name(f".{dst.name}.{os.getpid()}.tmp")
-                shutil.copyfile(src, tmp)
-                os.replace(tmp, dst)
+                _write_atomic(dst, src.read_bytes())
             for stale in row_results(name, lb):  # scored with the model replaced
                 stale.unlink()
             print(f"copied seed {chosen} to {target} and removed its rows' results: "
@@ -191,14 +200,12 @@ def main(argv=None) -> dict:
             print(f"set --seed {chosen} in leaderboard.TRAINING[{name!r}]")
         models[name] = {
             "suite": suite, "criterion": f"val {criterion}", "chosen_seed": chosen, "model_hash": model_hash(),
-            "chosen_sha256": _sha256(best), "chosen_features_sha256": _sha256(sidecar(best)),
+            "chosen_sha256": digests[0], "chosen_features_sha256": digests[1],
             "per_seed": {str(s): {sp: {k: m[sp][k] for k in KEEP if k in m[sp]} for sp in m}
                          for s, m in per_seed.items()},
             "summary": summary_of(name, per_seed, chosen)}
     RESULT.parent.mkdir(exist_ok=True)
-    tmp = RESULT.with_name(f".{RESULT.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps({"models": models}, indent=1) + "\n")
-    os.replace(tmp, RESULT)
+    _write_atomic(RESULT, (json.dumps({"models": models}, indent=1) + "\n").encode())
     return models
 
 
