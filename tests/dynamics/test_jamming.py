@@ -47,10 +47,34 @@ def test_a_jam_on_a_nearly_settled_pump_holds_the_spool_and_never_slips(builtin_
     assert np.ptp(jam["x_spool"][window]) < 1e-6  # stuck, never slips
     assert np.ptp(jam["p_out"][window]) < 25.0 / A_SENSE
     rise = (jam["p_out"] - healthy["p_out"])[window].max()
-    assert 30e5 < rise < 40e5  # the README: "about 35 bar above the healthy run"
+    assert 34.5e5 < rise < 35.5e5  # the README: "35 bar above the healthy run at the paper's 0.5 s onset"
     assert not _relief_open(jam).any()
     after = t > 1.4
     assert np.all(np.abs(jam["p_out"][after] - 160e5) < 5e5)
+
+
+def test_over_the_papers_onset_window_a_jam_on_the_dead_head_pump_never_slips():
+    """Onsets 0.49..0.53 s (the issue's 40 ms window): the spool is caught at different
+    points of the decaying closure transient, so the open-loop drift differs (the README:
+    "from 2 to 39 bar"), but it never reaches the breakaway's 62 bar: no slip, no relief."""
+    from dynamics.simulator import simulate_batch
+
+    onsets = (0.49, 0.50, 0.51, 0.52, 0.53)
+    healthy, *runs = simulate_batch([scenarios.builtin("paper-jamming-healthy").case()] + [_jam(o) for o in onsets])
+    t = healthy.t
+    ringing = np.abs(healthy["p_out"] - healthy["p_out"][np.searchsorted(t, 1.0)])[(t >= 0.48) & (t <= 0.53)]
+    assert 1.0e5 < ringing.max() < 2.0e5  # "still rings by about ±1.5 bar at 0.5 s"
+    rises = []
+    for onset, tr in zip(onsets, runs):
+        assert tr.ok
+        window = (tr.t >= onset) & (tr.t < onset + 0.6)
+        assert np.ptp(tr["x_spool"][window]) < 1e-6  # stuck, never slips
+        assert not _relief_open(tr).any()
+        rises.append((tr["p_out"] - healthy["p_out"])[window].max())
+    rises = np.array(rises) / 1e5
+    assert rises.max() < 25.0 / A_SENSE / 1e5
+    assert 1.5 < rises.min() < 2.5 and 38.5 < rises.max() < 39.5  # "from 2 to 39 bar"
+    assert 34.5 < rises[1] < 35.5  # "35 bar above the healthy run at the paper's 0.5 s onset"
 
 
 @pytest.mark.parametrize("force", [25.0])
