@@ -105,6 +105,7 @@ def evaluate(y, p, u, dy, sig):
         spool_mass=p[P.compensator_spool_mass],
         spool_stroke=p[P.compensator_spool_stroke],
         friction_breakaway=p[P.compensator_friction_breakaway] + u[U.compensator_friction_breakaway],
+        jam_obstruction=p[P.compensator_jam_obstruction],
         friction_kinetic_ratio=p[P.compensator_friction_kinetic_ratio],
         friction_coulomb=p[P.compensator_friction_coulomb],
         friction_smooth_velocity=p[P.compensator_friction_smooth_velocity],

@@ -14,8 +14,8 @@ them so that a benchmark split can hold one family out:
   steps, short transits. Held out of training by the benchmark, it tests a load
   *profile* the detector has not seen, not a new operating range.
 
-In every family the rotor speed is held by the governor within 2 % of 4600 rpm
-(:func:`governor_speed`), so no family is told apart by its speed alone.
+In every family the rotor speed is held by the governor, wandering about 4600 rpm within
+2 % (:func:`governor_speed`), so no family is told apart by its speed alone.
 """
 
 from __future__ import annotations
@@ -54,10 +54,26 @@ def _points(pts):
     return {"kind": "piecewise", "points": [[float(t), float(v)] for t, v in pts]}
 
 
+#: Governor speed error: correlation time [s], standard deviation and band [fraction of rated].
+GOVERNOR_TIME = 10.0
+GOVERNOR_SPREAD = 0.007
+GOVERNOR_BAND = 0.02
+
+
 def governor_speed(rng: np.random.Generator, duration: float) -> dict:
-    """Rotor speed held by the governor: a bounded random walk within +/-2 % of rated."""
+    """Rotor speed held by the governor, a point a second [rpm]. The governor's integral
+    action returns the speed to rated, so what is left is a first-order Gauss-Markov
+    (Ornstein-Uhlenbeck) wander of the error: correlation time :data:`GOVERNOR_TIME`,
+    standard deviation :data:`GOVERNOR_SPREAD` (guesses), kept inside the +/-2 % band. A
+    random walk clipped to the band would instead park at its edges over a long flight."""
     times = np.arange(0.0, duration + 1.0, 1.0)
-    dev = np.clip(np.cumsum(rng.normal(0.0, 0.003, times.size)), -0.02, 0.02)
+    noise = rng.normal(0.0, 1.0, times.size)
+    keep = np.exp(-1.0 / GOVERNOR_TIME)
+    dev = np.empty(times.size)
+    dev[0] = GOVERNOR_SPREAD * noise[0]  # from the stationary distribution
+    for k in range(1, times.size):
+        dev[k] = keep * dev[k - 1] + GOVERNOR_SPREAD * np.sqrt(1.0 - keep * keep) * noise[k]
+    dev = np.clip(dev, -GOVERNOR_BAND, GOVERNOR_BAND)
     return _points(zip(times, RATED_SPEED * (1.0 + dev)))
 
 

@@ -12,7 +12,21 @@ The spool position x is positive toward destroking. Edges, with their openings:
 * ``edge_return`` A → T,      opening −x − lap.
 
 The annular compliance removes the algebraic loop of α and β in series, as the paper
-notes. Newton's law for the spool:
+notes.
+
+**The jam.** Jamming is contamination: a particle or silt lodged in the spool/sleeve
+clearance at a metering edge, where the seed paper places both of its compensator faults
+(section 3.2.2: "appear mainly at the valve metering edges"). It does two things at once:
+its solid contact adds breakaway friction (the paper's fault injection, section 3.2.1),
+and it takes part of the flow area of the edge it sits in. It sits in the supply edge α,
+the first restriction the pump's flow, which carries the particles, meets. The blocked
+share grows with the force it adds, ``jam_obstruction`` per newton, up to the whole edge.
+Why the blockage matters: a spool frozen by friction alone is a fixed pressure divider,
+whose control pressure still follows the outlet pressure, so a pump that has settled
+finds a nearby equilibrium and the jam shows nothing until the load moves. With the supply
+edge partly blocked the control pressure falls, the swash strokes out and the outlet
+pressure climbs open loop until the pilot force beats the breakaway force, whatever
+moment the jam caught: the paper's figure 13 story. Newton's law for the spool:
 m·ẍ = A_s·(p_P − p_T) − (F₀ + k·x) − ΣF_flow − F_friction + F_stop,
 each steady flow force pulling toward closing its own edge.
 """
@@ -64,6 +78,7 @@ def block(name: str = "compensator") -> Block:
         name=name,
         kind="Compensator",
         content="I spool + C spring/stops + R friction (smooth; Karnopp when jammed) + 3 R-field metering edges "
+                "(the jam's contaminant blocks part of the supply edge) "
                 "+ C annular chamber",
         ports=(
             Port("pressure", Domain.HYDRAULIC, "pressure port P, at pump outlet pressure"),
@@ -93,6 +108,11 @@ def block(name: str = "compensator") -> Block:
                       "breakaway force of solid contact through contamination (0 for a clean "
                       "spool, which floats on its film: dynamics.laws.friction); raised by "
                       "jamming", modulable=True),
+            Parameter("jam_obstruction", 0.02, "1/N", 0.0, 1.0,
+                      "share of the supply edge's flow area the contaminant of a jam blocks per "
+                      "newton of breakaway force it adds, up to the whole edge (guess: the paper's "
+                      "25 N jam blocks half; with a quarter blocked the frozen valve still finds an "
+                      "equilibrium short of the breakaway at some onsets)"),
             Parameter("friction.kinetic_ratio", 0.5, "1", 0.0, 1.0,
                       "sliding over breakaway force of the contaminated contact (guess: "
                       "particles grinding in the clearance keep half the breakaway force)"),
@@ -135,8 +155,8 @@ def block(name: str = "compensator") -> Block:
 @jit
 def laws(e_pressure, e_load, e_return, rho, mu, annulus_pressure, spool_position, spool_velocity,
          sensing_area, spring_preload, spring_stiffness, spool_mass, spool_stroke,
-         friction_breakaway, friction_kinetic_ratio, friction_coulomb, friction_smooth_velocity,
-         friction_stribeck_velocity, friction_viscous, friction_stick_velocity,
+         friction_breakaway, jam_obstruction, friction_kinetic_ratio, friction_coulomb,
+         friction_smooth_velocity, friction_stribeck_velocity, friction_viscous, friction_stick_velocity,
          friction_stick_time, stop_stiffness, stop_damping, stop_depth, clearance,
          edge_supply_radius, edge_supply_width, edge_supply_notch_width,
          edge_supply_notch_length, edge_supply_lap,
@@ -165,6 +185,9 @@ def laws(e_pressure, e_load, e_return, rho, mu, annulus_pressure, spool_position
     q3, f3 = notched_edge(o3, edge_return_width, edge_return_notch_width, edge_return_notch_length,
                           clearance, edge_return_radius, e_load - e_return,
                           discharge_coefficient, critical_reynolds, rho, mu, jet_angle)
+    open_share = 1.0 - min(1.0, jam_obstruction * friction_breakaway)  # the jam's blockage of alpha
+    q1 *= open_share
+    f1 *= open_share
     f_flow = -f1 - f2 + f3
     f_applied = (sensing_area * (e_pressure - e_return) - (spring_preload + spring_stiffness * x)
                  + f_flow - friction_viscous * v)

@@ -1,10 +1,10 @@
 """Jamming (seed paper, section 3.2.2 (a), figure 13) with a clean spool that does not hunt.
 
-A jam is friction only: it holds the spool where it is. A jam that catches a pump at
-rest at a steady load therefore shows little until the load changes; one that catches
-the spool at rated flow before the loading valve closes leaves the pump open loop, the
-pressure climbs until the pilot force beats the breakaway force, and the story is the
-same whatever the onset.
+A jam is a contaminant lodged at the supply metering edge: it adds breakaway friction
+and blocks part of that edge (:mod:`dynamics.blocks.compensator`). The pump then runs
+open loop, the pressure climbs until the pilot force beats the breakaway force and the
+spool sticks and slips until the jam clears, and the story is the same whatever the
+onset, on a settled pump as on one caught at flow.
 """
 
 import numpy as np
@@ -37,67 +37,94 @@ def test_healthy_cycle_regulates_without_relief(builtin_run):
     assert np.all(np.abs(p[settled] - 160e5) < 5e5)  # back to regulation after reopening
 
 
-def test_a_jam_on_a_nearly_settled_pump_holds_the_spool_and_never_slips(builtin_run):
-    """Caught at dead head, the spool stays where the last of the closure transient left
-    it: the pump drifts open loop toward the frozen valve's own equilibrium, which is
-    short of the 62 bar the pilot force needs to break a 25 N jam."""
-    jam, healthy = builtin_run("paper-jamming"), builtin_run("paper-jamming-healthy")
-    t = jam.t
-    window = (t >= 0.5) & (t < 1.1)
-    assert np.ptp(jam["x_spool"][window]) < 1e-6  # stuck, never slips
-    assert np.ptp(jam["p_out"][window]) < 25.0 / A_SENSE
-    rise = (jam["p_out"] - healthy["p_out"])[window].max()
-    assert 34.5e5 < rise < 35.5e5  # the README: "35 bar above the healthy run at the paper's 0.5 s onset"
-    assert not _relief_open(jam).any()
-    after = t > 1.4
-    assert np.all(np.abs(jam["p_out"][after] - 160e5) < 5e5)
+def _slips(tr, start, end):
+    """Times [s] in (start, end) at which the spool starts moving (faster than 1 mm/s)."""
+    moving = np.abs(np.gradient(tr["x_spool"], tr.t)) > 1e-3
+    times = tr.t[np.flatnonzero(np.diff(moving.astype(int)) == 1) + 1]
+    return times[(times > start) & (times < end)]
 
 
-def test_over_the_papers_onset_window_a_jam_on_the_dead_head_pump_never_slips():
-    """Onsets 0.49..0.53 s (the issue's 40 ms window): the spool is caught at different
-    points of the decaying closure transient, so the open-loop drift differs (the README:
-    "from 2 to 39 bar"), but it never reaches the breakaway's 62 bar: no slip, no relief."""
+def _openings(tr):
+    """Start times [s] of the relief valve's openings."""
+    return tr.t[np.flatnonzero(np.diff(_relief_open(tr).astype(int)) == 1) + 1]
+
+
+def test_the_papers_jam_climbs_slips_and_cycles_at_every_onset():
+    """Figure 13 at every onset over the paper's 40 ms window: the contaminant blocks half
+    the supply edge, so the pressure climbs open loop from the onset until the pilot force
+    beats the 25 N breakaway (about 70 ms later; the paper: 62 ms), then the spool sticks
+    and slips in a limit cycle until the jam clears, and the pump regulates normally after.
+    The 25 N breakaway is reached at 225 bar, under the 230 bar cracking pressure, so the
+    relief valve stays shut (the README)."""
     from dynamics.simulator import simulate_batch
 
     onsets = (0.49, 0.50, 0.51, 0.52, 0.53)
-    healthy, *runs = simulate_batch([scenarios.builtin("paper-jamming-healthy").case()] + [_jam(o) for o in onsets])
-    t = healthy.t
-    ringing = np.abs(healthy["p_out"] - healthy["p_out"][np.searchsorted(t, 1.0)])[(t >= 0.48) & (t <= 0.53)]
-    assert 1.0e5 < ringing.max() < 2.0e5  # "still rings by about ±1.5 bar at 0.5 s"
-    rises = []
+    runs = simulate_batch([_jam(o) for o in onsets])
+    story = []
     for onset, tr in zip(onsets, runs):
         assert tr.ok
+        t, p = tr.t, tr["p_out"]
+        slips = _slips(tr, onset, onset + 0.6)
+        i0, i1 = np.searchsorted(t, onset), np.searchsorted(t, slips[0])
+        assert 0.05 < slips[0] - onset < 0.1
+        assert np.all(np.diff(p[i0 + 10:i1]) > 0)  # the open-loop climb
+        assert (p[i1] - p[i0]) * A_SENSE == pytest.approx(25.0, rel=0.1)
+        assert len(slips) >= 5  # the limit cycle
+        during = (t > slips[0]) & (t < onset + 0.6)
+        story.append((len(slips), p[during].min(), p[during].max()))
+        assert not _relief_open(tr).any()
+        assert np.all(np.abs(p[t > 1.4] - 160e5) < 5e5)
+    counts, lows, highs = np.array(story).T
+    assert np.all(np.abs(highs - 224.5e5) < 1.5e5) and np.all(np.abs(lows - 130e5) < 3e5)
+    assert np.ptp(counts) <= 1 and np.ptp(highs) < 3e5 and np.ptp(lows) < 3e5  # the same story
+
+
+def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_climb():
+    """Why the jam blocks the supply edge: with friction alone (jam_obstruction 0) the
+    frozen valve is a pressure divider and the dead-head pump finds a nearby equilibrium,
+    short of the breakaway, by how much depending on the onset (the README: "2 to 39 bar")."""
+    from dynamics.simulator import simulate_batch
+
+    def friction_only(onset):
+        data = scenarios.builtin("paper-jamming-healthy").model_dump()
+        data.pop("base", None)
+        data["faults"] = [{"kind": "jamming", "onset": onset, "duration": 0.6, "value": 25.0}]
+        data["parameters"] = {"compensator.jam_obstruction": 0.0}
+        return scenarios.from_dict(data).case()
+
+    onsets = (0.49, 0.50, 0.51, 0.52, 0.53)
+    healthy, *runs = simulate_batch([scenarios.builtin("paper-jamming-healthy").case()]
+                                    + [friction_only(o) for o in onsets])
+    rises = []
+    for onset, tr in zip(onsets, runs):
         window = (tr.t >= onset) & (tr.t < onset + 0.6)
         assert np.ptp(tr["x_spool"][window]) < 1e-6  # stuck, never slips
         assert not _relief_open(tr).any()
-        rises.append((tr["p_out"] - healthy["p_out"])[window].max())
-    rises = np.array(rises) / 1e5
-    assert rises.max() < 25.0 / A_SENSE / 1e5
-    assert 1.5 < rises.min() < 2.5 and 38.5 < rises.max() < 39.5  # "from 2 to 39 bar"
-    assert 34.5 < rises[1] < 35.5  # "35 bar above the healthy run at the paper's 0.5 s onset"
+        rises.append((tr["p_out"] - healthy["p_out"])[window].max() / 1e5)
+    assert 1.5 < min(rises) < 2.5 and 38.5 < max(rises) < 39.5 < 25.0 / A_SENSE / 1e5
 
 
 @pytest.mark.parametrize("force", [25.0])
-def test_a_jam_caught_before_the_closure_tells_the_same_story_at_every_onset(force):
+def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_onset(force):
+    """Caught at rated flow (onsets 0.20..0.24 s), the blocked supply edge raises the
+    pressure a little before the closure at 0.25 s; the closure then drives it to the
+    breakaway at once, the relief valve opens for a few milliseconds, and the spool
+    cycles as in the paper's figure 13 until the jam clears."""
     from dynamics.simulator import simulate_batch
 
     onsets = (0.20, 0.21, 0.22, 0.23, 0.24)
     runs = simulate_batch([_jam(o, force) for o in onsets])
     for onset, tr in zip(onsets, runs):
         assert tr.ok
-        t, p, x = tr.t, tr["p_out"], tr["x_spool"]
-        i0 = np.searchsorted(t, 0.25)
-        moved = np.flatnonzero(np.abs(x[i0:] - x[i0]) > 10e-6)[0] + i0
-        # open loop: the pressure climbs until the pilot force beats the jam
-        climb = p[moved] - p[i0]
-        assert climb * A_SENSE == pytest.approx(force, rel=0.25)
-        assert 0.25 < t[moved] < 0.26
-        relief = _relief_open(tr)
-        assert relief[(t > 0.25) & (t < 0.27)].any()  # the relief valve opens, briefly
-        assert 0.0 < relief.sum() / 1000.0 < 0.02
-        assert not relief[t > 0.3].any()
+        t, p = tr.t, tr["p_out"]
+        slips = _slips(tr, onset, onset + 0.6)
+        assert 0.25 < slips[0] < 0.26 and len(slips) >= 5
+        openings = _openings(tr)
+        assert len(openings) == 1 and 0.25 < openings[0] < 0.26  # the relief valve opens once, briefly
+        assert 0.004 < _relief_open(tr).sum() / 1000.0 < 0.012
+        assert np.all(np.abs(p[t > 1.4] - 160e5) < 5e5)
     peaks = [tr["p_out"].max() for tr in runs]
-    assert np.ptp(peaks) < 0.5e5  # the same story: it does not depend on the onset
+    assert np.ptp(peaks) < 2.5e5  # the same story: it does not depend on the onset
 
 
 def test_a_large_jam_holds_the_relief_open_until_it_clears():

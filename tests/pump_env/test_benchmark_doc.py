@@ -41,6 +41,21 @@ def test_every_family_holds_the_governor_band_and_low_openings():
     assert lowest["constant"] < 0.1 and lowest["flight"] < 0.1 and lowest["utility"] < 0.1
 
 
+def test_the_governor_returns_the_speed_to_rated_over_an_hour():
+    """A governor with integral action: the speed error wanders with a 10 s correlation
+    time and a 0.7 % spread (docs/benchmark.md) instead of parking at the band's edge."""
+    rng = np.random.default_rng(1)
+    errors = []
+    for _ in range(5):
+        values = np.array([v for _, v in loads.governor_speed(rng, 3600.0)["points"]])
+        errors.append(values / 481.7 - 1.0)
+    dev = np.concatenate(errors)
+    assert 0.006 < dev.std() < 0.008 and abs(dev.mean()) < 0.002
+    assert np.mean(np.abs(dev) > 0.017) < 0.03  # the clipped walk spent 80 % of an hour there
+    lag = np.mean([np.corrcoef(e[:-10], e[10:])[0, 1] for e in errors])
+    assert 0.25 < lag < 0.5  # exp(-10 s / 10 s) = 0.37
+
+
 def test_the_held_out_profile_lies_inside_the_flight_envelope():
     for phase, (_, base, rate, (lo, hi)) in loads.UTILITY_PHASES.items():
         bases = [p[1] for p in loads.PHASES.values()]
