@@ -52,7 +52,7 @@ def _openings(tr):
 def test_the_papers_jam_climbs_slips_and_cycles_at_every_onset():
     """Figure 13 at every onset over the paper's 40 ms window: the contaminant blocks half
     the supply edge, so the pressure climbs open loop from the onset until the pilot force
-    beats the 25 N breakaway (about 70 ms later; the paper: 62 ms), then the spool sticks
+    beats the 25 N breakaway (65 to 80 ms later; the paper: 62 ms), then the spool sticks
     and slips in a limit cycle until the jam clears, and the pump regulates normally after.
     The 25 N breakaway is reached at 225 bar, under the 230 bar cracking pressure, so the
     relief valve stays shut (the README)."""
@@ -66,7 +66,7 @@ def test_the_papers_jam_climbs_slips_and_cycles_at_every_onset():
         t, p = tr.t, tr["p_out"]
         slips = _slips(tr, onset, onset + 0.6)
         i0, i1 = np.searchsorted(t, onset), np.searchsorted(t, slips[0])
-        assert 0.05 < slips[0] - onset < 0.1
+        assert 0.06 < slips[0] - onset < 0.085  # the README: "65 to 80 ms later"
         assert np.all(np.diff(p[i0 + 10:i1]) > 0)  # the open-loop climb
         assert (p[i1] - p[i0]) * A_SENSE == pytest.approx(25.0, rel=0.1)
         assert len(slips) >= 5  # the limit cycle
