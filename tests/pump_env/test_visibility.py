@@ -24,10 +24,16 @@ def _one(record):
 JAM = {"kind": "jamming", "onset": 1.0, "duration": 1.0, "severity": 0.5}
 
 
-def test_a_jam_on_a_steady_load_is_invisible_and_on_a_moving_one_visible():
-    assert not _one(_record([JAM]))["visible"]
+def test_a_jam_shows_on_a_steady_load_through_its_blockage_and_friction_alone_only_when_the_load_moves():
+    """The jam's contaminant blocks part of the supply edge, so even on a steady load the
+    stroking piston is starved and the pressure moves within tens of milliseconds; with
+    friction alone (``jam_obstruction`` 0) the frozen spool shows only once the load moves."""
+    row = _one(_record([JAM]))
+    assert row["visible"] and row["delay"] < 0.02
     moving = {"kind": "step", "at": 1.3, "before": 0.5, "after": 0.1}
-    row = _one(_record([JAM], moving))
+    friction_only = {"compensator.jam_obstruction": 0.0}
+    assert not _one({**_record([JAM]), "parameters": friction_only})["visible"]
+    row = _one({**_record([JAM], moving), "parameters": friction_only})
     assert row["visible"] and 0.3 <= row["delay"] < 0.5  # seen once the load moves
 
 
