@@ -53,7 +53,7 @@ TRAINING = {
                                    "--false-alarm-cost", "10"],
     "ppo-features-diagnose-v2.zip": ["train", "ppo", "--suite", "diagnose-v2", "--split", "train",
                                      "--timesteps", "300000", "--features",
-                                     "benchmarks/models/features-v2.skops", "--seed", "2"],
+                                     "benchmarks/models/features-v2.skops"],
 }
 #: Models a training needs first (the features model provides the healthy map).
 NEEDS = {"ppo-features-detect-v2.zip": "features-v2.skops", "ppo-features-diagnose-v2.zip": "features-v2.skops"}

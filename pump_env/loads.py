@@ -61,7 +61,7 @@ GOVERNOR_BAND = 0.02
 
 
 def governor_speed(rng: np.random.Generator, duration: float) -> dict:
-    """Rotor speed held by the governor, a point a second [rpm]. The governor's integral
+    """Rotor speed held by the governor, a point a second [rad/s]. The governor's integral
     action returns the speed to rated, so what is left is a first-order Gauss-Markov
     (Ornstein-Uhlenbeck) wander of the error: correlation time :data:`GOVERNOR_TIME`,
     standard deviation :data:`GOVERNOR_SPREAD` (guesses), kept inside the +/-2 % band. A
