@@ -19,10 +19,11 @@ def _relief_open(tr):
     return tr["q_relief"] > 1e-7
 
 
-def _jam(onset, force=25.0, duration=0.6):
+def _jam(onset, force=25.0, duration=0.6, parameters=None):
     data = scenarios.builtin("paper-jamming-healthy").model_dump()
     data.pop("base", None)
     data["faults"] = [{"kind": "jamming", "onset": onset, "duration": duration, "value": force}]
+    data["parameters"] = parameters or {}
     return scenarios.from_dict(data).case()
 
 
@@ -85,16 +86,9 @@ def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_cl
     short of the breakaway, by how much depending on the onset (the README: "2 to 39 bar")."""
     from dynamics.simulator import simulate_batch
 
-    def friction_only(onset):
-        data = scenarios.builtin("paper-jamming-healthy").model_dump()
-        data.pop("base", None)
-        data["faults"] = [{"kind": "jamming", "onset": onset, "duration": 0.6, "value": 25.0}]
-        data["parameters"] = {"compensator.jam_obstruction": 0.0}
-        return scenarios.from_dict(data).case()
-
     onsets = (0.49, 0.50, 0.51, 0.52, 0.53)
     healthy, *runs = simulate_batch([scenarios.builtin("paper-jamming-healthy").case()]
-                                    + [friction_only(o) for o in onsets])
+                                    + [_jam(o, parameters={"compensator.jam_obstruction": 0.0}) for o in onsets])
     rises = []
     for onset, tr in zip(onsets, runs):
         window = (tr.t >= onset) & (tr.t < onset + 0.6)
