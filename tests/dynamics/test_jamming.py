@@ -53,14 +53,14 @@ def test_a_jam_on_a_nearly_settled_pump_holds_the_spool_and_never_slips(builtin_
     assert np.all(np.abs(jam["p_out"][after] - 160e5) < 5e5)
 
 
-def test_over_the_papers_onset_window_a_jam_on_the_dead_head_pump_never_slips():
+def test_over_the_papers_onset_window_a_jam_on_the_dead_head_pump_never_slips(builtin_run):
     """Onsets 0.49..0.53 s (the issue's 40 ms window): the spool is caught at different
     points of the decaying closure transient, so the open-loop drift differs (the README:
     "from 2 to 39 bar"), but it never reaches the breakaway's 62 bar: no slip, no relief."""
     from dynamics.simulator import simulate_batch
 
     onsets = (0.49, 0.50, 0.51, 0.52, 0.53)
-    healthy, *runs = simulate_batch([scenarios.builtin("paper-jamming-healthy").case()] + [_jam(o) for o in onsets])
+    healthy, runs = builtin_run("paper-jamming-healthy"), simulate_batch([_jam(o) for o in onsets])
     t = healthy.t
     ringing = np.abs(healthy["p_out"] - healthy["p_out"][np.searchsorted(t, 1.0)])[(t >= 0.48) & (t <= 0.53)]
     assert 1.0e5 < ringing.max() < 2.0e5  # "still rings by about ±1.5 bar at 0.5 s"
