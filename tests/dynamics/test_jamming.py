@@ -80,15 +80,15 @@ def test_the_papers_jam_climbs_slips_and_cycles_at_every_onset():
     assert np.ptp(counts) <= 1 and np.ptp(highs) < 3e5 and np.ptp(lows) < 3e5  # the same story
 
 
-def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_climb():
+def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_climb(builtin_run):
     """Why the jam blocks the supply edge: with friction alone (jam_obstruction 0) the
     frozen valve is a pressure divider and the dead-head pump finds a nearby equilibrium,
     short of the breakaway, by how much depending on the onset (the README: "2 to 39 bar")."""
     from dynamics.simulator import simulate_batch
 
     onsets = (0.49, 0.50, 0.51, 0.52, 0.53)
-    healthy, *runs = simulate_batch([scenarios.builtin("paper-jamming-healthy").case()]
-                                    + [_jam(o, parameters={"compensator.jam_obstruction": 0.0}) for o in onsets])
+    healthy = builtin_run("paper-jamming-healthy")
+    runs = simulate_batch([_jam(o, parameters={"compensator.jam_obstruction": 0.0}) for o in onsets])
     rises = []
     for onset, tr in zip(onsets, runs):
         window = (tr.t >= onset) & (tr.t < onset + 0.6)
@@ -98,8 +98,7 @@ def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_cl
     assert 1.5 < min(rises) < 2.5 and 38.5 < max(rises) < 39.5 < 25.0 / A_SENSE / 1e5
 
 
-@pytest.mark.parametrize("force", [25.0])
-def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_onset(force):
+def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_onset():
     """Caught at rated flow (onsets 0.20..0.24 s), the blocked supply edge raises the
     pressure a little before the closure at 0.25 s; the closure then drives it to the
     breakaway at once, the relief valve opens for a few milliseconds, and the spool
@@ -107,7 +106,7 @@ def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_o
     from dynamics.simulator import simulate_batch
 
     onsets = (0.20, 0.21, 0.22, 0.23, 0.24)
-    runs = simulate_batch([_jam(o, force) for o in onsets])
+    runs = simulate_batch([_jam(o) for o in onsets])
     for onset, tr in zip(onsets, runs):
         assert tr.ok
         t, p = tr.t, tr["p_out"]
