@@ -218,7 +218,7 @@ def summary(rows: list[dict], chosen: dict) -> dict:
     best test detection of any rule at the aim's false-alarm rate (chosen on test, so an
     upper bound of this model with this rule); the false alarms of the rules of 2 or
     more windows on the calibration hours and on the held-out profile's healthy hours."""
-    from leaderboard import _pct
+    from leaderboard import pct
 
     at_aim = [r for r in rows if r["healthy_hours_false_alarms_per_fh"] <= AIM[0]]
     best = max(at_aim, key=lambda r: (r["test_detection"], -r["healthy_hours_false_alarms_per_fh"]))
@@ -227,10 +227,10 @@ def summary(rows: list[dict], chosen: dict) -> dict:
         "grid": f"confidence {min(CONFIDENCES):g} .. {max(CONFIDENCES):g}, "
                 f"{min(PERSISTENCES)} .. {max(PERSISTENCES)} windows",
         "chosen": {"rule": f"{chosen['confidence']:g} for {chosen['persistence']} windows",
-                   "val": _pct(chosen["val_detection"]), "test": _pct(chosen["test_detection"]),
+                   "val": pct(chosen["val_detection"]), "test": pct(chosen["test_detection"]),
                    "false_alarms_per_fh": f"{chosen['healthy_hours_false_alarms_per_fh']:.2f}"},
         "best_at_aim": {"rule": f"{best['confidence']:g} for {best['persistence']} windows",
-                        "test": _pct(best["test_detection"]),
+                        "test": pct(best["test_detection"]),
                         "false_alarms_per_fh": f"{best['healthy_hours_false_alarms_per_fh']:.3f}"},
         "two_or_more_windows": {
             "calibration_max_false_alarms_per_fh": f"{max(r['calibration_false_alarms_per_fh'] for r in steady):.2f}",
@@ -272,12 +272,12 @@ def draw(result: dict, path: pathlib.Path = FIGURE) -> None:
     ax.plot(max(pick["healthy_hours_false_alarms_per_fh"], floor), 100 * pick["test_detection"], "o",
             ms=9, mfc="none", mec="red", mew=2, label="features, rule chosen on val")
     for suite, agent in lb.ROWS:
-        if suite != "detect-v2" or lb._tag(agent) in ("never", "features"):
+        if suite != "detect-v2" or lb.tag(agent) in ("never", "features"):
             continue
         test, hours = (lb.score_row(suite, agent, split, table_only=True) for split in ("test", "healthy-hours"))
         if test is not None and hours is not None:
             ax.plot(max(hours["metrics"]["false_alarms_per_flight_hour"], floor),
-                    100 * test["metrics"]["event_detection_rate"], "s", ms=6, label=lb._tag(agent))
+                    100 * test["metrics"]["event_detection_rate"], "s", ms=6, label=lb.tag(agent))
     ax.axvspan(floor / 2, AIM[0], ymin=AIM[1], ymax=1.0, color="green", alpha=0.15, label="aim")
     ax.set_xscale("log")
     ax.set_xlim(floor / 2, 100)

@@ -86,8 +86,8 @@ TAGS = {"cusum": "cusum-oracle", "cusum=benchmarks/models/features-v2.skops": "c
         "ppo=benchmarks/models/ppo-features-diagnose-v2.zip": "ppo-features"}
 
 
-def _tag(agent: str) -> str:
-    """Short agent name for files and the table: ``ppo=path`` -> ``ppo``, ``alarm-at=30`` ->
+def tag(agent: str) -> str:
+    """The short agent name for files and the table: ``ppo=path`` -> ``ppo``, ``alarm-at=30`` ->
     ``alarm-at30``, the two CUSUM rows by their healthy model (:data:`TAGS`)."""
     if agent in TAGS:
         return TAGS[agent]
@@ -116,7 +116,9 @@ def _command(args: list[str]) -> str:
     return "pump-env " + " ".join(shlex.quote(a) for a in args)
 
 
-def _pct(x: float) -> str:
+def pct(x: float) -> str:
+    """A share as the table prints it (``0.857`` -> ``"86 %"``; NaN -> ``"-"``); the
+    scripts that quote leaderboard numbers format them with it."""
     return f"{100 * x:.0f} %" if x == x else "-"
 
 
@@ -125,13 +127,13 @@ def result_line(m: dict, beside: dict) -> str:
     if "event_detection_rate" in m:
         hours = beside.get("healthy-hours", {})
         delay = m["median_detection_delay_s"]
-        return (f"{_pct(m['event_detection_rate'])} of {m['fault_events']} events within 5 s"
+        return (f"{pct(m['event_detection_rate'])} of {m['fault_events']} events within 5 s"
                 + (f" (median {delay:.2f} s)" if delay == delay else "")
                 + (f"; {hours['false_alarms_per_flight_hour']:.2f} false alarms/FH over "
                    f"{hours['healthy_flight_hours']:.0f} healthy FH" if hours else "")
-                + f"; false alarm in {_pct(m['healthy_episodes_with_false_alarm'])} of healthy flights"
-                + (f"; val {_pct(beside['val']['event_detection_rate'])}" if "val" in beside else "")
-                + (f", severities 0.7..1 {_pct(beside['test-severity']['event_detection_rate'])}"
+                + f"; false alarm in {pct(m['healthy_episodes_with_false_alarm'])} of healthy flights"
+                + (f"; val {pct(beside['val']['event_detection_rate'])}" if "val" in beside else "")
+                + (f", severities 0.7..1 {pct(beside['test-severity']['event_detection_rate'])}"
                    if "test-severity" in beside else ""))
     if "balanced_accuracy" in m:
         return (f"balanced accuracy {m['balanced_accuracy']:.2f} (within 5 s "
@@ -191,7 +193,7 @@ def _fresh(out: pathlib.Path, digest: str) -> bool:
 
 def score_row(suite: str, agent: str, split: str, table_only: bool) -> dict | None:
     """The result of one row on one split (run unless fresh); None if missing and table-only."""
-    out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
+    out = RESULTS / f"{suite}-{tag(agent)}-{split}.json"
     if not _fresh(out, get_suite(suite).version_hash()):
         if table_only:
             print(f"no fresh {split} result for {agent} on {suite}: run "
@@ -225,7 +227,7 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
                 if got is not None:
                     beside[other] = got["metrics"]
         args = _evaluate_args(suite, agent, split, replay=False)
-        lines.append(f"| {suite} [{get_suite(suite).version_hash()}] | {_tag(agent)} | "
+        lines.append(f"| {suite} [{get_suite(suite).version_hash()}] | {tag(agent)} | "
                      f"{result_line(result['metrics'], beside)} | `{_command(args)}` |")
     return lines
 
@@ -237,10 +239,10 @@ def draw_confusion(split: str) -> None:
 
     matrices, columns = {}, []
     for suite, agent in ROWS:
-        out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
+        out = RESULTS / f"{suite}-{tag(agent)}-{split}.json"
         if suite == "diagnose-v2" and out.exists():
             m = json.loads(out.read_text())["metrics"]
-            matrices[_tag(agent)] = m["confusion_matrix"]
+            matrices[tag(agent)] = m["confusion_matrix"]
             columns = m["confusion_columns"]
     if matrices:
         plot_confusion(matrices, CLASS_NAMES, columns, HERE.parent / "docs" / f"diagnose-confusion-{split}.png",
@@ -319,11 +321,11 @@ def by_kind(split: str) -> list[str]:
     for suite in ("detect-v2", "diagnose-v2"):
         scenarios = None
         for s, agent in ROWS:
-            out = RESULTS / f"{suite}-{_tag(agent)}-{split}.json"
+            out = RESULTS / f"{suite}-{tag(agent)}-{split}.json"
             if s != suite or not _fresh(out, get_suite(suite).version_hash()):
                 continue
             scenarios = scenarios or episode_scenarios(suite, split)
-            column = f"{suite.split('-')[0]} {_tag(agent)}"
+            column = f"{suite.split('-')[0]} {tag(agent)}"
             columns.append(column)
             for rec, sc in zip(json.loads(out.read_text())["records"], scenarios):
                 kind = _kind(sc)
@@ -365,9 +367,9 @@ def main(argv=None) -> None:
                   "share of flights with a false alarm); Diagnose, share of episodes judged right."]
         if ceiling is not None:
             m = ceiling["metrics"]
-            lines += ["", f"Twin-oracle ceiling (`pump_env.benchmark.visibility`): {_pct(m['visible_share'])} "
+            lines += ["", f"Twin-oracle ceiling (`pump_env.benchmark.visibility`): {pct(m['visible_share'])} "
                       f"of the {m['fault_events']} fault events are visible within 5 s "
-                      f"({_pct(m['visible_within_1s_share'])} within 1 s) to an oracle that knows each "
+                      f"({pct(m['visible_within_1s_share'])} within 1 s) to an oracle that knows each "
                       "episode's healthy twin exactly; no detector of these sensors can detect more."]
         lines += [""] + kinds
     table = "\n".join(lines) + "\n"

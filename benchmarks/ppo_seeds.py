@@ -143,11 +143,11 @@ KEEP = ("balanced_accuracy", "macro_f1", "event_detection_rate", "false_alarms_p
 def summary_of(name: str, per_seed: dict[int, dict], chosen: int) -> dict:
     """The numbers the README quotes, formatted as it prints them (Detect: detection,
     false alarms per flight hour, return; Diagnose: balanced accuracy, macro-F1)."""
-    from leaderboard import _pct
+    from leaderboard import pct
 
     if CHOSEN_BY[name][0].startswith("detect"):
         def cell(m):
-            return {"detection": _pct(m["event_detection_rate"]),
+            return {"detection": pct(m["event_detection_rate"]),
                     "false_alarms_per_fh": f"{m['false_alarms_per_flight_hour']:.2f}",
                     "return": f"{m['mean_return']:.2f}"}
     else:
@@ -159,7 +159,7 @@ def summary_of(name: str, per_seed: dict[int, dict], chosen: int) -> dict:
 
 def row_results(name: str, lb) -> list[pathlib.Path]:
     """The leaderboard's result files of the row that runs model ``name`` (every split)."""
-    tag = lb._tag(f"ppo=benchmarks/models/{name}")
+    tag = lb.tag(f"ppo=benchmarks/models/{name}")
     return sorted(lb.RESULTS.glob(f"{CHOSEN_BY[name][0]}-{tag}-*.json"))
 
 
@@ -200,7 +200,7 @@ def main(argv=None) -> dict:
             print(f"set --seed {chosen} in leaderboard.TRAINING[{name!r}]")
         models[name] = {
             "suite": suite, "criterion": f"val {criterion}", "chosen_seed": chosen, "model_hash": model_hash(),
-            "chosen_sha256": digests[0], "chosen_features_sha256": digests[1],
+            "chosen_sha256": digests[0], "chosen_sidecar_sha256": digests[1],
             "per_seed": {str(s): {sp: {k: m[sp][k] for k in KEEP if k in m[sp]} for sp in m}
                          for s, m in per_seed.items()},
             "summary": summary_of(name, per_seed, chosen)}

@@ -56,10 +56,10 @@ def test_the_committed_model_is_the_chosen_candidate_and_its_rows_read_it(script
     for name, entry in result["models"].items():
         suite, criterion, _ = seeds.CHOSEN_BY[name]
         assert _sha256(lb.MODELS / name) == entry["chosen_sha256"]
-        assert _sha256(sidecar(lb.MODELS / name)) == entry["chosen_features_sha256"]
+        assert _sha256(sidecar(lb.MODELS / name)) == entry["chosen_sidecar_sha256"]
         chosen = entry["per_seed"][str(entry["chosen_seed"])]
         for split in ("val", "test"):
-            row = json.loads((lb.RESULTS / f"{suite}-{lb._tag(f'ppo=benchmarks/models/{name}')}-{split}.json")
+            row = json.loads((lb.RESULTS / f"{suite}-{lb.tag(f'ppo=benchmarks/models/{name}')}-{split}.json")
                              .read_text())["metrics"]
             for k, v in chosen[split].items():
                 assert row[k] == pytest.approx(v, rel=1e-12), (name, split, k)
