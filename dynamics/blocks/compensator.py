@@ -20,7 +20,10 @@ clearance at a metering edge, where the seed paper places both of its compensato
 its solid contact adds breakaway friction (the paper's fault injection, section 3.2.1),
 and it takes part of the flow area of the edge it sits in. It sits in the supply edge α,
 the first restriction the pump's flow, which carries the particles, meets. The blocked
-share grows with the force it adds, ``jam_obstruction`` per newton, up to the whole edge.
+share grows with the force it adds, ``jam_obstruction`` per newton, up to the whole edge
+(0.038 per newton: the paper's 25 N jam leaves 5 % of the edge open, the share at which
+the spool's slips destroke the pump slowly enough for the pressure to overshoot to the
+relief valve's cracking pressure, as in the paper; README, "What it reproduces").
 Why the blockage matters: a spool frozen by friction alone is a fixed pressure divider,
 whose control pressure still follows the outlet pressure, so a pump that has settled
 finds a nearby equilibrium and the jam shows nothing until the load moves. With the supply
@@ -108,11 +111,12 @@ def block(name: str = "compensator") -> Block:
                       "breakaway force of solid contact through contamination (0 for a clean "
                       "spool, which floats on its film: dynamics.laws.friction); raised by "
                       "jamming", modulable=True),
-            Parameter("jam_obstruction", 0.02, "1/N", 0.0, 1.0,
+            Parameter("jam_obstruction", 0.038, "1/N", 0.0, 1.0,
                       "share of the supply edge's flow area the contaminant of a jam blocks per "
-                      "newton of breakaway force it adds, up to the whole edge (guess: the paper's "
-                      "25 N jam blocks half; with a quarter blocked the frozen valve still finds an "
-                      "equilibrium short of the breakaway at some onsets)"),
+                      "newton of breakaway force it adds, up to the whole edge (calibrated on the "
+                      "paper's figure 13: its 25 N jam blocks 95 %, so the slow destroke after each "
+                      "slip lets the pressure overshoot to the relief valve three times; with half "
+                      "blocked it never opens, and from 26.3 N on the whole edge is blocked)"),
             Parameter("friction.kinetic_ratio", 0.5, "1", 0.0, 1.0,
                       "sliding over breakaway force of the contaminated contact (guess: "
                       "particles grinding in the clearance keep half the breakaway force)"),

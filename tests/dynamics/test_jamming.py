@@ -32,7 +32,7 @@ def test_healthy_cycle_regulates_without_relief(builtin_run):
     assert tr.ok
     assert not _relief_open(tr).any()
     t, p = tr.t, tr["p_out"]
-    assert p[(t > 0.25) & (t < 0.3)].max() > 180e5  # pressure spike at closure
+    assert 227e5 < p[(t > 0.25) & (t < 0.3)].max() < 229e5  # the closure spike: 228 bar, under cracking
     assert tr["swash_angle"][(t > 0.3) & (t < 0.4)].min() < np.radians(0.5)  # destroked
     settled = (t > 1.4)
     assert np.all(np.abs(p[settled] - 160e5) < 5e5)  # back to regulation after reopening
@@ -45,18 +45,22 @@ def _slips(tr, start, end):
     return times[(times > start) & (times < end)]
 
 
-def _openings(tr):
-    """Start times [s] of the relief valve's openings."""
-    return tr.t[np.flatnonzero(np.diff(_relief_open(tr).astype(int)) == 1) + 1]
+def _open_spans(tr):
+    """(start time [s], duration [s]) of each opening of the relief valve."""
+    edges = np.diff(_relief_open(tr).astype(int))
+    starts, ends = np.flatnonzero(edges == 1) + 1, np.flatnonzero(edges == -1) + 1
+    return [(tr.t[a], tr.t[b] - tr.t[a]) for a, b in zip(starts, ends)]
 
 
-def test_the_papers_jam_climbs_slips_and_cycles_at_every_onset():
-    """Figure 13 at every onset over the paper's 40 ms window: the contaminant blocks half
-    the supply edge, so the pressure climbs open loop from the onset until the pilot force
-    beats the 25 N breakaway (65 to 80 ms later; the paper: 62 ms), then the spool sticks
-    and slips in a limit cycle until the jam clears, and the pump regulates normally after.
-    The 25 N breakaway is reached at 225 bar, under the 230 bar cracking pressure, so the
-    relief valve stays shut (the README)."""
+def test_the_papers_jam_climbs_slips_cycles_and_opens_the_relief_three_times_at_every_onset():
+    """Figure 13 at every onset over the paper's 40 ms window: the contaminant blocks 95 %
+    of the supply edge, so the pressure climbs open loop from the onset until the pilot
+    force beats the 25 N breakaway (40 to 47 ms later; the paper: 62 ms), then the spool
+    sticks and slips in a limit cycle until the jam clears, and the pump regulates
+    normally after. Through the 5 % left open each slip destrokes the pump slowly, so the
+    pressure overshoots the breakaway to the relief valve's cracking pressure: it opens
+    three times, briefly after the first slip and for about 25 ms twice later (the paper:
+    up to three times, a few tens of ms; the README)."""
     from dynamics.simulator import simulate_batch
 
     onsets = (0.49, 0.50, 0.51, 0.52, 0.53)
@@ -67,17 +71,37 @@ def test_the_papers_jam_climbs_slips_and_cycles_at_every_onset():
         t, p = tr.t, tr["p_out"]
         slips = _slips(tr, onset, onset + 0.6)
         i0, i1 = np.searchsorted(t, onset), np.searchsorted(t, slips[0])
-        assert 0.06 < slips[0] - onset < 0.085  # the README: "65 to 80 ms later"
+        assert 0.039 < slips[0] - onset < 0.048  # the README: "40 to 47 ms later"
         assert np.all(np.diff(p[i0 + 10:i1]) > 0)  # the open-loop climb
         assert (p[i1] - p[i0]) * A_SENSE == pytest.approx(25.0, rel=0.1)
+        assert 220e5 < p[i1] < 224e5  # "at about 222 bar"
         assert len(slips) >= 5  # the limit cycle
+        spans = _open_spans(tr)
+        assert len(spans) == 3 and all(onset < a < onset + 0.6 for a, _ in spans)
+        assert 0 < spans[0][0] - slips[0] < 0.01 and spans[0][1] < 0.005  # briefly, at the first slip
+        assert all(0.02 < d < 0.03 for _, d in spans[1:])  # "about 25 ms"
         during = (t > slips[0]) & (t < onset + 0.6)
         story.append((len(slips), p[during].min(), p[during].max()))
-        assert not _relief_open(tr).any()
         assert np.all(np.abs(p[t > 1.4] - 160e5) < 5e5)
     counts, lows, highs = np.array(story).T
-    assert np.all(np.abs(highs - 224.5e5) < 1.5e5) and np.all(np.abs(lows - 130e5) < 3e5)
-    assert np.ptp(counts) <= 1 and np.ptp(highs) < 3e5 and np.ptp(lows) < 3e5  # the same story
+    assert np.all(np.abs(highs - 232.5e5) < 1e5) and np.all(np.abs(lows - 136.3e5) < 1e5)
+    assert np.ptp(counts) <= 1 and np.ptp(highs) < 2e5 and np.ptp(lows) < 1e5  # the same story
+
+
+def test_half_the_supply_edge_blocked_slips_at_the_papers_time_and_never_opens_the_relief():
+    """The trade the default makes (README): with half the edge blocked (0.02 per newton)
+    the first slip comes 65 to 81 ms after the onset, near the paper's 62 ms, but each slip
+    destrokes the pump at once and the cycle's highs stay at the breakaway, 225 bar, under
+    the 230 bar cracking pressure."""
+    from dynamics.simulator import simulate_batch
+
+    onsets = (0.49, 0.50, 0.51, 0.52, 0.53)
+    runs = simulate_batch([_jam(o, parameters={"compensator.jam_obstruction": 0.02}) for o in onsets])
+    for onset, tr in zip(onsets, runs):
+        slips = _slips(tr, onset, onset + 0.6)
+        assert 0.064 < slips[0] - onset < 0.082 and len(slips) >= 5  # "65 to 81 ms"
+        assert not _relief_open(tr).any()
+        assert abs(tr["p_out"][(tr.t > slips[0]) & (tr.t < onset + 0.6)].max() - 224.5e5) < 1.5e5
 
 
 def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_climb(builtin_run):
@@ -101,8 +125,8 @@ def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_cl
 def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_onset():
     """Caught at rated flow (onsets 0.20..0.24 s), the blocked supply edge raises the
     pressure a little before the closure at 0.25 s; the closure then drives it to the
-    breakaway at once, the relief valve opens for a few milliseconds, and the spool
-    cycles as in the paper's figure 13 until the jam clears."""
+    breakaway at once and through the relief valve, which opens for about 90 ms, and the
+    spool cycles as in the paper's figure 13 until the jam clears, opening it twice more."""
     from dynamics.simulator import simulate_batch
 
     onsets = (0.20, 0.21, 0.22, 0.23, 0.24)
@@ -112,12 +136,27 @@ def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_o
         t, p = tr.t, tr["p_out"]
         slips = _slips(tr, onset, onset + 0.6)
         assert 0.25 < slips[0] < 0.26 and len(slips) >= 5
-        openings = _openings(tr)
-        assert len(openings) == 1 and 0.25 < openings[0] < 0.26  # the relief valve opens once, briefly
-        assert 0.004 < _relief_open(tr).sum() / 1000.0 < 0.012
+        spans = _open_spans(tr)
+        assert len(spans) == 3 and 0.25 < spans[0][0] < 0.26 and 0.08 < spans[0][1] < 0.1
+        assert all(0.02 < d < 0.03 for _, d in spans[1:])
         assert np.all(np.abs(p[t > 1.4] - 160e5) < 5e5)
     peaks = [tr["p_out"].max() for tr in runs]
     assert np.ptp(peaks) < 2.5e5  # the same story: it does not depend on the onset
+
+
+@pytest.mark.parametrize("force, story", [(23.0, "shut"), (27.0, "held open")])
+def test_the_blocked_share_grows_with_the_force_so_only_a_large_jam_opens_the_relief(force, story):
+    """The README: jams up to about 23 N never open the relief valve; from 26.3 N on
+    (1 / jam_obstruction) the whole edge is blocked and it stays open until the jam clears."""
+    from dynamics.simulator import simulate
+
+    tr = simulate(_jam(0.5, force=force))
+    relief = _relief_open(tr)[(tr.t > 0.5) & (tr.t < 1.1)]
+    if story == "shut":
+        assert not relief.any()
+    else:
+        assert relief[100:].all()  # open from 0.6 s until the jam clears at 1.1 s
+    assert np.all(np.abs(tr["p_out"][tr.t > 1.4] - 160e5) < 5e5)
 
 
 def test_a_large_jam_holds_the_relief_open_until_it_clears():
