@@ -21,9 +21,10 @@ its solid contact adds breakaway friction (the paper's fault injection, section 
 and it takes part of the flow area of the edge it sits in. It sits in the supply edge α,
 the first restriction the pump's flow, which carries the particles, meets. The blocked
 share grows with the force it adds, ``jam_obstruction`` per newton, up to the whole edge
-(0.038 per newton: the paper's 25 N jam leaves 5 % of the edge open, the share at which
-the spool's slips destroke the pump slowly enough for the pressure to overshoot to the
-relief valve's cracking pressure, as in the paper; README, "What it reproduces").
+(0.038 per newton, this model's choice: the paper's 25 N jam then leaves 5 % of the edge
+open, the share at which the spool's slips destroke the pump slowly enough for the
+pressure to overshoot to the relief valve's cracking pressure, as in the paper, at the
+cost of a first slip about 20 ms earlier than the paper's; README, "What it reproduces").
 Why the blockage matters: a spool frozen by friction alone is a fixed pressure divider,
 whose control pressure still follows the outlet pressure, so a pump that has settled
 finds a nearby equilibrium and the jam shows nothing until the load moves. With the supply

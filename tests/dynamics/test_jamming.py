@@ -13,6 +13,7 @@ import pytest
 from pump_env import scenarios
 
 A_SENSE = 4e-6  # compensator.sensing_area [m^2]
+ONSETS = (0.49, 0.50, 0.51, 0.52, 0.53)  # the paper's onset moved over a 40 ms window [s]
 
 
 def _relief_open(tr):
@@ -55,7 +56,7 @@ def _open_spans(tr):
 def test_the_papers_jam_climbs_slips_cycles_and_opens_the_relief_three_times_at_every_onset():
     """Figure 13 at every onset over the paper's 40 ms window: the contaminant blocks 95 %
     of the supply edge, so the pressure climbs open loop from the onset until the pilot
-    force beats the 25 N breakaway (40 to 47 ms later; the paper: 62 ms), then the spool
+    force beats the 25 N breakaway (40 to 43 ms later; the paper: 62 ms), then the spool
     sticks and slips in a limit cycle until the jam clears, and the pump regulates
     normally after. Through the 5 % left open each slip destrokes the pump slowly, so the
     pressure overshoots the breakaway to the relief valve's cracking pressure: it opens
@@ -63,22 +64,21 @@ def test_the_papers_jam_climbs_slips_cycles_and_opens_the_relief_three_times_at_
     up to three times, a few tens of ms; the README)."""
     from dynamics.simulator import simulate_batch
 
-    onsets = (0.49, 0.50, 0.51, 0.52, 0.53)
-    runs = simulate_batch([_jam(o) for o in onsets])
+    runs = simulate_batch([_jam(o) for o in ONSETS])
     story = []
-    for onset, tr in zip(onsets, runs):
+    for onset, tr in zip(ONSETS, runs):
         assert tr.ok
         t, p = tr.t, tr["p_out"]
         slips = _slips(tr, onset, onset + 0.6)
         i0, i1 = np.searchsorted(t, onset), np.searchsorted(t, slips[0])
-        assert 0.039 < slips[0] - onset < 0.048  # the README: "40 to 47 ms later"
+        assert 0.039 < slips[0] - onset < 0.044  # the README: "40 to 43 ms later"
         assert np.all(np.diff(p[i0 + 10:i1]) > 0)  # the open-loop climb
         assert (p[i1] - p[i0]) * A_SENSE == pytest.approx(25.0, rel=0.1)
         assert 220e5 < p[i1] < 224e5  # "at about 222 bar"
         assert len(slips) >= 5  # the limit cycle
         spans = _open_spans(tr)
         assert len(spans) == 3 and all(onset < a < onset + 0.6 for a, _ in spans)
-        assert 0 < spans[0][0] - slips[0] < 0.01 and spans[0][1] < 0.005  # briefly, at the first slip
+        assert 0 < spans[0][0] - slips[0] < 0.01 and 0.002 < spans[0][1] < 0.005  # "about 3 ms", at the first slip
         assert all(0.02 < d < 0.03 for _, d in spans[1:])  # "about 25 ms"
         during = (t > slips[0]) & (t < onset + 0.6)
         story.append((len(slips), p[during].min(), p[during].max()))
@@ -90,14 +90,14 @@ def test_the_papers_jam_climbs_slips_cycles_and_opens_the_relief_three_times_at_
 
 def test_half_the_supply_edge_blocked_slips_at_the_papers_time_and_never_opens_the_relief():
     """The trade the default makes (README): with half the edge blocked (0.02 per newton)
-    the first slip comes 65 to 81 ms after the onset, near the paper's 62 ms, but each slip
+    the first slip comes 65 to 81 ms after the onset, nearer the paper's 62 ms, but each slip
     destrokes the pump at once and the cycle's highs stay at the breakaway, 225 bar, under
     the 230 bar cracking pressure."""
     from dynamics.simulator import simulate_batch
 
-    onsets = (0.49, 0.50, 0.51, 0.52, 0.53)
-    runs = simulate_batch([_jam(o, parameters={"compensator.jam_obstruction": 0.02}) for o in onsets])
-    for onset, tr in zip(onsets, runs):
+    runs = simulate_batch([_jam(o, parameters={"compensator.jam_obstruction": 0.02}) for o in ONSETS])
+    for onset, tr in zip(ONSETS, runs):
+        assert tr.ok
         slips = _slips(tr, onset, onset + 0.6)
         assert 0.064 < slips[0] - onset < 0.082 and len(slips) >= 5  # "65 to 81 ms"
         assert not _relief_open(tr).any()
@@ -110,11 +110,10 @@ def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_cl
     short of the breakaway, by how much depending on the onset (the README: "2 to 39 bar")."""
     from dynamics.simulator import simulate_batch
 
-    onsets = (0.49, 0.50, 0.51, 0.52, 0.53)
     healthy = builtin_run("paper-jamming-healthy")
-    runs = simulate_batch([_jam(o, parameters={"compensator.jam_obstruction": 0.0}) for o in onsets])
+    runs = simulate_batch([_jam(o, parameters={"compensator.jam_obstruction": 0.0}) for o in ONSETS])
     rises = []
-    for onset, tr in zip(onsets, runs):
+    for onset, tr in zip(ONSETS, runs):
         window = (tr.t >= onset) & (tr.t < onset + 0.6)
         assert np.ptp(tr["x_spool"][window]) < 1e-6  # stuck, never slips
         assert not _relief_open(tr).any()
@@ -144,18 +143,28 @@ def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_o
     assert np.ptp(peaks) < 2.5e5  # the same story: it does not depend on the onset
 
 
-@pytest.mark.parametrize("force, story", [(23.0, "shut"), (27.0, "held open")])
-def test_the_blocked_share_grows_with_the_force_so_only_a_large_jam_opens_the_relief(force, story):
-    """The README: jams up to about 23 N never open the relief valve; from 26.3 N on
-    (1 / jam_obstruction) the whole edge is blocked and it stays open until the jam clears."""
+def test_on_the_settled_pump_a_23_n_jam_cycles_without_opening_the_relief():
+    """The README: on the settled dead-head pump, jams up to about 23 N never open the
+    relief valve; they climb and slip all the same."""
     from dynamics.simulator import simulate
 
-    tr = simulate(_jam(0.5, force=force))
-    relief = _relief_open(tr)[(tr.t > 0.5) & (tr.t < 1.1)]
-    if story == "shut":
-        assert not relief.any()
-    else:
-        assert relief[100:].all()  # open from 0.6 s until the jam clears at 1.1 s
+    tr = simulate(_jam(0.5, force=23.0))
+    assert len(_slips(tr, 0.5, 1.1)) >= 5
+    assert not _relief_open(tr).any()
+    assert np.all(np.abs(tr["p_out"][tr.t > 1.4] - 160e5) < 5e5)
+
+
+def test_on_the_settled_pump_a_26_n_jam_holds_the_relief_open_until_it_clears():
+    """The README: from 26 N the relief valve stays open from the first slip until the jam
+    clears (from 1 / jam_obstruction = 26.3 N the whole edge is blocked)."""
+    from dynamics.blocks.compensator import block
+    from dynamics.simulator import simulate
+
+    obstruction = next(p.default for p in block().parameters if p.name == "jam_obstruction")
+    assert 1.0 / obstruction == pytest.approx(26.3, abs=0.05)
+    tr = simulate(_jam(0.5, force=26.0))
+    spans = _open_spans(tr)
+    assert len(spans) == 1 and 0.5 < spans[0][0] < 0.56 and spans[0][0] + spans[0][1] > 1.1
     assert np.all(np.abs(tr["p_out"][tr.t > 1.4] - 160e5) < 5e5)
 
 
