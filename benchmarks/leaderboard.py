@@ -16,7 +16,8 @@ interrupted run resumes. The table is printed, written to the README between its
 drawn to ``docs/diagnose-confusion-SPLIT.png``.
 
 Usage: ``python benchmarks/leaderboard.py [--split test] [--only SUITE ...] [--retrain]
-[--table-only]`` (``--table-only``: format the results already there, run nothing).
+[--table-only]`` (``--table-only``: format the results already there, run nothing;
+``--only``: score those suites' rows, still writing the table of every fresh row).
 """
 
 from __future__ import annotations
@@ -232,6 +233,15 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
     return lines
 
 
+def table(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
+          table_only: bool = False) -> list[str]:
+    """Score the rows of the suites ``only`` (default: every row, see :func:`run`), then
+    the table's lines of every row with a fresh result: ``--only`` limits what runs, never
+    what the written table shows."""
+    lines = run(split, only, retrain, table_only)
+    return run(split, table_only=True) if only else lines
+
+
 def draw_confusion(split: str) -> None:
     """The Diagnose rows' confusion matrices, from their results, in one figure."""
     from faults import CLASS_NAMES
@@ -354,11 +364,13 @@ def by_kind(split: str) -> list[str]:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--split", default="test")
-    parser.add_argument("--only", nargs="*", default=(), help="suites to score (default: all)")
+    parser.add_argument("--only", nargs="*", default=(),
+                        help="suites to score (default: all); the table written still shows every "
+                             "row with a fresh result")
     parser.add_argument("--retrain", action="store_true", help="train the learned baselines again")
     parser.add_argument("--table-only", action="store_true", help="format existing results, run nothing")
     args = parser.parse_args(argv)
-    lines = run(args.split, tuple(args.only), args.retrain, args.table_only)
+    lines = table(args.split, tuple(args.only), args.retrain, args.table_only)
     draw_confusion(args.split)
     ceiling = visibility(args.split, args.table_only) if args.split != "quick" else None
     kinds = by_kind(args.split)

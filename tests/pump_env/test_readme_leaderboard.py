@@ -23,6 +23,15 @@ def test_readme_table_is_the_committed_results_of_todays_model():
         assert line in block, line
 
 
+def test_scoring_one_suite_still_writes_the_whole_table():
+    """``leaderboard.py --only SUITE`` scores that suite's rows but the table it writes into
+    the README keeps every row with a fresh result (it once wrote only that suite's)."""
+    lb = load_script("benchmarks/leaderboard.py")
+    lines = lb.table("test", ("maintain-v2",), table_only=True)
+    assert len(lines) == 4 + len(lb.ROWS)
+    assert sum(line.startswith("| detect-v2 [") for line in lines) == sum(s == "detect-v2" for s, _ in lb.ROWS)
+
+
 def test_readme_analysis_quotes_the_results():
     readme = (ROOT / "README.md").read_text()
     start = readme.index("What the table says")
