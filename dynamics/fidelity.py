@@ -38,6 +38,11 @@ from .pump import PISTON_COUNTS, build_pump
 
 #: Seconds each run is run in with its t = 0 inputs held (30 revolutions at rated speed).
 RUN_IN = 0.4
+#: The loosest relative tolerance piston fidelity accepts. Looser, the chamber pressures
+#: ring at the kidneys' edges and the results go wrong, not just slow (measured with 9
+#: pistons on ``paper-jamming-healthy``: the mean delivered flow 7 % low at 4e-4 and 34 %
+#: high at 1e-3, with 2 and 9 times the steps; within 0.3 % of the default's at 2e-4).
+MAX_RTOL = 2e-4
 
 _INTEGRATOR_IMPORTS = ("from ._jit import jit, jit_parallel\n"
                        "from .layout import N_SIGNALS, N_STATES, P, S\n"
@@ -165,8 +170,13 @@ def run_in(model: PistonModel, cases, params: np.ndarray, u0: np.ndarray, rtol: 
     (:func:`dynamics.simulator.steady_states`; ``how`` receives how each was found),
     spread over the chambers (:func:`initial_states`), then run for :data:`RUN_IN`
     seconds with the t = 0 inputs held. A member whose run-in fails is marked
-    ``NOT_CONVERGED`` in ``how``, as one whose equilibrium was not found."""
+    ``NOT_CONVERGED`` in ``how``, as one whose equilibrium was not found. Refuses an
+    ``rtol`` above :data:`MAX_RTOL` before anything runs."""
     from .simulator import N_STATS, NOT_CONVERGED, steady_states, tolerances
+
+    if not rtol <= MAX_RTOL:
+        raise ValueError(f"rtol = {rtol:g}: piston fidelity allows rtol up to {MAX_RTOL:g} (looser, the "
+                         "chamber pressures ring at the kidneys' edges and the flows come out wrong)")
 
     lay = model.layout
     p_mean = np.stack([MEAN_VALUE.parameter_vector(

@@ -184,6 +184,21 @@ def test_piston_fidelity_refuses_counts_and_parameters_it_cannot_build():
         Case(duration=1.0, parameters={"piston_1.slipper_wear": 1e-6}).validate()
 
 
+def test_piston_fidelity_refuses_a_tolerance_too_loose_for_its_chambers():
+    """Above MAX_RTOL the chamber pressures ring and the results go wrong (dynamics.fidelity);
+    at MAX_RTOL the mean delivered flow of the paper's load cycle is within 0.3 % of the
+    default tolerance's."""
+    from dynamics.fidelity import MAX_RTOL
+    from pump_env import scenarios
+    from pump_env.envs.monitor import at_piston_fidelity
+
+    case = at_piston_fidelity(scenarios.builtin("paper-jamming-healthy"), 9).case()
+    with pytest.raises(ValueError, match=r"rtol = 0\.001: piston fidelity allows rtol up to 0\.0002"):
+        simulate(case, rtol=1e-3)
+    loose, default = simulate(case, rtol=MAX_RTOL), simulate(case)
+    assert loose.ok and loose["q_out"].mean() == pytest.approx(default["q_out"].mean(), rel=3e-3)
+
+
 def test_a_scenario_at_piston_fidelity_wears_one_piston_or_refuses_where_it_cannot():
     from pump_env import scenarios
 
