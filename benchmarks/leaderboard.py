@@ -51,7 +51,7 @@ TRAINING = {
                             "--timesteps", "50000"],
     "ppo-features-detect-v2.zip": ["train", "ppo", "--suite", "detect-v2", "--split", "train",
                                    "--timesteps", "500000", "--features", "benchmarks/models/features-v2.skops",
-                                   "--false-alarm-cost", "10"],
+                                   "--false-alarm-cost", "10", "--seed", "2"],
     "ppo-features-diagnose-v2.zip": ["train", "ppo", "--suite", "diagnose-v2", "--split", "train",
                                      "--timesteps", "300000", "--features",
                                      "benchmarks/models/features-v2.skops"],
