@@ -188,15 +188,18 @@ def train_features(obs, fault_class, severity, episode, stride: int = 3, seed: i
 
 
 def save_model(model: dict, path, suite: str, suite_hash: str) -> None:
-    """Write the model atomically with skops."""
+    """Write the model atomically with skops, its zip members deflated (the trees' arrays
+    shrink about threefold: a committed model stays small)."""
     import os
     import pathlib
+    import zipfile
 
     import skops.io as sio
 
     path = pathlib.Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    sio.dump({**model, "suite": suite, "suite_hash": suite_hash}, tmp)
+    sio.dump({**model, "suite": suite, "suite_hash": suite_hash}, tmp,
+             compression=zipfile.ZIP_DEFLATED, compresslevel=9)
     os.replace(tmp, path)
 
 
