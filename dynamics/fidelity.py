@@ -42,6 +42,14 @@ RUN_IN = 0.4
 #: ring at the kidneys' edges and the results go wrong, not just slow (measured with 9
 #: pistons on ``paper-jamming-healthy``: the mean delivered flow 7 % low at 4e-4 and 34 %
 #: high at 1e-3, with 2 and 9 times the steps; within 0.3 % of the default's at 2e-4).
+#: Why: a chamber open to a kidney is a microsecond mode behind the port's square-root
+#: law, whose slope changes by orders of magnitude across zero drop. A step a few times
+#: that long puts the linearly implicit method's middle stage on the other side of zero
+#: drop, and the step's map then has spurious fixed points tens of bar off the kidney's
+#: pressure, which the embedded error estimate (of the same linearisation) does not see.
+#: Measured by stepping the model's own kernels by hand at rtol 1e-3 (``rated``): a
+#: chamber held 24 bar above the outlet for milliseconds, its middle stage 1.5 bar below
+#: it, the step's change nearly zero, the error estimate under the tolerance.
 MAX_RTOL = 2e-4
 
 _INTEGRATOR_IMPORTS = ("from ._jit import jit, jit_parallel\n"
