@@ -32,6 +32,35 @@ def test_scoring_one_suite_still_writes_the_whole_table():
     assert sum(line.startswith("| detect-v2 [") for line in lines) == sum(s == "detect-v2" for s, _ in lb.ROWS)
 
 
+_NUMBER = re.compile(r"(?<![\d.])-?\d+\.\d+|\d+ %")  # a sign is part of the number
+
+
+def quoted_from(number: str, sources: str) -> bool:
+    """``number`` as the analysis writes it ("0.89", "-1.05", "86 %") is one of the
+    sources' numbers: written so, or rounded to its decimals from a longer one (results
+    JSON keeps full precision). Whole tokens only: "0.8" is not quoted from "10.85"."""
+    if number.endswith("%"):
+        return re.search(rf"(?<![\d.]){re.escape(number)}", sources) is not None
+    decimals = len(number.split(".")[1])
+    value = float(number)
+    for token in re.findall(r"(?<![\d.])-?\d+\.\d+(?:[eE]-?\d+)?", sources):
+        if "e" not in token.lower() and len(token.split(".")[1]) < decimals:
+            continue
+        if f"{float(token):.{decimals}f}" == f"{value:.{decimals}f}":
+            return True
+    return False
+
+
+def test_quoted_numbers_are_whole_source_numbers():
+    """The check below matches whole numbers at the written precision, not substrings."""
+    assert quoted_from("0.89", '{"a": 0.8912}')
+    assert quoted_from("-1.05", "val -1.046")
+    assert not quoted_from("0.8", '{"a": 10.85}')
+    assert not quoted_from("0.89", "0.9")  # a source less precise than the quote
+    assert not quoted_from("2.73", '{"a": 12.734}')
+    assert quoted_from("86 %", "| 86 % |") and not quoted_from("6 %", "| 86 % |")
+
+
 def test_readme_analysis_quotes_the_results():
     readme = (ROOT / "README.md").read_text()
     start = readme.index("What the table says")
@@ -44,7 +73,7 @@ def test_readme_analysis_quotes_the_results():
     sources += json.dumps(operating["summary"])  # what the sweep formats for quoting, not its rows
     seeds = json.loads((ROOT / "benchmarks" / "results" / "ppo-seeds.json").read_text())
     sources += json.dumps([m["summary"] for m in seeds["models"].values()])  # the PPO seeds' spread
-    quoted = re.findall(r"(?<![\d.])-?\d+\.\d+|\d+ %", analysis)  # a sign is part of the number
+    quoted = _NUMBER.findall(analysis)
     assert len(quoted) >= 15
     for number in quoted:
-        assert number in sources, number
+        assert quoted_from(number, sources), number
