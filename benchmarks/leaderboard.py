@@ -384,15 +384,15 @@ def main(argv=None) -> None:
                       f"({pct(m['visible_within_1s_share'])} within 1 s) to an oracle that knows each "
                       "episode's healthy twin exactly; no detector of these sensors can detect more."]
         lines += [""] + kinds
-    table = "\n".join(lines) + "\n"
-    (RESULTS / f"leaderboard-{args.split}.md").write_text(table)
+    markdown = "\n".join(lines) + "\n"
+    (RESULTS / f"leaderboard-{args.split}.md").write_text(markdown)
     readme = HERE.parent / "README.md"
     start, end = f"<!-- leaderboard:{args.split} -->\n", f"<!-- /leaderboard:{args.split} -->"
     text = readme.read_text()
     if start in text and end in text:
         head, rest = text.split(start, 1)
-        readme.write_text(head + start + table + end + rest.split(end, 1)[1])
-    print(table)
+        readme.write_text(head + start + markdown + end + rest.split(end, 1)[1])
+    print(markdown)
 
 
 if __name__ == "__main__":

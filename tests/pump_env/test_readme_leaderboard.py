@@ -23,6 +23,19 @@ def test_readme_table_is_the_committed_results_of_todays_model():
         assert line in block, line
 
 
+def test_the_scripts_main_shadows_none_of_its_functions():
+    """``main`` once assigned the Markdown to a local ``table``, so its call of ``table()``
+    raised UnboundLocalError on every run (the unit tests call ``table()`` directly)."""
+    import ast
+
+    tree = ast.parse((ROOT / "benchmarks" / "leaderboard.py").read_text())
+    functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+    main = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "main")
+    assigned = {t.id for n in ast.walk(main) if isinstance(n, (ast.Assign, ast.AugAssign, ast.AnnAssign))
+                for t in ast.walk(n) if isinstance(t, ast.Name) and isinstance(t.ctx, ast.Store)}
+    assert not assigned & functions
+
+
 def test_scoring_one_suite_still_writes_the_whole_table():
     """``leaderboard.py --only SUITE`` scores that suite's rows but the table it writes into
     the README keeps every row with a fresh result (it once wrote only that suite's)."""
