@@ -209,37 +209,29 @@ def score_row(suite: str, agent: str, split: str, table_only: bool) -> dict | No
 
 def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
         table_only: bool = False) -> list[str]:
-    """Score every row on ``split`` (training what a row needs first); the table's lines.
-    With ``table_only`` nothing runs and rows without a fresh result are left out."""
+    """Score the rows of the suites ``only`` (default: every row) on ``split``, training
+    what a row needs first; the table's lines of every row with a fresh result, so
+    ``--only`` limits what runs, never what the written table shows. With ``table_only``
+    nothing runs and rows without a fresh result are left out."""
     RESULTS.mkdir(exist_ok=True)
     lines = [f"model {model_hash()}", "", "| suite [hash] | agent | result | command |", "|---|---|---|---|"]
     for suite, agent in ROWS:
-        if only and suite not in only:
-            continue
-        if "=" in agent and "/" in agent and not table_only:
+        formatting_only = table_only or (bool(only) and suite not in only)
+        if "=" in agent and "/" in agent and not formatting_only:
             train_model(agent, retrain)
-        result = score_row(suite, agent, split, table_only)
+        result = score_row(suite, agent, split, formatting_only)
         if result is None:
             continue
         beside = {}
         if split == "test":
             for other in BESIDE[suite]:
-                got = score_row(suite, agent, other, table_only)
+                got = score_row(suite, agent, other, formatting_only)
                 if got is not None:
                     beside[other] = got["metrics"]
         args = _evaluate_args(suite, agent, split, replay=False)
         lines.append(f"| {suite} [{get_suite(suite).version_hash()}] | {tag(agent)} | "
                      f"{result_line(result['metrics'], beside)} | `{_command(args)}` |")
     return lines
-
-
-def table(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
-          table_only: bool = False) -> list[str]:
-    """Score the rows of the suites ``only`` (default: every row, see :func:`run`), then
-    the table's lines of every row with a fresh result: ``--only`` limits what runs, never
-    what the written table shows."""
-    lines = run(split, only, retrain, table_only)
-    return run(split, table_only=True) if only else lines
 
 
 def draw_confusion(split: str) -> None:
@@ -370,7 +362,7 @@ def main(argv=None) -> None:
     parser.add_argument("--retrain", action="store_true", help="train the learned baselines again")
     parser.add_argument("--table-only", action="store_true", help="format existing results, run nothing")
     args = parser.parse_args(argv)
-    lines = table(args.split, tuple(args.only), args.retrain, args.table_only)
+    lines = run(args.split, tuple(args.only), args.retrain, args.table_only)
     draw_confusion(args.split)
     ceiling = visibility(args.split, args.table_only) if args.split != "quick" else None
     kinds = by_kind(args.split)

@@ -1,5 +1,7 @@
 """The learned baselines: CNN (train, checkpoint, score on Diagnose) and PPO (train, save, score)."""
 
+import zipfile
+
 import torch
 
 from pump_env.benchmark.runner import evaluate
@@ -113,8 +115,6 @@ def test_features_baseline_trains_scores_and_refuses_untrusted_files(tmp_path, c
     assert "pump-env evaluate features=" in capsys.readouterr().out
     m = load_model(model)
     assert m["coef"].shape == (11, 2) and m["suite"] == "diagnose-v2"
-    import zipfile
-
     with zipfile.ZipFile(model) as z:  # written deflated, so a committed model stays small
         assert {i.compress_type for i in z.infolist()} == {zipfile.ZIP_DEFLATED}
     for suite in ("detect-v2", "diagnose-v2"):

@@ -157,11 +157,10 @@ def test_on_the_settled_pump_a_23_n_jam_cycles_without_opening_the_relief():
 def test_on_the_settled_pump_a_26_n_jam_holds_the_relief_open_until_it_clears():
     """The README: from 26 N the relief valve stays open from the first slip until the jam
     clears (from 1 / jam_obstruction = 26.3 N the whole edge is blocked)."""
-    from dynamics.blocks.compensator import block
+    from dynamics.layout import PARAMETER_SPECS
     from dynamics.simulator import simulate
 
-    obstruction = next(p.default for p in block().parameters if p.name == "jam_obstruction")
-    assert 1.0 / obstruction == pytest.approx(26.3, abs=0.05)
+    assert 1.0 / PARAMETER_SPECS["compensator.jam_obstruction"].default == pytest.approx(26.3, abs=0.05)
     tr = simulate(_jam(0.5, force=26.0))
     spans = _open_spans(tr)
     assert len(spans) == 1 and 0.5 < spans[0][0] < 0.56 and spans[0][0] + spans[0][1] > 1.1

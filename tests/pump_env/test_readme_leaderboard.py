@@ -24,8 +24,9 @@ def test_readme_table_is_the_committed_results_of_todays_model():
 
 
 def test_the_scripts_main_shadows_none_of_its_functions():
-    """``main`` once assigned the Markdown to a local ``table``, so its call of ``table()``
-    raised UnboundLocalError on every run (the unit tests call ``table()`` directly)."""
+    """``main`` once assigned the Markdown to a local ``table``, shadowing the function it
+    called, so every run raised UnboundLocalError (the unit tests call the functions
+    directly, not ``main``)."""
     import ast
 
     tree = ast.parse((ROOT / "benchmarks" / "leaderboard.py").read_text())
@@ -40,7 +41,7 @@ def test_scoring_one_suite_still_writes_the_whole_table():
     """``leaderboard.py --only SUITE`` scores that suite's rows but the table it writes into
     the README keeps every row with a fresh result (it once wrote only that suite's)."""
     lb = load_script("benchmarks/leaderboard.py")
-    lines = lb.table("test", ("maintain-v2",), table_only=True)
+    lines = lb.run("test", ("maintain-v2",), table_only=True)
     assert len(lines) == 4 + len(lb.ROWS)
     assert sum(line.startswith("| detect-v2 [") for line in lines) == sum(s == "detect-v2" for s, _ in lb.ROWS)
 
