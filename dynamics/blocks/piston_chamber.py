@@ -28,7 +28,7 @@ import math
 from .._jit import jit
 from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
 from ..fluid import effective_bulk_modulus
-from ..laws.orifice import critical_pressure, orifice_flow
+from ..laws.orifice import orifice_flow
 from .leakage_gaps import piston_bore_flow, slipper_flow
 from .piston_bank import block as mean_value_block
 
@@ -71,13 +71,15 @@ def resolved_block(count: int, name: str = "piston_bank") -> Block:
             Parameter("port.ramp", 0.35, "rad", 0.01, 1.0,
                       "angle over which a barrel port crosses a kidney edge, 20 deg (guess)"),
             Parameter("port.discharge_coefficient", 0.7, "1", 0.1, 1.0, "port orifice"),
-            Parameter("port.hydraulic_diameter", 0.1e-3, "m", 1e-5, 0.05,
-                      "sets the laminar branch of the port flow near zero drop: about the depth "
-                      "of a relief groove (guess). Below about 1 bar the port law is then "
-                      "laminar; with the kidney's 2 mm the near-zero drops of the delivering "
-                      "chambers at dead head make the linearly implicit integrator chatter "
-                      "(measured: paper-jamming-healthy runs out of steps at 2 mm and 0.5 mm; "
-                      "the rated point moves by 0.1 bar between 2 and 0.1 mm)"),
+            Parameter("port.transition_pressure", 1.25e5, "Pa", 1e3, 1e6,
+                      "drop below which the port law turns laminar (linear through zero): a "
+                      "smoothing of the square-root law, independent of the oil temperature; "
+                      "1.25 bar, what Reynolds 150 over a 0.1 mm groove depth gives at 60 degC. "
+                      "The kidney's own transition (Reynolds 150 over its 2 mm) lies far lower, "
+                      "but that near-zero slope makes the linearly implicit integrator chatter "
+                      "at dead head (measured: paper-jamming-healthy runs out of steps with "
+                      "it). Derived from the viscosity, the smoothing grows as its square, to "
+                      "over 100 bar at 0 degC, and the chambers no longer fill on suction"),
             *_kidney("delivery", "precompression_angle", "BDC", ": it fills the chamber's "
                      "pre-compression over the groove without a flow spike"),
             *_kidney("suction", "decompression_angle", "TDC", ""),
@@ -155,14 +157,14 @@ def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_
                  rho, mu, phase, slipper_wear, bore_wear,
                  piston_bank__piston_diameter, piston_bank__pitch_radius, piston_bank__dead_volume,
                  piston_bank__port_area, piston_bank__port_ramp,
-                 piston_bank__port_discharge_coefficient, piston_bank__port_hydraulic_diameter,
+                 piston_bank__port_discharge_coefficient, piston_bank__port_transition_pressure,
                  piston_bank__precompression_angle, piston_bank__delivery_groove_length,
                  piston_bank__delivery_groove_area, piston_bank__decompression_angle,
                  piston_bank__suction_groove_length, piston_bank__suction_groove_area,
                  leakage__piston_clearance, leakage__piston_length, leakage__piston_eccentricity,
                  leakage__slipper_film, leakage__slipper_pocket_radius,
                  leakage__slipper_outer_radius, leakage__slipper_pocket_ratio,
-                 swashplate__max_angle, compensator__critical_reynolds,
+                 swashplate__max_angle,
                  fluid__bulk_modulus, fluid__air_fraction, fluid__polytropic_index,
                  fluid__atmospheric_pressure, fluid__vapour_pressure):
     """One piston at shaft angle ``x_rotation`` and speed ``f_rotation``, swash angle
@@ -181,8 +183,7 @@ def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_
                        piston_bank__suction_groove_area, piston_bank__port_ramp, math.pi,
                        piston_bank__port_area)
     cd = piston_bank__port_discharge_coefficient
-    p_cr = critical_pressure(compensator__critical_reynolds, mu, rho, cd,
-                             piston_bank__port_hydraulic_diameter)
+    p_cr = piston_bank__port_transition_pressure
     q_out = orifice_flow(cd, a_out, pressure - e_outlet, rho, p_cr)  # chamber -> outlet
     q_in = orifice_flow(cd, a_in, pressure - e_inlet, rho, p_cr)  # chamber -> inlet
     q_gap = (piston_bore_flow(pressure - e_case, piston_bank__piston_diameter,

@@ -9,6 +9,7 @@ import pytest
 from scipy.integrate import trapezoid
 
 from dynamics import fluid
+from dynamics import signals as sg
 from dynamics.blocks import piston_chamber
 from dynamics.blocks.shaft import RATED_SPEED
 from dynamics.fidelity import piston_layout, piston_model, run_in
@@ -80,6 +81,21 @@ def test_rated_point_cycle_averages_equal_the_mean_value_model(rated):
     assert main_line(piston["q_geometric"][last]) == pytest.approx(18 * F_SHAFT, rel=0.02)
     assert main_line(piston["p_out"][last]) == pytest.approx(9 * F_SHAFT, rel=0.02)
     assert np.ptp(piston["p_out"][last]) > 0.1e5 and np.ptp(mean["p_out"][last]) < 0.01e5
+
+
+@pytest.mark.parametrize("oil", [-10.0, 100.0])
+def test_the_rated_point_holds_in_cold_and_hot_oil(oil):
+    """Over the oil's whole range the chambers fill and deliver as the mean-value bank
+    does: cycle averages within the rated point's 1.5 bar and 1 %. (The port law's laminar
+    smoothing is a fixed drop, ``port.transition_pressure``; derived from the viscosity, it
+    grew to over 100 bar at 0 degC and the pump delivered about 1 bar.)"""
+    inputs = {"fluid.temperature": sg.constant(oil)}
+    piston = simulate(Case(duration=TEN_REVOLUTIONS + 0.01, output_rate=50_000.0, inputs=inputs, pistons=9))
+    mean = simulate(Case(duration=TEN_REVOLUTIONS + 0.01, output_rate=50_000.0, inputs=inputs))
+    assert piston.ok and mean.ok
+    last = piston.t >= piston.t[-1] - TEN_REVOLUTIONS
+    for name, tol in (("p_out", 1.5e5), ("q_out", 0.01 * mean["q_out"][-1])):
+        assert abs(piston[name][last].mean() - mean[name][last].mean()) < tol, name
 
 
 def _chamber_flows(model, y, p, u, k):
