@@ -15,6 +15,7 @@ from dynamics.blocks.shaft import RATED_SPEED
 from dynamics.fidelity import piston_layout, piston_model, run_in
 from dynamics.pump import build_pump
 from dynamics.simulator import Case, input_tables, simulate, tolerances
+from tests.helpers import ROOT
 
 F_SHAFT = RATED_SPEED / (2 * math.pi)  # 76.67 Hz
 #: 10 whole revolutions at rated speed: cycle averages over them.
@@ -96,6 +97,9 @@ def test_the_rated_point_holds_in_cold_and_hot_oil(oil):
     last = piston.t >= piston.t[-1] - TEN_REVOLUTIONS
     for name, tol in (("p_out", 1.5e5), ("q_out", 0.01 * mean["q_out"][-1])):
         assert abs(piston[name][last].mean() - mean[name][last].mean()) < tol, name
+    smoothing = next(p.default for p in piston_chamber.resolved_block(9).parameters if p.name == "port.transition_pressure")
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert smoothing == 1.25e5 and "in oil at -10, 60 and 100 °C" in readme and "a fixed 1.25 bar" in readme
 
 
 def _chamber_flows(model, y, p, u, k):
