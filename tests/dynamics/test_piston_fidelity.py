@@ -97,7 +97,10 @@ def test_the_rated_point_holds_in_cold_and_hot_oil(oil):
     last = piston.t >= piston.t[-1] - TEN_REVOLUTIONS
     for name, tol in (("p_out", 1.5e5), ("q_out", 0.01 * mean["q_out"][-1])):
         assert abs(piston[name][last].mean() - mean[name][last].mean()) < tol, name
-    smoothing = next(p.default for p in piston_chamber.resolved_block(9).parameters if p.name == "port.transition_pressure")
+
+
+def test_the_readme_names_the_ports_smoothing_and_the_oil_temperatures_tested():
+    smoothing = piston_layout(9).parameter_specs["piston_bank.port.transition_pressure"].default
     readme = " ".join((ROOT / "README.md").read_text().split())
     assert smoothing == 1.25e5 and "in oil at -10, 60 and 100 °C" in readme and "a fixed 1.25 bar" in readme
 
