@@ -23,6 +23,7 @@ Usage: ``python benchmarks/leaderboard.py [--split test] [--only SUITE ...] [--r
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import pathlib
@@ -132,6 +133,9 @@ def result_line(m: dict, beside: dict) -> str:
                 + (f" (median {delay:.2f} s)" if delay == delay else "")
                 + (f"; {hours['false_alarms_per_flight_hour']:.2f} false alarms/FH over "
                    f"{hours['healthy_flight_hours']:.0f} healthy FH" if hours else "")
+                + (f" ({hours['cold_start_false_alarms']} of {hours['false_alarms']} on the "
+                   f"{hours['cold_starts']} missions starting below {COLD_START:.0f} °C)"
+                   if hours.get("false_alarms") and "cold_starts" in hours else "")
                 + f"; false alarm in {pct(m['healthy_episodes_with_false_alarm'])} of healthy flights"
                 + (f"; val {pct(beside['val']['event_detection_rate'])}" if "val" in beside else "")
                 + (f", severities 0.7..1 {pct(beside['test-severity']['event_detection_rate'])}"
@@ -148,6 +152,31 @@ def result_line(m: dict, beside: dict) -> str:
             f"{m['unscheduled_failures_per_1000_fh']:.2f} failures/1000 FH, "
             + (f"{m['replacements']} replacements, {m['mean_useful_life_thrown_away_h']:.0f} h "
                "of life thrown away each" if m["replacements"] else "no replacement"))
+
+
+#: A healthy-hours mission "starts cold" when its oil is below this at its start [°C]: a
+#: false-alarm rate over a split depends on how many such missions it holds, so the table
+#: says how many false alarms they raised.
+COLD_START = 10.0
+
+
+@functools.lru_cache(maxsize=None)
+def cold_starts(suite: str, split: str) -> frozenset[int]:
+    """The seeds of ``split`` whose episode's oil starts below :data:`COLD_START`."""
+    out = set()
+    for seed, sc in zip(get_suite(suite).split(split).seeds, episode_scenarios(suite, split)):
+        temp = sc["oil_temperature"]
+        if (temp["value"] if temp["kind"] == "constant" else temp["points"][0][1]) < COLD_START:
+            out.add(seed)
+    return frozenset(out)
+
+
+def with_cold_starts(suite: str, split: str, result: dict) -> dict:
+    """A result's metrics with the count of ``split``'s cold starts and of the false alarms
+    raised on them (every alarm of a healthy episode is false)."""
+    cold = cold_starts(suite, split)
+    raised = sum(len(r["alarms"]) for r in result["records"] if r["seed"] in cold)
+    return {**result["metrics"], "cold_starts": len(cold), "cold_start_false_alarms": raised}
 
 
 #: Models trained by this run (``--retrain`` trains each once, however many rows use it).
@@ -227,7 +256,8 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
             for other in BESIDE[suite]:
                 got = score_row(suite, agent, other, formatting_only)
                 if got is not None:
-                    beside[other] = got["metrics"]
+                    beside[other] = with_cold_starts(suite, other, got) if other == "healthy-hours" \
+                        else got["metrics"]
         args = _evaluate_args(suite, agent, split, replay=False)
         lines.append(f"| {suite} [{get_suite(suite).version_hash()}] | {tag(agent)} | "
                      f"{result_line(result['metrics'], beside)} | `{_command(args)}` |")

@@ -18,7 +18,9 @@ their scores live in ``benchmarks/data/ppo-seeds/`` (not committed; kept while t
 command, the model hash, the suite hash and the features model are the same); the chosen
 one is copied to ``benchmarks/models/`` (with its ``.features.npz``) unless the committed
 model is already it, and then its leaderboard rows' results are removed, to be scored
-again by ``benchmarks/leaderboard.py``. Results: ``benchmarks/results/ppo-seeds.json``
+again by ``benchmarks/leaderboard.py``. A model whose results entry has today's candidate
+keys and whose committed files are the chosen ones is left as it is, so a run
+interrupted after it resumes without the candidates. Results: ``benchmarks/results/ppo-seeds.json``
 (per model: the seeds' val and test numbers, the chosen seed and the SHA-256 of the chosen
 files, and a formatted ``summary`` the README quotes).
 
@@ -157,6 +159,18 @@ def summary_of(name: str, per_seed: dict[int, dict], chosen: int) -> dict:
             "seeds": {str(s): {split: cell(per_seed[s][split]) for split in ("val", "test")} for s in per_seed}}
 
 
+def settled(entry: dict | None, keys: dict[str, str], target: pathlib.Path) -> bool:
+    """Whether a results entry already holds this choice: its candidates had ``keys`` (so
+    they would train and score the same) and the committed model at ``target`` and its
+    sidecar are the chosen files. Then nothing is trained again, even where the
+    candidates themselves (not committed) are gone."""
+    from agents.rl import _sha256, sidecar
+
+    return bool(entry) and entry.get("candidate_keys") == keys and target.exists() \
+        and sidecar(target).exists() and _sha256(target) == entry["chosen_sha256"] \
+        and _sha256(sidecar(target)) == entry["chosen_sidecar_sha256"]
+
+
 def row_results(name: str, lb) -> list[pathlib.Path]:
     """The leaderboard's result files of the row that runs model ``name`` (every split)."""
     tag = lb.tag(f"ppo=benchmarks/models/{name}")
@@ -180,6 +194,10 @@ def main(argv=None) -> dict:
         if args.only and name not in args.only:
             continue
         features_sha256 = features_beside_candidates(name, lb)
+        keys = {str(seed): _key(name, with_seed(lb.TRAINING[name], seed), features_sha256, lb) for seed in seeds}
+        if settled(models.get(name), keys, lb.MODELS / name):
+            print(f"{name}: the committed choice is current (its candidates' keys and files match)")
+            continue
         per_seed, paths = {}, {}
         for seed in seeds:
             paths[seed], key = candidate(name, seed, features_sha256, lb)
@@ -200,7 +218,7 @@ def main(argv=None) -> dict:
             print(f"set --seed {chosen} in leaderboard.TRAINING[{name!r}]")
         models[name] = {
             "suite": suite, "criterion": f"val {criterion}", "chosen_seed": chosen, "model_hash": model_hash(),
-            "chosen_sha256": digests[0], "chosen_sidecar_sha256": digests[1],
+            "chosen_sha256": digests[0], "chosen_sidecar_sha256": digests[1], "candidate_keys": keys,
             "per_seed": {str(s): {sp: {k: m[sp][k] for k in KEEP if k in m[sp]} for sp in m}
                          for s, m in per_seed.items()},
             "summary": summary_of(name, per_seed, chosen)}

@@ -72,3 +72,20 @@ def test_a_new_choice_removes_exactly_its_rows_results(scripts):
         splits = ("healthy-hours", "test", "test-severity", "val") if suite.startswith("detect") \
             else ("test", "test-severity", "val")
         assert names == sorted(f"{suite}-ppo-features-{split}.json" for split in splits)  # not raw PPO's
+
+
+def test_a_choice_is_settled_only_with_the_same_candidate_keys_and_the_chosen_files(scripts, tmp_path):
+    from agents.rl import _sha256, sidecar
+
+    seeds, _ = scripts
+    target = tmp_path / "m.zip"
+    target.write_bytes(b"model")
+    sidecar(target).write_bytes(b"sidecar")
+    entry = {"candidate_keys": {"0": "a", "1": "b"}, "chosen_sha256": _sha256(target),
+             "chosen_sidecar_sha256": _sha256(sidecar(target))}
+    assert seeds.settled(entry, {"0": "a", "1": "b"}, target)
+    assert not seeds.settled(entry, {"0": "a", "1": "c"}, target)  # another command or hash
+    assert not seeds.settled(None, {"0": "a", "1": "b"}, target)
+    assert not seeds.settled({k: v for k, v in entry.items() if k != "candidate_keys"}, {"0": "a"}, target)
+    sidecar(target).write_bytes(b"another sidecar")
+    assert not seeds.settled(entry, {"0": "a", "1": "b"}, target)

@@ -23,6 +23,27 @@ def test_readme_table_is_the_committed_results_of_todays_model():
         assert line in block, line
 
 
+def test_the_false_alarms_of_the_cold_starts_are_counted_on_the_missions_that_start_cold():
+    """The healthy-hours cell says how many false alarms the missions starting in cold oil
+    raised: those seeds are the ones whose episode, drawn by the env itself, starts below
+    10 degC, and only their alarms are counted."""
+    import gymnasium as gym
+
+    from pump_env.benchmark.suites import suite
+
+    lb = load_script("benchmarks/leaderboard.py")
+    split = suite("detect-v2").split("healthy-hours")
+    cold = lb.cold_starts("detect-v2", "healthy-hours")
+    assert 0 < len(cold) < split.count / 4
+    env = gym.make("PumpHealth/Detect-v2", **split.env_kwargs())
+    for seed in sorted(cold)[:1] + [min(set(split.seeds) - cold)]:
+        _, info = env.reset(seed=seed)
+        assert (info["scenario"]["oil_temperature"]["points"][0][1] < lb.COLD_START) == (seed in cold)
+    records = [{"seed": s, "alarms": [1.0, 2.0] if s in cold else [3.0]} for s in split.seeds]
+    got = lb.with_cold_starts("detect-v2", "healthy-hours", {"metrics": {"false_alarms": 1}, "records": records})
+    assert (got["cold_starts"], got["cold_start_false_alarms"], got["false_alarms"]) == (len(cold), 2 * len(cold), 1)
+
+
 def test_the_scripts_main_shadows_none_of_its_functions():
     """``main`` once assigned the Markdown to a local ``table``, shadowing the function it
     called, so every run raised UnboundLocalError (the unit tests call the functions
