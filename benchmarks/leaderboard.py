@@ -52,10 +52,10 @@ TRAINING = {
                             "--timesteps", "50000"],
     "ppo-features-detect-v2.zip": ["train", "ppo", "--suite", "detect-v2", "--split", "train",
                                    "--timesteps", "500000", "--features", "benchmarks/models/features-v2.skops",
-                                   "--false-alarm-cost", "10", "--seed", "2"],
+                                   "--false-alarm-cost", "10"],
     "ppo-features-diagnose-v2.zip": ["train", "ppo", "--suite", "diagnose-v2", "--split", "train",
                                      "--timesteps", "300000", "--features",
-                                     "benchmarks/models/features-v2.skops"],
+                                     "benchmarks/models/features-v2.skops", "--seed", "2"],
 }
 #: Models a training needs first (the features model provides the healthy map).
 NEEDS = {"ppo-features-detect-v2.zip": "features-v2.skops", "ppo-features-diagnose-v2.zip": "features-v2.skops"}

@@ -21,11 +21,11 @@ kind (weights ``fault_weights``):
 * sensor faults: one of bias, drift, stuck, dropout on one channel, onset uniform.
 
 Every draw also has an oil temperature (its own random stream, so the load and fault of a
-seed do not depend on it): for the ``basic`` and ``paper`` families a constant uniform in
-``temperature_range`` [°C]; for the missions (``flight``, ``utility``) a warm-up from
-cold soak, the oil starting at a
-temperature uniform in ``cold_soak_range`` and approaching an operating temperature
-uniform in ``temperature_range`` exponentially, with a time constant uniform in
+seed do not depend on it): for the steady families (``basic``, ``paper``) a constant
+uniform in ``steady_temperature_range`` [°C]; for the missions (``flight``, ``utility``) a
+warm-up from cold soak, the oil starting at a temperature uniform in ``cold_soak_range``
+and approaching an operating temperature uniform in ``temperature_range`` [°C]
+exponentially, with a time constant uniform in
 ``warmup_time_range`` [s], the episode starting a time uniform in ``flight_time_range`` [s]
 after engine start (so an episode sees any part of the warm-up).
 """
@@ -69,6 +69,7 @@ class SamplerConfig:
     jam_transient_share: float = 0.5
     sensor_channels: tuple[str, ...] = DEFAULT_CHANNELS
     temperature_range: tuple[float, float] = (40.0, 100.0)
+    steady_temperature_range: tuple[float, float] = (40.0, 100.0)
     cold_soak_range: tuple[float, float] = (-10.0, 40.0)
     warmup_time_range: tuple[float, float] = (300.0, 900.0)
     flight_time_range: tuple[float, float] = (0.0, 2400.0)
@@ -101,7 +102,7 @@ class SamplerConfig:
             raise ValueError(f"onset_fraction = {self.onset_fraction}: allowed (0, 1]")
         if not 1.0 <= self.duration <= 3600.0:
             raise ValueError(f"duration = {self.duration} s: allowed 1 .. 3600 s")
-        for name in ("temperature_range", "cold_soak_range"):
+        for name in ("temperature_range", "steady_temperature_range", "cold_soak_range"):
             lo, hi = getattr(self, name)
             if not -40.0 <= lo <= hi <= 135.0:
                 raise ValueError(f"{name} = {(lo, hi)} degC: need -40 <= low <= high <= 135")
@@ -169,9 +170,9 @@ class SamplerConfig:
     def _temperature(self, seed: int, family: str) -> dict:
         """The oil temperature signal [°C] of ``seed`` (see the module docstring)."""
         rng = np.random.default_rng([int(seed), 0x7E4D])
-        t_op = float(rng.uniform(*self.temperature_range))
         if family not in loads.MISSIONS:
-            return {"kind": "constant", "value": round(t_op, 3)}
+            return {"kind": "constant", "value": round(float(rng.uniform(*self.steady_temperature_range)), 3)}
+        t_op = float(rng.uniform(*self.temperature_range))
         t_cold = float(rng.uniform(*self.cold_soak_range))
         tau = float(rng.uniform(*self.warmup_time_range))
         start = float(rng.uniform(*self.flight_time_range))

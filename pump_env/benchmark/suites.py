@@ -14,9 +14,11 @@ The monitoring suites (docs/benchmark.md):
   on which a false-alarm rate of 0.1 per flight hour is 4 alarms and can be resolved;
 * ``quick``: 16 ten-second training episodes, for the demo and CI.
 
-Every episode draws its oil temperature (40 .. 100 degC operating, flights warming up
-from a cold soak) and the monitoring suites read the oil temperature probe as a fifth
-channel, so a model can learn how temperature moves the case drain.
+Every episode draws its oil temperature (flights warm up from a cold soak to 40 .. 100
+degC; the training families' steady loads hold the oil anywhere in -10 .. 100 degC,
+:data:`STEADY_TEMPERATURES`, so that a model has seen the cold oil a mission starts in)
+and the monitoring suites read the oil temperature probe as a fifth channel, so a model
+can learn how temperature moves the case drain.
 """
 
 from __future__ import annotations
@@ -72,15 +74,23 @@ class Suite:
         return self.splits[name]
 
 
+#: The oil temperatures [°C] of the training families' steady episodes (``basic``,
+#: ``paper``): down to the coldest cold soak a mission starts from, so that the healthy
+#: map and the classifiers have seen cold oil (at the sampler's default 40 .. 100 °C, a
+#: features model saw 3 episodes below 10 °C in 600 and raised half its false alarms
+#: over the healthy hours on the missions that start cold; docs/benchmark.md).
+STEADY_TEMPERATURES = (-10.0, 100.0)
+
+
 def _monitor_splits(detect: bool) -> dict:
-    train = dict(families=("basic", "paper", "flight"), severity_range=(0.3, 0.7))
+    train = dict(families=("basic", "paper", "flight"), severity_range=(0.3, 0.7),
+                 steady_temperature_range=STEADY_TEMPERATURES)
     ch = MONITOR_CHANNELS
     splits = {
         "train": Split(SamplerConfig(**train), 0, 2000, ch),
         "val": Split(SamplerConfig(**train), 100_000, 200, ch),
         "test": Split(SamplerConfig(families=("utility",), severity_range=(0.3, 0.7)), 200_000, 500, ch),
-        "test-severity": Split(SamplerConfig(families=train["families"], severity_range=(0.7, 1.0)),
-                               250_000, 300, ch),
+        "test-severity": Split(SamplerConfig(**{**train, "severity_range": (0.7, 1.0)}), 250_000, 300, ch),
         "quick": Split(SamplerConfig(duration=10.0, **train), 300_000, 16, ch),
     }
     if detect:

@@ -86,3 +86,32 @@ def test_jams_are_placed_on_load_transients():
     assert placed >= 0.65 and chance < 0.55
     assert "65 % or more" in " ".join(DOC.split())
     assert _overlap_share(0.5, ("basic",), 60) > _overlap_share(0.0, ("basic",), 60)
+
+
+def test_the_training_families_cover_the_cold_oil_a_mission_starts_with():
+    """The training families' steady episodes reach the coldest cold soak, so a model has
+    seen the cold oil a mission starts in; the test split's missions are drawn as the
+    sampler's defaults draw them (docs/benchmark.md)."""
+    from pump_env.benchmark.suites import STEADY_TEMPERATURES
+
+    flat = " ".join(DOC.split())
+    assert STEADY_TEMPERATURES == (-10.0, 100.0) and "anywhere between -10 and 100 °C" in flat
+    default = SamplerConfig()
+    assert default.cold_soak_range[0] == STEADY_TEMPERATURES[0] and "cold soak (-10 to 40 °C)" in flat
+    for name in ("detect-v2", "diagnose-v2"):
+        suite = SUITES[name]
+        for split in ("train", "val", "test-severity", "quick"):
+            assert suite.split(split).config.steady_temperature_range == STEADY_TEMPERATURES, (name, split)
+        assert suite.split("test").config.steady_temperature_range == default.steady_temperature_range
+    cfg = SUITES["detect-v2"].split("train").config
+    steady = np.array([t.value for t in (cfg.sample(seed).oil_temperature for seed in range(300))
+                       if t.kind == "constant"])
+    assert steady.min() < 0.0 and steady.max() > 90.0 and np.mean(steady < 10.0) > 0.12
+    # the missions' draws do not depend on the steady range: the same seed, the same warm-up
+    base = SamplerConfig(**{**cfg.asdict(), "steady_temperature_range": default.steady_temperature_range})
+    for seed in range(40):
+        a, b = cfg.sample(seed), base.sample(seed)
+        if a.oil_temperature.kind != "constant":
+            assert a == b
+        else:
+            assert 40.0 <= b.oil_temperature.value <= 100.0

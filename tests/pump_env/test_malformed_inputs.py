@@ -285,6 +285,9 @@ ROWS = [
     pytest.param(sampler(sensor_channels=("nope",)), ValueError, r"sensor_channels \['nope'\]: give one or more of", id="sampler-sensor_channels-unknown"),
     pytest.param(sampler(temperature_range=(-50.0, 60.0)), ValueError, r"temperature_range = \(-50.0, 60.0\) degC: need -40 <= low <= high <= 135",
                  id="sampler-temperature_range-below-minus-40"),
+    pytest.param(sampler(steady_temperature_range=(20.0, 140.0)), ValueError,
+                 r"steady_temperature_range = \(20.0, 140.0\) degC: need -40 <= low <= high <= 135",
+                 id="sampler-steady_temperature_range-above-135"),
     # --- environment kwargs (gym.make) ---------------------------------------------------
     pytest.param(env(channels=["nope"]), ValueError, r"unknown sensor channel\(s\) \['nope'\]; available: p_out", id="env-channels-unknown"),
     pytest.param(env(channels=[]), ValueError, r"(?<!sensor_)channels \[\]", id="env-channels-empty"),
