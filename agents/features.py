@@ -265,7 +265,7 @@ class AlarmRule:
 #: (:func:`choose` there; results in ``benchmarks/results/detect-operating-point.json``):
 #: the highest val event detection with no val false alarm, of confidence 0.90..0.96 and
 #: persistence 3..8.
-DETECT_CONFIDENCE, DETECT_PERSISTENCE, DETECT_RELEASE = 0.9, 3, 0.5
+DETECT_CONFIDENCE, DETECT_PERSISTENCE, DETECT_RELEASE = 0.92, 4, 0.5
 #: Diagnose's: a class is declared once it has been the most probable, at least 0.94, for
 #: 3 windows in a row.
 DIAGNOSE_CONFIDENCE, DIAGNOSE_PERSISTENCE = 0.94, 3
