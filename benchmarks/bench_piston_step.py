@@ -53,24 +53,26 @@ def _loops(model):
         return s
 
     @numba.njit
-    def factor_loop(jac, h, n):
+    def iteration_matrix(jac, hd, w):
+        """W = I - h d J, as the integrator forms it."""
+        for i in range(jac.shape[0]):
+            for j in range(jac.shape[0]):
+                w[i, j] = -hd * jac[i, j]
+            w[i, i] += 1.0
+
+    @numba.njit
+    def factor_loop(jac, hd, n):
         w, piv, s = np.empty_like(jac), np.zeros(jac.shape[0], dtype=np.int64), 0.0
         for _ in range(n):
-            for i in range(jac.shape[0]):
-                for j in range(jac.shape[0]):
-                    w[i, j] = -h * jac[i, j]
-                w[i, i] += 1.0
+            iteration_matrix(jac, hd, w)
             lu_factor(w, piv)
             s += w[1, 1]
         return s
 
     @numba.njit
-    def solve_loop(jac, h, n):
+    def solve_loop(jac, hd, n):
         w, piv = np.empty_like(jac), np.zeros(jac.shape[0], dtype=np.int64)
-        for i in range(jac.shape[0]):
-            for j in range(jac.shape[0]):
-                w[i, j] = -h * jac[i, j]
-            w[i, i] += 1.0
+        iteration_matrix(jac, hd, w)
         lu_factor(w, piv)
         b, s = np.empty(jac.shape[0]), 0.0
         for _ in range(n):
@@ -96,8 +98,7 @@ def main(argv=None) -> dict:
     args = parser.parse_args(argv)
     numba.set_num_threads(1)
 
-    scenario = at_piston_fidelity(scenarios.builtin("rated"), args.pistons)
-    case = scenario.case()
+    case = at_piston_fidelity(scenarios.builtin("rated"), args.pistons).case()
     model = piston_model(args.pistons)
     lay = model.layout
     rtol, atol = tolerances(layout=lay)
@@ -106,14 +107,6 @@ def main(argv=None) -> dict:
     y = run_in(model, [case], params, u0, rtol, atol, np.empty(1, dtype=np.int64))[0]
     f, jac = np.empty(lay.n_states), np.empty((lay.n_states, lay.n_states))
     model.jacobian(y, params[0], u0[0], f, jac)
-    h = 26e-6 / (2.0 + np.sqrt(2.0))  # h d at the method's median step at rated [s]
-
-    evaluate_loop, jacobian_loop, factor_loop, solve_loop = _loops(model)
-    cost = {"evaluate": _per_call(evaluate_loop, (y.copy(), params[0], u0[0]), args.calls),
-            "jacobian": _per_call(jacobian_loop, (y.copy(), params[0], u0[0]), args.calls),
-            "W and LU": _per_call(factor_loop, (jac, h), args.calls),
-            "solve": _per_call(solve_loop, (jac, h), args.calls)}
-    per_step = {"evaluate": 2, "jacobian": 1, "W and LU": 1, "solve": 3}
 
     # the integrator alone, from the periodic state, over 0.1 s with 1 kHz output
     in_t, in_v, in_n = (a[0] for a in input_tables([case]))
@@ -127,6 +120,14 @@ def main(argv=None) -> dict:
     wall = time.perf_counter() - t0
     revolutions = t_out[-1] * float(u0[0, lay.input_names.index("shaft.speed")]) / (2 * np.pi)
     step = wall / (stats[1] + stats[2])
+    hd = t_out[-1] / stats[1] / (2.0 + np.sqrt(2.0))  # h d at the run's mean step [s]
+
+    evaluate_loop, jacobian_loop, factor_loop, solve_loop = _loops(model)
+    cost = {"evaluate": _per_call(evaluate_loop, (y.copy(), params[0], u0[0]), args.calls),
+            "jacobian": _per_call(jacobian_loop, (y.copy(), params[0], u0[0]), args.calls),
+            "W and LU": _per_call(factor_loop, (jac, hd), args.calls),
+            "solve": _per_call(solve_loop, (jac, hd), args.calls)}
+    per_step = {"evaluate": 2, "jacobian": 1, "W and LU": 1, "solve": 3}
 
     print(f"{args.pistons} pistons, {lay.n_states} states, {np.count_nonzero(jac)} of {jac.size} "
           f"Jacobian entries non-zero")
