@@ -29,6 +29,7 @@ import math
 import pathlib
 import shlex
 
+from pump_env.benchmark.agents import agent_digest
 from pump_env.benchmark.model_hash import model_hash
 from pump_env.benchmark.suites import suite as get_suite
 from pump_env.cli import main as pump_env
@@ -214,22 +215,25 @@ def record_split(split: str) -> None:
     pump_env(args)
 
 
-def _fresh(out: pathlib.Path, digest: str, agent: str | None = None) -> bool:
-    """Whether ``out`` holds a result under today's suite and model hashes (and, given
-    ``agent``, of that agent spec, so a row pointed at another model file runs again). Not
-    covered: a model file retrained under the same name and the agents' own code (outside
-    the model hash): delete the row's results to re-run them."""
+def _fresh(out: pathlib.Path, digest: str, agent: str | None = None) -> dict | None:
+    """The result in ``out`` if it is under today's suite and model hashes and, given
+    ``agent``, of that agent spec with today's agent digest (its code and model file: a row
+    pointed at another model file, a model retrained under the same name or a baseline's
+    changed code runs again); else None."""
     if not out.exists():
-        return False
+        return None
     data = json.loads(out.read_text())
-    same_agent = agent is None or data.get("agent") == agent
-    return data["suite_hash"] == digest and data.get("model_hash") == model_hash() and same_agent
+    same_agent = agent is None or (data.get("agent") == agent
+                                   and data.get("agent_digest") == agent_digest(agent, HERE.parent))
+    fresh = data["suite_hash"] == digest and data.get("model_hash") == model_hash() and same_agent
+    return data if fresh else None
 
 
 def score_row(suite: str, agent: str, split: str, table_only: bool) -> dict | None:
     """The result of one row on one split (run unless fresh); None if missing and table-only."""
     out = RESULTS / f"{suite}-{tag(agent)}-{split}.json"
-    if not _fresh(out, get_suite(suite).version_hash(), agent):
+    result = _fresh(out, get_suite(suite).version_hash(), agent)
+    if result is None:
         if table_only:
             print(f"no fresh {split} result for {agent} on {suite}: run "
                   f"{_command(_evaluate_args(suite, agent, split, out.relative_to(HERE.parent)))}")
@@ -238,7 +242,8 @@ def score_row(suite: str, agent: str, split: str, table_only: bool) -> dict | No
             record_split(split)
         print(f"$ {_command(_evaluate_args(suite, agent, split, out.relative_to(HERE.parent)))}")
         pump_env(_evaluate_args(suite, agent, split, out))
-    return json.loads(out.read_text())
+        result = json.loads(out.read_text())
+    return result
 
 
 def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
@@ -304,8 +309,9 @@ def visibility(split: str, table_only: bool = False) -> dict | None:
     per episode kind; computed unless a fresh result is there (None if not, table-only)."""
     out = RESULTS / f"detect-v2-visibility-{split}.json"
     digest = get_suite("detect-v2").version_hash()
-    if _fresh(out, digest):
-        return json.loads(out.read_text())
+    fresh = _fresh(out, digest)
+    if fresh is not None:
+        return fresh
     if table_only:
         print(f"no fresh {split} visibility result: run python benchmarks/leaderboard.py --split {split}")
         return None
@@ -359,12 +365,13 @@ def by_kind(split: str) -> list[str]:
         scenarios = None
         for s, agent in ROWS:
             out = RESULTS / f"{suite}-{tag(agent)}-{split}.json"
-            if s != suite or not _fresh(out, get_suite(suite).version_hash(), agent):
+            result = _fresh(out, get_suite(suite).version_hash(), agent) if s == suite else None
+            if result is None:
                 continue
             scenarios = scenarios or episode_scenarios(suite, split)
             column = f"{suite.split('-')[0]} {tag(agent)}"
             columns.append(column)
-            for rec, sc in zip(json.loads(out.read_text())["records"], scenarios):
+            for rec, sc in zip(result["records"], scenarios):
                 kind = _kind(sc)
                 kinds.add(kind)
                 if suite == "detect-v2":

@@ -18,6 +18,8 @@ itself; the baselines in :mod:`agents` depend on :mod:`pump_env`.
 
 from __future__ import annotations
 
+import ast
+import hashlib
 import importlib
 import importlib.metadata
 import importlib.util
@@ -111,3 +113,88 @@ def load_agent(spec: str, env_id: str) -> Agent:
         raise ValueError(f"agent {spec!r}: its factory returned {type(agent).__name__}, which has no "
                          "act(obs, info) method")
     return agent
+
+
+def _own_modules(path: pathlib.Path, package: str | None) -> list[pathlib.Path]:
+    """``path`` and, transitively, the modules of its own top-level ``package`` that it
+    imports when it is imported (not the imports inside functions, which the baselines use
+    to defer heavy modules: those targets are not followed), sorted."""
+    seen, todo = set(), [path.resolve()]
+    while todo:
+        here = todo.pop()
+        if here in seen:
+            continue
+        seen.add(here)
+        if package is None:
+            continue
+        home = here.relative_to(_package_root(here, package)).with_suffix("").parts[:-1]  # its package
+        for node in _import_time_nodes(ast.parse(here.read_text(), filename=str(here))):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:  # relative: level 1 is the module's own package
+                    base = ".".join([*home[:len(home) - node.level + 1], *([base] if base else [])])
+                names = [base] + [f"{base}.{a.name}" for a in node.names]
+            for name in names:
+                if name.split(".")[0] != package:
+                    continue
+                spec = importlib.util.find_spec(name) if _importable(name) else None
+                if spec is not None and spec.origin and spec.origin.endswith(".py"):
+                    todo.append(pathlib.Path(spec.origin).resolve())
+    return sorted(seen)
+
+
+def _import_time_nodes(tree: ast.AST):
+    """The nodes of a module that run when it is imported (function bodies left out)."""
+    todo = [tree]
+    while todo:
+        node = todo.pop()
+        yield node
+        todo += [c for c in ast.iter_child_nodes(node)
+                 if not isinstance(c, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda))]
+
+
+def _package_root(path: pathlib.Path, package: str) -> pathlib.Path:
+    for parent in path.parents:
+        if parent.name == package:
+            return parent.parent
+    raise ValueError(f"{path} is not inside package {package!r}")
+
+
+def _importable(name: str) -> bool:
+    try:
+        return importlib.util.find_spec(name) is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def agent_digest(spec: str, root: pathlib.Path | None = None) -> str:
+    """12 hex digits over what makes agent ``spec`` act: the syntax trees (docstrings left
+    out, as :func:`.model_hash.model_hash` does) of its factory's module and of the modules
+    of the same package that it imports (:func:`_own_modules`), and the bytes of the file
+    its argument names (a model) with that file's sidecars (``FILE.*`` beside it), if it
+    names one. The
+    leaderboard re-runs a result whose agent digest is not today's, so retraining a model
+    under the same name or changing a baseline's code invalidates its rows. A relative
+    model path is taken from ``root`` (default: the current folder)."""
+    from .model_hash import syntax_of
+
+    name, eq, arg = spec.partition("=")
+    factory = _factory(name if eq else spec)
+    module = inspect.getmodule(factory)
+    source = inspect.getsourcefile(module) if module is not None else None
+    digest = hashlib.sha256()
+    if source is not None:
+        package = module.__name__.split(".")[0] if "." in module.__name__ else None
+        for path in _own_modules(pathlib.Path(source), package):
+            home = _package_root(path, package) if package else path.parent
+            digest.update(path.relative_to(home).as_posix().encode())
+            digest.update(syntax_of(path))
+    model = (root or pathlib.Path()) / arg if eq else None
+    if model is not None and model.is_file():
+        for path in [model, *sorted(model.parent.glob(model.name + ".*"))]:
+            digest.update(path.name.encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:12]

@@ -45,6 +45,13 @@ PISTON_ONLY = ("dynamics/fidelity.py", "dynamics/blocks/piston_chamber.py")
 GENERATORS = ("dynamics/assemble.py", "dynamics/autodiff.py")
 
 
+def syntax_of(path: pathlib.Path) -> bytes:
+    """The syntax tree of a Python file, docstrings left out, as bytes to hash (so editing
+    prose changes no hash)."""
+    return ast.dump(_without_docstrings(ast.parse(path.read_text(), filename=str(path))),
+                    annotate_fields=False).encode()
+
+
 def _files() -> list[pathlib.Path]:
     out = []
     for rel in SOURCES:
@@ -60,9 +67,8 @@ def model_hash() -> str:
 
     digest = hashlib.sha256()
     for path in _files():
-        tree = _without_docstrings(ast.parse(path.read_text(), filename=str(path)))
         digest.update(path.relative_to(_ROOT).as_posix().encode())
-        digest.update(ast.dump(tree, annotate_fields=False).encode())
+        digest.update(syntax_of(path))
     defaults = {name: spec.default for name, spec in PARAMETER_SPECS.items()}
     digest.update(json.dumps(defaults, sort_keys=True).encode())
     return digest.hexdigest()[:12]

@@ -69,8 +69,10 @@ def test_scoring_one_suite_still_writes_the_whole_table():
 
 def test_a_result_is_fresh_only_for_the_agent_it_was_run_with(tmp_path, monkeypatch):
     """A row pointed at another model file (another agent spec) runs again: a result under
-    today's hashes counts only for the spec it records (it once counted for any), in the
-    rows' scoring as in the check itself."""
+    today's hashes counts only for the spec it records (it once counted for any), and only
+    while its agent digest is today's (a model retrained under the same name runs again),
+    in the rows' scoring as in the check itself."""
+    from pump_env.benchmark.agents import agent_digest
     from pump_env.benchmark.model_hash import model_hash
     from pump_env.benchmark.suites import suite
 
@@ -78,20 +80,29 @@ def test_a_result_is_fresh_only_for_the_agent_it_was_run_with(tmp_path, monkeypa
     for name, folder in (("HERE", "benchmarks"), ("RESULTS", "benchmarks/leaderboard"), ("DATA", "benchmarks/data")):
         monkeypatch.setattr(lb, name, tmp_path / folder)
     lb.RESULTS.mkdir(parents=True)
+    (tmp_path / "benchmarks/models").mkdir()
+    model = tmp_path / "benchmarks/models/a.skops"
+    model.write_bytes(b"a model")
     a, b = "features=benchmarks/models/a.skops", "features=benchmarks/models/b.skops"
     digest = suite("detect-v2").version_hash()
     out = lb.RESULTS / "detect-v2-features-val.json"
-    result = {"agent": a, "suite_hash": digest, "model_hash": model_hash(), "metrics": {}}
+    result = {"agent": a, "agent_digest": agent_digest(a, tmp_path), "suite_hash": digest, "model_hash": model_hash(),
+              "metrics": {}}
     out.write_text(json.dumps(result))
-    assert lb._fresh(out, digest, a) and not lb._fresh(out, digest, b)
-    assert lb._fresh(out, digest)  # results without an agent (the twin oracle's) by their hashes
-    assert not lb._fresh(out, "0" * 12, a)
+    assert lb._fresh(out, digest, a) == result and lb._fresh(out, digest, b) is None
+    assert lb._fresh(out, digest) == result  # results without an agent (the twin oracle's) by their hashes
+    assert lb._fresh(out, "0" * 12, a) is None
     assert lb.score_row("detect-v2", a, "val", table_only=True) == result
     assert lb.score_row("detect-v2", b, "val", table_only=True) is None  # would run again
     out.write_text(json.dumps({**result, "model_hash": "0" * 12}))
-    assert not lb._fresh(out, digest, a)
-    out.write_text(json.dumps({k: v for k, v in result.items() if k != "agent"}))
-    assert not lb._fresh(out, digest, a)
+    assert lb._fresh(out, digest, a) is None
+    for missing in ("agent", "agent_digest"):
+        out.write_text(json.dumps({k: v for k, v in result.items() if k != missing}))
+        assert lb._fresh(out, digest, a) is None
+    out.write_text(json.dumps(result))
+    model.write_bytes(b"a model, retrained")
+    assert lb._fresh(out, digest, a) is None
+    assert lb.score_row("detect-v2", a, "val", table_only=True) is None
 
 
 _NUMBER = re.compile(r"(?<![\d.])-?\d+\.\d+|\d+ %")  # a sign is part of the number
