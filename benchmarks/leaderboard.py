@@ -217,15 +217,15 @@ def record_split(split: str) -> None:
 
 def _fresh(out: pathlib.Path, digest: str, agent: str | None = None) -> dict | None:
     """The result in ``out`` if it is under today's suite and model hashes and, given
-    ``agent``, of that agent spec with today's agent digest (its code and model file: a row
-    pointed at another model file, a model retrained under the same name or a baseline's
-    changed code runs again); else None."""
+    ``agent``, of that agent spec with today's agent digest (its module's code and its model
+    file, :func:`pump_env.benchmark.agents.agent_digest`: a row pointed at another model
+    file, a model retrained under the same name or a changed baseline module runs again);
+    else None."""
     if not out.exists():
         return None
     data = json.loads(out.read_text())
-    same_agent = agent is None or (data.get("agent") == agent
-                                   and data.get("agent_digest") == agent_digest(agent, HERE.parent))
-    fresh = data["suite_hash"] == digest and data.get("model_hash") == model_hash() and same_agent
+    fresh = data["suite_hash"] == digest and data.get("model_hash") == model_hash() and (
+        agent is None or (data.get("agent") == agent and data.get("agent_digest") == agent_digest(agent, HERE.parent)))
     return data if fresh else None
 
 

@@ -19,6 +19,7 @@ itself; the baselines in :mod:`agents` depend on :mod:`pump_env`.
 from __future__ import annotations
 
 import ast
+import glob
 import hashlib
 import importlib
 import importlib.metadata
@@ -115,86 +116,98 @@ def load_agent(spec: str, env_id: str) -> Agent:
     return agent
 
 
-def _own_modules(path: pathlib.Path, package: str | None) -> list[pathlib.Path]:
-    """``path`` and, transitively, the modules of its own top-level ``package`` that it
-    imports when it is imported (not the imports inside functions, which the baselines use
-    to defer heavy modules: those targets are not followed), sorted."""
-    seen, todo = set(), [path.resolve()]
+def _spec(name: str):
+    """The import spec of module ``name``, or None (finding it imports its parent
+    packages, which the agent's own module has imported already)."""
+    try:
+        return importlib.util.find_spec(name)
+    except (ImportError, ValueError, AttributeError):  # not a module (a class, a constant)
+        return None
+
+
+def _own_modules(name: str) -> dict[str, pathlib.Path]:
+    """Module ``name`` and, transitively, the modules of its top-level package that it
+    imports when it is imported, with the packages they lie in (their ``__init__`` runs
+    too): module name -> source file. Imports inside functions are not followed (the
+    baselines use them to defer heavy modules), nor those under ``if TYPE_CHECKING:``."""
+    package = name.split(".")[0]
+    found, todo = {}, [name]
     while todo:
-        here = todo.pop()
-        if here in seen:
+        module = todo.pop()
+        spec = None if module in found else _spec(module)
+        if spec is None or not (spec.origin or "").endswith(".py"):
             continue
-        seen.add(here)
-        if package is None:
-            continue
-        home = here.relative_to(_package_root(here, package)).with_suffix("").parts[:-1]  # its package
-        for node in _import_time_nodes(ast.parse(here.read_text(), filename=str(here))):
-            names = []
+        found[module] = pathlib.Path(spec.origin)
+        home = module if spec.submodule_search_locations is not None else module.rpartition(".")[0]
+        for node in _import_time_nodes(ast.parse(found[module].read_text(), filename=spec.origin)):
             if isinstance(node, ast.Import):
                 names = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom):
                 base = node.module or ""
                 if node.level:  # relative: level 1 is the module's own package
-                    base = ".".join([*home[:len(home) - node.level + 1], *([base] if base else [])])
+                    parts = home.split(".")
+                    base = ".".join([*parts[:len(parts) - node.level + 1], *([base] if base else [])])
                 names = [base] + [f"{base}.{a.name}" for a in node.names]
-            for name in names:
-                if name.split(".")[0] != package:
-                    continue
-                spec = importlib.util.find_spec(name) if _importable(name) else None
-                if spec is not None and spec.origin and spec.origin.endswith(".py"):
-                    todo.append(pathlib.Path(spec.origin).resolve())
-    return sorted(seen)
+            else:
+                continue
+            for imported in names:
+                parts = imported.split(".")
+                if parts[0] == package:
+                    todo += [".".join(parts[:k]) for k in range(1, len(parts) + 1)]
+    return dict(sorted(found.items()))
 
 
 def _import_time_nodes(tree: ast.AST):
-    """The nodes of a module that run when it is imported (function bodies left out)."""
+    """The nodes of a module that run when it is imported: function bodies and
+    ``if TYPE_CHECKING:`` blocks left out."""
     todo = [tree]
     while todo:
         node = todo.pop()
         yield node
         todo += [c for c in ast.iter_child_nodes(node)
-                 if not isinstance(c, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda))]
+                 if not isinstance(c, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)) and not _type_checking(c)]
 
 
-def _package_root(path: pathlib.Path, package: str) -> pathlib.Path:
-    for parent in path.parents:
-        if parent.name == package:
-            return parent.parent
-    raise ValueError(f"{path} is not inside package {package!r}")
+def _type_checking(node: ast.AST) -> bool:
+    test = getattr(node, "test", None) if isinstance(node, ast.If) else None
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or \
+        (isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
 
 
-def _importable(name: str) -> bool:
-    try:
-        return importlib.util.find_spec(name) is not None
-    except (ImportError, ValueError):
-        return False
+#: Files beside a model that agents read with it (PPO on features keeps its healthy map and
+#: standardisation in ``MODEL.features.npz``): ``MODEL.*`` with these endings.
+SIDECAR_ENDINGS = (".npz",)
 
 
 def agent_digest(spec: str, root: pathlib.Path | None = None) -> str:
     """12 hex digits over what makes agent ``spec`` act: the syntax trees (docstrings left
     out, as :func:`.model_hash.model_hash` does) of its factory's module and of the modules
-    of the same package that it imports (:func:`_own_modules`), and the bytes of the file
-    its argument names (a model) with that file's sidecars (``FILE.*`` beside it), if it
-    names one. The
+    of its package that it imports when imported (:func:`_own_modules`; for a
+    ``path/file.py:callable`` spec, that file), and the bytes of the file its argument
+    names (a model; not a folder) with the model's sidecars (:data:`SIDECAR_ENDINGS`). The
     leaderboard re-runs a result whose agent digest is not today's, so retraining a model
-    under the same name or changing a baseline's code invalidates its rows. A relative
-    model path is taken from ``root`` (default: the current folder)."""
+    under the same name or changing the code of a baseline's module runs it again. A
+    relative model path is taken from ``root`` (default: the current folder)."""
     from .model_hash import syntax_of
 
     name, eq, arg = spec.partition("=")
-    factory = _factory(name if eq else spec)
-    module = inspect.getmodule(factory)
-    source = inspect.getsourcefile(module) if module is not None else None
+    factory_name = name if eq else spec
+    factory = _factory(factory_name)
     digest = hashlib.sha256()
-    if source is not None:
-        package = module.__name__.split(".")[0] if "." in module.__name__ else None
-        for path in _own_modules(pathlib.Path(source), package):
-            home = _package_root(path, package) if package else path.parent
-            digest.update(path.relative_to(home).as_posix().encode())
-            digest.update(syntax_of(path))
+    module_part = factory_name.rpartition(":")[0]
+    if module_part.endswith(".py"):  # a user's file: that file alone
+        sources = {pathlib.Path(module_part).name: pathlib.Path(module_part)}
+    else:
+        module = inspect.getmodule(factory)
+        sources = _own_modules(module.__name__) if module is not None and module.__name__ != "__main__" else {}
+    for key, path in sources.items():
+        digest.update(key.encode())
+        digest.update(syntax_of(path))
     model = (root or pathlib.Path()) / arg if eq else None
     if model is not None and model.is_file():
-        for path in [model, *sorted(model.parent.glob(model.name + ".*"))]:
+        sidecars = [p for p in sorted(model.parent.glob(glob.escape(model.name) + ".*"))
+                    if p.is_file() and p.name.endswith(SIDECAR_ENDINGS)]
+        for path in [model, *sidecars]:
             digest.update(path.name.encode())
             digest.update(path.read_bytes())
     return digest.hexdigest()[:12]

@@ -11,13 +11,21 @@ from pump_env.benchmark.agents import agent_digest
 from pump_env.cli import main
 
 FACTORY = '''"""An agent package for the digest's tests."""
+from typing import TYPE_CHECKING
+
 from ._helpers import ONE
+from .sub import deep
+
+if TYPE_CHECKING:
+    from . import _typing_only
 
 
 class Up:
     """Always alarms."""
 
     def __init__(self, env_id, arg=None):
+        from . import _lazy  # deferred: not followed
+
         self.arg = arg
 
     def act(self, obs, info):
@@ -29,12 +37,17 @@ class Up:
 @pytest.fixture
 def package(tmp_path, monkeypatch):
     """A package ``digest_pkg`` on sys.path: ``agent.Up`` (registered as ``up``), which
-    imports ``_helpers`` at import time and ``_lazy`` inside a function."""
+    imports ``_helpers`` and ``sub.deep`` at import time (``deep`` imports ``.._base``
+    and ``from . import leaf``), ``_lazy`` inside a function and ``_typing_only`` for type
+    checkers only."""
     root = tmp_path / "digest_pkg"
-    root.mkdir()
+    (root / "sub").mkdir(parents=True)
     (root / "__init__.py").write_text("")
     (root / "agent.py").write_text(FACTORY)
-    (root / "_helpers.py").write_text("ONE = 1\n")
+    for name, text in (("_helpers", "ONE = 1\n"), ("_lazy", "X = 1\n"), ("_typing_only", "X = 1\n"),
+                       ("_base", "X = 1\n"), ("sub/__init__", ""), ("sub/leaf", "X = 1\n"),
+                       ("sub/deep", "from .._base import X\nfrom . import leaf\n")):
+        (root / f"{name}.py").write_text(text)
     monkeypatch.syspath_prepend(str(tmp_path))
     for name in [m for m in sys.modules if m.startswith("digest_pkg")]:
         monkeypatch.delitem(sys.modules, name)
@@ -59,6 +72,32 @@ def test_the_digest_follows_the_factorys_code_and_its_import_time_helpers_not_pr
     assert agent_digest("up") not in (before, changed)
 
 
+def test_the_digest_follows_relative_imports_and_packages_not_deferred_or_typing_ones(package):
+    """Level-2 and ``from . import`` imports are followed, with the packages they lie in;
+    imports inside functions and under ``if TYPE_CHECKING:`` are not."""
+    followed = set(plugin._own_modules("digest_pkg.agent"))
+    assert followed == {"digest_pkg", "digest_pkg.agent", "digest_pkg._helpers", "digest_pkg.sub",
+                        "digest_pkg.sub.deep", "digest_pkg.sub.leaf", "digest_pkg._base"}
+    before = agent_digest("up")
+    for name in ("_lazy", "_typing_only"):
+        (package / f"{name}.py").write_text("X = 2\n")
+    assert agent_digest("up") == before
+    for name in ("_base", "sub/leaf", "sub/__init__"):
+        (package / f"{name}.py").write_text("X = 3\n")
+        assert agent_digest("up") != before, name
+        before = agent_digest("up")
+
+
+def test_a_users_file_agent_is_digested_by_that_file(tmp_path):
+    path = tmp_path / "json.py"  # named as a module already imported: that one must not be hashed
+    path.write_text(FACTORY.replace("from ._helpers import ONE\nfrom .sub import deep\n", "ONE = 1\n")
+                    .replace("from . import _typing_only", "pass").replace("from . import _lazy  # deferred: not followed", "pass"))
+    spec = f"{path}:Up"
+    first = agent_digest(spec)
+    path.write_text(path.read_text().replace("+ ONE", "+ ONE + 0"))
+    assert agent_digest(spec) != first
+
+
 def test_the_digest_follows_the_model_file_and_its_sidecars_bytes(package, tmp_path):
     model = tmp_path / "m.bin"
     model.write_bytes(b"weights one")
@@ -70,6 +109,9 @@ def test_the_digest_follows_the_model_file_and_its_sidecars_bytes(package, tmp_p
     (tmp_path / "m.bin.features.npz").write_bytes(b"sidecar")
     third = agent_digest(f"up={model}")
     assert third not in (first, second)
+    (tmp_path / "m.bin.tmp").write_bytes(b"a crash's leftover")  # not a sidecar
+    (tmp_path / "m.bin.key.npz").mkdir()  # nor is a folder
+    assert agent_digest(f"up={model}") == third
     assert agent_digest("up=m.bin", root=tmp_path) == third  # a relative path, from root
     assert agent_digest("up=30") == agent_digest("up=31")  # an argument that names no file
 
@@ -77,15 +119,9 @@ def test_the_digest_follows_the_model_file_and_its_sidecars_bytes(package, tmp_p
 def test_a_built_in_baselines_digest_covers_its_package_helpers_only():
     """``never`` lives in ``agents.detectors`` (with ``agents._args``); the features agent
     adds ``agents.features``: a change to the features baseline leaves ``never`` fresh."""
-    import inspect
-    import pathlib
-
-    def files(name):
-        module = inspect.getmodule(plugin._factory(name))
-        return {p.name for p in plugin._own_modules(pathlib.Path(module.__file__), "agents")}
-
-    assert files("never") == {"_args.py", "detectors.py"}
-    assert files("features") == {"_args.py", "detectors.py", "features.py"}
+    assert set(plugin._own_modules("agents.detectors")) == {"agents", "agents._args", "agents.detectors"}
+    assert set(plugin._own_modules("agents.features")) == {"agents", "agents._args", "agents.detectors",
+                                                           "agents.features"}
     with pytest.raises(ValueError, match="unknown agent 'nobody'"):
         agent_digest("nobody")
 
