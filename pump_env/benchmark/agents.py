@@ -126,10 +126,11 @@ def _spec(name: str):
 
 
 def _own_modules(name: str) -> dict[str, pathlib.Path]:
-    """Module ``name`` and, transitively, the modules of its top-level package that it
-    imports when it is imported, with the packages they lie in (their ``__init__`` runs
-    too): module name -> source file. Imports inside functions are not followed (the
-    baselines use them to defer heavy modules), nor those under ``if TYPE_CHECKING:``."""
+    """Module ``name`` and the modules of its top-level package that it imports, anywhere
+    in it (inside functions too: the baselines defer heavy modules so), then, transitively,
+    those that these import when they are imported, with the packages they all lie in
+    (their ``__init__`` runs too): module name -> source file. Not followed: imports inside
+    the functions of the modules reached, and imports under ``if TYPE_CHECKING:``."""
     package = name.split(".")[0]
     found, todo = {}, [name]
     while todo:
@@ -139,7 +140,8 @@ def _own_modules(name: str) -> dict[str, pathlib.Path]:
             continue
         found[module] = pathlib.Path(spec.origin)
         home = module if spec.submodule_search_locations is not None else module.rpartition(".")[0]
-        for node in _import_time_nodes(ast.parse(found[module].read_text(), filename=spec.origin)):
+        tree = ast.parse(found[module].read_text(), filename=spec.origin)
+        for node in _import_time_nodes(tree, functions=module == name):
             if isinstance(node, ast.Import):
                 names = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom):
@@ -157,15 +159,15 @@ def _own_modules(name: str) -> dict[str, pathlib.Path]:
     return dict(sorted(found.items()))
 
 
-def _import_time_nodes(tree: ast.AST):
-    """The nodes of a module that run when it is imported: function bodies and
-    ``if TYPE_CHECKING:`` blocks left out."""
+def _import_time_nodes(tree: ast.AST, functions: bool = False):
+    """The nodes of a module that run when it is imported (with ``functions``, also those
+    of its function bodies); ``if TYPE_CHECKING:`` blocks left out."""
+    skip = () if functions else (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)
     todo = [tree]
     while todo:
         node = todo.pop()
         yield node
-        todo += [c for c in ast.iter_child_nodes(node)
-                 if not isinstance(c, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)) and not _type_checking(c)]
+        todo += [c for c in ast.iter_child_nodes(node) if not isinstance(c, skip) and not _type_checking(c)]
 
 
 def _type_checking(node: ast.AST) -> bool:
@@ -182,7 +184,7 @@ SIDECAR_ENDINGS = (".npz",)
 def agent_digest(spec: str, root: pathlib.Path | None = None) -> str:
     """12 hex digits over what makes agent ``spec`` act: the syntax trees (docstrings left
     out, as :func:`.model_hash.model_hash` does) of its factory's module and of the modules
-    of its package that it imports when imported (:func:`_own_modules`; for a
+    of its package that it imports (:func:`_own_modules`; for a
     ``path/file.py:callable`` spec, that file), and the bytes of the file its argument
     names (a model; not a folder) with the model's sidecars (:data:`SIDECAR_ENDINGS`). The
     leaderboard re-runs a result whose agent digest is not today's, so retraining a model

@@ -24,7 +24,7 @@ class Up:
     """Always alarms."""
 
     def __init__(self, env_id, arg=None):
-        from . import _lazy  # deferred: not followed
+        from . import _lazy  # deferred, in the factory's own module: followed
 
         self.arg = arg
 
@@ -34,17 +34,21 @@ class Up:
 '''
 
 
+HELPERS = "ONE = 1\n\n\ndef later():\n    from . import _helpers_deferred\n"
+
+
 @pytest.fixture
 def package(tmp_path, monkeypatch):
     """A package ``digest_pkg`` on sys.path: ``agent.Up`` (registered as ``up``), which
     imports ``_helpers`` and ``sub.deep`` at import time (``deep`` imports ``.._base``
-    and ``from . import leaf``), ``_lazy`` inside a function and ``_typing_only`` for type
-    checkers only."""
+    and ``from . import leaf``; ``_helpers`` imports ``_helpers_deferred`` inside a
+    function), ``_lazy`` inside a function and ``_typing_only`` for type checkers only."""
     root = tmp_path / "digest_pkg"
     (root / "sub").mkdir(parents=True)
     (root / "__init__.py").write_text("")
     (root / "agent.py").write_text(FACTORY)
-    for name, text in (("_helpers", "ONE = 1\n"), ("_lazy", "X = 1\n"), ("_typing_only", "X = 1\n"),
+    for name, text in (("_helpers", HELPERS), ("_helpers_deferred", "X = 1\n"), ("_lazy", "X = 1\n"),
+                       ("_typing_only", "X = 1\n"),
                        ("_base", "X = 1\n"), ("sub/__init__", ""), ("sub/leaf", "X = 1\n"),
                        ("sub/deep", "from .._base import X\nfrom . import leaf\n")):
         (root / f"{name}.py").write_text(text)
@@ -63,26 +67,27 @@ def test_the_digest_follows_the_factorys_code_and_its_import_time_helpers_not_pr
     source = package / "agent.py"
     source.write_text(FACTORY.replace("Always alarms.", "Raises the alarm at every step."))
     assert agent_digest("up") == before  # prose
-    (package / "_helpers.py").write_text("ONE = 1  # a comment\n")
+    (package / "_helpers.py").write_text(HELPERS + "# a comment\n")
     assert agent_digest("up") == before
-    (package / "_helpers.py").write_text("ONE = 2\n")
+    (package / "_helpers.py").write_text(HELPERS.replace("ONE = 1", "ONE = 2"))
     changed = agent_digest("up")
     assert changed != before  # code the factory's module imports when it is imported
     source.write_text(FACTORY.replace("* 0 + ONE", "* 0 + ONE + 0"))
     assert agent_digest("up") not in (before, changed)
 
 
-def test_the_digest_follows_relative_imports_and_packages_not_deferred_or_typing_ones(package):
-    """Level-2 and ``from . import`` imports are followed, with the packages they lie in;
-    imports inside functions and under ``if TYPE_CHECKING:`` are not."""
+def test_the_digest_follows_relative_imports_packages_and_the_factorys_deferred_ones(package):
+    """Level-2 and ``from . import`` imports are followed, with the packages they lie in,
+    and so are the factory module's imports inside functions; a helper's imports inside
+    functions and imports under ``if TYPE_CHECKING:`` are not."""
     followed = set(plugin._own_modules("digest_pkg.agent"))
     assert followed == {"digest_pkg", "digest_pkg.agent", "digest_pkg._helpers", "digest_pkg.sub",
-                        "digest_pkg.sub.deep", "digest_pkg.sub.leaf", "digest_pkg._base"}
+                        "digest_pkg.sub.deep", "digest_pkg.sub.leaf", "digest_pkg._base", "digest_pkg._lazy"}
     before = agent_digest("up")
-    for name in ("_lazy", "_typing_only"):
+    for name in ("_helpers_deferred", "_typing_only"):
         (package / f"{name}.py").write_text("X = 2\n")
     assert agent_digest("up") == before
-    for name in ("_base", "sub/leaf", "sub/__init__"):
+    for name in ("_lazy", "_base", "sub/leaf", "sub/__init__"):
         (package / f"{name}.py").write_text("X = 3\n")
         assert agent_digest("up") != before, name
         before = agent_digest("up")
@@ -116,12 +121,12 @@ def test_the_digest_follows_the_model_file_and_its_sidecars_bytes(package, tmp_p
     assert agent_digest("up=30") == agent_digest("up=31")  # an argument that names no file
 
 
-def test_a_built_in_baselines_digest_covers_its_package_helpers_only():
-    """``never`` lives in ``agents.detectors`` (with ``agents._args``); the features agent
-    adds ``agents.features``: a change to the features baseline leaves ``never`` fresh."""
-    assert set(plugin._own_modules("agents.detectors")) == {"agents", "agents._args", "agents.detectors"}
-    assert set(plugin._own_modules("agents.features")) == {"agents", "agents._args", "agents.detectors",
-                                                           "agents.features"}
+def test_a_built_in_baselines_digest_covers_the_code_it_runs():
+    """The PPO agent computes its observations with ``agents.features`` (imported inside
+    its functions), so its digest covers that module; the blind agents' does not."""
+    assert set(plugin._own_modules("agents.rl")) == {"agents", "agents._args", "agents.detectors",
+                                                     "agents.features", "agents.rl"}
+    assert set(plugin._own_modules("agents.blind")) == {"agents", "agents._args", "agents.blind"}
     with pytest.raises(ValueError, match="unknown agent 'nobody'"):
         agent_digest("nobody")
 
