@@ -182,15 +182,15 @@ SIDECAR_ENDINGS = (".npz",)
 
 
 def agent_digest(spec: str, root: pathlib.Path | None = None) -> str:
-    """12 hex digits over what makes agent ``spec`` act: the syntax trees (docstrings left
-    out, as :func:`.model_hash.model_hash` does) of its factory's module and of the modules
+    """12 hex digits over what makes agent ``spec`` act: the code (docstrings, comments and
+    layout left out: :func:`.model_hash.canonical_code`) of its factory's module and of the modules
     of its package that it imports (:func:`_own_modules`; for a
     ``path/file.py:callable`` spec, that file), and the bytes of the file its argument
     names (a model; not a folder) with the model's sidecars (:data:`SIDECAR_ENDINGS`). The
     leaderboard re-runs a result whose agent digest is not today's, so retraining a model
     under the same name or changing the code of a baseline's module runs it again. A
     relative model path is taken from ``root`` (default: the current folder)."""
-    from .model_hash import syntax_of
+    from .model_hash import code_of
 
     name, eq, arg = spec.partition("=")
     factory_name = name if eq else spec
@@ -204,7 +204,7 @@ def agent_digest(spec: str, root: pathlib.Path | None = None) -> str:
         sources = _own_modules(module.__name__) if module is not None and module.__name__ != "__main__" else {}
     for key, path in sources.items():
         digest.update(key.encode())
-        digest.update(syntax_of(path))
+        digest.update(code_of(path))
     model = (root or pathlib.Path()) / arg if eq else None
     if model is not None and model.is_file():
         sidecars = [p for p in sorted(model.parent.glob(glob.escape(model.name) + ".*"))

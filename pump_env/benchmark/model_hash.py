@@ -1,8 +1,9 @@
 """The model hash: which code and defaults computed a result's observations, labels and scores.
 
 A suite hash (:meth:`pump_env.benchmark.suites.Suite.version_hash`) says *which episodes*
-were scored; the model hash says *what computed them*: the syntax trees (docstrings and
-comments left out, so editing prose does not invalidate results) of every module that
+were scored; the model hash says *what computed them*: the code (:func:`canonical_code`:
+tokens, with docstrings, comments and layout left out, so editing prose does not
+invalidate results, and the same on every Python from 3.10) of every module that
 computes observations, labels, rewards and metrics — the simulator (:mod:`dynamics`), the
 fault models (:mod:`faults`), the sensors, load cycles, sampler, scenarios, environments
 and the benchmark's runner and metrics — and the default parameter values of the model.
@@ -15,8 +16,10 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import io
 import json
 import pathlib
+import tokenize
 
 _ROOT = pathlib.Path(__file__).resolve().parents[2]
 #: Sources hashed, relative to the repository root (folders: every ``.py`` inside).
@@ -26,13 +29,58 @@ SOURCES = ("dynamics", "faults", "pump_env/envs", "pump_env/scenarios", "pump_en
            "pump_env/benchmark/suites.py", "pump_env/benchmark/visibility.py")
 
 
-def _without_docstrings(tree: ast.AST) -> ast.AST:
+def _docstring_starts(tree: ast.AST) -> set[tuple[int, int]]:
+    """Where (line, column) each docstring of a module's syntax tree starts: the string that
+    opens a module's, class's or function's body (or any other block's)."""
+    starts = set()
     for node in ast.walk(tree):
         body = getattr(node, "body", None)
         if isinstance(body, list) and body and isinstance(body[0], ast.Expr) \
                 and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str):
-            node.body = body[1:] or [ast.Pass()]
-    return tree
+            starts.add((body[0].lineno, body[0].col_offset))
+    return starts
+
+
+def canonical_code(source: str) -> str:
+    """The code of a Python source as text to hash: its tokens, with comments, docstrings,
+    blank lines, indentation widths and line breaks inside brackets left out (so editing
+    prose or layout changes no hash), each f-string one token as written. The same on every
+    Python from 3.10 on, which a dump of the syntax tree is not (3.12 and 3.13 add fields),
+    and Python 3.12's tokenizer splits f-strings, so they are joined back."""
+    docstrings = _docstring_starts(ast.parse(source))
+    line_start = [0]
+    for line in source.splitlines(keepends=True):
+        line_start.append(line_start[-1] + len(line))
+    offset = lambda pos: line_start[pos[0] - 1] + pos[1]  # noqa: E731
+    f_open, f_close = getattr(tokenize, "FSTRING_START", None), getattr(tokenize, "FSTRING_END", None)
+    out, f_start, depth, after_docstring = [], None, 0, False
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        if f_open is not None and tok.type == f_open:
+            f_start = tok.start if depth == 0 else f_start
+            depth += 1
+        elif depth:
+            if tok.type == f_close:
+                depth -= 1
+                if depth == 0:
+                    out.append("S" + source[offset(f_start):offset(tok.end)])
+        elif tok.type in (tokenize.COMMENT, tokenize.NL, tokenize.ENCODING, tokenize.ENDMARKER):
+            continue
+        elif tok.type == tokenize.STRING and tok.start in docstrings:
+            after_docstring = True
+            continue
+        elif tok.type == tokenize.NEWLINE and after_docstring:
+            pass
+        elif tok.type in (tokenize.INDENT, tokenize.DEDENT, tokenize.NEWLINE):
+            out.append(tokenize.tok_name[tok.type])
+        else:
+            out.append(("S" if tok.type == tokenize.STRING else "T") + tok.string)
+        after_docstring = False
+    return "\x00".join(out)
+
+
+def code_of(path: pathlib.Path) -> bytes:
+    """:func:`canonical_code` of a Python file, as bytes to hash."""
+    return canonical_code(path.read_text()).encode()
 
 
 #: Left out: modules only the piston-fidelity model runs (:mod:`dynamics.fidelity`). The
@@ -45,13 +93,6 @@ PISTON_ONLY = ("dynamics/fidelity.py", "dynamics/blocks/piston_chamber.py")
 GENERATORS = ("dynamics/assemble.py", "dynamics/autodiff.py")
 
 
-def syntax_of(path: pathlib.Path) -> bytes:
-    """The syntax tree of a Python file, docstrings left out, as bytes to hash (so editing
-    prose changes no hash)."""
-    return ast.dump(_without_docstrings(ast.parse(path.read_text(), filename=str(path))),
-                    annotate_fields=False).encode()
-
-
 def _files() -> list[pathlib.Path]:
     out = []
     for rel in SOURCES:
@@ -62,13 +103,14 @@ def _files() -> list[pathlib.Path]:
 
 @functools.lru_cache(maxsize=1)
 def model_hash() -> str:
-    """12 hex digits over the hashed sources' syntax trees and the model's defaults."""
+    """12 hex digits over the hashed sources' code (:func:`canonical_code`) and the
+    model's defaults."""
     from dynamics.layout import PARAMETER_SPECS
 
     digest = hashlib.sha256()
     for path in _files():
         digest.update(path.relative_to(_ROOT).as_posix().encode())
-        digest.update(syntax_of(path))
+        digest.update(code_of(path))
     defaults = {name: spec.default for name, spec in PARAMETER_SPECS.items()}
     digest.update(json.dumps(defaults, sort_keys=True).encode())
     return digest.hexdigest()[:12]

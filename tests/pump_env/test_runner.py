@@ -129,15 +129,20 @@ def test_life_thrown_away_is_scored_against_the_pump_replaced():
 
 
 def test_the_model_hash_follows_code_not_prose():
-    import ast
-
+    """Docstrings, comments, blank lines and line breaks inside brackets change nothing;
+    code, a string that is not a docstring and an f-string's text do. Each f-string is one
+    token as written, as Python 3.12's tokenizer (which splits them) must give too."""
     from pump_env.benchmark import model_hash as mh
 
-    src = "def f(x):\n    '''doc'''\n    return x + 1  # note\n"
-    prose = "def f(x):\n    '''other words'''\n    return x + 1\n"
-    code = "def f(x):\n    return x + 2\n"
-    dump = [ast.dump(mh._without_docstrings(ast.parse(s)), annotate_fields=False) for s in (src, prose, code)]
-    assert dump[0] == dump[1] != dump[2]
+    src = "def f(x):\n    '''doc'''\n    return g(x, 1)  # note\n"
+    prose = "def f(x):\n    '''other words'''\n\n    return g(x,\n             1)\n"
+    code = "def f(x):\n    return g(x, 2)\n"
+    string = "def f(x):\n    '''doc'''\n    'a string after the docstring'\n    return g(x, 1)\n"
+    got = [mh.canonical_code(s) for s in (src, prose, code, string)]
+    assert got[0] == got[1] and len({got[0], got[2], got[3]}) == 3
+    fstring = "y = f'{x!r:>{w}} and {f\"{x}\"}'\n"
+    assert "Sf'{x!r:>{w}} and {f\"{x}\"}'" in mh.canonical_code(fstring).split("\x00")
+    assert mh.canonical_code(fstring) != mh.canonical_code(fstring.replace("and", "or"))
     assert len(model_hash()) == 12
 
 
