@@ -140,7 +140,7 @@ def _own_modules(name: str) -> dict[str, pathlib.Path]:
             continue
         found[module] = pathlib.Path(spec.origin)
         home = module if spec.submodule_search_locations is not None else module.rpartition(".")[0]
-        tree = ast.parse(found[module].read_text(), filename=spec.origin)
+        tree = ast.parse(found[module].read_text(encoding="utf-8"), filename=spec.origin)
         for node in _import_time_nodes(tree, functions=module == name):
             if isinstance(node, ast.Import):
                 names = [a.name for a in node.names]

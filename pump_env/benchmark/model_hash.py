@@ -29,15 +29,18 @@ SOURCES = ("dynamics", "faults", "pump_env/envs", "pump_env/scenarios", "pump_en
            "pump_env/benchmark/suites.py", "pump_env/benchmark/visibility.py")
 
 
-def _docstring_starts(tree: ast.AST) -> set[tuple[int, int]]:
-    """Where (line, column) each docstring of a module's syntax tree starts: the string that
-    opens a module's, class's or function's body (or any other block's)."""
+def _docstring_starts(tree: ast.AST, lines: list[str]) -> set[tuple[int, int]]:
+    """Where (line, character column) each docstring of a module's syntax tree starts: the
+    string that opens a module's, class's or function's body (or any other block's body:
+    such a string does nothing either). ``ast`` counts columns in UTF-8 bytes, ``tokenize``
+    in characters."""
     starts = set()
     for node in ast.walk(tree):
         body = getattr(node, "body", None)
         if isinstance(body, list) and body and isinstance(body[0], ast.Expr) \
                 and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str):
-            starts.add((body[0].lineno, body[0].col_offset))
+            line, col = body[0].lineno, body[0].col_offset
+            starts.add((line, len(lines[line - 1].encode()[:col].decode())))
     return starts
 
 
@@ -47,13 +50,15 @@ def canonical_code(source: str) -> str:
     prose or layout changes no hash), each f-string one token as written. The same on every
     Python from 3.10 on, which a dump of the syntax tree is not (3.12 and 3.13 add fields),
     and Python 3.12's tokenizer splits f-strings, so they are joined back."""
-    docstrings = _docstring_starts(ast.parse(source))
+    lines = io.StringIO(source).readlines()  # split as the tokenizer reads (not str.splitlines)
+    docstrings = _docstring_starts(ast.parse(source), lines)
     line_start = [0]
-    for line in source.splitlines(keepends=True):
+    for line in lines:
         line_start.append(line_start[-1] + len(line))
     offset = lambda pos: line_start[pos[0] - 1] + pos[1]  # noqa: E731
     f_open, f_close = getattr(tokenize, "FSTRING_START", None), getattr(tokenize, "FSTRING_END", None)
-    out, f_start, depth, after_docstring = [], None, 0, False
+    structure = ("NEWLINE", "INDENT", "DEDENT")
+    out, f_start, depth, drop_newline = [], None, 0, False
     for tok in tokenize.generate_tokens(io.StringIO(source).readline):
         if f_open is not None and tok.type == f_open:
             f_start = tok.start if depth == 0 else f_start
@@ -66,21 +71,23 @@ def canonical_code(source: str) -> str:
         elif tok.type in (tokenize.COMMENT, tokenize.NL, tokenize.ENCODING, tokenize.ENDMARKER):
             continue
         elif tok.type == tokenize.STRING and tok.start in docstrings:
-            after_docstring = True
+            # a docstring on a line of its own goes with its line end; one after "if a:"
+            # or "class E(X):" on the same line leaves the line end, which ends that block
+            drop_newline = not out or out[-1] in structure
             continue
-        elif tok.type == tokenize.NEWLINE and after_docstring:
+        elif tok.type == tokenize.NEWLINE and drop_newline:
             pass
         elif tok.type in (tokenize.INDENT, tokenize.DEDENT, tokenize.NEWLINE):
             out.append(tokenize.tok_name[tok.type])
         else:
             out.append(("S" if tok.type == tokenize.STRING else "T") + tok.string)
-        after_docstring = False
+        drop_newline = False
     return "\x00".join(out)
 
 
 def code_of(path: pathlib.Path) -> bytes:
     """:func:`canonical_code` of a Python file, as bytes to hash."""
-    return canonical_code(path.read_text()).encode()
+    return canonical_code(path.read_text(encoding="utf-8")).encode()
 
 
 #: Left out: modules only the piston-fidelity model runs (:mod:`dynamics.fidelity`). The

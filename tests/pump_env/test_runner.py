@@ -143,6 +143,18 @@ def test_the_model_hash_follows_code_not_prose():
     fstring = "y = f'{x!r:>{w}} and {f\"{x}\"}'\n"
     assert "Sf'{x!r:>{w}} and {f\"{x}\"}'" in mh.canonical_code(fstring).split("\x00")
     assert mh.canonical_code(fstring) != mh.canonical_code(fstring.replace("and", "or"))
+    # the exact form: structure by token names, docstrings and comments gone
+    assert mh.canonical_code("'''doc'''\nif a:  # why\n    b(1)\nc = 'x'\n").split("\x00") == [
+        "Tif", "Ta", "T:", "NEWLINE", "INDENT", "Tb", "T(", "T1", "T)", "NEWLINE", "DEDENT",
+        "Tc", "T=", "S'x'", "NEWLINE"]
+    pairs = [("if a:\n    b()\nc()\n", "if a:\n    b()\n    c()\n"),  # indentation is structure
+             ("if a: 'd'\nb()\nc()\n", "if a: b()\nc()\n"),  # a one-line block's docstring ends no line
+             ("class E(Exception): '''doc'''\nx = 1\n", "class E(Exception): x = 1\n"),
+             ("x = 1\n\x0c\ndef g(x):\n    return f'{x:.3f} kPa'\n",  # a form feed splits no line
+              "x = 1\n\x0c\ndef g(x):\n    return f'{x:.1f} bar'\n"),
+             ("if 'ééé': 'd'; print('z')\n", "if 'ééé': 'd'; print('y')\n")]  # columns in characters
+    for one, other in pairs:
+        assert mh.canonical_code(one) != mh.canonical_code(other), (one, other)
     assert len(model_hash()) == 12
 
 
