@@ -145,10 +145,8 @@ def _own_modules(name: str) -> dict[str, pathlib.Path]:
             if isinstance(node, ast.Import):
                 names = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom):
-                base = node.module or ""
-                if node.level:  # relative: level 1 is the module's own package
-                    parts = home.split(".")
-                    base = ".".join([*parts[:len(parts) - node.level + 1], *([base] if base else [])])
+                base = importlib.util.resolve_name("." * node.level + (node.module or ""), home) \
+                    if node.level else node.module
                 names = [base] + [f"{base}.{a.name}" for a in node.names]
             else:
                 continue
@@ -194,14 +192,15 @@ def agent_digest(spec: str, root: pathlib.Path | None = None) -> str:
 
     name, eq, arg = spec.partition("=")
     factory_name = name if eq else spec
-    factory = _factory(factory_name)
-    digest = hashlib.sha256()
     module_part = factory_name.rpartition(":")[0]
-    if module_part.endswith(".py"):  # a user's file: that file alone
+    if module_part.endswith(".py"):  # a user's file: that file alone (not run again here)
+        if not pathlib.Path(module_part).is_file():
+            raise ValueError(f"cannot load agent {factory_name!r}: no file {module_part}")
         sources = {pathlib.Path(module_part).name: pathlib.Path(module_part)}
     else:
-        module = inspect.getmodule(factory)
+        module = inspect.getmodule(_factory(factory_name))
         sources = _own_modules(module.__name__) if module is not None and module.__name__ != "__main__" else {}
+    digest = hashlib.sha256()
     for key, path in sources.items():
         digest.update(key.encode())
         digest.update(code_of(path))

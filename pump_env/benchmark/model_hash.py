@@ -55,7 +55,10 @@ def canonical_code(source: str) -> str:
     line_start = [0]
     for line in lines:
         line_start.append(line_start[-1] + len(line))
-    offset = lambda pos: line_start[pos[0] - 1] + pos[1]  # noqa: E731
+
+    def offset(pos):  # a tokenizer (line, column) as an index into source
+        return line_start[pos[0] - 1] + pos[1]
+
     f_open, f_close = getattr(tokenize, "FSTRING_START", None), getattr(tokenize, "FSTRING_END", None)
     structure = ("NEWLINE", "INDENT", "DEDENT")
     out, f_start, depth, drop_newline = [], None, 0, False
