@@ -24,6 +24,12 @@ every accumulator forgets and the features of an hour-long flight are distribute
 those of the one-minute training episodes; for Diagnose ("which fault has been present
 so far?") they run over the whole episode, since a jam that has cleared still counts.
 
+Training (:func:`train_features`, ``pump-env train features``): the split's windows, and
+with ``--retimed N`` also N episodes of its mission family whose load edges are re-timed
+(:mod:`agents.augment`: a detector that has seen only step-like demand takes a healthy
+ramp's pressure sag for a jam); ``--detect-seeds N`` makes the Detect classifier the
+mean of N fits (:class:`SeedEnsemble`).
+
 Model file (``.skops``, written with skops, read back with only the types listed in
 :data:`TRUSTED` allowed, so a crafted file cannot run code): a dict of the two
 classifiers, the healthy-map coefficients and the suite it was trained on.
@@ -52,7 +58,7 @@ TRUSTED = [
     "sklearn._loss.link.LogitLink", "sklearn._loss.link.MultinomialLogit", "sklearn._loss.link.Interval",
     "sklearn._loss._loss.CyHalfBinomialLoss", "sklearn._loss._loss.CyHalfMultinomialLoss",
     "sklearn.preprocessing._label.LabelEncoder", "numpy.float64", "numpy.int64", "numpy.dtype",
-    "builtins.slice",
+    "builtins.slice", "agents.features.SeedEnsemble",
 ]
 
 
@@ -155,6 +161,20 @@ def episode_features(obs, fault_class, severity, episode, coef, running: bool = 
     return feats, (fault_class > 0).astype(np.int64), present, episode
 
 
+class SeedEnsemble:
+    """Classifiers of one recipe fitted with different seeds, as one: ``predict_proba`` is
+    the mean of theirs (gradient boosting's early-stopping split depends on its seed, and a
+    single fit's false alarms on an unseen load profile vary from seed to seed several
+    times over; the mean of three varies far less)."""
+
+    def __init__(self, members):
+        self.members = list(members)
+        self.classes_ = self.members[0].classes_
+
+    def predict_proba(self, x: np.ndarray) -> np.ndarray:
+        return np.mean([m.predict_proba(x) for m in self.members], axis=0)
+
+
 def fit_healthy_map(obs, fault_class, episode) -> np.ndarray:
     """Least-squares coefficients (11, 2) of case drain and case pressure on
     :func:`map_basis`, from windows of episodes without any fault."""
@@ -168,23 +188,88 @@ def fit_healthy_map(obs, fault_class, episode) -> np.ndarray:
 
 
 def train_features(obs, fault_class, severity, episode, stride: int = 3, seed: int = 0,
-                   progress: bool = True) -> dict:
-    """Fit the healthy map and both classifiers; the model dict."""
+                   progress: bool = True, extra=None, detect_seeds: int = 1) -> dict:
+    """Fit the healthy map and both classifiers; the model dict. ``extra``: more episodes'
+    (obs, fault_class, severity, episode) arrays that the classifiers learn from too (every
+    ``stride``-th window), but not the healthy map (the split's healthy windows alone).
+    ``detect_seeds`` > 1: the Detect classifier is a :class:`SeedEnsemble` of that many fits
+    (seeds ``seed``, ``seed + 1``, ...)."""
     from sklearn.ensemble import HistGradientBoostingClassifier
 
     coef = fit_healthy_map(obs, fault_class, episode)
-    pick = np.arange(0, obs.shape[0], stride)
+    sets = [(obs, fault_class, severity, episode)] + ([tuple(extra)] if extra is not None else [])
     models = {}
     for name in ("detect", "diagnose"):
-        x, y_now, y_present, _ = episode_features(obs, fault_class, severity, episode, coef,
-                                                  running=name == "diagnose")
-        y = y_now if name == "detect" else y_present
+        xs, ys = [], []
+        for o, fc, sev, ep in sets:
+            x, y_now, y_present, _ = episode_features(o, fc, sev, ep, coef, running=name == "diagnose")
+            pick = np.arange(0, o.shape[0], stride)
+            xs.append(x[pick])
+            ys.append((y_now if name == "detect" else y_present)[pick])
+        x, y = np.concatenate(xs), np.concatenate(ys)
+        fits = detect_seeds if name == "detect" else 1
         if progress:
-            print(f"fitting the {name} classifier on {pick.size} windows")
-        clf = HistGradientBoostingClassifier(max_iter=200, learning_rate=0.1, class_weight="balanced",
-                                             random_state=seed)
-        models[name] = clf.fit(x[pick], y[pick])
+            print(f"fitting the {name} classifier on {len(y)} windows" + (f", seeds {seed}..{seed + fits - 1}"
+                                                                           if fits > 1 else ""))
+        clfs = [HistGradientBoostingClassifier(max_iter=200, learning_rate=0.1, class_weight="balanced",
+                                               random_state=seed + k).fit(x, y) for k in range(fits)]
+        models[name] = SeedEnsemble(clfs) if fits > 1 else clfs[0]
     return {"detect": models["detect"], "diagnose": models["diagnose"], "coef": coef}
+
+
+#: First seed of the episodes ``pump-env train features --retimed N`` adds: N seeds from
+#: here, in no suite split (those lie below 500 000; the Detect operating point's
+#: calibration flights use 600 000 and 610 000 onwards).
+RETIMED_FIRST_SEED = 900_000
+
+
+def retimed_windows(split, env_id: str, count: int, workers: int = 1, progress: bool = True):
+    """``count`` episodes of ``split``'s distribution on its mission families only, their
+    load edges re-timed (:class:`agents.augment.RetimedEdges`), seeds from
+    :data:`RETIMED_FIRST_SEED`, simulated in ``workers`` processes: dataset arrays
+    (obs, fault_class, severity, episode)."""
+    import contextlib
+    import dataclasses
+    import multiprocessing as mp
+
+    from tqdm import tqdm
+
+    from pump_env.loads import MISSIONS
+
+    from .augment import retimed
+
+    missions = tuple(f for f in split.config.families if f in MISSIONS)
+    if not missions:
+        raise ValueError(f"--retimed: the split's families ({', '.join(split.config.families)}) hold no "
+                         f"mission ({', '.join(MISSIONS)}) whose load edges could be re-timed")
+    kwargs = {**split.env_kwargs(), "sampler": retimed(dataclasses.replace(split.config, families=missions))}
+    seeds = [RETIMED_FIRST_SEED + k for k in range(count)]
+    jobs = [(env_id, kwargs, seeds[k:k + 20]) for k in range(0, count, 20)]  # 20 stepped together
+    runs = []
+    with mp.get_context("spawn").Pool(workers, initializer=_one_compiled_thread) if workers > 1 \
+            else contextlib.nullcontext() as pool, \
+            tqdm(total=count, desc="re-timed episodes", unit="episode", disable=not progress) as bar:
+        for batch in (pool.imap if pool else map)(_episode_batch, jobs):
+            runs += batch
+            bar.update(len(batch))
+    return (np.concatenate([r["obs"] for r in runs]), np.concatenate([r["fault_class"] for r in runs]),
+            np.concatenate([r["severity"] for r in runs]),
+            np.concatenate([np.full(len(r["obs"]), k) for k, r in enumerate(runs)]))
+
+
+def _episode_batch(job):
+    """:func:`pump_env.datasets.episode_batch` of one (env id, env kwargs, seeds) job: the
+    episodes the scalar env would give, bit for bit, at a fraction of its cost."""
+    from pump_env.datasets import episode_batch
+
+    return episode_batch(*job)
+
+
+def _one_compiled_thread():
+    """Worker initialiser: the workers already use every core, so one compiled thread each."""
+    import numba
+
+    numba.set_num_threads(1)
 
 
 def save_model(model: dict, path, suite: str, suite_hash: str) -> None:
@@ -261,11 +346,13 @@ class AlarmRule:
         return self._up.copy()
 
 
-#: Detect's operating point, chosen without the test splits by
+#: Detect's operating point, chosen for the leaderboard's Detect model
+#: (``benchmarks/models/features-retimed-v2.skops``) without the test splits by
 #: ``benchmarks/detect_operating_point.py`` (:func:`choose` there; results in
 #: ``benchmarks/results/detect-operating-point.json``): the highest val event detection
-#: whose false alarms over val's and 20 healthy calibration flight hours stay within the
-#: aim's 0.1 per flight hour, of confidence 0.80..0.96 and persistence 3..8.
+#: whose false alarms over val's and 40 healthy calibration flight hours (20 of them
+#: re-timed) stay within the aim's 0.1 per flight hour, of confidence 0.80..0.96 and
+#: persistence 1..8.
 DETECT_CONFIDENCE, DETECT_PERSISTENCE, DETECT_RELEASE = 0.88, 3, 0.5
 #: Diagnose's: a class is declared once it has been the most probable, at least 0.94, for
 #: 3 windows in a row.
@@ -342,8 +429,13 @@ def train_command(args) -> str:
             data = read(write_dataset(args.suite, args.split, pathlib.Path(tmp) / "train.h5",
                                       workers=args.workers, limit=args.limit))
     obs, fault_class, severity, episode, suite, suite_hash = data
-    get_suite(suite)  # a retired suite is refused here
-    model = train_features(obs, fault_class, severity, episode, seed=args.seed)
+    spec = get_suite(suite)  # a retired suite is refused here
+    extra = None
+    if args.retimed:
+        print(f"simulating {args.retimed} re-timed episodes (seeds {RETIMED_FIRST_SEED}..)")
+        extra = retimed_windows(spec.split(args.split), spec.env_id, args.retimed, args.workers)
+    model = train_features(obs, fault_class, severity, episode, seed=args.seed, extra=extra,
+                           detect_seeds=args.detect_seeds)
     save_model(model, args.out, suite, suite_hash)
     return (f"wrote {args.out} (trained on {suite} [{suite_hash}] {args.split}, classes "
             f"{', '.join(CLASS_NAMES)}); score it with: pump-env evaluate features={args.out} "

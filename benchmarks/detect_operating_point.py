@@ -11,18 +11,19 @@ scored by the benchmark's own :func:`pump_env.benchmark.metrics.score_alarms`, o
 * ``val`` (200 one-minute episodes of the training families, 2 healthy hours): event
   detection and false alarms;
 * ``calibration``: healthy hour-long ``flight`` missions (a training family; seeds
-  600 000.., in no suite split, 20 hours): false alarms over enough hours that the aim's
-  rate is a count of alarms (two in the 22 pooled hours), which val's 2 healthy hours are
-  not (one alarm in them is 0.5 per hour);
+  600 000.., in no suite split, 20 hours), and ``calibration-retimed``: as many of them
+  with their load edges re-timed as the Detect model's training re-timed them
+  (:class:`agents.augment.RetimedEdges`; seeds 610 000..): false alarms over enough hours
+  that the aim's rate is a count of alarms (four in the 42 pooled hours), which val's 2
+  healthy hours are not (one alarm in them is 0.5 per hour);
 * ``test`` and ``healthy-hours`` (the held-out profile): the curve shown in the figure,
   never used to choose.
 
 Both val and calibration choose the rule (:func:`choose`): the highest val detection
 whose false alarms, pooled over val's and the calibration flights' healthy hours, stay
 within the aim's rate (0.1 per flight hour), of confidence 0.80..0.96 and persistence
-3..8 (rules of one or two windows flicker on healthy flights). The grid itself is a free
-choice (its 0.88 level was added with the test curve in view; with candidates 0.90..0.96
-the same rule picks 0.9 for 3 windows).
+1..8. The grid itself is a free choice (its 0.88 level was added, for an earlier model,
+with the test curve in view).
 
 ``agents.features.DETECT_*`` must be the chosen rule (a test holds them to the results
 file). The probed probabilities are kept in ``benchmarks/data/probe-*.npz`` while the
@@ -52,11 +53,11 @@ sys.path.insert(0, str(HERE))
 CONFIDENCES = (0.7, 0.75, 0.8, 0.85, 0.88, 0.9, 0.92, 0.94, 0.95, 0.96, 0.97, 0.98, 0.99, 0.995)
 PERSISTENCES = tuple(range(1, 11))
 RELEASE = 0.5
-#: The rules the operating point is chosen from (confidence 0.80..0.96, persistence 3..8).
-CANDIDATES = {(c, k) for c in CONFIDENCES if 0.8 <= c <= 0.96 for k in range(3, 9)}
+#: The rules the operating point is chosen from (confidence 0.80..0.96, persistence 1..8).
+CANDIDATES = {(c, k) for c in CONFIDENCES if 0.8 <= c <= 0.96 for k in range(1, 9)}
 #: The Detect aim of the benchmark: 90 % of fault events at <= 0.1 false alarms/FH.
 AIM = (0.1, 0.9)
-MODEL = "benchmarks/models/features-v2.skops"
+MODEL = "benchmarks/models/features-retimed-v2.skops"
 RESULT = HERE / "results" / "detect-operating-point.json"
 FIGURE = HERE.parent / "docs" / "detect-operating-curve.png"
 
@@ -162,13 +163,21 @@ def score_rules(episodes, rules) -> list[dict]:
     return results
 
 
-def calibration_split(hours: int):
-    """Healthy hour-long flights of the ``flight`` training family, outside every suite split."""
+#: The calibration flights: name -> first seed (each ``--hours`` healthy hour-long missions).
+CALIBRATIONS = {"calibration": 600_000, "calibration-retimed": 610_000}
+
+
+def calibration_split(hours: int, name: str = "calibration"):
+    """Healthy hour-long flights of the ``flight`` training family, outside every suite
+    split (``calibration-retimed``: their load edges re-timed, :mod:`agents.augment`)."""
+    from agents.augment import retimed
     from pump_env.benchmark.suites import MONITOR_CHANNELS, Split
     from pump_env.sampler import SamplerConfig
 
-    return Split(SamplerConfig(duration=3600.0, families=("flight",), p_healthy=1.0), 600_000, hours,
-                 MONITOR_CHANNELS)
+    config = SamplerConfig(duration=3600.0, families=("flight",), p_healthy=1.0)
+    if name == "calibration-retimed":
+        config = retimed(config)
+    return Split(config, CALIBRATIONS[name], hours, MONITOR_CHANNELS)
 
 
 def main(argv=None) -> dict:
@@ -185,8 +194,8 @@ def main(argv=None) -> dict:
     for name in ("val", "test", "healthy-hours"):
         lb.record_split(name)
         probed[name] = probe_cached(suite.split(name), name, f"{lb.data_file(name)}::{name}")
-    probed["calibration"] = probe_cached(calibration_split(args.hours), "calibration", None,
-                                         num_envs=args.hours)
+    for name in CALIBRATIONS:
+        probed[name] = probe_cached(calibration_split(args.hours, name), name, None, num_envs=args.hours)
     grid = [(c, k) for c in CONFIDENCES for k in PERSISTENCES]
     scored = {s: score_rules(eps, grid) for s, eps in probed.items()}
     rows = []
@@ -195,13 +204,15 @@ def main(argv=None) -> dict:
         rows.append({"confidence": c, "persistence": k,
                      "val_detection": m["val"]["event_detection_rate"],
                      "val_false_alarms": m["val"]["false_alarms"],
-                     "calibration_false_alarms_per_fh": m["calibration"]["false_alarms_per_flight_hour"],
-                     "pooled_false_alarms_per_fh": pooled_rate(m["val"], m["calibration"]),
+                     **{f"{name.replace('-', '_')}_false_alarms_per_fh": m[name]["false_alarms_per_flight_hour"]
+                        for name in CALIBRATIONS},
+                     "pooled_false_alarms_per_fh": pooled_rate(m["val"], *(m[name] for name in CALIBRATIONS)),
                      "test_detection": m["test"]["event_detection_rate"],
                      "healthy_hours_false_alarms_per_fh": m["healthy-hours"]["false_alarms_per_flight_hour"]})
         r = rows[-1]
         print(f"confidence {c:.3f} x {k:2d}: val {r['val_detection']:.3f} ({r['val_false_alarms']} false), "
-              f"calibration {r['calibration_false_alarms_per_fh']:.3f} FA/FH (pooled "
+              f"calibration {r['calibration_false_alarms_per_fh']:.3f} and "
+              f"{r['calibration_retimed_false_alarms_per_fh']:.3f} FA/FH (pooled "
               f"{r['pooled_false_alarms_per_fh']:.3f}) | test {r['test_detection']:.3f}, "
               f"healthy hours {r['healthy_hours_false_alarms_per_fh']:.3f} FA/FH")
     chosen = choose(rows)
@@ -209,10 +220,11 @@ def main(argv=None) -> dict:
               "features_model_sha256": model_sha256(),
               "calibration_hours": args.hours, "release": RELEASE,
               "val_healthy_hours": scored["val"][0]["healthy_flight_hours"],
-              "calibration_healthy_hours": scored["calibration"][0]["healthy_flight_hours"],
+              "calibration_healthy_hours": {name: scored[name][0]["healthy_flight_hours"] for name in CALIBRATIONS},
               "chosen": {"confidence": chosen["confidence"], "persistence": chosen["persistence"]},
               "summary": summary(rows, chosen, scored["val"][0]["healthy_flight_hours"],
-                                 scored["calibration"][0]["healthy_flight_hours"]), "rows": rows}
+                                 sum(scored[name][0]["healthy_flight_hours"] for name in CALIBRATIONS)),
+              "rows": rows}
     RESULT.parent.mkdir(exist_ok=True)
     tmp = RESULT.with_name(f".{RESULT.name}.{os.getpid()}.tmp")
     tmp.write_text(json.dumps(result, indent=1))
@@ -224,11 +236,10 @@ def main(argv=None) -> dict:
     return result
 
 
-def pooled_rate(val: dict, calibration: dict) -> float:
-    """False alarms per flight hour over val's and the calibration flights' healthy hours
-    together (the Detect metrics of each)."""
-    hours = val["healthy_flight_hours"] + calibration["healthy_flight_hours"]
-    return (val["false_alarms"] + calibration["false_alarms"]) / hours
+def pooled_rate(*metrics: dict) -> float:
+    """False alarms per flight hour over the healthy hours of val and the calibration
+    flights together (the Detect metrics of each)."""
+    return sum(m["false_alarms"] for m in metrics) / sum(m["healthy_flight_hours"] for m in metrics)
 
 
 def summary(rows: list[dict], chosen: dict, val_hours: float, calibration_hours: float) -> dict:
@@ -236,12 +247,14 @@ def summary(rows: list[dict], chosen: dict, val_hours: float, calibration_hours:
     and test, its pooled false-alarm rate and the healthy hours that pool; the best test
     detection of any rule at the aim's false-alarm rate (chosen on test, so an upper bound
     of this model with this rule); the rule the choice would be without the calibration
-    hours (no val false alarm at all, as val's 2 hours alone allow)."""
+    hours (no val false alarm at all, as val's 2 hours alone allow) and its pooled rate;
+    the rule it would be among persistent rules only (3 windows or more)."""
     from leaderboard import pct
 
     at_aim = [r for r in rows if r["healthy_hours_false_alarms_per_fh"] <= AIM[0]]
     best = max(at_aim, key=lambda r: (r["test_detection"], -r["healthy_hours_false_alarms_per_fh"]))
     val_only = choose(rows, lambda r: r["val_false_alarms"] == 0)
+    persistent = choose(rows, lambda r: r["persistence"] >= 3 and r["pooled_false_alarms_per_fh"] <= AIM[0])
 
     def quoted(r: dict) -> dict:
         return {"rule": f"{r['confidence']:g} for {r['persistence']} windows", "val": pct(r["val_detection"]),
@@ -256,7 +269,9 @@ def summary(rows: list[dict], chosen: dict, val_hours: float, calibration_hours:
         "pooled_hours": f"{val_hours + calibration_hours:.0f}",
         "chosen": {**quoted(chosen), "val_false_alarms": chosen["val_false_alarms"],
                    "pooled_false_alarms_per_fh": f"{chosen['pooled_false_alarms_per_fh']:.3f}"},
-        "without_calibration": quoted(val_only),
+        "without_calibration": {**quoted(val_only),
+                                "pooled_false_alarms_per_fh": f"{val_only['pooled_false_alarms_per_fh']:.3f}"},
+        "persistent_only": quoted(persistent),
         "best_at_aim": {"rule": f"{best['confidence']:g} for {best['persistence']} windows",
                         "test": pct(best["test_detection"]),
                         "false_alarms_per_fh": f"{best['healthy_hours_false_alarms_per_fh']:.3f}"},

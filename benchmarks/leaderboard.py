@@ -42,10 +42,14 @@ DATA = HERE / "data"
 #: Learned baselines: model file -> the ``pump-env train`` arguments that make it. The
 #: features model trains on the first 600 episodes of the train split (on all 2000 it
 #: fits the training families closer and raises more false alarms on the held-out
-#: profile), the CNN on every second window of all 2000.
+#: profile); the Detect row's features model on the same 600 and 600 transport missions
+#: of the train distribution with their load edges re-timed (agents/augment.py), its
+#: Detect classifier the mean of three seeds; the CNN on every second window of all 2000.
 TRAINING = {
     "features-v2.skops": ["train", "features", "--suite", "diagnose-v2", "--split", "train", "--limit", "600",
                           "--workers", "2"],
+    "features-retimed-v2.skops": ["train", "features", "--suite", "detect-v2", "--split", "train", "--limit",
+                                  "600", "--workers", "2", "--retimed", "600", "--detect-seeds", "3"],
     "cnn-diagnose-v2.pt": ["train", "cnn", "--suite", "diagnose-v2", "--split", "train", "--stride", "2",
                            "--epochs", "4", "--workers", "2"],
     "ppo-detect-v2.zip": ["train", "ppo", "--suite", "detect-v2", "--split", "train", "--timesteps", "200000"],
@@ -65,7 +69,7 @@ NEEDS = {"ppo-features-detect-v2.zip": "features-v2.skops", "ppo-features-diagno
 ROWS = [
     ("detect-v2", "never"), ("detect-v2", "alarm-at=30"), ("detect-v2", "threshold"), ("detect-v2", "cusum"),
     ("detect-v2", "cusum=benchmarks/models/features-v2.skops"),
-    ("detect-v2", "features=benchmarks/models/features-v2.skops"),
+    ("detect-v2", "features=benchmarks/models/features-retimed-v2.skops"),
     ("detect-v2", "ppo=benchmarks/models/ppo-detect-v2.zip"),
     ("detect-v2", "ppo=benchmarks/models/ppo-features-detect-v2.zip"),
     ("diagnose-v2", "never"), ("diagnose-v2", "declare-at-once"), ("diagnose-v2", "declare-at-end"),

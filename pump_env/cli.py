@@ -241,9 +241,11 @@ def cmd_train(args) -> int:
     import importlib.metadata
 
     _out_file(args.out, "--out")
-    for flag in ("epochs", "stride", "timesteps"):
+    for flag in ("epochs", "stride", "timesteps", "detect_seeds"):
         if getattr(args, flag) < 1:
-            raise SystemExit(f"pump-env: --{flag} = {getattr(args, flag)}: must be >= 1")
+            raise SystemExit(f"pump-env: --{flag.replace('_', '-')} = {getattr(args, flag)}: must be >= 1")
+    if args.retimed < 0:
+        raise SystemExit(f"pump-env: --retimed = {args.retimed}: must be >= 0 episodes")
     trainers = {ep.name: ep for ep in importlib.metadata.entry_points(group="pump_env.trainers")}
     if args.agent not in trainers:
         raise SystemExit(f"pump-env: no trainer {args.agent!r}; installed: {', '.join(sorted(trainers))}")
@@ -365,6 +367,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the training run")
     p.add_argument("--workers", type=int, default=1, help="processes writing the dataset")
     p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")
+    p.add_argument("--retimed", type=int, default=0, metavar="N",
+                   help="features: also learn from N episodes of the split's distribution on its mission "
+                        "family, every load edge given a rise time of 0.02 .. 0.3 s (agents/augment.py; "
+                        "default 0)")
+    p.add_argument("--detect-seeds", type=int, default=1, metavar="N",
+                   help="features: fit the Detect classifier N times (seeds --seed ..) and average "
+                        "their probabilities (default 1)")
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("dataset", help="write a labelled dataset of a suite split (HDF5 windows, "

@@ -57,25 +57,31 @@ def test_the_agents_operating_point_is_the_one_chosen_without_the_test_splits():
     assert (result["chosen"]["confidence"], result["chosen"]["persistence"]) == (DETECT_CONFIDENCE,
                                                                                 DETECT_PERSISTENCE)
     assert result["release"] == DETECT_RELEASE
-    hours = result["val_healthy_hours"] + result["calibration_healthy_hours"]
-    assert hours > 20.0  # enough to resolve 0.1 per hour: two alarms
+    calibrations = result["calibration_healthy_hours"]
+    assert set(calibrations) == set(sweep.CALIBRATIONS)
+    hours = result["val_healthy_hours"] + sum(calibrations.values())
+    assert hours > 40.0  # enough to resolve 0.1 per hour: four alarms
     for r in result["rows"]:
-        alarms = r["val_false_alarms"] + r["calibration_false_alarms_per_fh"] * result["calibration_healthy_hours"]
+        alarms = r["val_false_alarms"] + sum(r[f"{name.replace('-', '_')}_false_alarms_per_fh"] * h
+                                             for name, h in calibrations.items())
         assert r["pooled_false_alarms_per_fh"] == pytest.approx(alarms / hours)
     allowed = [r for r in result["rows"] if (r["confidence"], r["persistence"]) in sweep.CANDIDATES
                and r["pooled_false_alarms_per_fh"] <= sweep.AIM[0]]
     best = max(allowed, key=lambda r: (r["val_detection"], r["confidence"], r["persistence"]))
     assert (best["confidence"], best["persistence"]) == (DETECT_CONFIDENCE, DETECT_PERSISTENCE)
     assert sweep.choose(result["rows"]) == best
-    # val alone (no false alarm in its 2 hours) would choose a stricter rule, the one the README quotes
-    strict = sweep.choose(result["rows"], lambda r: r["val_false_alarms"] == 0)
-    assert strict["val_detection"] < best["val_detection"]
+    # val alone (no false alarm in its 2 hours) would choose another rule, one whose false
+    # alarms over the calibration flights break the aim's rate: the one the README quotes
+    loose = sweep.choose(result["rows"], lambda r: r["val_false_alarms"] == 0)
+    assert loose != best and loose["pooled_false_alarms_per_fh"] > sweep.AIM[0]
     assert result["summary"]["without_calibration"]["rule"] == \
-        f"{strict['confidence']:g} for {strict['persistence']} windows"
-    # the README and the sweep's docstring: without the grid's 0.88 level the rule is 0.9 for 3 windows
-    without = sweep.choose(result["rows"], lambda r: r["confidence"] != 0.88
-                           and r["pooled_false_alarms_per_fh"] <= sweep.AIM[0])
-    assert (without["confidence"], without["persistence"]) == (0.9, 3)
+        f"{loose['confidence']:g} for {loose['persistence']} windows"
+    # among persistent rules only (3 windows or more, the earlier candidates) it detects less on val
+    persistent = sweep.choose(result["rows"], lambda r: r["persistence"] >= 3
+                              and r["pooled_false_alarms_per_fh"] <= sweep.AIM[0])
+    assert persistent["val_detection"] < best["val_detection"]
+    assert result["summary"]["persistent_only"]["rule"] == \
+        f"{persistent['confidence']:g} for {persistent['persistence']} windows"
     assert len(result["rows"]) == len(sweep.CONFIDENCES) * len(sweep.PERSISTENCES)
     assert sweep.CANDIDATES <= {(r["confidence"], r["persistence"]) for r in result["rows"]}
     model = ROOT / sweep.MODEL
