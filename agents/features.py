@@ -353,7 +353,7 @@ class AlarmRule:
 #: whose false alarms over val's and 40 healthy calibration flight hours (20 of them
 #: re-timed) stay within the aim's 0.1 per flight hour, of confidence 0.80..0.96 and
 #: persistence 1..8.
-DETECT_CONFIDENCE, DETECT_PERSISTENCE, DETECT_RELEASE = 0.88, 3, 0.5
+DETECT_CONFIDENCE, DETECT_PERSISTENCE, DETECT_RELEASE = 0.96, 1, 0.5
 #: Diagnose's: a class is declared once it has been the most probable, at least 0.94, for
 #: 3 windows in a row.
 DIAGNOSE_CONFIDENCE, DIAGNOSE_PERSISTENCE = 0.94, 3
