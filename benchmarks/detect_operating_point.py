@@ -257,7 +257,7 @@ def summary(rows: list[dict], chosen: dict, val_hours: float, calibration_hours:
     persistent = choose(rows, lambda r: r["persistence"] >= 3 and r["pooled_false_alarms_per_fh"] <= AIM[0])
 
     def quoted(r: dict) -> dict:
-        return {"rule": f"{r['confidence']:g} for {r['persistence']} windows", "val": pct(r["val_detection"]),
+        return {"rule": rule(r), "val": pct(r["val_detection"]),
                 "test": pct(r["test_detection"]),
                 "false_alarms_per_fh": f"{r['healthy_hours_false_alarms_per_fh']:.2f}"}
 
@@ -272,10 +272,15 @@ def summary(rows: list[dict], chosen: dict, val_hours: float, calibration_hours:
         "without_calibration": {**quoted(val_only),
                                 "pooled_false_alarms_per_fh": f"{val_only['pooled_false_alarms_per_fh']:.3f}"},
         "persistent_only": quoted(persistent),
-        "best_at_aim": {"rule": f"{best['confidence']:g} for {best['persistence']} windows",
+        "best_at_aim": {"rule": rule(best),
                         "test": pct(best["test_detection"]),
                         "false_alarms_per_fh": f"{best['healthy_hours_false_alarms_per_fh']:.3f}"},
     }
+
+
+def rule(r: dict) -> str:
+    """A rule as the README writes it: "0.88 for 3 windows", "0.96 for 1 window"."""
+    return f"{r['confidence']:g} for {r['persistence']} window{'s' if r['persistence'] != 1 else ''}"
 
 
 def choose(rows: list[dict], allowed=lambda r: r["pooled_false_alarms_per_fh"] <= AIM[0]) -> dict:
