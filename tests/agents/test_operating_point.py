@@ -74,14 +74,12 @@ def test_the_agents_operating_point_is_the_one_chosen_without_the_test_splits():
     # alarms over the calibration flights break the aim's rate: the one the README quotes
     loose = sweep.choose(result["rows"], lambda r: r["val_false_alarms"] == 0)
     assert loose != best and loose["pooled_false_alarms_per_fh"] > sweep.AIM[0]
-    assert result["summary"]["without_calibration"]["rule"] == \
-        f"{loose['confidence']:g} for {loose['persistence']} windows"
+    assert result["summary"]["without_calibration"]["rule"] == sweep.rule(loose)
     # among persistent rules only (3 windows or more, the earlier candidates) it detects less on val
     persistent = sweep.choose(result["rows"], lambda r: r["persistence"] >= 3
                               and r["pooled_false_alarms_per_fh"] <= sweep.AIM[0])
     assert persistent["val_detection"] < best["val_detection"]
-    assert result["summary"]["persistent_only"]["rule"] == \
-        f"{persistent['confidence']:g} for {persistent['persistence']} windows"
+    assert result["summary"]["persistent_only"]["rule"] == sweep.rule(persistent)
     assert len(result["rows"]) == len(sweep.CONFIDENCES) * len(sweep.PERSISTENCES)
     assert sweep.CANDIDATES <= {(r["confidence"], r["persistence"]) for r in result["rows"]}
     model = ROOT / sweep.MODEL
@@ -97,13 +95,15 @@ def test_the_choice_keeps_within_the_aims_rate_and_prefers_val_detection():
     row = lambda c, k, det, rate: {"confidence": c, "persistence": k, "val_detection": det,
                                    "pooled_false_alarms_per_fh": rate, "val_false_alarms": 0}
     rows = [row(0.8, 3, 0.95, 0.2), row(0.85, 3, 0.9, 0.09), row(0.9, 3, 0.9, 0.0),
-            row(0.7, 3, 0.99, 0.0), row(0.85, 2, 0.99, 0.0), row(0.96, 8, 0.5, 0.0)]
+            row(0.7, 3, 0.99, 0.0), row(0.85, 9, 0.99, 0.0), row(0.96, 8, 0.5, 0.0)]
     chosen = sweep.choose(rows)
     assert (chosen["confidence"], chosen["persistence"]) == (0.9, 3)  # the tie goes to the stricter
     at_rate = sweep.choose(rows + [row(0.8, 4, 0.91, sweep.AIM[0])])
     assert (at_rate["confidence"], at_rate["persistence"]) == (0.8, 4)  # at the rate, and detects more
     with pytest.raises(RuntimeError, match="no candidate rule is allowed"):
         sweep.choose([row(0.8, 3, 0.95, 0.2)])
+    assert sweep.rule(row(0.96, 1, 0.9, 0.0)) == "0.96 for 1 window"
+    assert sweep.rule(row(0.88, 3, 0.9, 0.0)) == "0.88 for 3 windows"
 
 
 def _tracked(path) -> bool:
