@@ -73,7 +73,7 @@ ROWS = [
     ("detect-v2", "ppo=benchmarks/models/ppo-detect-v2.zip"),
     ("detect-v2", "ppo=benchmarks/models/ppo-features-detect-v2.zip"),
     ("diagnose-v2", "never"), ("diagnose-v2", "declare-at-once"), ("diagnose-v2", "declare-at-end"),
-    ("diagnose-v2", "threshold"), ("diagnose-v2", "features=benchmarks/models/features-v2.skops"),
+    ("diagnose-v2", "threshold"), ("diagnose-v2", "features=benchmarks/models/features-retimed-v2.skops"),
     ("diagnose-v2", "cnn=benchmarks/models/cnn-diagnose-v2.pt"),
     ("diagnose-v2", "ppo=benchmarks/models/ppo-diagnose-v2.zip"),
     ("diagnose-v2", "ppo=benchmarks/models/ppo-features-diagnose-v2.zip"),
