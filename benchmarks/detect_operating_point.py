@@ -22,8 +22,9 @@ scored by the benchmark's own :func:`pump_env.benchmark.metrics.score_alarms`, o
 Both val and calibration choose the rule (:func:`choose`): the highest val detection
 whose false alarms, pooled over val's and the calibration flights' healthy hours, stay
 within the aim's rate (0.1 per flight hour), of confidence 0.80..0.96 and persistence
-1..8. The grid itself is a free choice (its 0.88 level was added, for an earlier model,
-with the test curve in view).
+1..8. The grid and the candidates are a free choice, made partly with an earlier model's
+test curve in view (its 0.88 level; the single-window candidates): the summary keeps the
+rule chosen among 3 windows or more beside the one chosen.
 
 ``agents.features.DETECT_*`` must be the chosen rule (a test holds them to the results
 file). The probed probabilities are kept in ``benchmarks/data/probe-*.npz`` while the
@@ -31,8 +32,9 @@ features model, the model hash and the split stay the same.
 
 Usage: ``python benchmarks/detect_operating_point.py [--hours N]`` (writes
 ``benchmarks/results/detect-operating-point.json`` and ``docs/detect-operating-curve.png``;
-about 20 minutes on 2 cores; the recorded splits and the features model are made first
-if missing, as ``benchmarks/leaderboard.py`` makes them).
+about 45 minutes on 2 cores from a fresh checkout, of which recording the splits is 15; the
+recorded splits and the features model are made first if missing, as
+``benchmarks/leaderboard.py`` makes them).
 """
 
 from __future__ import annotations
