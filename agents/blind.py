@@ -33,6 +33,9 @@ def most_common_class() -> int:
 class AlarmAt:
     """Detect: alarm up from ``alarm-at=T`` seconds on (default 30 s), whatever it sees."""
 
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
+
     def __init__(self, env_id: str, arg: str | None = None):
         require_task(env_id, "detect", "alarm-at")
         self.at = number_arg(30.0 if arg is None else arg, "alarm-at", "s")
@@ -44,6 +47,9 @@ class AlarmAt:
 class DeclareAtEnd:
     """Diagnose: declares the most common fault class at ``declare-at-end=T`` seconds
     (default 59.9 s, the last decision of a 60 s episode)."""
+
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
 
     default = 59.9
 
@@ -58,5 +64,8 @@ class DeclareAtEnd:
 
 class DeclareAtOnce(DeclareAtEnd):
     """Diagnose: declares the most common fault class at the first decision."""
+
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
 
     default = 0.0

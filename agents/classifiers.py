@@ -82,6 +82,9 @@ class CnnDiagnoser:
     evidence (the per-class CUSUM of the module docstring, ``drift`` and ``threshold`` in
     nats) first reaches ``threshold``; monitoring to the end is the healthy call."""
 
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
+
     def __init__(self, env_id: str, checkpoint: str, drift: float = DRIFT, threshold: float = THRESHOLD):
         if task_of(env_id) != "diagnose":
             raise ValueError("the cnn agent is a Diagnose baseline")

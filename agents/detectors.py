@@ -52,6 +52,9 @@ class ThresholdDetector:
     persisting verdict (monitoring to the end is its healthy call).
     """
 
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
+
     def __init__(self, env_id: str, pressure_band: float = 0.1, drain_limit: float = 2.0,
                  excursion: float = 0.5, persistence: int = 5):
         if task_of(env_id) not in ("detect", "diagnose"):
@@ -92,6 +95,9 @@ class ThresholdDetector:
 class NeverAlarm:
     """Always keeps monitoring: the floor any detector must beat."""
 
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
+
     def __init__(self, env_id: str):
         pass
 
@@ -115,6 +121,9 @@ class CusumDetector:
     range); the alarm is up while either exceeds ``threshold``. Implausible readings
     (frozen, zero) raise it at once, as in :class:`ThresholdDetector`. Detect only.
     """
+
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
 
     _map = None
 

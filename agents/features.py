@@ -365,6 +365,9 @@ class FeatureAgent:
     :data:`DETECT_CONFIDENCE` ...). Diagnose: declares the class present so far once its
     probability has been at least ``confidence`` for ``persistence`` windows in a row."""
 
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
+
     def __init__(self, env_id: str, path: str, confidence: float | None = None,
                  persistence: int | None = None, release: float = DETECT_RELEASE):
         self.task = task_of(env_id)

@@ -19,9 +19,15 @@ STEADY = slice(30, 50)
 class RunToFailure(NeverAlarm):
     """Never inspects or replaces: action 0 every flight, as :class:`NeverAlarm`."""
 
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
+
 
 class FixedInterval:
     """Replaces the pump every ``interval_h`` flight hours of its age."""
+
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
 
     def __init__(self, env_id: str, interval_h: float = 500.0):
         require_task(env_id, "maintain", "fixed-interval")
@@ -34,6 +40,9 @@ class FixedInterval:
 
 class ConditionBased:
     """Replaces when the BIT's steady case drain exceeds ``drain_limit`` x nominal."""
+
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
 
     def __init__(self, env_id: str, drain_limit: float = 2.0):
         require_task(env_id, "maintain", "condition-based")
@@ -55,6 +64,9 @@ class Predictive:
     once above ``drain_failure`` - ``margin``. Wear only grows, so the trend is the
     prognosis; a young pump with too few points is left alone.
     """
+
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
 
     def __init__(self, env_id: str, drain_failure: float = 1.5 / 0.63, margin: float = 0.1,
                  lead_h: float = 30.0, window: int = 40, min_points: int = 10):

@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from pump_env.envs import task_of
+from pump_env.versions import file_sha256
 
 from .detectors import episode_starts
 
@@ -163,19 +164,12 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
         if features is not None:
             side_tmp = side.with_name(f".{side.name}.{os.getpid()}.tmp.npz")
             np.savez(side_tmp, coef=coef, mean=venv.mean, std=venv.std,
-                     features_model=np.str_(pathlib.Path(features).name), features_sha256=np.str_(_sha256(features)))
+                     features_model=np.str_(pathlib.Path(features).name), features_sha256=np.str_(file_sha256(features)))
             os.replace(side_tmp, side)
         else:
             side.unlink(missing_ok=True)
         os.replace(tmp, out)
     return model
-
-
-def _sha256(path) -> str:
-    import hashlib
-    import pathlib
-
-    return hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()
 
 
 def _features_model_of(zip_path, name: str, digest: str):
@@ -188,9 +182,9 @@ def _features_model_of(zip_path, name: str, digest: str):
     zip_path = pathlib.Path(zip_path)
     for path in (zip_path.with_name(name), pathlib.Path(name)):
         if path.is_file():
-            if _sha256(path) != digest:
+            if file_sha256(path) != digest:
                 raise ValueError(f"ppo model {str(zip_path)!r} was trained with another {name!r} "
-                                 f"(SHA-256 {digest[:12]}..., found {_sha256(path)[:12]}...)")
+                                 f"(SHA-256 {digest[:12]}..., found {file_sha256(path)[:12]}...)")
             return load_model(path)
     raise ValueError(f"ppo model {str(zip_path)!r} needs its features model {name!r} beside it")
 
@@ -206,6 +200,9 @@ def sidecar(path):
 class PpoAgent:
     """Runner agent around a saved PPO model (deterministic actions), loaded safely (see
     the module docstring) for the env ``env_id``."""
+
+    #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
+    version = "1"
 
     def __init__(self, env_id: str, path: str):
         self.policy = load_policy(path, env_id)

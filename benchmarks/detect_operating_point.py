@@ -112,20 +112,23 @@ def probe_split(split_obj, split_name: str, episodes, num_envs: int = 40):
 
 def model_sha256() -> str:
     """The SHA-256 of the features model file the sweep scores."""
-    return hashlib.sha256((HERE.parent / MODEL).read_bytes()).hexdigest()
+    from pump_env.versions import file_sha256
+
+    return file_sha256(HERE.parent / MODEL)
 
 
 def probe_cached(split_obj, split_name: str, episodes, num_envs: int = 40):
     """:func:`probe_split`, kept in ``benchmarks/data/`` (beside the recorded splits) and
-    read back while the features model file, the model hash and the split are the same."""
+    read back while the features model file, the model version, the features agent's
+    version and the split are the same."""
     import sklearn
 
-    import agents.features
-    from pump_env.benchmark.model_hash import model_hash
+    from agents.features import FeatureAgent
+    from pump_env.versions import MODEL_VERSION
 
     what = [split_obj.config.asdict(), split_obj.first_seed, split_obj.count, list(split_obj.channels),
-            sklearn.__version__, pathlib.Path(agents.features.__file__).read_text()]
-    key = model_sha256()[:12] + model_hash() + hashlib.sha256(json.dumps(what).encode()).hexdigest()[:12]
+            sklearn.__version__, MODEL_VERSION, FeatureAgent.version]
+    key = model_sha256()[:12] + hashlib.sha256(json.dumps(what).encode()).hexdigest()[:12]
     cache = HERE / "data" / f"probe-{split_name}.npz"
     if cache.exists():
         with np.load(cache) as f:
@@ -187,8 +190,8 @@ def main(argv=None) -> dict:
     parser.add_argument("--hours", type=int, default=20, help="calibration flight hours (one per mission)")
     args = parser.parse_args(argv)
     import leaderboard as lb
-    from pump_env.benchmark.model_hash import model_hash
     from pump_env.benchmark.suites import suite as get_suite
+    from pump_env.versions import MODEL_VERSION
 
     lb.train_model(f"features={MODEL}")
     suite = get_suite("detect-v2")
@@ -218,7 +221,7 @@ def main(argv=None) -> dict:
               f"{r['pooled_false_alarms_per_fh']:.3f}) | test {r['test_detection']:.3f}, "
               f"healthy hours {r['healthy_hours_false_alarms_per_fh']:.3f} FA/FH")
     chosen = choose(rows)
-    result = {"suite_hash": suite.version_hash(), "model_hash": model_hash(),
+    result = {"suite_hash": suite.version_hash(), "model_version": MODEL_VERSION,
               "features_model_sha256": model_sha256(),
               "calibration_hours": args.hours, "release": RELEASE,
               "val_healthy_hours": scored["val"][0]["healthy_flight_hours"],
@@ -332,7 +335,7 @@ def draw(result: dict, path: pathlib.Path = FIGURE) -> None:
     ax.set_ylim(0, 100)
     ax.set_xlabel(f"false alarms per flight hour over the healthy-hours split (none plotted at {floor})")
     ax.set_ylabel("test fault events detected within 5 s [%]")
-    ax.set_title(f"detect-v2 [{result['suite_hash']}], model {result['model_hash']}: operating points")
+    ax.set_title(f"detect-v2 [{result['suite_hash']}], model version {result['model_version']}: operating points")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()

@@ -7,10 +7,11 @@ Detect and Diagnose observations do not depend on the actions, so each evaluatio
 simulated once into ``benchmarks/data/`` (``pump-env dataset``, not committed) and every
 agent is scored on its replay (``pump-env evaluate --episodes``): the same result as a live
 run, bit for bit. Each row runs exactly the ``pump-env`` commands printed beside it.
-Trained models go to ``benchmarks/models/`` and results (the runner's JSON: suite hash,
-model hash, metrics, per-episode records) to ``benchmarks/leaderboard/``; both are skipped
-when already there (a result only when its suite and model hashes are today's), so an
-interrupted run resumes. The table is printed, written to the README between its
+Trained models go to ``benchmarks/models/`` and results (the runner's JSON: the agent's
+version and model files, suite hash, model and metrics versions, metrics, per-episode
+records) to ``benchmarks/leaderboard/``; both are skipped when already there (a result
+only when what computed it is today's, :func:`_fresh`), so an interrupted run resumes and
+a refactor that changes no version re-runs nothing. The table is printed, written to the README between its
 ``<!-- leaderboard:SPLIT -->`` and ``<!-- /leaderboard:SPLIT -->`` markers (if there) and to
 ``benchmarks/leaderboard/leaderboard-SPLIT.md``; the Diagnose agents' confusion matrices are
 drawn to ``docs/diagnose-confusion-SPLIT.png``.
@@ -29,10 +30,10 @@ import math
 import pathlib
 import shlex
 
-from pump_env.benchmark.agents import agent_digest
-from pump_env.benchmark.model_hash import model_hash
+from pump_env.benchmark.agents import agent_version, model_files
 from pump_env.benchmark.suites import suite as get_suite
 from pump_env.cli import main as pump_env
+from pump_env.versions import METRICS_VERSION, MODEL_VERSION
 
 HERE = pathlib.Path(__file__).parent
 MODELS = HERE / "models"
@@ -209,7 +210,7 @@ def record_split(split: str) -> None:
         import h5py
 
         with h5py.File(path, "r") as f:
-            if f[split].attrs.get("model_hash") == model_hash() and \
+            if f[split].attrs.get("model_version") == MODEL_VERSION and \
                     f[split].attrs.get("suite_hash") == get_suite("detect-v2").version_hash():
                 return
         path.unlink()
@@ -220,16 +221,19 @@ def record_split(split: str) -> None:
 
 
 def _fresh(out: pathlib.Path, digest: str, agent: str | None = None) -> dict | None:
-    """The result in ``out`` if it is under today's suite and model hashes and, given
-    ``agent``, of that agent spec with today's agent digest (its module's code and its model
-    file, :func:`pump_env.benchmark.agents.agent_digest`: a row pointed at another model
-    file, a model retrained under the same name or a changed baseline module runs again);
-    else None."""
+    """The result in ``out`` if it is under today's suite hash and model and metrics
+    versions (:mod:`pump_env.versions`) and, given ``agent``, of that agent spec at today's
+    agent version with today's model files (their SHA-256: a row pointed at another model
+    file, a model retrained under the same name or a baseline whose version was bumped
+    runs again); else None."""
     if not out.exists():
         return None
     data = json.loads(out.read_text())
-    fresh = data["suite_hash"] == digest and data.get("model_hash") == model_hash() and (
-        agent is None or (data.get("agent") == agent and data.get("agent_digest") == agent_digest(agent, HERE.parent)))
+    fresh = data["suite_hash"] == digest and data.get("model_version") == MODEL_VERSION and \
+        data.get("metrics_version") == METRICS_VERSION and (agent is None or (
+            data.get("agent") == agent and agent_version(agent) is not None
+            and data.get("agent_version") == agent_version(agent)
+            and data.get("model_files") == model_files(agent, HERE.parent)))
     return data if fresh else None
 
 
@@ -257,7 +261,7 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
     ``--only`` limits what runs, never what the written table shows. With ``table_only``
     nothing runs and rows without a fresh result are left out."""
     RESULTS.mkdir(exist_ok=True)
-    lines = [f"model {model_hash()}", "", "| suite [hash] | agent | result | command |", "|---|---|---|---|"]
+    lines = [f"model version {MODEL_VERSION}, metrics version {METRICS_VERSION}", "", "| suite [hash] | agent | result | command |", "|---|---|---|---|"]
     for suite, agent in ROWS:
         formatting_only = table_only or (bool(only) and suite not in only)
         if "=" in agent and "/" in agent and not formatting_only:
@@ -339,7 +343,8 @@ def visibility(split: str, table_only: bool = False) -> dict | None:
                "visible_within_1s_share": sum(within_1) / len(seen),
                "visible_share_by_kind": {k: sum(v) / len(v) for k, v in sorted(per_kind.items())}}
     tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(json.dumps({"suite_hash": digest, "model_hash": model_hash(), "split": split,
+    tmp.write_text(json.dumps({"suite_hash": digest, "model_version": MODEL_VERSION,
+                               "metrics_version": METRICS_VERSION, "split": split,
                                "metrics": metrics, "records": rows}, indent=1))
     tmp.replace(out)
     return json.loads(out.read_text())

@@ -66,10 +66,13 @@ def seed_of(command: list[str]) -> int:
 
 def _key(name: str, command: list[str], features_sha256: str, lb) -> str:
     """What a candidate of model ``name`` trained by ``command`` depends on: the command,
-    the model hash, the suite's hash and the features model's SHA-256."""
-    from pump_env.benchmark.model_hash import model_hash
+    the model version, the PPO agent's version, the suite's hash and the features model's
+    SHA-256."""
+    from pump_env.benchmark.agents import agent_version
+    from pump_env.versions import MODEL_VERSION
 
-    what = [command, model_hash(), lb.get_suite(CHOSEN_BY[name][0]).version_hash(), features_sha256]
+    what = [command, MODEL_VERSION, agent_version("ppo"), lb.get_suite(CHOSEN_BY[name][0]).version_hash(),
+            features_sha256]
     return hashlib.sha256(json.dumps(what).encode()).hexdigest()[:16]
 
 
@@ -94,14 +97,14 @@ def _stamp(path: pathlib.Path, key: str) -> None:
 def features_beside_candidates(name: str, lb) -> str:
     """Make the features model that model ``name`` trains on (if missing), copy it beside
     the candidates (the agent reads it there) and return its SHA-256."""
-    from agents.rl import _sha256
+    from pump_env.versions import file_sha256
 
     lb.train_model(f"x={lb.NEEDS[name]}")
     command = lb.TRAINING[name]
     features = HERE.parent / command[command.index("--features") + 1]
     CANDIDATES.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(features, CANDIDATES / features.name)
-    return _sha256(features)
+    return file_sha256(features)
 
 
 def candidate(name: str, seed: int, key: str, lb) -> pathlib.Path:
@@ -163,11 +166,12 @@ def settled(entry: dict | None, keys: dict[str, str], target: pathlib.Path) -> b
     they would train and score the same) and the committed model at ``target`` and its
     sidecar are the chosen files. Then nothing is trained again, even where the
     candidates themselves (not committed) are gone."""
-    from agents.rl import _sha256, sidecar
+    from agents.rl import sidecar
+    from pump_env.versions import file_sha256
 
     return bool(entry) and entry.get("candidate_keys") == keys and target.exists() \
-        and sidecar(target).exists() and _sha256(target) == entry["chosen_sha256"] \
-        and _sha256(sidecar(target)) == entry["chosen_sidecar_sha256"]
+        and sidecar(target).exists() and file_sha256(target) == entry["chosen_sha256"] \
+        and file_sha256(sidecar(target)) == entry["chosen_sidecar_sha256"]
 
 
 def row_results(name: str, lb) -> list[pathlib.Path]:
@@ -184,11 +188,11 @@ def main(argv=None) -> dict:
                         help="model names (default: all)")
     args = parser.parse_args(argv)
     import leaderboard as lb
-    from agents.rl import _sha256, sidecar
-    from pump_env.benchmark.model_hash import model_hash
+    from agents.rl import sidecar
+    from pump_env.versions import MODEL_VERSION, file_sha256
 
     previous = json.loads(RESULT.read_text())["models"] if RESULT.exists() else {}
-    models = {n: m for n, m in previous.items() if n in CHOSEN_BY and m.get("model_hash") == model_hash()}
+    models = {n: m for n, m in previous.items() if n in CHOSEN_BY and m.get("model_version") == MODEL_VERSION}
     for name, (suite, criterion, seeds) in CHOSEN_BY.items():
         if args.only and name not in args.only:
             continue
@@ -205,9 +209,9 @@ def main(argv=None) -> dict:
             print(f"{name} seed {seed}: val {criterion} {per_seed[seed]['val'][criterion]:.3f}")
         chosen = choose(per_seed, criterion)
         best, target = paths[chosen], lb.MODELS / name
-        digests = (_sha256(best), _sha256(sidecar(best)))
+        digests = (file_sha256(best), file_sha256(sidecar(best)))
         if not (target.exists() and sidecar(target).exists()) or \
-                (_sha256(target), _sha256(sidecar(target))) != digests:
+                (file_sha256(target), file_sha256(sidecar(target))) != digests:
             for src, dst in ((sidecar(best), sidecar(target)), (best, target)):
                 _write_atomic(dst, src.read_bytes())
             for stale in row_results(name, lb):  # scored with the model replaced
@@ -217,7 +221,7 @@ def main(argv=None) -> dict:
         if seed_of(lb.TRAINING[name]) != chosen:
             print(f"set --seed {chosen} in leaderboard.TRAINING[{name!r}]")
         models[name] = {
-            "suite": suite, "criterion": f"val {criterion}", "chosen_seed": chosen, "model_hash": model_hash(),
+            "suite": suite, "criterion": f"val {criterion}", "chosen_seed": chosen, "model_version": MODEL_VERSION,
             "chosen_sha256": digests[0], "chosen_sidecar_sha256": digests[1], "candidate_keys": keys,
             "per_seed": {str(s): {sp: {k: m[sp][k] for k in KEEP if k in m[sp]} for sp in m}
                          for s, m in per_seed.items()},

@@ -185,7 +185,6 @@ def _check_backend(args) -> None:
 def cmd_evaluate(args) -> int:
     import json
 
-    from .benchmark.agents import agent_digest
     from .benchmark.runner import evaluate
 
     _out_file(args.json, "--json")
@@ -193,10 +192,8 @@ def cmd_evaluate(args) -> int:
         if args.workers < 1:
             raise ValueError(f"workers = {args.workers}: must be >= 1")
         _check_backend(args)
-        digest = agent_digest(args.agent)  # the code and model file this run loads
         result = evaluate(args.agent, args.suite, args.split, num_envs=args.num_envs, episodes=args.episodes,
                           backend=args.backend, address=args.address, workers=args.workers)
-        result = {"agent": result["agent"], "agent_digest": digest, **result}
     except ValueError as err:
         raise _fail(err) from None
     print(f"{args.agent} on {args.suite}/{args.split} (suite {result['suite_hash']}, "

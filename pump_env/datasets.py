@@ -12,7 +12,7 @@ that only monitors, and stores, in one group named after the split:
   (``gym.make(id, episodes=PATH)``, :class:`Recording`);
 * ``scenarios`` (E,) JSON strings — every episode's scenario, so any sample can be
   regenerated with ``env.reset(options={"scenario": json.loads(...)})``;
-* attributes ``suite``, ``suite_hash``, ``model_hash`` (:mod:`pump_env.benchmark.model_hash`),
+* attributes ``suite``, ``suite_hash``, ``model_version`` (:data:`pump_env.versions.MODEL_VERSION`),
   ``split``, ``env_id``, ``groups``, ``sampler`` (the split's sampler config, JSON),
   ``channels`` and ``class_names`` (JSON lists), ``sample_rate`` [Hz], ``format`` (3).
 
@@ -39,16 +39,13 @@ from tqdm import tqdm
 
 from faults import CLASS_NAMES, GROUPS
 
-from .benchmark.model_hash import model_hash
 from .benchmark.suites import suite as get_suite
 from .envs import task_of
-from .sampler import SamplerConfig
 from .sensors import CHANNELS, DEFAULT_CHANNELS
+from .envs.replay import FORMAT, Recording, open_dataset, scenario_key  # noqa: F401  (Recording: the replay's reader)
+from .versions import MODEL_VERSION
 
 
-#: File format written today (3: the split's own channels and the model hash; 2 added
-#: ``cost``, ``solver_ok``, ``clipped``, ``sampler``).
-FORMAT = 3
 #: The per-window columns of a split's group.
 COLUMNS = ("obs", "fault_class", "severity", "t", "episode", "cost", "solver_ok", "clipped")
 
@@ -103,11 +100,6 @@ def episode_batch(env_id: str, env_kwargs: dict, seeds) -> list[dict]:
                     **{k: np.array([inf[k][i] for _, inf in rows], dtype=dtype) for k, dtype in _INFO_COLUMNS.items()},
                     "scenario": scenario})
     return out
-
-
-def scenario_key(record: dict) -> str:
-    """The canonical JSON of a scenario record: how a file stores and finds an episode."""
-    return json.dumps(record, sort_keys=True)
 
 
 def _work(args):
@@ -232,7 +224,7 @@ def _write(suite, split_name, split, seeds, path, partial, run, progress) -> pat
     jobs = [(suite.env_id, kwargs, s) for s in seeds[done:]]
     with h5py.File(partial, "a") as f:
         grp = f.require_group(split_name)
-        grp.attrs.update(suite=suite_name, suite_hash=suite.version_hash(), model_hash=model_hash(),
+        grp.attrs.update(suite=suite_name, suite_hash=suite.version_hash(), model_version=MODEL_VERSION,
                          split=split_name, env_id=suite.env_id, groups=json.dumps(GROUPS), format=FORMAT,
                          sampler=json.dumps(split.config.asdict()),  # key order: draw order
                          channels=json.dumps(list(split.channels)), class_names=json.dumps(list(CLASS_NAMES)),
@@ -274,7 +266,7 @@ def _resume_point(partial: pathlib.Path, suite_hash: str, split: str, wanted: in
     try:
         with h5py.File(partial, "a") as f:
             grp = f[split]
-            if grp.attrs.get("suite_hash") != suite_hash or grp.attrs.get("model_hash") != model_hash():
+            if grp.attrs.get("suite_hash") != suite_hash or grp.attrs.get("model_version") != MODEL_VERSION:
                 raise ValueError("another suite or model version")
             if int(grp.attrs.get("format", 1)) != FORMAT:
                 raise ValueError("another file format")
@@ -303,29 +295,6 @@ def _append(grp, ep: dict, index: int) -> None:
     sc = grp["scenarios"]
     sc.resize(index + 1, axis=0)
     sc[index] = ep["scenario"]
-
-
-@contextlib.contextmanager
-def open_dataset(path):
-    """A dataset file opened for reading; a folder, a file that is not HDF5, or a split
-    missing one of its arrays is a ``ValueError`` naming the file (never h5py's own)."""
-    import h5py
-
-    path = pathlib.Path(path)
-    if path.is_dir():
-        raise ValueError(f"{path} is a folder, not a dataset file")
-    if not path.is_file():
-        raise ValueError(f"{path}: no such dataset file")
-    try:
-        f = h5py.File(path, "r")
-    except OSError as err:
-        raise ValueError(f"{path}: not a pump-env dataset file (HDF5: {str(err).splitlines()[0]})") from None
-    with f:
-        try:
-            yield f
-        except KeyError as err:  # an array or attribute the format has is missing
-            raise ValueError(f"{path}: incomplete dataset ({err.args[0] if err.args else err}): "
-                             "write it again with pump-env dataset") from None
 
 
 def _split_of(f, path, split: str):
@@ -357,68 +326,6 @@ class WindowDataset:
         return torch.from_numpy(self.obs[i]), torch.tensor(self.fault_class[i], dtype=torch.int64)
 
 
-class Recording:
-    """A split's recorded episodes in memory, for replay (``gym.make(id, episodes=PATH)``).
-
-    ``Recording.open("data.h5")`` reads the file's only split, ``"data.h5::train"`` a named
-    one. Holds every window (the train split of 2000 one-minute episodes is about 2 GB of
-    float32), the step info, and an index from each scenario's JSON to its rows.
-    """
-
-    def __init__(self, obs, cost, solver_ok, clipped, episode, scenarios, sampler: dict,
-                 source: str, channels=DEFAULT_CHANNELS):
-        self.obs, self.cost, self.solver_ok, self.clipped = obs, cost, solver_ok, clipped
-        starts = np.searchsorted(episode, np.arange(len(scenarios) + 1))
-        self._rows = {key: (int(starts[e]), int(starts[e + 1])) for e, key in enumerate(scenarios)}
-        self._seen: dict[int, tuple] = {}
-        self.sampler = SamplerConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in sampler.items()})
-        self.channels, self.obs_mode, self.sample_rate = tuple(channels), "scaled", None
-        self.source = source
-
-    @classmethod
-    def open(cls, spec) -> "Recording":
-        path, _, split = str(spec).partition("::")
-        if not pathlib.Path(path).is_file():
-            raise ValueError(f"episodes: no dataset file {path!r}")
-        try:
-            return cls._read(path, split)
-        except ValueError as err:
-            raise ValueError(f"episodes: {err}") from None
-
-    @classmethod
-    def _read(cls, path: str, split: str) -> "Recording":
-        with open_dataset(path) as f:
-            splits = list(f)
-            if not split:
-                if len(splits) != 1:
-                    raise ValueError(f"{path} holds splits {splits}; name one as {path}::SPLIT")
-                split = splits[0]
-            if split not in f:
-                raise ValueError(f"{path} has no split {split!r}; splits: {splits}")
-            grp = f[split]
-            if int(grp.attrs.get("format", 1)) != FORMAT:
-                raise ValueError(f"{path} is dataset format {int(grp.attrs.get('format', 1))}; "
-                                 f"replay needs format {FORMAT}: write it again with pump-env dataset")
-            episode = grp["episode"][:]
-            if np.any(np.diff(episode) < 0):
-                raise ValueError(f"{path} has its windows out of episode order")
-            scenarios = [x.decode() if isinstance(x, bytes) else x for x in grp["scenarios"][:]]
-            return cls(grp["obs"][:], grp["cost"][:], grp["solver_ok"][:], grp["clipped"][:], episode,
-                       scenarios, json.loads(grp.attrs["sampler"]), f"{path}::{split}",
-                       json.loads(grp.attrs["channels"]))
-
-    def rows_of(self, scenario) -> tuple[int, int]:
-        """The [first, end) rows of a scenario's episode; ``ValueError`` if not recorded."""
-        if id(scenario) in self._seen:  # the same (frozen) scenario object as before
-            return self._seen[id(scenario)][1]
-        key = scenario_key(scenario.model_dump())
-        if key not in self._rows:
-            raise ValueError(f"episodes: scenario {scenario.name!r} is not recorded in {self.source} "
-                             f"({len(self._rows)} episodes): replay serves only the recorded split")
-        self._seen[id(scenario)] = (scenario, self._rows[key])  # holding it keeps its id unique
-        return self._rows[key]
-
-
 def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, limit: int | None = None,
                 progress: bool = True):
     """``(X, y, groups, meta)`` of a split in one call: ``X`` (W, window, channels) float32
@@ -427,7 +334,7 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
     names and units, class names, sample rate [Hz], suite, suite hash and model hash,
     episodes.
 
-    Reads ``path`` (default ``~/.cache/pump-env/datasets/SUITE-SPLIT-HASH-MODEL[-LIMIT].h5``,
+    Reads ``path`` (default ``~/.cache/pump-env/datasets/SUITE-SPLIT-HASH-MODELVERSION[-LIMIT].h5``,
     or ``$PUMP_ENV_CACHE``), writing it first with :func:`write_dataset` if it is not
     there. Scaled channels are multiples of ``meta["nominal"]`` (SI).
     """
@@ -436,7 +343,7 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
     suite = get_suite(suite_name)
     if path is None:
         base = pathlib.Path(os.environ.get("PUMP_ENV_CACHE", pathlib.Path.home() / ".cache" / "pump-env"))
-        name = f"{suite_name}-{split_name}-{suite.version_hash()}-{model_hash()}" \
+        name = f"{suite_name}-{split_name}-{suite.version_hash()}-{MODEL_VERSION}" \
             + (f"-{limit}" if limit else "") + ".h5"
         path = base / "datasets" / name
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -448,9 +355,9 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
         if grp.attrs.get("suite_hash") != suite.version_hash():
             raise ValueError(f"{path} holds suite {grp.attrs.get('suite')} [{grp.attrs.get('suite_hash')}], "
                              f"not {suite_name} [{suite.version_hash()}]: write it again")
-        if grp.attrs.get("model_hash") != model_hash():
-            raise ValueError(f"{path} was computed by model {grp.attrs.get('model_hash')}, not today's "
-                             f"{model_hash()} (pump_env.benchmark.model_hash): write it again")
+        if grp.attrs.get("model_version") != MODEL_VERSION:
+            raise ValueError(f"{path} was computed by model version {grp.attrs.get('model_version')}, not "
+                             f"today's {MODEL_VERSION} (pump_env.versions): write it again")
         x, y, groups = grp["obs"][:], grp["fault_class"][:], grp["episode"][:]
         channels = json.loads(grp.attrs["channels"]) if "channels" in grp.attrs else list(DEFAULT_CHANNELS)
         meta = {"channels": channels,
@@ -460,6 +367,6 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
                 else list(CLASS_NAMES),
                 "sample_rate": float(grp.attrs.get("sample_rate", 1000.0)),
                 "suite": str(grp.attrs["suite"]), "suite_hash": str(grp.attrs["suite_hash"]),
-                "model_hash": str(grp.attrs["model_hash"]),
+                "model_version": str(grp.attrs["model_version"]),
                 "split": split_name, "episodes": int(grp.attrs["episodes_done"]), "path": str(path)}
     return x, y, groups, meta

@@ -12,15 +12,19 @@ runner finds factories, in order:
 3. ``module:callable`` or ``path/to/file.py:callable`` — imported and called, so it is
    code that runs: give only files you trust.
 
+A factory may carry a ``version`` attribute (a string), bumped by its author whenever
+the agent's actions change: a result records it (:func:`agent_version`) with the SHA-256 of
+the model file the spec names (:func:`model_files`), and the leaderboard takes a result as
+fresh only while both are today's. pump-env's built-in baselines each have one, held to
+their behaviour by the behaviour test (``tests/behaviour.py``).
+
 pump-env's runner and CLI depend on this layer, never on the :mod:`agents` package
 itself; the baselines in :mod:`agents` depend on :mod:`pump_env`.
 """
 
 from __future__ import annotations
 
-import ast
 import glob
-import hashlib
 import importlib
 import importlib.metadata
 import importlib.util
@@ -116,99 +120,32 @@ def load_agent(spec: str, env_id: str) -> Agent:
     return agent
 
 
-def _spec(name: str):
-    """The import spec of module ``name``, or None (finding it imports its parent
-    packages, which the agent's own module has imported already)."""
-    try:
-        return importlib.util.find_spec(name)
-    except (ImportError, ValueError, AttributeError):  # not a module (a class, a constant)
-        return None
-
-
-def _own_modules(name: str) -> dict[str, pathlib.Path]:
-    """Module ``name`` and the modules of its top-level package that it imports, anywhere
-    in it (inside functions too: the baselines defer heavy modules so), then, transitively,
-    those that these import when they are imported, with the packages they all lie in
-    (their ``__init__`` runs too): module name -> source file. Not followed: imports inside
-    the functions of the modules reached, and imports under ``if TYPE_CHECKING:``."""
-    package = name.split(".")[0]
-    found, todo = {}, [name]
-    while todo:
-        module = todo.pop()
-        spec = None if module in found else _spec(module)
-        if spec is None or not (spec.origin or "").endswith(".py"):
-            continue
-        found[module] = pathlib.Path(spec.origin)
-        home = module if spec.submodule_search_locations is not None else module.rpartition(".")[0]
-        tree = ast.parse(found[module].read_text(encoding="utf-8"), filename=spec.origin)
-        for node in _import_time_nodes(tree, functions=module == name):
-            if isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom):
-                base = importlib.util.resolve_name("." * node.level + (node.module or ""), home) \
-                    if node.level else node.module
-                names = [base] + [f"{base}.{a.name}" for a in node.names]
-            else:
-                continue
-            for imported in names:
-                parts = imported.split(".")
-                if parts[0] == package:
-                    todo += [".".join(parts[:k]) for k in range(1, len(parts) + 1)]
-    return dict(sorted(found.items()))
-
-
-def _import_time_nodes(tree: ast.AST, functions: bool = False):
-    """The nodes of a module that run when it is imported (with ``functions``, also those
-    of its function bodies); ``if TYPE_CHECKING:`` blocks left out."""
-    skip = () if functions else (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)
-    todo = [tree]
-    while todo:
-        node = todo.pop()
-        yield node
-        todo += [c for c in ast.iter_child_nodes(node) if not isinstance(c, skip) and not _type_checking(c)]
-
-
-def _type_checking(node: ast.AST) -> bool:
-    test = getattr(node, "test", None) if isinstance(node, ast.If) else None
-    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or \
-        (isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
-
-
 #: Files beside a model that agents read with it (PPO on features keeps its healthy map and
 #: standardisation in ``MODEL.features.npz``): ``MODEL.*`` with these endings.
 SIDECAR_ENDINGS = (".npz",)
 
 
-def agent_digest(spec: str, root: pathlib.Path | None = None) -> str:
-    """12 hex digits over what makes agent ``spec`` act: the code (docstrings, comments and
-    layout left out: :func:`.model_hash.canonical_code`) of its factory's module and of the modules
-    of its package that it imports (:func:`_own_modules`; for a
-    ``path/file.py:callable`` spec, that file), and the bytes of the file its argument
-    names (a model; not a folder) with the model's sidecars (:data:`SIDECAR_ENDINGS`). The
-    leaderboard re-runs a result whose agent digest is not today's, so retraining a model
-    under the same name or changing the code of a baseline's module runs it again. A
-    relative model path is taken from ``root`` (default: the current folder)."""
-    from .model_hash import code_of
+def agent_version(spec: str) -> str | None:
+    """The ``version`` of agent ``spec``'s factory (its behaviour: bumped by hand when the
+    agent's actions change, held by the behaviour test for the built-in baselines), or
+    None for a factory that declares none (its results are never taken as fresh)."""
+    name, eq, _ = spec.partition("=")
+    version = getattr(_factory(name if eq else spec), "version", None)
+    return None if version is None else str(version)
 
-    name, eq, arg = spec.partition("=")
-    factory_name = name if eq else spec
-    module_part = factory_name.rpartition(":")[0]
-    if module_part.endswith(".py"):  # a user's file: that file alone (not run again here)
-        if not pathlib.Path(module_part).is_file():
-            raise ValueError(f"cannot load agent {factory_name!r}: no file {module_part}")
-        sources = {pathlib.Path(module_part).name: pathlib.Path(module_part)}
-    else:
-        module = inspect.getmodule(_factory(factory_name))
-        sources = _own_modules(module.__name__) if module is not None and module.__name__ != "__main__" else {}
-    digest = hashlib.sha256()
-    for key, path in sources.items():
-        digest.update(key.encode())
-        digest.update(code_of(path))
+
+def model_files(spec: str, root: pathlib.Path | None = None) -> dict[str, str]:
+    """The SHA-256 of the file agent ``spec``'s argument names (a trained model; an
+    argument that is no file, a number say, gives none) and of its sidecars
+    (:data:`SIDECAR_ENDINGS`), keyed by the path as the spec gives it. A relative path is
+    taken from ``root`` (default: the current folder). With :func:`agent_version` this
+    identifies what acts: a model retrained under the same name has another digest."""
+    from ..versions import file_sha256
+
+    _, eq, arg = spec.partition("=")
     model = (root or pathlib.Path()) / arg if eq else None
-    if model is not None and model.is_file():
-        sidecars = [p for p in sorted(model.parent.glob(glob.escape(model.name) + ".*"))
-                    if p.is_file() and p.name.endswith(SIDECAR_ENDINGS)]
-        for path in [model, *sidecars]:
-            digest.update(path.name.encode())
-            digest.update(path.read_bytes())
-    return digest.hexdigest()[:12]
+    if model is None or not model.is_file():
+        return {}
+    sidecars = [p for p in sorted(model.parent.glob(glob.escape(model.name) + ".*"))
+                if p.is_file() and p.name.endswith(SIDECAR_ENDINGS)]
+    return {arg + path.name[len(model.name):]: file_sha256(path) for path in [model, *sidecars]}

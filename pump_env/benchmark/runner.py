@@ -6,8 +6,9 @@ ones as ``NAME=MODEL``, a user's as ``module:callable`` or ``file.py:callable``.
 Detect is scored per fault event from the alarms the agent raised, Diagnose from the
 declaration (its class and time) against the faults present when it was made, Maintain
 from costs and the life left in each replaced pump — by the rules the environments pay
-(:mod:`pump_env.envs.tasks`). Every result carries the suite hash and the model hash
-(:func:`.model_hash.model_hash`).
+(:mod:`pump_env.envs.tasks`). Every result carries what computed it: the agent's version
+and model files (:func:`.agents.agent_version`, :func:`.agents.model_files`), the suite
+hash, and the model and metrics versions (:mod:`pump_env.versions`).
 """
 
 from __future__ import annotations
@@ -25,8 +26,8 @@ from ..envs.maintain import FLIGHT_HOURS, MaintainConfig, pump_seed
 from ..scenarios import from_dict
 from ..vector import VECTOR_ENVS
 from . import metrics
-from .agents import load_agent
-from .model_hash import model_hash
+from ..versions import METRICS_VERSION, MODEL_VERSION
+from .agents import agent_version, load_agent, model_files
 from .suites import suite as get_suite
 
 #: Wear severity at which the Maintain BIT's case drain passes its 1.5 L/min limit (from
@@ -136,8 +137,9 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
             for shard in ordered_results(episode_records, shards, address, workers):
                 records += shard
                 bar.update(len(shard))
-    return {"agent": agent_name, "suite": suite_name, "split": split_name,
-            "suite_hash": suite.version_hash(), "model_hash": model_hash(), "episodes": len(records),
+    return {"agent": agent_name, "agent_version": agent_version(agent_name), "model_files": model_files(agent_name),
+            "suite": suite_name, "split": split_name, "suite_hash": suite.version_hash(),
+            "model_version": MODEL_VERSION, "metrics_version": METRICS_VERSION, "episodes": len(records),
             "metrics": score(task_of(suite.env_id), split, records), "records": _plain(records)}
 
 
@@ -183,7 +185,7 @@ def _checked_recording(suite, split, split_name: str, episodes) -> str:
     import json
     import pathlib
 
-    from ..datasets import open_dataset
+    from ..envs.replay import open_dataset
 
     path, _, name = str(episodes).partition("::")
     name = name or split_name
@@ -205,9 +207,9 @@ def _checked_recording(suite, split, split_name: str, episodes) -> str:
             int(attrs.get("episodes_done", 0)) < split.count:
         raise ValueError(f"episodes: {path}::{name} does not hold the whole {split_name} split of "
                          f"{suite.name}")
-    if attrs.get("model_hash") != model_hash():
-        raise ValueError(f"episodes: {path} was computed by model {attrs.get('model_hash')}, not "
-                         f"today's {model_hash()}: write it again")
+    if attrs.get("model_version") != MODEL_VERSION:
+        raise ValueError(f"episodes: {path} was computed by model version {attrs.get('model_version')}, not "
+                         f"today's {MODEL_VERSION}: write it again")
     return f"{path}::{name}"
 
 

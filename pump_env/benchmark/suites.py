@@ -1,7 +1,7 @@
 """Frozen benchmark suites: each split is a sampler config, the sensor channels and a seed range.
 
 A suite's identity is the hash of its whole definition (:meth:`Suite.version_hash`),
-printed with every result beside the model hash (:func:`pump_env.benchmark.model_hash`).
+printed with every result beside the model and metrics versions (:mod:`pump_env.versions`).
 The monitoring suites (docs/benchmark.md):
 
 * ``train`` / ``val``: the ``basic``, ``paper`` and ``flight`` load families (all with the

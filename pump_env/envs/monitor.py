@@ -19,6 +19,7 @@ from ..scenarios.schema import SensorSpec
 from ..sensors import CHANNELS, DEFAULT_CHANNELS, SensorSuite, decimate
 from . import tasks
 from .core import PumpBatch, fidelity_pistons, row_info
+from .replay import Recording
 
 DECISION_DT = 0.1  # s
 #: At piston fidelity, the share of drawn episodes with slipper or piston wear whose wear
@@ -310,7 +311,6 @@ def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = N
     if obs_shape not in ("window", "flat"):
         raise ValueError(f"obs_shape {obs_shape!r}: allowed 'window' (samples x channels) or 'flat'")
     if episodes is not None:
-        from ..datasets import Recording
 
         if sampler is not None or tuple(channels) != DEFAULT_CHANNELS or obs_mode != "scaled" \
                 or sample_rate is not None or fidelity != "mean":

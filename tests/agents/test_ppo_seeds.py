@@ -31,7 +31,7 @@ def test_the_seed_is_chosen_on_val_alone(scripts):
 
 
 def test_the_leaderboard_trains_each_ppo_features_model_with_the_seed_chosen_on_val(scripts):
-    from pump_env.benchmark.model_hash import model_hash
+    from pump_env.versions import MODEL_VERSION
 
     seeds, lb = scripts
     result = json.loads((ROOT / "benchmarks" / "results" / "ppo-seeds.json").read_text())
@@ -40,7 +40,7 @@ def test_the_leaderboard_trains_each_ppo_features_model_with_the_seed_chosen_on_
         _, criterion, tried = seeds.CHOSEN_BY[name]
         per_seed = {int(s): m for s, m in entry["per_seed"].items()}
         assert sorted(per_seed) == list(tried)
-        assert entry["model_hash"] == model_hash()
+        assert entry["model_version"] == MODEL_VERSION
         assert entry["chosen_seed"] == seeds.choose(per_seed, criterion)
         assert seeds.seed_of(lb.TRAINING[name]) == entry["chosen_seed"]
         assert entry["summary"] == seeds.summary_of(name, per_seed, entry["chosen_seed"])
@@ -49,14 +49,15 @@ def test_the_leaderboard_trains_each_ppo_features_model_with_the_seed_chosen_on_
 def test_the_committed_model_is_the_chosen_candidate_and_its_rows_read_it(scripts):
     """The committed model and sidecar are the chosen candidate's files, and the
     leaderboard's val and test results of the row are the numbers the choice read."""
-    from agents.rl import _sha256, sidecar
+    from agents.rl import sidecar
+    from pump_env.versions import file_sha256
 
     seeds, lb = scripts
     result = json.loads((ROOT / "benchmarks" / "results" / "ppo-seeds.json").read_text())
     for name, entry in result["models"].items():
         suite, criterion, _ = seeds.CHOSEN_BY[name]
-        assert _sha256(lb.MODELS / name) == entry["chosen_sha256"]
-        assert _sha256(sidecar(lb.MODELS / name)) == entry["chosen_sidecar_sha256"]
+        assert file_sha256(lb.MODELS / name) == entry["chosen_sha256"]
+        assert file_sha256(sidecar(lb.MODELS / name)) == entry["chosen_sidecar_sha256"]
         chosen = entry["per_seed"][str(entry["chosen_seed"])]
         for split in ("val", "test"):
             row = json.loads((lb.RESULTS / f"{suite}-{lb.tag(f'ppo=benchmarks/models/{name}')}-{split}.json")
@@ -75,14 +76,15 @@ def test_a_new_choice_removes_exactly_its_rows_results(scripts):
 
 
 def test_a_choice_is_settled_only_with_the_same_candidate_keys_and_the_chosen_files(scripts, tmp_path):
-    from agents.rl import _sha256, sidecar
+    from agents.rl import sidecar
+    from pump_env.versions import file_sha256
 
     seeds, _ = scripts
     target = tmp_path / "m.zip"
     target.write_bytes(b"model")
     sidecar(target).write_bytes(b"sidecar")
-    entry = {"candidate_keys": {"0": "a", "1": "b"}, "chosen_sha256": _sha256(target),
-             "chosen_sidecar_sha256": _sha256(sidecar(target))}
+    entry = {"candidate_keys": {"0": "a", "1": "b"}, "chosen_sha256": file_sha256(target),
+             "chosen_sidecar_sha256": file_sha256(sidecar(target))}
     assert seeds.settled(entry, {"0": "a", "1": "b"}, target)
     assert not seeds.settled(entry, {"0": "a", "1": "c"}, target)  # another command or hash
     assert not seeds.settled(None, {"0": "a", "1": "b"}, target)

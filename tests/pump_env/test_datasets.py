@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import pump_env.datasets as ds
-from pump_env.benchmark.model_hash import model_hash
+from pump_env.versions import MODEL_VERSION
 
 
 def _read(path):
@@ -32,7 +32,7 @@ def test_dataset_contents_and_worker_independence(tmp_path):
     assert scenario["sensors"]["channels"] == ["p_out", "p_case", "q_case", "speed", "oil_temperature"]
     with h5py.File(one, "r") as f:
         assert f["quick"].attrs["suite"] == "detect-v2" and len(f["quick"].attrs["suite_hash"]) == 12
-        assert f["quick"].attrs["model_hash"] == model_hash()
+        assert f["quick"].attrs["model_version"] == MODEL_VERSION
 
 
 def interrupt_at_third_episode(target, limit: int, monkeypatch) -> None:
@@ -94,7 +94,7 @@ def test_load_arrays_gives_a_split_in_one_call(tmp_path, monkeypatch):
     path = tmp_path / "q.h5"
     x, y, groups, meta = ds.load_arrays("diagnose-v2", "quick", path=path, limit=2, progress=False)
     assert x.shape == (200, 100, 5) and x.dtype == np.float32 and y.shape == groups.shape == (200,)
-    assert set(groups) == {0, 1} and meta["episodes"] == 2 and meta["model_hash"] == model_hash()
+    assert set(groups) == {0, 1} and meta["episodes"] == 2 and meta["model_version"] == MODEL_VERSION
     assert meta["channels"] == ["p_out", "p_case", "q_case", "speed", "oil_temperature"]
     assert meta["units"][0] == "Pa"
     assert meta["class_names"][0] == "healthy" and meta["sample_rate"] == 1000.0

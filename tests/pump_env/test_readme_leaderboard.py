@@ -13,7 +13,7 @@ def _block(readme: str, split: str) -> str:
 
 
 def test_readme_table_is_the_committed_results_of_todays_model():
-    """Every row has a result whose suite and model hashes are today's (a stale result is
+    """Every row has a result whose suite hash and versions are today's (a stale result is
     left out by ``--table-only``, and this fails), and the README shows exactly it."""
     lb = load_script("benchmarks/leaderboard.py")
     block = _block((ROOT / "README.md").read_text(), "test")
@@ -69,12 +69,13 @@ def test_scoring_one_suite_still_writes_the_whole_table():
 
 def test_a_result_is_fresh_only_for_the_agent_it_was_run_with(tmp_path, monkeypatch):
     """A row pointed at another model file (another agent spec) runs again: a result under
-    today's hashes counts only for the spec it records (it once counted for any), and only
-    while its agent digest is today's (a model retrained under the same name runs again),
-    in the rows' scoring as in the check itself."""
-    from pump_env.benchmark.agents import agent_digest
-    from pump_env.benchmark.model_hash import model_hash
+    today's versions counts only for the spec it records (it once counted for any), and only
+    while its agent version and model file are today's (a model retrained under the same
+    name runs again, and so does a row of a bumped model, metrics or agent version), in the
+    rows' scoring as in the check itself."""
+    from pump_env.benchmark.agents import agent_version, model_files
     from pump_env.benchmark.suites import suite
+    from pump_env.versions import METRICS_VERSION, MODEL_VERSION
 
     lb = load_script("benchmarks/leaderboard.py")
     for name, folder in (("HERE", "benchmarks"), ("RESULTS", "benchmarks/leaderboard"), ("DATA", "benchmarks/data")):
@@ -86,17 +87,19 @@ def test_a_result_is_fresh_only_for_the_agent_it_was_run_with(tmp_path, monkeypa
     a, b = "features=benchmarks/models/a.skops", "features=benchmarks/models/b.skops"
     digest = suite("detect-v2").version_hash()
     out = lb.RESULTS / "detect-v2-features-val.json"
-    result = {"agent": a, "agent_digest": agent_digest(a, tmp_path), "suite_hash": digest, "model_hash": model_hash(),
-              "metrics": {}}
+    result = {"agent": a, "agent_version": agent_version(a), "model_files": model_files(a, tmp_path),
+              "suite_hash": digest, "model_version": MODEL_VERSION, "metrics_version": METRICS_VERSION, "metrics": {}}
+    assert list(result["model_files"]) == ["benchmarks/models/a.skops"]
     out.write_text(json.dumps(result))
     assert lb._fresh(out, digest, a) == result and lb._fresh(out, digest, b) is None
     assert lb._fresh(out, digest) == result  # results without an agent (the twin oracle's) by their hashes
     assert lb._fresh(out, "0" * 12, a) is None
     assert lb.score_row("detect-v2", a, "val", table_only=True) == result
     assert lb.score_row("detect-v2", b, "val", table_only=True) is None  # would run again
-    out.write_text(json.dumps({**result, "model_hash": "0" * 12}))
-    assert lb._fresh(out, digest, a) is None
-    for missing in ("agent", "agent_digest"):
+    for bumped in ("model_version", "metrics_version", "agent_version"):
+        out.write_text(json.dumps({**result, bumped: "0.9"}))
+        assert lb._fresh(out, digest, a) is None, bumped
+    for missing in ("agent", "agent_version", "model_files"):
         out.write_text(json.dumps({k: v for k, v in result.items() if k != missing}))
         assert lb._fresh(out, digest, a) is None
     out.write_text(json.dumps(result))

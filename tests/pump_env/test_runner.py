@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from pump_env.benchmark import agents as plugin
-from pump_env.benchmark.model_hash import model_hash
+from pump_env.versions import METRICS_VERSION, MODEL_VERSION
 from pump_env.benchmark.runner import evaluate
 from pump_env.benchmark.suites import SUITES
 from pump_env.cli import main
@@ -40,7 +40,8 @@ def test_every_baseline_runs_on_the_quick_split(agent, suite_name):
     result = evaluate(agent, suite_name, "quick", num_envs=4, progress=False)
     assert result["episodes"] == SUITES[suite_name].split("quick").count
     assert result["suite_hash"] == SUITES[suite_name].version_hash()
-    assert result["model_hash"] == model_hash()
+    assert (result["model_version"], result["metrics_version"]) == (MODEL_VERSION, METRICS_VERSION)
+    assert result["agent_version"] is not None and result["model_files"] == {}  # no model file named
     m = result["metrics"]
     if agent == "never":
         assert m["event_detection_rate"] == 0.0 and m["false_alarms"] == 0
@@ -128,36 +129,6 @@ def test_life_thrown_away_is_scored_against_the_pump_replaced():
     assert pump_seed(11, 0) != pump_seed(11, 1)
 
 
-def test_the_model_hash_follows_code_not_prose():
-    """Docstrings, comments, blank lines and line breaks inside brackets change nothing;
-    code, a string that is not a docstring and an f-string's text do. Each f-string is one
-    token as written, as Python 3.12's tokenizer (which splits them) must give too."""
-    from pump_env.benchmark import model_hash as mh
-
-    src = "def f(x):\n    '''doc'''\n    return g(x, 1)  # note\n"
-    prose = "def f(x):\n    '''other words'''\n\n    return g(x,\n             1)\n"
-    code = "def f(x):\n    return g(x, 2)\n"
-    string = "def f(x):\n    '''doc'''\n    'a string after the docstring'\n    return g(x, 1)\n"
-    got = [mh.canonical_code(s) for s in (src, prose, code, string)]
-    assert got[0] == got[1] and len({got[0], got[2], got[3]}) == 3
-    fstring = "y = f'{x!r:>{w}} and {f\"{x}\"}'\n"
-    assert "Sf'{x!r:>{w}} and {f\"{x}\"}'" in mh.canonical_code(fstring).split("\x00")
-    assert mh.canonical_code(fstring) != mh.canonical_code(fstring.replace("and", "or"))
-    # the exact form: structure by token names, docstrings and comments gone
-    assert mh.canonical_code("'''doc'''\nif a:  # why\n    b(1)\nc = 'x'\n").split("\x00") == [
-        "Tif", "Ta", "T:", "NEWLINE", "INDENT", "Tb", "T(", "T1", "T)", "NEWLINE", "DEDENT",
-        "Tc", "T=", "S'x'", "NEWLINE"]
-    pairs = [("if a:\n    b()\nc()\n", "if a:\n    b()\n    c()\n"),  # indentation is structure
-             ("if a: 'd'\nb()\nc()\n", "if a: b()\nc()\n"),  # a one-line block's docstring ends no line
-             ("class E(Exception): '''doc'''\nx = 1\n", "class E(Exception): x = 1\n"),
-             ("x = 1\n\x0c\ndef g(x):\n    return f'{x:.3f} kPa'\n",  # a form feed splits no line
-              "x = 1\n\x0c\ndef g(x):\n    return f'{x:.1f} bar'\n"),
-             ("if 'ééé': 'd'; print('z')\n", "if 'ééé': 'd'; print('y')\n")]  # columns in characters
-    for one, other in pairs:
-        assert mh.canonical_code(one) != mh.canonical_code(other), (one, other)
-    assert len(model_hash()) == 12
-
-
 def test_agents_plug_in_by_name_module_or_file(tmp_path, monkeypatch):
     module = types.ModuleType("my_agents")
 
@@ -197,7 +168,7 @@ def test_evaluate_cli_writes_json(tmp_path, capsys):
     out = tmp_path / "m.json"
     assert main(["evaluate", "threshold", "--suite", "detect-v2", "--split", "quick", "--json", str(out)]) == 0
     data = json.loads(out.read_text())
-    assert data["suite_hash"] == SUITES["detect-v2"].version_hash() and data["model_hash"] == model_hash()
+    assert data["suite_hash"] == SUITES["detect-v2"].version_hash() and data["model_version"] == MODEL_VERSION
     assert "event_detection_rate" in capsys.readouterr().out
     with pytest.raises(SystemExit, match="unknown suite 'x'"):
         main(["evaluate", "threshold", "--suite", "x"])

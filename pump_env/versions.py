@@ -1,0 +1,41 @@
+"""Versions: which behaviour computed a result, bumped by hand when behaviour changes.
+
+A result (a leaderboard row, a recorded dataset, an operating-point sweep) is fresh when
+the versions it records are today's, so a refactor that changes no behaviour re-runs
+nothing, and a change that does bumps a version here (or an agent's own ``version``).
+Source text is never fingerprinted. What keeps the versions honest is the behaviour test
+(``tests/behaviour.py``): it simulates a handful of short scenarios and quick-split
+episodes, runs every built-in agent on a few, and holds a digest of their rounded outputs,
+actions and scores to the values recorded under today's versions; when behaviour moves
+without a bump it fails and names the version to bump.
+
+* :data:`MODEL_VERSION`: the simulated world — dynamics (blocks, laws, integrator,
+  tolerances), faults, sensors and noise, load cycles, the episode sampler, scenarios and
+  the environments' observations, labels and rewards.
+* :data:`METRICS_VERSION`: how the benchmark scores records (:mod:`.benchmark.metrics`
+  and the runner's judging of alarms, declarations and replacements).
+* A suite's identity is the hash of its definition (:meth:`.benchmark.suites.Suite.version_hash`).
+* Each agent factory carries its own ``version`` (an attribute; the built-in baselines in
+  :mod:`agents` have one each), and a trained model is identified by its file's SHA-256
+  (:func:`.benchmark.agents.model_files`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import pathlib
+
+#: The simulated world's behaviour (physics II and the v2 sampler): bump when observations,
+#: labels or rewards change by any bit.
+MODEL_VERSION = "2.0"
+#: The benchmark's scoring: bump when a metric or the judging of a record changes.
+METRICS_VERSION = "2.0"
+
+
+def file_sha256(path: pathlib.Path) -> str:
+    """The SHA-256 of a file's bytes, in hex (what ``sha256sum`` prints)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
