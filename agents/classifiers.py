@@ -25,7 +25,7 @@ from torch import nn
 from faults import CLASS_NAMES
 from pump_env.envs import task_of
 
-from .detectors import episode_starts
+from .alarms import episode_starts
 
 #: Evidence accumulation defaults [nats], chosen on the val split of diagnose-v2.
 DRIFT, THRESHOLD = 3.0, 10.0

@@ -13,33 +13,10 @@ import numpy as np
 from pump_env.envs import task_of
 
 from ._args import number_arg
+from .alarms import Persistence, episode_starts
 
 P_OUT, P_CASE, Q_CASE, SPEED = range(4)  # the first four channels of every suite
 JAMMING, LEAKAGE, SENSOR = 1, 3, 5  # classes of faults.CLASS_NAMES
-
-
-def episode_starts(t) -> np.ndarray:
-    """Which sub-envs begin an episode with this decision: their decision time ``t`` [s]
-    (``info["t"]``) is the first step's (t <= 0.15 s; a step is 0.1 s)."""
-    return np.asarray(t) <= 0.15
-
-
-class Persistence:
-    """Per sub-env, how many windows in a row the same valid verdict has come (restarting
-    with each episode, recognised by its first decision time t <= 0.15 s)."""
-
-    def __init__(self):
-        self._run = None
-        self._last = None
-
-    def update(self, verdict: np.ndarray, valid: np.ndarray, t) -> np.ndarray:
-        if self._run is None or self._run.size != verdict.size:
-            self._run = np.zeros(verdict.size, dtype=np.int64)
-            self._last = np.full(verdict.size, -1, dtype=np.int64)
-        same = valid & (verdict == self._last) & ~episode_starts(t)
-        self._run = np.where(same, self._run + 1, np.where(valid, 1, 0))
-        self._last = verdict
-        return self._run
 
 
 class ThresholdDetector:
@@ -113,7 +90,7 @@ class CusumDetector:
     Two healthy models: ``cusum`` alone is an *oracle* row — the simulator's own steady
     state of a new pump at 60 degC over loading-valve openings 0..1, interpolated at each
     window's mean outlet pressure; ``cusum=MODEL.skops`` uses the healthy map identified
-    from the healthy windows of the training split (:func:`agents.features.fit_healthy_map`,
+    from the healthy windows of the training split (:func:`agents.healthy_map.fit_healthy_map`,
     over outlet pressure, speed and oil temperature), stored in a features model file. The
     residuals, relative to nominal and divided by ``sigma``, feed one-sided CUSUMs
     g <- max(0, g + r - ``drift``) over quasi-steady windows (outlet pressure peak-to-peak
@@ -148,7 +125,7 @@ class CusumDetector:
         from pump_env.sensors import CHANNELS
 
         if self.coef is not None:
-            from .features import TEMP, map_basis
+            from .healthy_map import TEMP, map_basis
 
             expected = map_basis(mean[:, P_OUT], mean[:, SPEED], mean[:, TEMP]) @ self.coef
             return mean[:, [Q_CASE, P_CASE]] - expected, np.ones(mean.shape[0], dtype=bool)

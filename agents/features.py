@@ -43,9 +43,9 @@ from faults import CLASS_NAMES, GROUP_CLASS
 from pump_env.envs import task_of
 
 from ._args import number_arg
-from .detectors import Persistence, episode_starts
+from .alarms import Persistence, episode_starts
+from .healthy_map import P_CASE, P_OUT, Q_CASE, SPEED, TEMP, fit_healthy_map, map_basis
 
-P_OUT, P_CASE, Q_CASE, SPEED, TEMP = range(5)
 ALPHAS = (0.1, 0.01)  # EMA weights per 0.1 s step: time constants 1 s and 10 s
 LEAK = 0.01  # leaky extremes relax toward the current value with a 10 s time constant
 N_FEATURES = 35
@@ -60,14 +60,6 @@ TRUSTED = [
     "sklearn.preprocessing._label.LabelEncoder", "numpy.float64", "numpy.int64", "numpy.dtype",
     "builtins.slice", "agents.features.SeedEnsemble",
 ]
-
-
-def map_basis(p: np.ndarray, speed: np.ndarray, temp: np.ndarray) -> np.ndarray:
-    """Regressors of the healthy map: outlet pressure, speed (scaled) and oil temperature
-    (scaled by 60 degC), with the curvature a viscosity law needs."""
-    t = temp
-    return np.stack([np.ones_like(p), p, p * p, speed, t, t * t, t ** 3, p * t, speed * t, p * speed,
-                     np.exp(-2.0 * t)], axis=-1)
 
 
 def window_stats(obs: np.ndarray, coef: np.ndarray) -> np.ndarray:
@@ -173,18 +165,6 @@ class SeedEnsemble:
 
     def predict_proba(self, x: np.ndarray) -> np.ndarray:
         return np.mean([m.predict_proba(x) for m in self.members], axis=0)
-
-
-def fit_healthy_map(obs, fault_class, episode) -> np.ndarray:
-    """Least-squares coefficients (11, 2) of case drain and case pressure on
-    :func:`map_basis`, from windows of episodes without any fault."""
-    faulty = np.zeros(episode.max() + 1, dtype=bool)
-    faulty[episode[fault_class > 0]] = True
-    healthy = ~faulty[episode]
-    mean = obs[healthy].mean(axis=1)
-    basis = map_basis(mean[:, P_OUT], mean[:, SPEED], mean[:, TEMP])
-    coef, *_ = np.linalg.lstsq(basis, mean[:, [Q_CASE, P_CASE]], rcond=None)
-    return coef
 
 
 def train_features(obs, fault_class, severity, episode, stride: int = 3, seed: int = 0,

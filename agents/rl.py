@@ -27,7 +27,7 @@ import numpy as np
 from pump_env.envs import task_of
 from pump_env.versions import file_sha256
 
-from .detectors import episode_starts
+from .alarms import episode_starts
 
 
 def belief_observation(state, clf, mean, std, obs: np.ndarray, first: np.ndarray, alarm=None) -> np.ndarray:
