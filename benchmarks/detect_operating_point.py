@@ -28,7 +28,7 @@ rule chosen among 3 windows or more beside the one chosen.
 
 ``agents.features.DETECT_*`` must be the chosen rule (a test holds them to the results
 file). The probed probabilities are kept in ``benchmarks/data/probe-*.npz`` while the
-features model, the model hash and the split stay the same.
+features model, the model version, the features agent's version and the split stay the same.
 
 Usage: ``python benchmarks/detect_operating_point.py [--hours N]`` (writes
 ``benchmarks/results/detect-operating-point.json`` and ``docs/detect-operating-curve.png``;

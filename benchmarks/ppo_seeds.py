@@ -15,7 +15,8 @@ splits replayed), and chooses on val only:
 The chosen seed must be the one ``TRAINING`` gives (a test holds them together); the test
 numbers of the other seeds are the spread, reported, never used to choose. Candidates and
 their scores live in ``benchmarks/data/ppo-seeds/`` (not committed; kept while their
-command, the model hash, the suite hash and the features model are the same); the chosen
+command, the model version, the PPO agent's version, the suite hash and the features model
+are the same); the chosen
 one is copied to ``benchmarks/models/`` (with its ``.features.npz``) unless the committed
 model is already it, and then its leaderboard rows' results are removed, to be scored
 again by ``benchmarks/leaderboard.py``. A model whose results entry has today's candidate
