@@ -28,6 +28,7 @@ import pytest
 import pump_env  # noqa: F401  (registers the env ids)
 from pump_env import scenarios
 from pump_env.benchmark import runner
+from pump_env.envs.replay import FORMAT
 from pump_env.scenarios import ScenarioError
 
 SE = ScenarioError
@@ -153,8 +154,8 @@ def files(tmp_path):
         pass
     with h5py.File(d / "group.h5", "w") as f:
         f.create_group("quick")
-    with h5py.File(d / "format3.h5", "w") as f:
-        f.create_group("quick").attrs["format"] = 3
+    with h5py.File(d / "no-columns.h5", "w") as f:  # today's format, no arrays
+        f.create_group("quick").attrs["format"] = FORMAT
     with zipfile.ZipFile(d / "no_policy.zip", "w") as z:
         z.writestr("data", "{}")
     with zipfile.ZipFile(d / "bad_policy.zip", "w") as z:
@@ -307,9 +308,9 @@ ROWS = [
     pytest.param(lambda d: gym.make(DETECT, episodes=str(d / "missing.h5")), ValueError, "episodes: no dataset file .*missing.h5",
                  id="episodes-missing-file"),
     pytest.param(lambda d: gym.make(DETECT, episodes=str(d / "corrupt.h5")), ValueError, "episodes: .*corrupt.h5", id="episodes-corrupt-file"),
-    pytest.param(lambda d: gym.make(DETECT, episodes=str(d / "group.h5")), ValueError, "is dataset format 1; replay needs format 3",
+    pytest.param(lambda d: gym.make(DETECT, episodes=str(d / "group.h5")), ValueError, f"is dataset format 1; replay needs format {FORMAT}",
                  id="episodes-old-format"),
-    pytest.param(lambda d: gym.make(DETECT, episodes=str(d / "format3.h5")), ValueError, "episodes: .*format3.h5", id="episodes-missing-columns"),
+    pytest.param(lambda d: gym.make(DETECT, episodes=str(d / "no-columns.h5")), ValueError, "episodes: .*no-columns.h5: incomplete", id="episodes-missing-columns"),
     # --- reset seeds and options ----------------------------------------------------------
     pytest.param(reset(seed=-1), ValueError, "seed", id="reset-seed-negative"),
     pytest.param(reset(options={"scenario": 42}), TypeError, r"options\['scenario'\] must be a Scenario, a dict, or a file path",
