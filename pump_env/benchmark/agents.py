@@ -84,16 +84,24 @@ def _factory(name: str) -> Callable:
     return factory
 
 
+#: Agent files (``path/file.py``) this process has run, by resolved path: a file is run once,
+#: however often its agent is looked up (to load it, then to read its version).
+_FILES: dict[pathlib.Path, object] = {}
+
+
 def _import_module(module: str):
-    """A module by file path (``.py``) or name, found first in the current folder."""
+    """A module by file path (``.py``, run once per process) or name, found first in the
+    current folder."""
     if module.endswith(".py"):
         path = pathlib.Path(module)
         if not path.is_file():
             raise ImportError(f"no file {module}")
-        spec = importlib.util.spec_from_file_location(path.stem, path)
-        loaded = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(loaded)
-        return loaded
+        if path.resolve() not in _FILES:
+            spec = importlib.util.spec_from_file_location(path.stem, path)
+            loaded = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(loaded)
+            _FILES[path.resolve()] = loaded
+        return _FILES[path.resolve()]
     if "" not in sys.path and str(pathlib.Path.cwd()) not in sys.path:
         sys.path.insert(0, str(pathlib.Path.cwd()))  # as `python -c` would: the user's folder
     return importlib.import_module(module)

@@ -184,3 +184,17 @@ def test_cusum_healthy_model_matches_the_rated_point():
     p, q, pc = _healthy_map()
     assert p[-1] == pytest.approx(160e5, abs=2e5) and q[-1] * 6e4 == pytest.approx(0.63, abs=0.03)
     assert np.all(np.diff(q) < 0)  # case drain falls as the valve opens and pressure droops
+
+
+def test_a_users_file_agent_runs_once_and_its_result_records_its_version(tmp_path):
+    """A ``file.py:callable`` agent's file is run once (to load the agent; reading its
+    version does not run it again), and the result records the factory's ``version``."""
+    mine = tmp_path / "mine.py"
+    mine.write_text("import pathlib\n\nimport numpy as np\n\n"
+                    "runs = pathlib.Path(__file__).with_suffix('.runs')\n"
+                    "runs.write_text((runs.read_text() if runs.exists() else '') + 'x')\n\n\n"
+                    "class Mine:\n    version = '7'\n\n    def __init__(self, env_id):\n        pass\n\n"
+                    "    def act(self, obs, info):\n        return np.zeros(obs.shape[0], dtype=np.int64)\n")
+    result = evaluate(f"{mine}:Mine", "detect-v2", "quick", num_envs=16, progress=False)
+    assert result["agent_version"] == "7" and result["model_files"] == {}
+    assert (tmp_path / "mine.runs").read_text() == "x"
