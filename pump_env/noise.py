@@ -15,6 +15,8 @@ import math
 import numpy as np
 from numba import njit, prange, uint64
 
+from ._batch import SERIAL_MAX
+
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 
 
@@ -39,9 +41,21 @@ def member_normals(seed, first, m, c, out):
             out[k, j] = math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
 
 
+@njit(cache=True)
+def _normals_serial(seeds, first, m, c, out):
+    for i in range(seeds.shape[0]):
+        member_normals(seeds[i], first[i], m, c, out[i])
+
+
 @njit(cache=True, parallel=True)
-def normals(seeds, first, m, c, out):
-    """out[i, k, j] = standard normal of (seeds[i], first[i] + k, j) for k < m, j < c
-    (members spread over threads: each draw is a pure function of its counters)."""
+def _normals_parallel(seeds, first, m, c, out):
     for i in prange(seeds.shape[0]):
         member_normals(seeds[i], first[i], m, c, out[i])
+
+
+def normals(seeds, first, m, c, out):
+    """out[i, k, j] = standard normal of (seeds[i], first[i] + k, j) for k < m, j < c
+    (members spread over threads in a batch of more than :data:`SERIAL_MAX`: each draw is
+    a pure function of its counters)."""
+    kernel = _normals_serial if seeds.shape[0] <= SERIAL_MAX else _normals_parallel
+    kernel(seeds, first, m, c, out)

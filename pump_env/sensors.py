@@ -22,6 +22,8 @@ from numba import njit, prange
 from dynamics.layout import SIGNAL_NAMES
 from faults import FaultEvent, apply_sensor_fault
 
+from ._batch import SERIAL_MAX
+
 
 @dataclass(frozen=True)
 class Channel:
@@ -131,34 +133,70 @@ class SensorSuite:
         return -hi, hi
 
 
+@njit(cache=True)
+def _quantised(signals, first_row, index, noise, sigma, quantum, raw):
+    """raw[k, j] = quantised (signal of channel j at row first_row + k, non-finite as 0,
+    plus noise x sigma_j): one run's analogue-to-digital readings before faults."""
+    for k in range(raw.shape[0]):
+        for j in range(raw.shape[1]):
+            v = signals[first_row + k, index[j]]
+            if not np.isfinite(v):
+                v = 0.0
+            raw[k, j] = np.round((v + noise[k, j] * sigma[j]) / quantum[j]) * quantum[j]
+
+
+@njit(cache=True)
+def _scaled(raw, nominal, bound, physical, out):
+    """One run's readings divided by their nominal values (non-finite, i.e. dropped out,
+    as 0), clipped to [-bound, bound], SI again if ``physical``, into float32 ``out``;
+    returns how many were clipped."""
+    count = 0
+    for k in range(raw.shape[0]):
+        for j in range(raw.shape[1]):
+            v = raw[k, j]
+            if not np.isfinite(v):
+                v = 0.0
+            x = v / nominal[j]
+            if abs(x) > bound:
+                count += 1
+                x = bound if x > 0.0 else -bound
+            out[k, j] = x * nominal[j] if physical else x
+    return count
+
+
+@njit(cache=True)
+def _quantised_serial(signals, first_row, index, noise, sigma, quantum, raw):
+    for i in range(raw.shape[0]):
+        _quantised(signals[i], first_row, index, noise[i], sigma, quantum, raw[i])
+
+
 @njit(cache=True, parallel=True)
+def _quantised_parallel(signals, first_row, index, noise, sigma, quantum, raw):
+    for i in prange(raw.shape[0]):
+        _quantised(signals[i], first_row, index, noise[i], sigma, quantum, raw[i])
+
+
+@njit(cache=True)
+def _scaled_serial(raw, nominal, bound, physical, out, clipped):
+    for i in range(raw.shape[0]):
+        clipped[i] = _scaled(raw[i], nominal, bound, physical, out[i])
+
+
+@njit(cache=True, parallel=True)
+def _scaled_parallel(raw, nominal, bound, physical, out, clipped):
+    for i in prange(raw.shape[0]):
+        clipped[i] = _scaled(raw[i], nominal, bound, physical, out[i])
+
+
 def quantised_readings(signals, first_row, index, noise, sigma, quantum, raw):
-    """raw[i, k, j] = quantised (signal of channel j at row first_row + k, non-finite as 0,
-    plus noise x sigma_j): the sensor's analogue-to-digital reading before faults."""
-    for i in prange(raw.shape[0]):
-        for k in range(raw.shape[1]):
-            for j in range(raw.shape[2]):
-                v = signals[i, first_row + k, index[j]]
-                if not np.isfinite(v):
-                    v = 0.0
-                raw[i, k, j] = np.round((v + noise[i, k, j] * sigma[j]) / quantum[j]) * quantum[j]
+    """raw[i] = run i's quantised readings (:func:`_quantised`), runs over threads in a
+    batch of more than :data:`SERIAL_MAX`."""
+    kernel = _quantised_serial if raw.shape[0] <= SERIAL_MAX else _quantised_parallel
+    kernel(signals, first_row, index, noise, sigma, quantum, raw)
 
 
-@njit(cache=True, parallel=True)
 def scaled_readings(raw, nominal, bound, physical, out, clipped):
-    """Readings divided by their nominal values (non-finite, i.e. dropped out, as 0),
-    clipped to [-bound, bound] (``clipped[i]`` counts run i's clipped values), SI again
-    if ``physical``; ``out`` float32."""
-    for i in prange(raw.shape[0]):
-        count = 0
-        for k in range(raw.shape[1]):
-            for j in range(raw.shape[2]):
-                v = raw[i, k, j]
-                if not np.isfinite(v):
-                    v = 0.0
-                x = v / nominal[j]
-                if abs(x) > bound:
-                    count += 1
-                    x = bound if x > 0.0 else -bound
-                out[i, k, j] = x * nominal[j] if physical else x
-        clipped[i] = count
+    """out[i] = run i's scaled readings, ``clipped[i]`` their clipped count (:func:`_scaled`),
+    runs over threads in a batch of more than :data:`SERIAL_MAX`."""
+    kernel = _scaled_serial if raw.shape[0] <= SERIAL_MAX else _scaled_parallel
+    kernel(raw, nominal, bound, physical, out, clipped)

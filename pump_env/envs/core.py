@@ -17,7 +17,7 @@ from dynamics.simulator import NOT_CONVERGED, input_tables, steady_states, toler
 from faults import GROUPS, first_onsets
 from faults import labels as fault_labels
 
-from ..noise import member_normals, normals
+from ..noise import normals
 from ..scenarios import Scenario
 from ..sensors import SensorSuite
 
@@ -189,10 +189,7 @@ class PumpBatch:
         self.solver_ok &= ~failed
         self.y = np.where((run & ~failed)[:, None], y_end, self.y)
         noise = np.empty((self.n, m, len(self.sensors.names)))
-        if self.n > 1:
-            normals(self.seeds, self.k + 1, m, noise.shape[2], noise)
-        else:
-            member_normals(self.seeds[0], self.k[0] + 1, m, noise.shape[2], noise[0])
+        normals(self.seeds, self.k + 1, m, noise.shape[2], noise)
         faults = [f if run[i] else [] for i, f in enumerate(self._sensor_faults)]
         obs, self.clipped = self.sensors.read(grid[:, 1:], out, noise, faults, self._frozen,
                                               self.physical, first_row=1)
