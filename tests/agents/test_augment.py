@@ -61,6 +61,7 @@ def test_a_bad_rise_range_is_refused_naming_the_field(rise, match):
         RetimedEdges(rise_range=rise)
 
 
+@pytest.mark.slow
 def test_the_features_model_trains_on_retimed_episodes_too(tmp_path, capsys):
     """``--retimed N`` adds N simulated episodes of the split's mission family, re-timed,
     to what the classifiers learn from (not to the healthy map)."""

@@ -2,10 +2,13 @@
 
 import zipfile
 
+import pytest
 import torch
 
 from pump_env.benchmark.runner import evaluate
 from pump_env.cli import main
+
+pytestmark = pytest.mark.slow
 
 
 def test_train_checkpoint_and_evaluate(tmp_path, capsys):

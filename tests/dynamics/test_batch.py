@@ -1,10 +1,13 @@
 """Member i of a batch gives the same bits as the same pump simulated alone."""
 
 import numpy as np
+import pytest
 
 from dynamics import signals as sg
 from dynamics.simulator import simulate, simulate_batch
 from pump_env import scenarios
+
+pytestmark = pytest.mark.slow
 
 
 def _cases():

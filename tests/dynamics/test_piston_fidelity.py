@@ -65,6 +65,7 @@ def rated():
     return piston, mean
 
 
+@pytest.mark.slow
 def test_rated_point_cycle_averages_equal_the_mean_value_model(rated):
     piston, mean = rated
     last = piston.t >= piston.t[-1] - TEN_REVOLUTIONS
@@ -136,6 +137,7 @@ def _chamber_flows(model, y, p, u, k):
     return -(q_out + q_in + q_gap), volume, k_oil
 
 
+@pytest.mark.slow
 def test_volume_balance_of_every_chamber_over_a_revolution():
     """Along one integrated revolution, each chamber's outflow (kidneys and gaps) equals
     the volume its piston sweeps out plus what compressing its oil takes: the integrator's
@@ -172,6 +174,7 @@ def test_volume_balance_of_every_chamber_over_a_revolution():
         assert abs(compressed) > 1e-3 * swept or np.ptp(pressure) < 1e6  # not trivially met
 
 
+@pytest.mark.slow
 def test_one_worn_slipper_shows_a_line_at_the_shaft_frequency(rated):
     """A worn slipper on one piston leaks once per revolution, on its delivery half: the
     case drain and the outlet pressure gain a line at the shaft frequency, 76.7 Hz, which
@@ -255,6 +258,7 @@ def test_cli_simulates_at_piston_fidelity(tmp_path, capsys):
     assert abs(p.mean() - 160e5) < 1.5e5 and np.ptp(p) > 0.1e5  # regulated, with its ripple
 
 
+@pytest.mark.slow
 def test_papers_erosion_story_holds_at_piston_fidelity(builtin_run):
     """Figure 14/15 at piston fidelity: worn edges 2 +/- 0.5 bar lower in every 3 L/min bin
     of delivered flow, as at mean-value fidelity, and the piston pump's outlet pressure

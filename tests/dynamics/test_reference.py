@@ -10,6 +10,8 @@ from dynamics.simulator import simulate
 from pump_env import scenarios
 from pump_env.sampler import SamplerConfig
 
+pytestmark = pytest.mark.slow
+
 #: 20 s flight episodes with jams caught during load transients (the hardest case for
 #: step-size control: stick-slip kinks while the load moves). Seed 1 is the worst found.
 JAMMED_FLIGHTS = SamplerConfig(duration=20.0, families=("flight",), p_healthy=0.0,

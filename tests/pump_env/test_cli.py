@@ -45,6 +45,7 @@ def test_scenarios_and_architecture(tmp_path, capsys):
     assert png.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_figures_and_demo_write_the_papers_figures(tmp_path, capsys):
     assert main(["figures", "--out", str(tmp_path / "f")]) == 0
     names = sorted(p.name for p in (tmp_path / "f").iterdir())
@@ -55,6 +56,7 @@ def test_figures_and_demo_write_the_papers_figures(tmp_path, capsys):
     assert len(list((tmp_path / "d").glob("figure1*.png"))) == 3
 
 
+@pytest.mark.slow
 def test_the_examples_take_help_and_write_only_into_their_out_folder(tmp_path, monkeypatch, capsys):
     from tests.helpers import load_script
 
@@ -78,6 +80,7 @@ def test_architecture_lists_the_piston_fidelity_graph(capsys):
         main(["architecture", "--pistons", "4"])
 
 
+@pytest.mark.slow
 def test_the_wear_spectra_figure_shows_one_worn_slippers_shaft_line(tmp_path):
     """What the figure draws: a line at the shaft frequency f (76.7 Hz) in the outlet
     pressure and the case drain of one worn slipper, ten times above the same growth

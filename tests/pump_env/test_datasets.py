@@ -20,6 +20,7 @@ def _same(a, b):
     return all(np.array_equal(a[k], b[k]) for k in a)
 
 
+@pytest.mark.slow
 def test_dataset_contents_and_worker_independence(tmp_path):
     one = ds.write_dataset("detect-v2", "quick", tmp_path / "a.h5", workers=1, limit=4, progress=False)
     two = ds.write_dataset("detect-v2", "quick", tmp_path / "b.h5", workers=2, limit=4, progress=False)

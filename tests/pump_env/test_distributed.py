@@ -14,6 +14,8 @@ from tests.helpers import load_script
 
 from .test_datasets import _read, _same, interrupt_at_third_episode
 
+pytestmark = pytest.mark.slow
+
 ray = pytest.importorskip("ray", reason="Ray is not installed: pip install 'pump-env[distributed]'")
 
 

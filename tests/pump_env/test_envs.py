@@ -36,6 +36,7 @@ def test_gymnasium_and_sb3_checkers(env_id):
 
 
 @pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.slow
 def test_seeded_rollout_is_reproducible_and_labels_are_stable(env_id):
     def rollout():
         env = _env(env_id)
@@ -103,6 +104,7 @@ def test_native_vector_env_equals_scalar_envs_bit_for_bit(env_id):
 
 
 @pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.slow
 def test_sync_async_and_native_agree(env_id):
     kw = _kwargs(env_id)
     runs = []
@@ -163,6 +165,7 @@ def test_observations_stay_inside_the_space_over_whole_episodes():
 
 
 @pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.slow
 def test_sb3_ppo_runs_through_the_adapter(env_id):
     from stable_baselines3 import PPO
 

@@ -230,6 +230,7 @@ def test_sensor_faults_only_on_channels_the_env_reads():
             {"kind": "sensor-bias", "onset": 0.5, "sensor": "p_case", "magnitude": 1e5}]}})
 
 
+@pytest.mark.slow
 def test_a_killed_writer_leaves_no_file_and_the_next_run_resumes_to_the_same_contents(tmp_path):
     import os
     import signal

@@ -37,6 +37,7 @@ def test_detect_at_piston_fidelity_steps_replays_and_refuses_the_other_fidelity(
     assert np.std(p_piston - p_mean) > 0.02e5  # and the piston ripple on top
 
 
+@pytest.mark.slow
 def test_vector_env_at_piston_fidelity_matches_its_scalar_env():
     vec = gym.make_vec("PumpHealth/Diagnose-v2", num_envs=2, vectorization_mode="vector_entry_point",
                        fidelity="piston", pistons=7, sampler=SAMPLER)

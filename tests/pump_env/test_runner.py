@@ -36,6 +36,7 @@ def test_suites_hold_profiles_and_severities_out_separately():
     ("threshold", "diagnose-v2"), ("declare-at-once", "diagnose-v2"), ("declare-at-end=9.9", "diagnose-v2"),
     ("run-to-failure", "maintain-v2"), ("fixed-interval", "maintain-v2"), ("condition-based", "maintain-v2"),
     ("predictive", "maintain-v2")])
+@pytest.mark.slow
 def test_every_baseline_runs_on_the_quick_split(agent, suite_name):
     result = evaluate(agent, suite_name, "quick", num_envs=4, progress=False)
     assert result["episodes"] == SUITES[suite_name].split("quick").count
@@ -85,6 +86,7 @@ def _scenarios(suite_name):
     return dict(zip(split.seeds, info["scenario"]))
 
 
+@pytest.mark.slow
 def test_predictive_and_condition_based_beat_run_to_failure():
     rtf = evaluate("run-to-failure", "maintain-v2", "quick", progress=False)["metrics"]
     for agent in ("condition-based", "predictive"):
