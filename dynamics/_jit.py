@@ -1,38 +1,120 @@
-"""The one numba decorator every compiled kernel uses, with a disk cache keyed by source.
+"""The one numba decorator every compiled kernel uses, with a disk cache keyed on code.
 
-numba's own cache only notices edits to the file that holds a function, not to the files
-it imports constants from. The cache folder is therefore named after a hash of every
-source file of :mod:`dynamics`, so a changed block never reuses a stale kernel, and a
-second process with the same sources loads the compiled kernels instead of recompiling.
-Set ``PUMP_ENV_CACHE`` to move the cache (default ``~/.cache/pump-env``).
+A kernel is recompiled when code it runs changes, never for an edited comment, docstring
+or blank line: both keys below follow :func:`code_hash`, a hash of a source's syntax tree
+without its docstrings (comments and layout are not in the tree).
+
+* The cache folder is named after the code of every source of :mod:`dynamics`
+  (:func:`sources_hash`, with numba's and Python's versions): numba's own cache only
+  notices the file that holds a kernel, not the files it imports constants from, so a
+  changed block never reuses a stale kernel. The modules written for a model
+  (:mod:`dynamics.compiled`) are kept in a folder of the same name.
+* Inside it, numba stamps each kernel's index with its file's bytes and names it after
+  the kernel's first line; :class:`CodeLocator` stamps it with the file's code hash and
+  names it after the kernel's own code instead, so a comment that moves a kernel keeps it.
+
+A second process with the same code loads the compiled kernels instead of recompiling.
+Set ``PUMP_ENV_CACHE`` to move the cache (default ``~/.cache/pump-env``); a
+``NUMBA_CACHE_DIR`` set by hand is used as it is.
 """
 
 from __future__ import annotations
 
+import ast
+import functools
 import hashlib
+import inspect
 import os
 import pathlib
+import platform
+import textwrap
 
 import numba
+from numba.core import caching
+
+#: The :mod:`dynamics` package folder, whose sources key the cache folder.
+PACKAGE = pathlib.Path(__file__).parent
 
 
-def _source_hash() -> str:
-    root = pathlib.Path(__file__).parent
-    h = hashlib.sha256(numba.__version__.encode())
+def code_hash(source: str) -> str:
+    """Hex digest of the code of Python ``source``: its syntax tree without line numbers,
+    with every string statement (docstrings, which do nothing) left out."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if isinstance(body, list):
+            kept = [s for s in body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant)
+                                            and isinstance(s.value.value, str))]
+            node.body = kept or [ast.Pass()]
+    return hashlib.sha256(ast.dump(tree, include_attributes=False).encode()).hexdigest()
+
+
+@functools.lru_cache(maxsize=None)
+def _file_code_hash(path: str, mtime_ns: int, size: int) -> str:
+    # memoised on the file's stat, as numba's own stamp is, so an edit is seen
+    return code_hash(pathlib.Path(path).read_text(encoding="utf-8"))
+
+
+def file_code_hash(path) -> str:
+    """:func:`code_hash` of the file at ``path``."""
+    st = os.stat(path)
+    return _file_code_hash(str(path), st.st_mtime_ns, st.st_size)
+
+
+def sources_hash(root: pathlib.Path = PACKAGE) -> str:
+    """16 hex digits over the code of every ``.py`` under ``root`` (by relative path), and
+    the numba and Python versions (a syntax tree's form is Python's)."""
+    h = hashlib.sha256(f"numba {numba.__version__} python {platform.python_version()}".encode())
     for path in sorted(root.rglob("*.py")):
         h.update(path.relative_to(root).as_posix().encode())
-        h.update(path.read_bytes())
+        h.update(file_code_hash(path).encode())
     return h.hexdigest()[:16]
 
 
+class CodeLocator(caching.UserProvidedCacheLocator):
+    """numba's locator for ``NUMBA_CACHE_DIR``, for the kernels of :data:`jit` and
+    :data:`jit_parallel` only: an index is stamped with its file's :func:`code_hash` (not
+    its bytes) and told apart from same-named kernels of the file by the kernel's own code
+    (not its line number)."""
+
+    def __init__(self, py_func, py_file):
+        super().__init__(py_func, py_file)
+        self._kernel_code = code_hash(textwrap.dedent(inspect.getsource(py_func)))[:16]
+
+    def get_source_stamp(self):
+        return file_code_hash(self._py_file)
+
+    def get_disambiguator(self):
+        return self._kernel_code
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if not getattr(py_func, "_code_keyed", False):
+            return None
+        return super().from_function(py_func, py_file)
+
+
+caching.CacheImpl._locator_classes.insert(0, CodeLocator)
+
 if "NUMBA_CACHE_DIR" not in os.environ:
     _base = pathlib.Path(os.environ.get("PUMP_ENV_CACHE", pathlib.Path.home() / ".cache" / "pump-env"))
-    numba.config.CACHE_DIR = str(_base / "numba" / _source_hash())
+    numba.config.CACHE_DIR = str(_base / "numba" / sources_hash())
+
+
+def _decorator(**options):
+    compile_ = numba.njit(cache=True, error_model="numpy", **options)
+
+    def decorate(func):
+        func._code_keyed = True  # cached through CodeLocator
+        return compile_(func)
+
+    return decorate
+
 
 #: Decorator for scalar laws and kernels: compiled, cached on disk, IEEE semantics kept
 #: (no fastmath) so results are bit-reproducible; numpy error model (no Python exceptions
 #: raised on division by zero inside the hot loop).
-jit = numba.njit(cache=True, error_model="numpy")
+jit = _decorator()
 
 #: Same, for the batch driver that spreads pumps over threads.
-jit_parallel = numba.njit(cache=True, error_model="numpy", parallel=True)
+jit_parallel = _decorator(parallel=True)

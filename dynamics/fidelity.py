@@ -32,7 +32,7 @@ import numba
 import numpy as np
 
 from . import assemble, autodiff, integrator
-from ._jit import _source_hash
+from ._jit import sources_hash
 from .layout import MEAN_VALUE, N_SIGNALS, Layout
 from .pump import PISTON_COUNTS, build_pump
 
@@ -75,7 +75,7 @@ def _folder() -> pathlib.Path:
     """The written modules' folder, named after the hash of the :mod:`dynamics` sources
     (also where ``NUMBA_CACHE_DIR`` is set by hand), so an edited law never meets a stale
     file or kernel."""
-    folder = pathlib.Path(numba.config.CACHE_DIR) / f"piston-models-{_source_hash()}"
+    folder = pathlib.Path(numba.config.CACHE_DIR) / f"piston-models-{sources_hash()}"
     folder.mkdir(parents=True, exist_ok=True)
     return folder
 
