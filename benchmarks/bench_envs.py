@@ -79,7 +79,8 @@ def _reset_us(repeats: int = 200, rounds: int = 3) -> dict:
 
 def _reset_round(repeats: int) -> dict:
     from dynamics.layout import parameter_vector
-    from dynamics.simulator import steady_states, tolerances
+    from dynamics.compiled import tolerances
+    from dynamics.equilibrium import steady_states
 
     env = gym.make(ENV_ID, **SPLIT.env_kwargs()).unwrapped
     env.reset(seed=0)

@@ -28,14 +28,20 @@ import numba
 import numpy as np
 
 from dynamics._jit import jit
-from dynamics.integrator import advance_segments, inputs_at, integrate, lu_factor, lu_solve, next_breakpoint
-from dynamics.layout import N_SIGNALS, N_STATES
+from dynamics.compiled import compiled_model, tolerances
+from dynamics.equilibrium import steady_states
+from dynamics.integrator import advance_segments, inputs_at, next_breakpoint
+from dynamics.layout import N_SIGNALS, N_STATES, parameter_vector
 from dynamics.model import evaluate
 from dynamics.model_jacobian import jacobian
 from dynamics.reference import solve_reference
-from dynamics.simulator import input_tables, parameter_vector, steady_states, tolerances
+from dynamics.simulator import input_tables
 from pump_env import scenarios
 from pump_env.sampler import SamplerConfig
+
+#: The production integrator's kernels, bound to the mean-value model.
+_MEAN = compiled_model()
+integrate, lu_factor, lu_solve = _MEAN.integrate, _MEAN.lu_factor, _MEAN.lu_solve
 
 #: Rodas4 (Hairer & Wanner's rodas.f): stage times, the γ_i of the time derivative, the
 #: diagonal γ, and the transformed coefficients a_ij (stage arguments) and c_ij (stage sums).

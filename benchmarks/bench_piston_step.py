@@ -20,10 +20,11 @@ import time
 import numba
 import numpy as np
 
-from dynamics.fidelity import piston_model, run_in
+from dynamics.compiled import compiled_model, tolerances
+from dynamics.fidelity import run_in
 from dynamics.integrator import N_STATS
 from dynamics.layout import N_SIGNALS
-from dynamics.simulator import input_tables, tolerances
+from dynamics.simulator import input_tables
 from pump_env import scenarios
 from pump_env.envs.monitor import at_piston_fidelity
 
@@ -32,7 +33,7 @@ def _loops(model):
     """Compiled timing loops over ``model``'s kernels (each perturbs its input a little,
     so no call can be hoisted out of the loop)."""
     evaluate, jacobian = model.evaluate, model.jacobian
-    lu_factor, lu_solve = model.integrator.lu_factor, model.integrator.lu_solve
+    lu_factor, lu_solve = model.lu_factor, model.lu_solve
 
     @numba.njit
     def evaluate_loop(y, p, u, n):
@@ -99,7 +100,7 @@ def main(argv=None) -> dict:
     numba.set_num_threads(1)
 
     case = at_piston_fidelity(scenarios.builtin("rated"), args.pistons).case()
-    model = piston_model(args.pistons)
+    model = compiled_model(args.pistons)
     lay = model.layout
     rtol, atol = tolerances(layout=lay)
     params = lay.parameter_vector(case.parameters)[None]
@@ -112,7 +113,7 @@ def main(argv=None) -> dict:
     in_t, in_v, in_n = (a[0] for a in input_tables([case]))
     t_out = np.linspace(0.0, 0.1, 101)
     out, stats, y_end = np.empty((t_out.size, N_SIGNALS)), np.zeros(N_STATS, dtype=np.int64), np.empty_like(y)
-    run = lambda: model.integrator.integrate(y, params[0], in_t, in_v, in_n, t_out, rtol, atol, np.inf,
+    run = lambda: model.integrate(y, params[0], in_t, in_v, in_n, t_out, rtol, atol, np.inf,
                                              10**7, out, stats, y_end)
     run()
     t0 = time.perf_counter()

@@ -17,9 +17,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import fsolve
 
+from .compiled import tolerances
+from .equilibrium import steady_states
 from .layout import G, INPUT_NAMES, INPUT_SPECS, N_SIGNALS, PARAMETER_NAMES, S, default_parameters
 from .model import evaluate
-from .simulator import Case, steady_states, tolerances
+from .simulator import Case
 
 RATED_PRESSURE = 160.0e5  # Pa
 RATED_CASE_DRAIN = 0.63e-3 / 60.0  # m^3/s

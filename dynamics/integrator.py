@@ -1,4 +1,4 @@
-"""Compiled, batched, stiff integrator for the mean-value pump model.
+"""Compiled, batched, stiff integrator of the pump models.
 
 Method: the L-stable second-order Rosenbrock (linearly implicit) method of Shampine &
 Reichelt, *The MATLAB ODE Suite* (SIAM J. Sci. Comput. 18, 1997) — MATLAB's ``ode23s`` —
@@ -30,25 +30,30 @@ phases take steps much longer than the output interval.
 Each pump of a batch is integrated on its own, with its own step sizes, by the same
 compiled function: member i of a batch gives the same bits as the same pump alone. The
 batch driver spreads members over threads with ``prange``.
-"""
 
-from __future__ import annotations
+This file is the one integrator of every model, a template: the kernels that step a
+model read its names ``N_STATES``, ``P``, ``S`` (its layout), ``evaluate`` (its right-hand
+side) and ``jacobian``, which are left unbound here. :mod:`dynamics.compiled` writes the
+file once per model with the model's imports ahead of it and runs those kernels
+(:func:`dynamics.compiled.compiled_model`). The constants and the kernels of the input
+tables (:func:`advance_segments`, :func:`next_breakpoint`, :func:`inputs_at`), which no
+model's names enter, are used from here.
+"""
 
 import math
 
 import numpy as np
 from numba import prange
 
-from ._jit import jit, jit_parallel
-from .layout import N_SIGNALS, N_STATES, P, S
-from .model import evaluate
-from .model_jacobian import jacobian
+from dynamics._jit import jit, jit_parallel
 
 #: Status codes written to ``stats[:, 0]``.
 OK, STEP_COLLAPSE, TOO_MANY_STEPS, NON_FINITE, NON_PHYSICAL = 0, 1, 2, 3, 4
 STATUS_TEXT = {OK: "ok", STEP_COLLAPSE: "step size collapsed", TOO_MANY_STEPS: "too many steps",
                NON_FINITE: "non-finite state",
                NON_PHYSICAL: "state left the physical domain (a pressure or the swash angle)"}
+#: Columns of ``stats``: status, accepted steps, rejected steps, valid output rows.
+N_STATS = 4
 #: The physical domain of a state [Pa gauge, rad]: no pressure below full vacuum by more
 #: than a margin or above 1000 bar (four times the relief setting), the swash within 0.1
 #: rad of its stops. A state outside it is a model or parameter failure, never a result.
@@ -432,7 +437,3 @@ def continue_steady_states(y, p_from, u_from, p_to, u_to, atol, res):
     for i in prange(y.shape[0]):
         res[i] = continue_steady_state(y[i], p_from, u_from, p_to[i], u_to[i], atol, CONTINUATION_HALVINGS)
 
-
-N_STATS = 4
-__all__ = ["integrate", "integrate_batch", "newton_steady_state", "continue_steady_state", "continue_steady_states", "N_SIGNALS", "N_STATES",
-           "STATUS_TEXT", "N_STATS"]

@@ -11,13 +11,14 @@ to that parameter (the paper's modulated elements), 0 when unmodulated.
 
 from __future__ import annotations
 
+import functools
 from collections import namedtuple
 
 import numpy as np
 
 from .blocks.shaft import RATED_SPEED
 from .fluid import DEFAULT_TEMPERATURE, TEMPERATURE_RANGE, walther_line
-from .pump import build_pump
+from .pump import PISTON_COUNTS, build_pump
 
 #: Input channels: name -> (unit, low, high, default, description).
 INPUT_SPECS = {
@@ -57,6 +58,12 @@ SIGNAL_SPECS = {
     "viscosity": ("Pa s", "dynamic viscosity of the oil"),
 }
 SIGNAL_NAMES = tuple(SIGNAL_SPECS)
+
+
+def input_default(name: str) -> float:
+    """Input channel ``name``'s value when a case leaves it out: the input's nominal value
+    (:data:`INPUT_SPECS`), or no modulation (0)."""
+    return INPUT_SPECS[name][3] if name in INPUT_SPECS else 0.0
 
 
 def _index(typename: str, names: tuple[str, ...]):
@@ -108,6 +115,10 @@ class Layout:
             out[self.P.fluid_viscosity_40], out[self.P.fluid_viscosity_100])
         return out
 
+    def default_inputs(self) -> np.ndarray:
+        """Every input channel's :func:`input_default` (a fresh vector)."""
+        return np.array([input_default(name) for name in self.input_names], dtype=np.float64)
+
     def default_parameters(self) -> np.ndarray:
         """The default parameter vector (SI), derived slots filled (a fresh copy)."""
         return self._defaults.copy()
@@ -155,3 +166,13 @@ STATE_SCALES = MEAN_VALUE.state_scales
 with_derived = MEAN_VALUE.with_derived
 default_parameters = MEAN_VALUE.default_parameters
 parameter_vector = MEAN_VALUE.parameter_vector
+
+
+@functools.lru_cache(maxsize=None)
+def piston_layout(pistons: int) -> Layout:
+    """The layout of the ``pistons``-piston pump at piston fidelity
+    (:func:`dynamics.pump.build_pump`)."""
+    if pistons not in PISTON_COUNTS:
+        raise ValueError(f"pistons = {pistons!r}: piston fidelity allows "
+                         f"{PISTON_COUNTS.start} .. {PISTON_COUNTS.stop - 1} pistons")
+    return Layout(build_pump(pistons))

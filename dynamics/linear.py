@@ -19,9 +19,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import signals as sg
+from .compiled import tolerances
+from .equilibrium import steady_states
 from .layout import G, N_SIGNALS, S, STATE_SCALES, parameter_vector
 from .model import evaluate
-from .simulator import Case, steady_states, tolerances
+from .simulator import Case
 
 #: Edge radii of the seed paper's worn compensator (section 3.2.2 (b)): 50 um on all edges.
 WORN_EDGES = {f"compensator.edge_{e}.radius": 50e-6 for e in ("supply", "feed", "return")}

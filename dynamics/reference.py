@@ -12,11 +12,13 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from .compiled import tolerances
+from .equilibrium import steady_states
 from .integrator import advance_segments, inputs_at
 from .layout import N_INPUTS, N_SIGNALS, N_STATES, SIGNAL_NAMES, parameter_vector
 from .model import evaluate
 from .model_jacobian import jacobian
-from .simulator import Case, Trajectory, input_tables, steady_states, tolerances
+from .simulator import Case, Trajectory, input_tables
 
 _NOSIG = np.empty(0)
 

@@ -12,26 +12,21 @@ from __future__ import annotations
 import os
 import pathlib
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import numpy as np
 
 from . import signals as sg
-from .integrator import (CONTINUATION_HALVINGS, NEWTON_TOLERANCE, N_STATS, STATUS_TEXT, continue_steady_state, continue_steady_states,
-                         integrate_batch, newton_steady_state, physical)
-from .layout import (INPUT_SPECS, MEAN_VALUE, N_SIGNALS, P, SIGNAL_NAMES, STATE_NAMES, S, U,
-                     Layout, parameter_vector)
+from .compiled import RTOL, compiled_model, tolerances
+from .equilibrium import NOT_CONVERGED, steady_states
+from .fidelity import run_in
+from .integrator import N_STATS, STATUS_TEXT
+from .layout import INPUT_SPECS, MEAN_VALUE, N_SIGNALS, SIGNAL_NAMES, Layout, input_default, piston_layout
 
-#: Default relative tolerance of the compiled integrator (the absolute tolerance follows
-#: it, see :func:`tolerances`). The accuracy target it is chosen for, checked by
-#: tests/dynamics/test_reference.py: outlet pressure within 0.5 bar RMS and swash angle
-#: within 0.1 deg RMS of scipy's Radau at rtol 1e-8, on every built-in scenario and on
-#: jammed flight episodes.
-RTOL = 1e-4
 #: Most output samples one run may have (memory: every signal at every sample).
 MAX_SAMPLES = 1e7
-#: Time the released-friction pump is run with its t = 0 inputs before the Newton polish.
-SETTLE_TIME = 1.0
+#: A trajectory's status when its t = 0 state is not an equilibrium (it is still integrated
+#: from the settled state; only degenerate inputs, a stopped shaft in cold oil, get here).
+NO_STEADY_STATE = "no physical steady state at t = 0 (Newton did not converge to one)"
 
 
 def check_input(name: str, sig: sg.Signal) -> None:
@@ -44,10 +39,9 @@ def check_input(name: str, sig: sg.Signal) -> None:
                          f"allowed {low:g} .. {high:g} {unit}")
 
 
-#: Each input channel's signal when a case leaves it out: an input's nominal value, or no
-#: modulation (signals are frozen, so one of each serves every case).
 def _channel_default(name: str) -> sg.Signal:
-    return sg.constant(INPUT_SPECS[name][3]) if name in INPUT_SPECS else sg.constant(0.0)
+    """Input channel ``name``'s signal when a case leaves it out (:func:`dynamics.layout.input_default`)."""
+    return sg.constant(input_default(name))
 
 
 @dataclass
@@ -64,10 +58,7 @@ class Case:
 
     def layout(self) -> Layout:
         """The flat layout of this case's model."""
-        if self.pistons is None:
-            return MEAN_VALUE
-        from .fidelity import piston_layout
-        return piston_layout(self.pistons)
+        return MEAN_VALUE if self.pistons is None else piston_layout(self.pistons)
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the bad field and its allowed range."""
@@ -143,12 +134,6 @@ class Trajectory:
             tmp.unlink(missing_ok=True)
 
 
-def tolerances(rtol: float = RTOL, layout: Layout = MEAN_VALUE):
-    """The one tolerance policy: relative ``rtol`` and absolute ``rtol`` x each state's
-    scale (:data:`dynamics.layout.STATE_SCALES`), so tightening rtol tightens both."""
-    return float(rtol), (rtol * layout.state_scales).astype(np.float64)
-
-
 def input_tables(cases: list[Case]):
     """Pack every case's channel signals into the kernel's (N, C, K) breakpoint arrays."""
     chans = [c.channel_signals() for c in cases]
@@ -166,88 +151,6 @@ def input_tables(cases: list[Case]):
             in_v[i, c, m:] = s.values[-1]
             in_n[i, c] = m
     return in_t, in_v, in_n
-
-
-def _initial_guess() -> np.ndarray:
-    y = np.zeros(len(STATE_NAMES))
-    y[S.outlet_pressure] = 160e5
-    y[S.stroking_piston_pressure] = 55e5
-    y[S.compensator_annulus_pressure] = 107e5
-    y[S.case_pressure] = 2e5
-    y[S.swashplate_angle] = 0.25
-    y[S.relief_lift] = -2.9e-6  # seated: the preload presses the poppet into its seat
-    return y
-
-
-#: How :func:`steady_states` found each member's state.
-CONTINUED, SETTLED, NOT_CONVERGED = 0, 1, 2
-#: A trajectory's status when its t = 0 state is not an equilibrium (it is still integrated
-#: from the settled state; only degenerate inputs, a stopped shaft in cold oil, get here).
-NO_STEADY_STATE = "no physical steady state at t = 0 (Newton did not converge to one)"
-
-
-def _settle(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Run each pump for :data:`SETTLE_TIME` with its inputs held from a generic guess, then
-    Newton; the state and Newton's last scaled step per member."""
-    n, nc = u0.shape
-    in_t = np.zeros((n, nc, 1))
-    in_v = u0[:, :, None].copy()
-    in_n = np.ones((n, nc), dtype=np.int64)
-    y0 = np.repeat(_initial_guess()[None, :], n, axis=0)
-    out = np.empty((n, 2, N_SIGNALS))
-    stats = np.zeros((n, N_STATS), dtype=np.int64)
-    y = np.empty_like(y0)
-    grid = np.repeat(np.array([[0.0, SETTLE_TIME]]), n, axis=0)
-    integrate_batch(y0, params, in_t, in_v, in_n, grid, rtol, atol, np.inf, 10**6, out, stats, y,
-                    np.ones(n, dtype=np.bool_))
-    res = np.array([newton_steady_state(y[i], params[i], u0[i], atol, 30) for i in range(n)])
-    return y, res
-
-
-@lru_cache(maxsize=1)
-def reference_equilibrium() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(state, parameters, inputs) of the default pump at its default inputs (the rated
-    point), found once per process by settling at a fixed tight tolerance, so that every
-    process starts its continuations from the same bits."""
-    p = parameter_vector({})[None, :]
-    u = np.array([[s(0.0) for s in Case(duration=1.0).channel_signals()]], dtype=np.float64)
-    y, _ = _settle(p, u, *tolerances(1e-8))
-    return y[0], p[0], u[0]
-
-
-def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndarray,
-                  how: np.ndarray | None = None) -> np.ndarray:
-    """Equilibrium of each pump with its t = 0 inputs held, any jam released (N, S).
-
-    Continued from the rated equilibrium (:func:`reference_equilibrium`) by Newton's method
-    (:func:`dynamics.integrator.continue_steady_state`, no time integration); a member
-    whose continuation fails is settled by a :data:`SETTLE_TIME` run and Newton instead.
-    ``how`` (N,), if given, receives :data:`CONTINUED`, :data:`SETTLED` or
-    :data:`NOT_CONVERGED` (Newton did not converge even after settling, or only to a
-    state outside the physical domain of :func:`dynamics.integrator.physical`) per member.
-    """
-    n = u0.shape[0]
-    free = params.copy()
-    free[:, P.compensator_friction_breakaway] = 0.0
-    u_free = u0.copy()
-    u_free[:, U.compensator_friction_breakaway] = 0.0
-    y_ref, p_ref, u_ref = reference_equilibrium()
-    y = np.repeat(y_ref[None, :], n, axis=0)
-    res = np.empty(n)
-    if n == 1:  # an env's reset: no thread launch for one member
-        res[0] = continue_steady_state(y[0], p_ref, u_ref, free[0], u_free[0], atol, CONTINUATION_HALVINGS)
-    else:
-        continue_steady_states(y, p_ref, u_ref, free, u_free, atol, res)
-    found = np.full(n, CONTINUED, dtype=np.int64)
-    ok = (res < NEWTON_TOLERANCE) & np.array([physical(y[i], free[i]) for i in range(n)], dtype=bool)
-    failed = np.flatnonzero(~ok)
-    if failed.size:
-        y[failed], res_settled = _settle(free[failed], u_free[failed], rtol, atol)
-        good = (res_settled < NEWTON_TOLERANCE) & np.array([physical(y[i], free[i]) for i in failed], dtype=bool)
-        found[failed] = np.where(good, SETTLED, NOT_CONVERGED)
-    if how is not None:
-        how[:] = found
-    return y
 
 
 def simulate_batch(cases: list[Case], rtol: float = RTOL,
@@ -269,20 +172,17 @@ def simulate_batch(cases: list[Case], rtol: float = RTOL,
     u0 = np.array([[s(0.0) for s in c.channel_signals()] for c in cases], dtype=np.float64)
     how = np.empty(len(cases), dtype=np.int64)
     steps = max_steps if max_steps is not None else int(2e5 + 2e5 * cases[0].duration)
-    if cases[0].pistons is None:
-        run = integrate_batch
+    model = compiled_model(cases[0].pistons)
+    if model.pistons is None:
         y0 = steady_states(params, u0, rtol_, atol, how)
     else:
-        from .fidelity import piston_model, run_in
-        model = piston_model(cases[0].pistons)
-        run = model.integrator.integrate_batch
         y0 = run_in(model, cases, params, u0, rtol_, atol, how)
     out = np.empty((len(cases), t_out.size, N_SIGNALS))
     stats = np.zeros((len(cases), N_STATS), dtype=np.int64)
     y_end = np.empty_like(y0)
     grid = np.repeat(t_out[None, :], len(cases), axis=0)
-    run(y0, params, in_t, in_v, in_n, grid, rtol_, atol, np.inf, steps, out, stats,
-        y_end, np.ones(len(cases), dtype=np.bool_))
+    model.integrate_batch(y0, params, in_t, in_v, in_n, grid, rtol_, atol, np.inf, steps, out, stats,
+                          y_end, np.ones(len(cases), dtype=np.bool_))
     return [
         Trajectory(t=t_out.copy(), signals={n: out[i, :, g].copy() for g, n in enumerate(SIGNAL_NAMES)},
                    status=NO_STEADY_STATE if how[i] == NOT_CONVERGED else STATUS_TEXT[int(stats[i, 0])],

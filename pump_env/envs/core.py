@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from dynamics import integrator
+from dynamics.compiled import compiled_model, tolerances
+from dynamics.equilibrium import NOT_CONVERGED, steady_states
+from dynamics.fidelity import run_in
 from dynamics.integrator import N_STATS
-from dynamics.layout import MEAN_VALUE, N_SIGNALS
+from dynamics.layout import N_SIGNALS
 from dynamics.pump import PISTON_COUNTS
-from dynamics.simulator import NOT_CONVERGED, input_tables, steady_states, tolerances
+from dynamics.simulator import input_tables
 from faults import GROUPS, first_onsets
 from faults import labels as fault_labels
 
@@ -83,21 +85,12 @@ class PumpBatch:
     # the model's layout and kernels are looked up, not held, so the batch pickles
     @property
     def model(self):
-        """The piston-fidelity model (:class:`dynamics.fidelity.PistonModel`), or None."""
-        if self.pistons is None:
-            return None
-        from dynamics.fidelity import piston_model
-
-        return piston_model(self.pistons)
+        """The compiled model of these pumps' fidelity (:func:`dynamics.compiled.compiled_model`)."""
+        return compiled_model(self.pistons)
 
     @property
     def layout(self):
-        return MEAN_VALUE if self.pistons is None else self.model.layout
-
-    @property
-    def kernels(self):
-        """The module whose ``integrate`` and ``integrate_batch`` advance these pumps."""
-        return integrator if self.pistons is None else self.model.integrator
+        return self.model.layout
 
     def _fit_tables(self, k: int) -> None:
         if k > self.in_t.shape[2]:
@@ -149,7 +142,7 @@ class PumpBatch:
 
     def _load_simulation(self, i: int, case, how: np.ndarray) -> None:
         """Member ``i``'s input tables, parameters and t = 0 steady state (``how`` receives
-        how it was found, see :func:`dynamics.simulator.steady_states`)."""
+        how it was found, see :func:`dynamics.equilibrium.steady_states`)."""
         t_tab, v_tab, n_tab = input_tables([case])
         self._fit_tables(t_tab.shape[2])
         kk = self.in_t.shape[2]
@@ -158,11 +151,9 @@ class PumpBatch:
         self.in_t[i], self.in_v[i], self.in_n[i] = pad_t, pad_v, n_tab[0]
         self.params[i] = self.layout.parameter_vector(case.parameters)
         u0 = np.array([[s(0.0) for s in case.channel_signals()]])
-        if self.model is None:
+        if self.pistons is None:
             self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
         else:
-            from dynamics.fidelity import run_in
-
             self.y[i] = run_in(self.model, [case], self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
 
     def advance(self, active: np.ndarray) -> np.ndarray:
@@ -177,14 +168,9 @@ class PumpBatch:
         y_end = self.y.copy()
         run = active & self.solver_ok
         out[~run] = 0.0  # members not simulated this step read zeros, as documented
-        if self.n > 1:
-            self.kernels.integrate_batch(self.y, self.params, self.in_t, self.in_v, self.in_n, grid,
-                                         self.rtol, self.atol, np.inf, self.max_steps, out, stats,
-                                         y_end, run)
-        elif run[0]:  # one member (the scalar env): the kernel itself, no thread launch
-            self.kernels.integrate(self.y[0], self.params[0], self.in_t[0], self.in_v[0], self.in_n[0],
-                                   grid[0], self.rtol, self.atol, np.inf, self.max_steps, out[0],
-                                   stats[0], y_end[0])
+        # one member (the scalar env) is integrated with no thread launch, the same bits
+        self.model.integrate_batch(self.y, self.params, self.in_t, self.in_v, self.in_n, grid, self.rtol,
+                                   self.atol, np.inf, self.max_steps, out, stats, y_end, run)
         failed = run & (stats[:, 0] != 0)
         self.solver_ok &= ~failed
         self.y = np.where((run & ~failed)[:, None], y_end, self.y)

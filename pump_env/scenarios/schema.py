@@ -49,7 +49,7 @@ from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError,
 
 from dynamics import signals as sg
 from dynamics.layout import INPUT_SPECS, MODULATED, SIGNAL_NAMES, parameter_vector
-from dynamics.fidelity import piston_layout
+from dynamics.layout import piston_layout
 from dynamics.simulator import Case, check_input
 from faults import labels as fault_labels
 from dynamics.pump import PISTON_COUNTS

@@ -12,7 +12,9 @@ from dynamics import autodiff
 from dynamics.layout import N_STATES, STATE_SCALES, S, U, parameter_vector
 from dynamics.model import evaluate
 from dynamics.model_jacobian import jacobian
-from dynamics.simulator import Case, steady_states, tolerances
+from dynamics.compiled import tolerances
+from dynamics.equilibrium import steady_states
+from dynamics.simulator import Case
 from dynamics import signals as sg
 
 NOSIG = np.empty(0)

@@ -12,9 +12,11 @@ from dynamics import fluid
 from dynamics import signals as sg
 from dynamics.blocks import piston_chamber
 from dynamics.blocks.shaft import RATED_SPEED
-from dynamics.fidelity import piston_layout, piston_model, run_in
+from dynamics.compiled import compiled_model, tolerances
+from dynamics.fidelity import run_in
+from dynamics.layout import piston_layout
 from dynamics.pump import build_pump
-from dynamics.simulator import Case, input_tables, simulate, tolerances
+from dynamics.simulator import Case, input_tables, simulate
 from tests.helpers import ROOT
 
 F_SHAFT = RATED_SPEED / (2 * math.pi)  # 76.67 Hz
@@ -140,7 +142,7 @@ def test_volume_balance_of_every_chamber_over_a_revolution():
     """Along one integrated revolution, each chamber's outflow (kidneys and gaps) equals
     the volume its piston sweeps out plus what compressing its oil takes: the integrator's
     chamber pressures are consistent with the chamber's flows."""
-    model = piston_model(9)
+    model = compiled_model(9)
     lay = model.layout
     case = Case(duration=1.0, pistons=9)
     params = lay.parameter_vector({})[None, :]
@@ -155,8 +157,8 @@ def test_volume_balance_of_every_chamber_over_a_revolution():
     for _ in range(samples + 1):
         states.append(y.copy())
         y_next = np.empty((1, lay.n_states))
-        model.integrator.integrate_batch(y[None, :].copy(), params, *held, np.array([[0.0, dt]]), rtol, atol,
-                                         np.inf, 10**6, out, stats, y_next, np.ones(1, dtype=np.bool_))
+        model.integrate_batch(y[None, :].copy(), params, *held, np.array([[0.0, dt]]), rtol, atol,
+                              np.inf, 10**6, out, stats, y_next, np.ones(1, dtype=np.bool_))
         assert stats[0, 0] == 0
         y = y_next[0]
     t = np.arange(samples + 1) * dt

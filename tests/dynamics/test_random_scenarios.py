@@ -57,15 +57,17 @@ def test_the_fuzzed_cases_that_went_non_physical_now_start_at_a_physical_equilib
 
 def test_a_state_outside_the_physical_domain_is_a_status_not_a_result():
     import dynamics.integrator as integ
+    from dynamics.compiled import compiled_model
     from dynamics.layout import S, parameter_vector
 
     y = np.zeros(len(S))
     p = parameter_vector({})
     y[S.swashplate_angle] = 0.2
-    assert integ.physical(y, p)
+    physical = compiled_model().physical
+    assert physical(y, p)
     y[S.case_pressure] = -3e5  # below full vacuum
-    assert not integ.physical(y, p)
+    assert not physical(y, p)
     y[S.case_pressure] = 2e5
     y[S.swashplate_angle] = 1.0  # far past the full-stroke stop
-    assert not integ.physical(y, p)
+    assert not physical(y, p)
     assert integ.STATUS_TEXT[integ.NON_PHYSICAL].startswith("state left the physical domain")

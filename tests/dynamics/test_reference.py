@@ -1,5 +1,5 @@
 """The compiled integrator against scipy's Radau at rtol 1e-8 — the one accuracy target of
-the default tolerance (``dynamics.simulator.RTOL``): outlet pressure within 0.5 bar RMS
+the default tolerance (``dynamics.compiled.RTOL``): outlet pressure within 0.5 bar RMS
 and swash angle within 0.1 deg RMS, on every built-in scenario and on jammed flights."""
 
 import numpy as np
@@ -52,7 +52,8 @@ def test_compiled_kernel_equals_its_plain_python_source(tmp_path):
     import sys
 
     from dynamics.layout import parameter_vector
-    from dynamics.simulator import steady_states, tolerances
+    from dynamics.compiled import tolerances
+    from dynamics.equilibrium import steady_states
 
     case = scenarios.builtin("paper-jamming").case()
     case.duration = 0.3

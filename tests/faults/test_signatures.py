@@ -5,7 +5,9 @@ import pytest
 
 from dynamics import signals as sg
 from dynamics.layout import S, parameter_vector
-from dynamics.simulator import Case, simulate_batch, steady_states, tolerances
+from dynamics.compiled import tolerances
+from dynamics.equilibrium import steady_states
+from dynamics.simulator import Case, simulate_batch
 from faults import PHYSICAL, FaultEvent
 from pump_env import scenarios
 

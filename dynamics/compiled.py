@@ -1,0 +1,165 @@
+"""The compiled model of either fidelity: its layout and kernels, made in one way.
+
+:func:`compiled_model` ``()`` is the mean-value pump, whose right-hand side and Jacobian
+are the committed :mod:`dynamics.model` and :mod:`dynamics.model_jacobian` (written by
+``python -m dynamics.assemble``); ``compiled_model(N)`` resolves N pistons
+(``build_pump(pistons=N)``, :mod:`dynamics.blocks.piston_chamber`), whose two modules are
+written on demand the same way:
+
+* ``pump_env_piston_N_model``: the right-hand side, written from the graph by
+  :mod:`dynamics.assemble`;
+* ``pump_env_piston_N_jacobian``: its exact Jacobian, written by :mod:`dynamics.autodiff`.
+
+Either way the integrator's kernels are :mod:`dynamics.integrator`'s source written once
+more with the model's imports ahead of it (:func:`integrator_source`), as
+``pump_env_mean_value_integrator`` or ``pump_env_piston_N_integrator``: numba caches no
+kernel that takes another kernel as an argument or closes over one (measured: a closure
+over a compiled function misses the cache in every new process), so a model is bound to
+the integrator by the imports of a module. The written modules are kept in the kernel
+cache, in a folder named after the code of the :mod:`dynamics` sources
+(:func:`dynamics._jit.sources_hash`), so an edited law never meets a stale file.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+import os
+import pathlib
+import sys
+import tempfile
+
+import numba
+import numpy as np
+
+from . import assemble, autodiff, integrator
+from . import model as mean_model
+from . import model_jacobian as mean_jacobian
+from ._jit import sources_hash
+from .layout import MEAN_VALUE, Layout, piston_layout
+
+#: Default relative tolerance of the compiled integrator (the absolute tolerance follows
+#: it, see :func:`tolerances`). The accuracy target it is chosen for, checked by
+#: tests/dynamics/test_reference.py: outlet pressure within 0.5 bar RMS and swash angle
+#: within 0.1 deg RMS of scipy's Radau at rtol 1e-8, on every built-in scenario and on
+#: jammed flight episodes.
+RTOL = 1e-4
+
+
+def tolerances(rtol: float = RTOL, layout: Layout = MEAN_VALUE):
+    """The one tolerance policy: relative ``rtol`` and absolute ``rtol`` x each state's
+    scale (:data:`dynamics.layout.STATE_SCALES`), so tightening rtol tightens both."""
+    return float(rtol), (rtol * layout.state_scales).astype(np.float64)
+
+
+def integrator_source(layout: str, model: str, jacobian: str) -> str:
+    """:mod:`dynamics.integrator`'s source bound to a model: ``N_STATES, P, S`` imported
+    from module ``layout``, ``evaluate`` from module ``model`` and ``jacobian`` from module
+    ``jacobian``, ahead of the template's text."""
+    template = pathlib.Path(integrator.__file__).read_text(encoding="utf-8")
+    return (f'"""Written by dynamics.compiled: dynamics/integrator.py bound to {model}."""\n\n'
+            f"from {layout} import N_STATES, P, S\nfrom {model} import evaluate\n"
+            f"from {jacobian} import jacobian\n\n{template}")
+
+
+def _folder() -> pathlib.Path:
+    """The written modules' folder, in the numba cache and named after the code of the
+    :mod:`dynamics` sources (as the cache is, unless ``NUMBA_CACHE_DIR`` is set by hand)."""
+    folder = pathlib.Path(numba.config.CACHE_DIR) / f"models-{sources_hash()}"
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+def _written(path: pathlib.Path, make) -> pathlib.Path:
+    """``path``, written from ``make()`` unless it exists: its folder is named after the
+    sources' code, so an existing file is today's (a process does not generate it again).
+    Written atomically, through a temporary file unique to this process, so writers of
+    the same file never mix."""
+    if path.exists():
+        return path
+    text = make()
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def _import(name: str, path: pathlib.Path):
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def _piston_modules(pistons: int, stem: str, folder: pathlib.Path):
+    """The right-hand side and Jacobian modules of ``pistons`` pistons, written as
+    ``folder/<stem>_model.py`` and ``folder/<stem>_jacobian.py``."""
+    layout = piston_layout(pistons)
+    layout_code = (f"from dynamics.layout import G, N_SIGNALS, piston_layout\n"
+                   f"_LAYOUT = piston_layout({pistons})\n"
+                   f"P, S, U = _LAYOUT.P, _LAYOUT.S, _LAYOUT.U\n"
+                   f"N_STATES = _LAYOUT.n_states")
+    header = (f'"""Written by dynamics.compiled from ``dynamics.pump.build_pump(pistons={pistons})``: '
+              f'the piston-fidelity right-hand side (see :mod:`dynamics.assemble`)."""')
+    model = _import(f"{stem}_model", _written(
+        folder / f"{stem}_model.py", lambda: assemble.model_source(layout.assembly, layout_code, header)))
+    jac = (f'"""Written by dynamics.compiled: the exact Jacobian of ``{stem}_model.evaluate`` '
+           f'(:mod:`dynamics.autodiff`)."""\n\nimport math\n\nfrom dynamics._jit import jit\n\n\n@jit\n')
+    jacobian = _import(f"{stem}_jacobian", _written(
+        folder / f"{stem}_jacobian.py", lambda: jac + autodiff.Generator(model.evaluate, layout.n_states).generate()))
+    return model, jacobian
+
+
+class CompiledModel:
+    """The compiled kernels of one fidelity (``pistons``: None at mean-value fidelity, or
+    the piston count): its ``layout``, right-hand side ``evaluate`` and ``jacobian``, and
+    the integrator's kernels bound to them (:mod:`dynamics.integrator`: ``integrate``,
+    ``physical``, ``newton_steady_state``, ``continue_steady_state``,
+    ``continue_steady_states``, ``lu_factor``, ``lu_solve``), with
+    :meth:`integrate_batch`."""
+
+    def __init__(self, pistons: int | None = None):
+        self.pistons = pistons
+        folder = _folder()
+        if pistons is None:
+            self.layout, stem, rhs, jac = MEAN_VALUE, "pump_env_mean_value", mean_model, mean_jacobian
+            names = ("dynamics.layout", rhs.__name__, jac.__name__)
+        else:
+            self.layout = piston_layout(pistons)  # checks the count
+            stem = f"pump_env_piston_{pistons}"
+            rhs, jac = _piston_modules(pistons, stem, folder)
+            names = (rhs.__name__, rhs.__name__, jac.__name__)  # the written model binds its layout
+        kernels = _import(f"{stem}_integrator", _written(
+            folder / f"{stem}_integrator.py", lambda: integrator_source(*names)))
+        self.evaluate, self.jacobian = rhs.evaluate, jac.jacobian
+        self.integrate, self.physical = kernels.integrate, kernels.physical
+        self.newton_steady_state = kernels.newton_steady_state
+        self.continue_steady_state = kernels.continue_steady_state
+        self.continue_steady_states = kernels.continue_steady_states
+        self.lu_factor, self.lu_solve = kernels.lu_factor, kernels.lu_solve
+        self._integrate_batch = kernels.integrate_batch
+
+    def integrate_batch(self, y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out, stats,
+                        y_end, active) -> None:
+        """:func:`dynamics.integrator.integrate_batch`: every member of a batch (leading
+        axis) integrated by ``integrate``, spread over threads; a batch of one in this
+        thread, with no thread start-up (the same bits: the same function integrates it)."""
+        if y0.shape[0] != 1:
+            self._integrate_batch(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out, stats,
+                                  y_end, active)
+        elif active[0]:
+            self.integrate(y0[0], p[0], in_t[0], in_v[0], in_n[0], t_out[0], rtol, atol, h_max, max_steps,
+                           out[0], stats[0], y_end[0])
+
+
+@functools.lru_cache(maxsize=None)
+def compiled_model(pistons: int | None = None) -> CompiledModel:
+    """The compiled model at mean-value fidelity (``pistons`` None) or with ``pistons``
+    pistons (5..13): written once per process and code, compiled once per machine and code."""
+    return CompiledModel(pistons)
