@@ -34,6 +34,10 @@ from numba.core import caching
 
 #: The :mod:`dynamics` package folder, whose sources key the cache folder.
 PACKAGE = pathlib.Path(__file__).parent
+# numba's locator for NUMBA_CACHE_DIR and its cache implementation (older numba names
+# them with a leading underscore)
+_UserProvidedLocator = getattr(caching, "UserProvidedCacheLocator", None) or caching._UserProvidedCacheLocator
+_CacheImpl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
 
 
 def code_hash(source: str) -> str:
@@ -71,7 +75,7 @@ def sources_hash(root: pathlib.Path = PACKAGE) -> str:
     return h.hexdigest()[:16]
 
 
-class CodeLocator(caching.UserProvidedCacheLocator):
+class CodeLocator(_UserProvidedLocator):
     """numba's locator for ``NUMBA_CACHE_DIR``, for the kernels of :data:`jit` and
     :data:`jit_parallel` only: an index is stamped with its file's :func:`code_hash` (not
     its bytes) and told apart from same-named kernels of the file by the kernel's own code
@@ -94,7 +98,7 @@ class CodeLocator(caching.UserProvidedCacheLocator):
         return super().from_function(py_func, py_file)
 
 
-caching.CacheImpl._locator_classes.insert(0, CodeLocator)
+_CacheImpl._locator_classes.insert(0, CodeLocator)
 
 if "NUMBA_CACHE_DIR" not in os.environ:
     _base = pathlib.Path(os.environ.get("PUMP_ENV_CACHE", pathlib.Path.home() / ".cache" / "pump-env"))
