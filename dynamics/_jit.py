@@ -23,11 +23,9 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
-import inspect
 import os
 import pathlib
 import platform
-import textwrap
 
 import numba
 from numba.core import caching
@@ -40,29 +38,40 @@ _UserProvidedLocator = getattr(caching, "UserProvidedCacheLocator", None) or cac
 _CacheImpl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
 
 
-def code_hash(source: str) -> str:
-    """Hex digest of the code of Python ``source``: its syntax tree without line numbers,
-    with every string statement (docstrings, which do nothing) left out."""
-    tree = ast.parse(source)
+def _code(tree: ast.AST) -> tuple[str, dict[int, str]]:
+    """The code hash of a parsed source and of each function in it, by the line it starts
+    on (its first decorator's), leaving the string statements out of ``tree``."""
     for node in ast.walk(tree):
         body = getattr(node, "body", None)
         if isinstance(body, list):
             kept = [s for s in body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant)
                                             and isinstance(s.value.value, str))]
             node.body = kept or [ast.Pass()]
-    return hashlib.sha256(ast.dump(tree, include_attributes=False).encode()).hexdigest()
+
+    def digest(node):
+        return hashlib.sha256(ast.dump(node, include_attributes=False).encode()).hexdigest()
+
+    functions = {min([n.lineno] + [d.lineno for d in n.decorator_list]): digest(n)
+                 for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))}
+    return digest(tree), functions
+
+
+def code_hash(source: str) -> str:
+    """Hex digest of the code of Python ``source``: its syntax tree without line numbers,
+    with every string statement (docstrings, which do nothing) left out."""
+    return _code(ast.parse(source))[0]
 
 
 @functools.lru_cache(maxsize=None)
-def _file_code_hash(path: str, mtime_ns: int, size: int) -> str:
+def _file_code(path: str, mtime_ns: int, size: int) -> tuple[str, dict[int, str]]:
     # memoised on the file's stat, as numba's own stamp is, so an edit is seen
-    return code_hash(pathlib.Path(path).read_text(encoding="utf-8"))
+    return _code(ast.parse(pathlib.Path(path).read_text(encoding="utf-8")))
 
 
-def file_code_hash(path) -> str:
-    """:func:`code_hash` of the file at ``path``."""
+def file_code(path) -> tuple[str, dict[int, str]]:
+    """:func:`code_hash` of the file at ``path``, and of each function in it by its first line."""
     st = os.stat(path)
-    return _file_code_hash(str(path), st.st_mtime_ns, st.st_size)
+    return _file_code(str(path), st.st_mtime_ns, st.st_size)
 
 
 def sources_hash(root: pathlib.Path = PACKAGE) -> str:
@@ -71,7 +80,7 @@ def sources_hash(root: pathlib.Path = PACKAGE) -> str:
     h = hashlib.sha256(f"numba {numba.__version__} python {platform.python_version()}".encode())
     for path in sorted(root.rglob("*.py")):
         h.update(path.relative_to(root).as_posix().encode())
-        h.update(file_code_hash(path).encode())
+        h.update(file_code(path)[0].encode())
     return h.hexdigest()[:16]
 
 
@@ -83,17 +92,20 @@ class CodeLocator(_UserProvidedLocator):
 
     def __init__(self, py_func, py_file):
         super().__init__(py_func, py_file)
-        self._kernel_code = code_hash(textwrap.dedent(inspect.getsource(py_func)))[:16]
+        self._stamp, functions = file_code(py_file)
+        self._kernel_code = functions[py_func.__code__.co_firstlineno][:16]
 
     def get_source_stamp(self):
-        return file_code_hash(self._py_file)
+        return self._stamp
 
     def get_disambiguator(self):
         return self._kernel_code
 
     @classmethod
     def from_function(cls, py_func, py_file):
-        if not getattr(py_func, "_code_keyed", False):
+        # a kernel of jit, defined by a def statement in a file (others: numba's own locators)
+        if not (getattr(py_func, "_code_keyed", False) and os.path.isfile(py_file)
+                and py_func.__code__.co_firstlineno in file_code(py_file)[1]):
             return None
         return super().from_function(py_func, py_file)
 
