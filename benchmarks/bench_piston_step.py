@@ -114,7 +114,7 @@ def main(argv=None) -> dict:
     t_out = np.linspace(0.0, 0.1, 101)
     out, stats, y_end = np.empty((t_out.size, N_SIGNALS)), np.zeros(N_STATS, dtype=np.int64), np.empty_like(y)
     run = lambda: model.integrate(y, params[0], in_t, in_v, in_n, t_out, rtol, atol, np.inf,
-                                             10**7, out, stats, y_end)
+                                  10**7, out, stats, y_end)
     run()
     t0 = time.perf_counter()
     run()

@@ -13,11 +13,11 @@ written on demand the same way:
 Either way the integrator's kernels are :mod:`dynamics.integrator`'s source written once
 more with the model's imports ahead of it (:func:`integrator_source`), as
 ``pump_env_mean_value_integrator`` or ``pump_env_piston_N_integrator``: numba caches no
-kernel that takes another kernel as an argument or closes over one (measured: a closure
-over a compiled function misses the cache in every new process), so a model is bound to
-the integrator by the imports of a module. The written modules are kept in the kernel
-cache, in a folder named after the code of the :mod:`dynamics` sources
-(:func:`dynamics._jit.sources_hash`), so an edited law never meets a stale file.
+kernel that takes another kernel as an argument or closes over one (measured with numba
+0.68: a closure over a compiled function misses the cache in every new process), so a
+model is bound to the integrator by the imports of a module. The written modules are
+kept in the kernel cache, in a folder named after the code of the :mod:`dynamics`
+sources (:func:`dynamics._jit.sources_hash`), so an edited law never meets a stale file.
 """
 
 from __future__ import annotations
