@@ -59,3 +59,17 @@ def test_the_digest_sees_behaviour_not_the_last_bits():
     assert behaviour.digest({"p": np.nextafter(x, np.inf)}) == base
     assert behaviour.digest({"p": x.reshape(10, 100)}) != base
     assert behaviour.digest({"q": x}) != base
+
+
+def test_every_built_in_agent_is_guarded():
+    """Each agent pump-env installs (its entry points) is run by the guard and has a
+    version, so none can change its actions unseen."""
+    import importlib.metadata
+
+    from pump_env.benchmark.agents import agent_version
+
+    ours = {ep.name for ep in importlib.metadata.entry_points(group="pump_env.agents")
+            if ep.value.startswith("agents.")}
+    guarded = {spec.partition("=")[0] for spec, _ in behaviour.AGENTS}
+    assert ours == guarded
+    assert all(agent_version(spec) is not None for spec, _ in behaviour.AGENTS)
