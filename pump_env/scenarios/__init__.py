@@ -70,18 +70,24 @@ def _merge(base: dict, top: dict) -> dict:
     return out
 
 
+def _resolved(data: dict) -> dict:
+    """``data`` merged over its ``base:`` built-in, that over its own base, and so on (a
+    built-in such as ``paper-jamming`` starts from another)."""
+    base = data.get("base")
+    if base is None:
+        return data
+    if not isinstance(base, str):
+        raise ScenarioError("invalid scenario:\n  field 'base': must be a built-in scenario name")
+    parent = _resolved(_read_builtin(base))
+    parent.pop("base", None)
+    return _merge(parent, data)
+
+
 def from_dict(data: dict) -> Scenario:
     """Validate a scenario mapping, resolving ``base:`` against the built-ins."""
     if not isinstance(data, dict):
         raise ScenarioError("invalid scenario: the top level must be a mapping of fields")
-    base = data.get("base")
-    if base is not None:
-        if not isinstance(base, str):
-            raise ScenarioError("invalid scenario:\n  field 'base': must be a built-in scenario name")
-        parent = _read_builtin(base)
-        parent.pop("base", None)
-        data = _merge(parent, data)
-    return validate(data)
+    return validate(_resolved(data))
 
 
 def builtin(name: str) -> Scenario:

@@ -80,6 +80,16 @@ def test_files_load_and_override_their_base(tmp_path, suffix):
     assert sc.parameters == {"leakage.slipper.film": 12e-6}
 
 
+def test_a_base_that_has_a_base_inherits_from_both():
+    """``base: paper-jamming`` takes the jam from paper-jamming and the load cycle and
+    duration from the built-in it starts from (a base was once resolved one level deep,
+    and the duration came out missing)."""
+    sc = scenarios.from_dict({"base": "paper-jamming", "name": "longer-jam-story"})
+    jam, healthy = scenarios.builtin("paper-jamming"), scenarios.builtin("paper-jamming-healthy")
+    assert sc.faults == jam.faults and sc.duration == healthy.duration
+    assert sc.model_dump(exclude={"name", "base"}) == jam.model_dump(exclude={"name", "base"})
+
+
 def test_malformed_file_gets_a_clear_error(tmp_path):
     path = tmp_path / "bad.yaml"
     path.write_text("duration: [1, 2\n")
