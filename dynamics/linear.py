@@ -69,16 +69,33 @@ def jacobian(y: np.ndarray, p: np.ndarray, u: np.ndarray) -> np.ndarray:
     return jac
 
 
-def regulation_mode(jac: np.ndarray) -> complex:
-    """The regulation loop's eigenvalue (see the module docstring); ValueError if none."""
+def dominant_mode(jac: np.ndarray, state: int, low_hz: float, high_hz: float) -> complex | None:
+    """Of the complex modes of natural frequency |λ|/2π in [``low_hz``, ``high_hz``), the
+    eigenvalue of the one in which ``state`` takes the largest share (eigenvector
+    components scaled by each state's typical magnitude); None if there is none."""
     lam, vec = np.linalg.eig(jac)
     share = np.abs(vec) / STATE_SCALES[:, None]
     share /= share.sum(axis=0)
-    candidates = [k for k in range(lam.size) if lam[k].imag > 1e-3 and abs(lam[k]) < 2 * np.pi * 150]
-    if not candidates:
+    candidates = [k for k in range(lam.size)
+                  if lam[k].imag > 1e-3 and 2 * np.pi * low_hz <= abs(lam[k]) < 2 * np.pi * high_hz]
+    return complex(lam[max(candidates, key=lambda k: share[state, k])]) if candidates else None
+
+
+def regulation_mode(jac: np.ndarray) -> complex:
+    """The regulation loop's eigenvalue (see the module docstring); ValueError if none."""
+    lam = dominant_mode(jac, S.outlet_pressure, 0.0, 150.0)
+    if lam is None:
         raise ValueError("no complex mode below 150 Hz: the regulation loop is not active "
                          "(swash on a stop?)")
-    return complex(lam[max(candidates, key=lambda k: share[S.outlet_pressure, k])])
+    return lam
+
+
+def control_mode(jac: np.ndarray) -> complex | None:
+    """The stroking piston's mode: the control chamber's oil column against the swash
+    plate's inertia, of the complex modes from 300 Hz to 5 kHz the one in which the
+    control pressure takes the largest share (about 1.3 kHz at the defaults); None if
+    there is none."""
+    return dominant_mode(jac, S.stroking_piston_pressure, 300.0, 5000.0)
 
 
 def operating_point(opening: float, parameters: dict | None = None,

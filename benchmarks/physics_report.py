@@ -1,0 +1,226 @@
+"""The physics report: the quantities the pump model is judged by, measured in one run.
+
+Prints a summary and writes JSON (default ``benchmarks/results/physics.json``), every
+quantity SI in the file and in engineering units on screen (bar, L/min, Hz, °C):
+
+* the rated point at 60 °C (outlet pressure, delivered flow, case drain);
+* the jam's two symptoms (``jams``): at the steady rated load, the outlet pressure a 10 N
+  jam adds with the model's edge obstruction and without it (``compensator.jam_obstruction:
+  0``, friction alone); on the paper's load cycle, the peak a 25 N jam reaches either way;
+* at every flow (:mod:`dynamics.linear`), the regulation loop's mode and the stroking
+  piston's (the control chamber's oil column against the swash inertia): frequency, damping;
+* overall efficiency (hydraulic power out over shaft power in) and the shaft power at
+  rated, half flow and dead head, in oil at -20, 60 and 100 °C;
+* at piston fidelity (9 pistons), at rated: the outlet pressure's ripple peak-to-peak
+  over its mean and its lines at N·f, 2N·f, 3N·f; the control pressure's and the swash
+  angle's peak-to-peak;
+* the two fidelities on every built-in scenario: the RMS and largest difference of the
+  outlet pressure averaged over each shaft revolution.
+
+Speed is ``benchmarks/bench_dynamics.py``'s. Usage: ``python benchmarks/physics_report.py
+[--json PATH] [--no-piston]`` (about two minutes on one core with the kernels compiled).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+
+import numpy as np
+
+from dynamics.layout import RATED_SPEED
+from dynamics.linear import control_mode, equilibrium, jacobian, operating_point
+from dynamics.simulator import simulate
+from pump_env import scenarios
+
+#: Piston count of the piston-fidelity measurements (the default pump's).
+PISTONS = 9
+#: Output rate of the piston-fidelity runs [Hz]: about 22 samples per pumping period at rated.
+PISTON_RATE = 50_000.0
+#: Loading-valve openings at which the regulation mode is reported (1 is the rated load).
+OPENINGS = (1.0, 0.9, 0.7, 0.5, 0.3, 0.15, 0.05, 0.0)
+#: Oil temperatures [°C] and loading-valve openings (rated, about half flow, dead head) of
+#: the efficiency table.
+TEMPERATURES = (-20.0, 60.0, 100.0)
+EFFICIENCY_OPENINGS = {"rated": 1.0, "half flow": 0.5, "dead head": 0.0}
+
+
+def revolution_means(t: np.ndarray, x: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """Means of ``x`` over consecutive whole periods of ``period`` [s] from ``t[0]`` (a
+    last partial period left out): (each period's mid time [s], its mean)."""
+    n = int(np.floor((t[-1] - t[0]) / period + 1e-9))
+    index = np.minimum(np.floor((t - t[0]) / period + 1e-9).astype(np.int64), n)  # a sample on an edge opens the next
+    counts = np.bincount(index, minlength=n + 1)[:n]
+    sums = np.bincount(index, weights=x, minlength=n + 1)[:n]
+    return t[0] + (np.arange(n) + 0.5) * period, sums / counts
+
+
+def ripple(x: np.ndarray, rate: float, fundamental: float, harmonics: int = 3) -> dict:
+    """Of a periodic signal ``x`` sampled at ``rate`` [Hz]: peak-to-peak, mean and the
+    amplitudes (half peak-to-peak of each sine) of its lines at k x ``fundamental`` [Hz],
+    k = 1 .. ``harmonics``, from a Hann-windowed spectrum of the whole record (each line
+    read as the largest bin within 3 bins of its frequency)."""
+    window = np.hanning(x.size)
+    spectrum = np.abs(np.fft.rfft((x - x.mean()) * window)) * 2.0 / window.sum()
+    freq = np.fft.rfftfreq(x.size, 1.0 / rate)
+    lines = []
+    for k in range(1, harmonics + 1):
+        near = np.abs(freq - k * fundamental) <= 3 * (freq[1] - freq[0])
+        lines.append(float(spectrum[near].max()) if near.any() else float("nan"))
+    return {"peak_to_peak": float(np.ptp(x)), "mean": float(x.mean()), "lines": lines}
+
+
+def powers(run, start: float) -> tuple[float, float]:
+    """Mean hydraulic power at the outlet port and mechanical power at the shaft [W] of a
+    run's steady part (t >= ``start`` [s]); overall efficiency is their ratio."""
+    keep = run.t >= start
+    return (float(np.mean(run["p_out"][keep] * run["q_out"][keep])),
+            float(np.mean(run["torque"][keep] * run["speed"][keep])))
+
+
+def _scenario(base: str, **fields):
+    return scenarios.from_dict({"base": base, **fields})
+
+
+def rated_point() -> dict:
+    run = simulate(scenarios.builtin("rated").case())
+    return {"outlet_pressure_pa": float(run["p_out"][-1]), "delivered_flow_m3s": float(run["q_out"][-1]),
+            "case_drain_m3s": float(run["q_case"][-1])}
+
+
+def jams() -> dict:
+    """The jam's symptoms with the model's edge obstruction and with friction alone."""
+    out = {}
+    for label, parameters in (("with obstruction", {}), ("friction alone", {"compensator.jam_obstruction": 0.0})):
+        steady = simulate(_scenario("rated", duration=2.0, parameters=parameters, faults=[
+            {"kind": "jamming", "onset": 0.5, "duration": 1.5, "value": 10.0}]).case())
+        healthy = simulate(_scenario("rated", duration=2.0, parameters=parameters).case())
+        cycle = simulate(_scenario("paper-jamming", parameters=parameters).case())
+        out[label] = {"steady_10N_offset_pa": float(steady["p_out"][-1] - healthy["p_out"][-1]),
+                      "cycle_25N_peak_pa": float(cycle["p_out"].max())}
+    healthy_cycle = simulate(scenarios.builtin("paper-jamming-healthy").case())
+    out["healthy cycle peak_pa"] = float(healthy_cycle["p_out"].max())
+    return out
+
+
+def modes() -> list[dict]:
+    """The regulation mode and the stroking piston's mode (:func:`dynamics.linear.control_mode`)
+    at every opening of :data:`OPENINGS`."""
+    out = []
+    for opening in OPENINGS:
+        point = operating_point(opening)
+        control = control_mode(jacobian(*equilibrium(opening)))
+        out.append({"opening": opening, "delivered_flow_m3s": point.delivered_flow,
+                    "outlet_pressure_pa": point.outlet_pressure, "frequency_hz": point.frequency,
+                    "damping_ratio": point.damping,
+                    "control_frequency_hz": abs(control) / (2 * np.pi) if control else float("nan"),
+                    "control_damping_ratio": -control.real / abs(control) if control else float("nan")})
+    return out
+
+
+def efficiencies() -> dict:
+    """Hydraulic and shaft power and overall efficiency per oil temperature and load
+    (steady, after 0.5 s)."""
+    out = {}
+    for temperature in TEMPERATURES:
+        for load, opening in EFFICIENCY_OPENINGS.items():
+            run = simulate(_scenario("rated", oil_temperature={"kind": "constant", "value": temperature},
+                                     load_opening={"kind": "constant", "value": opening}).case())
+            hydraulic, shaft = powers(run, 0.5)
+            out[f"{temperature:g} degC, {load}"] = {"hydraulic_power_w": hydraulic, "shaft_power_w": shaft,
+                                                   "efficiency": hydraulic / shaft}
+    return out
+
+
+def piston_ripple() -> dict:
+    """Ripple at piston fidelity at the rated point: the last 0.2 s (46 revolutions)."""
+    run = simulate(_scenario("rated", duration=0.4, output_rate=PISTON_RATE, fidelity="piston").case())
+    keep = run.t >= run.t[-1] - 0.2
+    pumping = PISTONS * RATED_SPEED / (2 * np.pi)
+    return {"pistons": PISTONS, "pumping_frequency_hz": pumping,
+            "p_out": ripple(run["p_out"][keep], PISTON_RATE, pumping),
+            "p_control": ripple(run["p_control"][keep], PISTON_RATE, pumping),
+            "swash_angle": ripple(run["swash_angle"][keep], PISTON_RATE, pumping)}
+
+
+def fidelities() -> dict:
+    """Per built-in scenario: RMS and largest difference [Pa] between the fidelities'
+    outlet pressures averaged over each revolution at rated speed."""
+    out = {}
+    period = 2 * np.pi / RATED_SPEED
+    for name in scenarios.builtin_names():
+        base = scenarios.builtin(name)
+        mean = simulate(_scenario(name, output_rate=PISTON_RATE).case())
+        piston = simulate(_scenario(name, output_rate=PISTON_RATE, fidelity="piston").case())
+        _, a = revolution_means(mean.t, mean["p_out"], period)
+        _, b = revolution_means(piston.t, piston["p_out"], period)
+        out[name] = {"duration_s": base.duration, "rms_difference_pa": float(np.sqrt(np.mean((a - b) ** 2))),
+                     "max_difference_pa": float(np.abs(a - b).max()), "solver": [mean.status, piston.status]}
+    return out
+
+
+def measure(piston: bool = True) -> dict:
+    from pump_env.versions import MODEL_VERSION
+
+    result = {"model_version": MODEL_VERSION, "rated_point": rated_point(), "jams": jams(), "modes": modes(),
+              "efficiency": efficiencies()}
+    if piston:
+        result["piston_ripple"] = piston_ripple()
+        result["fidelities"] = fidelities()
+    return result
+
+
+def summary(r: dict) -> list[str]:
+    """The report in engineering units, one line each."""
+    bar, lpm = 1e-5, 6e4
+    rp = r["rated_point"]
+    lines = [f"model version {r['model_version']}",
+             f"rated point at 60 degC: {rp['outlet_pressure_pa'] * bar:.2f} bar, "
+             f"{rp['delivered_flow_m3s'] * lpm:.3f} L/min delivered, {rp['case_drain_m3s'] * lpm:.3f} L/min case drain"]
+    for label in ("with obstruction", "friction alone"):
+        j = r["jams"][label]
+        lines.append(f"jam {label}: 10 N at steady rated load {j['steady_10N_offset_pa'] * bar:+.2f} bar; "
+                     f"25 N on the paper's cycle peaks at {j['cycle_25N_peak_pa'] * bar:.1f} bar "
+                     f"(healthy {r['jams']['healthy cycle peak_pa'] * bar:.1f})")
+    for m in r["modes"]:
+        lines.append(f"mode at opening {m['opening']:.2f} ({m['delivered_flow_m3s'] * lpm:5.2f} L/min, "
+                     f"{m['outlet_pressure_pa'] * bar:6.2f} bar): regulation {m['frequency_hz']:5.1f} Hz, "
+                     f"zeta {m['damping_ratio']:.3f}; stroking piston {m['control_frequency_hz']:6.0f} Hz, "
+                     f"zeta {m['control_damping_ratio']:.3f}")
+    for key, e in r["efficiency"].items():
+        lines.append(f"overall efficiency, {key}: {round(e['efficiency'], 3) + 0.0:.3f} ({e['shaft_power_w'] / 1e3:.2f} kW "
+                     "at the shaft)")
+    if "piston_ripple" in r:
+        pr = r["piston_ripple"]
+        po, pc, sw = pr["p_out"], pr["p_control"], pr["swash_angle"]
+        lines.append(f"piston fidelity at rated ({pr['pistons']} pistons, N f = {pr['pumping_frequency_hz']:.0f} Hz): "
+                     f"p_out ripple {po['peak_to_peak'] * bar:.2f} bar peak-to-peak "
+                     f"({100 * po['peak_to_peak'] / po['mean']:.2f} % of {po['mean'] * bar:.1f} bar), lines at "
+                     f"N f, 2N f, 3N f " + ", ".join(f"{a * bar:.3f}" for a in po["lines"]) + " bar; "
+                     f"p_control {pc['peak_to_peak'] * bar:.1f} bar peak-to-peak on {pc['mean'] * bar:.1f} bar; "
+                     f"swash {np.degrees(sw['peak_to_peak']):.3f} deg peak-to-peak")
+        for name, f in r["fidelities"].items():
+            lines.append(f"fidelities on {name}: per-revolution mean outlet pressure {f['rms_difference_pa'] * bar:.2f} "
+                         f"bar RMS apart, at most {f['max_difference_pa'] * bar:.2f} bar")
+    return lines
+
+
+def main(argv=None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--json", default=str(pathlib.Path(__file__).parent / "results" / "physics.json"))
+    parser.add_argument("--no-piston", action="store_true", help="leave out the piston-fidelity measurements")
+    args = parser.parse_args(argv)
+    result = measure(piston=not args.no_piston)
+    print("\n".join(summary(result)))
+    path = pathlib.Path(args.json)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(result, indent=1) + "\n")
+    os.replace(tmp, path)
+    print(f"wrote {path}")
+    return result
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,46 @@
+"""The physics report's measures (benchmarks/physics_report.py) read what they claim to."""
+
+import numpy as np
+import pytest
+
+from tests.helpers import load_script
+
+
+@pytest.fixture(scope="module")
+def report():
+    return load_script("benchmarks/physics_report.py")
+
+
+def test_revolution_means_average_whole_periods_only(report):
+    t = np.arange(0.0, 1.0, 1e-4)
+    means_t, means = report.revolution_means(t, 3.0 + np.sin(2 * np.pi * t / 0.1), 0.1)
+    assert means.size == 9  # the last, partial period is left out
+    np.testing.assert_allclose(means, 3.0, atol=1e-12)
+    np.testing.assert_allclose(means_t, 0.05 + 0.1 * np.arange(9))
+    _, ramp = report.revolution_means(t, t, 0.1)
+    np.testing.assert_allclose(ramp, 0.05 + 0.1 * np.arange(9) - 0.5e-4, atol=1e-12)
+
+
+def test_ripple_reads_each_line_and_the_peak_to_peak(report):
+    rate, f = 50_000.0, 690.0
+    t = np.arange(0.0, 0.2, 1.0 / rate)
+    x = 160e5 + 0.5e5 * np.sin(2 * np.pi * f * t) + 0.1e5 * np.sin(2 * np.pi * 2 * f * t + 1.0)
+    r = report.ripple(x, rate, f)
+    assert r["mean"] == pytest.approx(160e5, rel=1e-6)
+    np.testing.assert_allclose(r["lines"][:2], [0.5e5, 0.1e5], rtol=0.03)
+    assert r["lines"][2] < 0.01e5
+    assert r["peak_to_peak"] == pytest.approx(np.ptp(x))
+
+
+def test_powers_are_the_steady_parts_means(report):
+    class Run:
+        t = np.linspace(0.0, 1.0, 11)
+        signals = {"p_out": np.full(11, 160e5), "q_out": np.full(11, 27.17e-3 / 60), "torque": np.r_[[0.0] * 5, [17.0] * 6],
+                   "speed": np.full(11, 481.7)}
+
+        def __getitem__(self, name):
+            return self.signals[name]
+
+    hydraulic, shaft = report.powers(Run(), 0.5)
+    assert hydraulic == pytest.approx(160e5 * 27.17e-3 / 60)
+    assert shaft == pytest.approx(17.0 * 481.7)  # the start-up (zero torque) left out
