@@ -2,18 +2,22 @@
 values recorded under today's versions (:mod:`pump_env.versions`).
 
 Results are fresh while their versions are today's, so a change of behaviour must bump a
-version. This module measures behaviour cheaply: it simulates a few short scenarios and
-quick-split episodes (the model: trajectories, observations, labels, rewards, costs) and
-runs each built-in agent on a few quick-split episodes (its records: alarms, declarations,
-replacements; and the metrics scored from them). Each is reduced to a digest of its values
-rounded to :data:`MANTISSA_BITS` bits, so that only behaviour, not the last bit of a float
-sum, is compared. ``tests/test_behaviour.py`` fails when a digest moved while its version
+version. This module measures behaviour cheaply: it simulates the paper's scenarios, a
+short piston-fidelity run and quick-split episodes chosen to hold every fault kind (the
+model: trajectories, observations, labels, rewards, costs, the regulation mode, the twin
+oracle's visibility of each event), and runs every built-in agent, with the arguments the
+leaderboard gives it and with quick-split ones, on those episodes (its records: alarms,
+declarations, replacements; and the metrics scored from them). Each is reduced to a
+digest of its values with floats rounded to :data:`MANTISSA_BITS` mantissa bits, NaN and
+-0.0 made one value each. That is in effect exact, as the project's determinism asks
+(same scenario, same seed, same bits): a refactor that reorders floating-point arithmetic
+usually moves a digest too, and then the bump is honest, since results would change in
+their last bits. ``tests/test_behaviour.py`` fails when a digest moved while its version
 stayed, and says which version to bump; after a bump, record the new behaviour:
 
     python -m tests.behaviour --record
 
-which refuses to overwrite a digest that moved under an unchanged version. Piston
-fidelity is held by its own tests (no benchmark result is computed at piston fidelity).
+which refuses to overwrite a digest that moved under an unchanged version.
 """
 
 from __future__ import annotations
@@ -24,41 +28,53 @@ import json
 import os
 import pathlib
 import sys
+from typing import NamedTuple
 
 import numpy as np
 
 RECORD = pathlib.Path(__file__).with_name("behaviour.json")
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-#: Mantissa bits kept before digesting (about 10 significant digits).
+#: The form of the digests (2: NaN and -0.0 canonical, episodes chosen by content): a
+#: record of another form is recorded again, whatever its digests.
+DIGEST_FORMAT = 2
+#: Mantissa bits kept before digesting (about 10 significant digits; float32 observations,
+#: with 24, are digested whole).
 MANTISSA_BITS = 34
 #: Built-in scenarios simulated whole (the paper's stories: a jam, worn edges, the rated point).
 SCENARIOS = ("rated", "paper-jamming", "paper-erosion-worn")
-#: Quick-split episodes stepped through each monitoring env, and Maintain lives.
-EPISODES, LIVES = 3, 2
-#: Each built-in agent, as the leaderboard runs it, and the suite it acts on.
-AGENTS = (
-    ("never", "detect-v2"), ("alarm-at=5", "detect-v2"), ("threshold", "detect-v2"), ("cusum", "detect-v2"),
-    ("cusum=benchmarks/models/features-v2.skops", "detect-v2"),
-    ("features=benchmarks/models/features-retimed-v2.skops", "detect-v2"),
-    ("ppo=benchmarks/models/ppo-detect-v2.zip", "detect-v2"),
-    ("ppo=benchmarks/models/ppo-features-detect-v2.zip", "detect-v2"),
-    ("declare-at-once", "diagnose-v2"), ("declare-at-end=9.9", "diagnose-v2"), ("threshold", "diagnose-v2"),
-    ("features=benchmarks/models/features-retimed-v2.skops", "diagnose-v2"),
-    ("cnn=benchmarks/models/cnn-diagnose-v2.pt", "diagnose-v2"),
-    ("ppo=benchmarks/models/ppo-diagnose-v2.zip", "diagnose-v2"),
-    ("ppo=benchmarks/models/ppo-features-diagnose-v2.zip", "diagnose-v2"),
-    ("run-to-failure", "maintain-v2"), ("fixed-interval=40", "maintain-v2"), ("condition-based", "maintain-v2"),
-    ("predictive", "maintain-v2"),
-)
+#: Quick-split seeds of each task: between them healthy flights, a jam, slipper wear,
+#: erosion and every sensor fault (the monitoring suites share their episodes, so each
+#: task takes its own seeds); Maintain: service lives.
+SEEDS = {"detect-v2": (300000, 300003, 300007, 300011, 300013, 300014),
+         "diagnose-v2": (300001, 300002, 300007, 300011, 300012, 300013),
+         "maintain-v2": (300000, 300001)}
+#: Loading-valve openings at which the regulation mode is digested.
+OPENINGS = (1.0, 0.3)
+#: The leaderboard's agents (``benchmarks/leaderboard.py`` ROWS, each on its suite), and
+#: variants whose arguments make them act within a quick-split episode (10 s flights,
+#: Maintain lives of at most 60 flights).
+QUICK_VARIANTS = (("alarm-at=5", "detect-v2"), ("declare-at-end=9.9", "diagnose-v2"),
+                  ("fixed-interval=40", "maintain-v2"))
+
+
+def agents() -> list[tuple[str, str]]:
+    """Every (agent spec, suite) the guard runs: the leaderboard's rows and
+    :data:`QUICK_VARIANTS`."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import leaderboard
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    return [(agent, suite) for suite, agent in leaderboard.ROWS] + list(QUICK_VARIANTS)
 
 
 def rounded(a: np.ndarray) -> np.ndarray:
     """Float array ``a`` as float64 with its mantissas rounded to :data:`MANTISSA_BITS`
-    bits (NaN and infinities kept)."""
+    bits, every NaN one NaN and -0.0 as 0.0 (infinities kept)."""
     a = np.asarray(a, dtype=np.float64)
     mantissa, exponent = np.frexp(a)
     r = np.ldexp(np.round(mantissa * 2.0**MANTISSA_BITS) / 2.0**MANTISSA_BITS, exponent)
-    return np.where(np.isfinite(a), r, a)
+    return np.where(np.isnan(a), np.nan, np.where(np.isfinite(a), r, a)) + 0.0
 
 
 def _feed(h, value) -> None:
@@ -92,35 +108,46 @@ def digest(value) -> str:
 
 def model_behaviour() -> dict[str, str]:
     """Digest per model case: each of :data:`SCENARIOS` (every signal, the solver's
-    status), and the first :data:`EPISODES` quick-split episodes of Detect and Diagnose
-    and :data:`LIVES` Maintain lives stepped with fixed actions (observations, rewards,
-    labels, costs)."""
+    status); ``rated`` at piston fidelity for 50 ms; the regulation mode at
+    :data:`OPENINGS`; each task's :data:`SEEDS` stepped with fixed actions (observations,
+    rewards, labels, costs; Maintain inspects every third flight); and the twin oracle's
+    visibility of the Detect episodes' events."""
     import gymnasium as gym
 
     import pump_env  # noqa: F401  (registers the ids)
+    from dynamics.linear import operating_point
     from dynamics.simulator import simulate
     from pump_env import scenarios
     from pump_env.benchmark.suites import suite
+    from pump_env.benchmark.visibility import event_visibility
 
     out = {}
     for name in SCENARIOS:
         run = simulate(scenarios.builtin(name).case())
         out[f"scenario {name}"] = digest({"signals": run.signals, "status": run.status, "t": run.t})
-    for suite_name, steps in (("detect-v2", None), ("diagnose-v2", None), ("maintain-v2", 12)):
+    piston = simulate(scenarios.from_dict({"base": "rated", "duration": 0.05, "output_rate": 50_000.0,
+                                           "fidelity": "piston"}).case())
+    out["scenario rated at piston fidelity"] = digest({"signals": piston.signals, "status": piston.status})
+    modes = [operating_point(opening) for opening in OPENINGS]
+    out["regulation mode"] = digest([[m.state, m.frequency, m.damping] for m in modes])
+    for suite_name, seeds in SEEDS.items():
         s = suite(suite_name)
-        split = s.split("quick")
-        env = gym.make(s.env_id, **split.env_kwargs())
-        for seed in list(split.seeds)[:LIVES if steps else EPISODES]:
+        env = gym.make(s.env_id, **s.split("quick").env_kwargs())
+        maintain = suite_name.startswith("maintain")
+        records = []
+        for seed in seeds:
             obs, info = env.reset(seed=seed)
             trace = [obs, _info(info)]
-            for k in range(steps or 10**6):
-                action = (k % 3 == 2) if steps else 0  # Maintain: inspect every third flight
-                obs, reward, terminated, truncated, info = env.step(int(action))
+            records.append(info["scenario"])
+            for k in range(12 if maintain else 10**6):
+                obs, reward, terminated, truncated, info = env.step(int(k % 3 == 2) if maintain else 0)
                 trace += [obs, reward, terminated, truncated, _info(info)]
                 if terminated or truncated:
                     break
             out[f"{suite_name} quick seed {seed}"] = digest(trace)
         env.close()
+        if suite_name == "detect-v2":
+            out["twin-oracle visibility"] = digest(event_visibility(records, s.split("quick").channels))
     return out
 
 
@@ -130,9 +157,8 @@ def _info(info: dict) -> dict:
 
 
 def agent_behaviour() -> dict[str, dict]:
-    """Per agent of :data:`AGENTS` (``SPEC on SUITE``): its version, the digest of its
-    records over the first quick-split episodes (:data:`EPISODES`; :data:`LIVES` for
-    Maintain) and the digest of the metrics scored from them."""
+    """Per agent of :func:`agents` (``SPEC on SUITE``): its version, the digest of its
+    records over the suite's :data:`SEEDS` and the digest of the metrics scored from them."""
     from pump_env.benchmark.agents import agent_version
     from pump_env.benchmark.runner import episode_records, score
     from pump_env.benchmark.suites import suite
@@ -141,13 +167,12 @@ def agent_behaviour() -> dict[str, dict]:
     out, here = {}, os.getcwd()
     os.chdir(ROOT)  # the agents' model files are named from the repository root
     try:
-        for spec, suite_name in AGENTS:
+        for spec, suite_name in agents():
             s = suite(suite_name)
-            split = s.split("quick")
-            seeds = list(split.seeds)[:LIVES if suite_name.startswith("maintain") else EPISODES]
+            seeds = list(SEEDS[suite_name])
             records = episode_records(spec, suite_name, "quick", seeds, len(seeds))
             out[f"{spec} on {suite_name}"] = {"version": agent_version(spec), "records": digest(records),
-                                              "metrics": digest(score(task_of(s.env_id), split, records))}
+                                              "metrics": digest(score(task_of(s.env_id), s.split("quick"), records))}
     finally:
         os.chdir(here)
     return out
@@ -157,8 +182,8 @@ def measure() -> dict:
     """Today's behaviour under today's versions, in :data:`RECORD`'s form."""
     from pump_env.versions import METRICS_VERSION, MODEL_VERSION
 
-    return {"model_version": MODEL_VERSION, "metrics_version": METRICS_VERSION, "mantissa_bits": MANTISSA_BITS,
-            "model": model_behaviour(), "agents": agent_behaviour()}
+    return {"model_version": MODEL_VERSION, "metrics_version": METRICS_VERSION, "digest_format": DIGEST_FORMAT,
+            "mantissa_bits": MANTISSA_BITS, "model": model_behaviour(), "agents": agent_behaviour()}
 
 
 def _version_home(spec: str) -> str:
@@ -169,43 +194,53 @@ def _version_home(spec: str) -> str:
     return f"{factory.__module__}.{factory.__qualname__}.version"
 
 
-def moved(recorded: dict, now: dict) -> list[str]:
-    """What behaved otherwise than recorded under the same version, one line each naming
-    the version to bump; empty when behaviour and versions agree. A model change moves
-    every agent's records too, so agents are judged only while the model held."""
-    fix = "then record it: python -m tests.behaviour --record (and re-run what the bump makes stale)"
+class Finding(NamedTuple):
+    """A way today's behaviour differs from the record: ``text`` says what to do;
+    ``bump``: a digest moved under an unchanged version (a version must be bumped), else
+    the record only lags a bumped or new version (recording fixes it)."""
+
+    text: str
+    bump: bool
+
+
+def moved(recorded: dict, now: dict) -> list[Finding]:
+    """How today's behaviour differs from the record, one finding each; empty when
+    behaviour and versions agree. A model change moves every agent's records too, so
+    agents are judged only while the model held."""
+    record_it = "record it: python -m tests.behaviour --record"
+    fix = f"then {record_it} (and re-run what the bump makes stale)"
+    if recorded.get("digest_format") != now["digest_format"] or recorded["mantissa_bits"] != now["mantissa_bits"]:
+        return [Finding(f"{RECORD.name} holds digests of another form: {record_it}", False)]
     if recorded["model_version"] != now["model_version"]:
-        return [f"MODEL_VERSION is {now['model_version']} but {RECORD.name} holds the behaviour of "
-                f"{recorded['model_version']}: record it: python -m tests.behaviour --record"]
-    cases = sorted(k for k in set(recorded["model"]) | set(now["model"])
-                   if recorded["model"].get(k) != now["model"].get(k))
+        return [Finding(f"MODEL_VERSION is {now['model_version']} but {RECORD.name} holds the behaviour of "
+                        f"{recorded['model_version']}: {record_it}", False)]
+    cases = sorted(k for k in set(recorded["model"]) & set(now["model"]) if recorded["model"][k] != now["model"][k])
     if cases:
-        return [f"the model's behaviour changed under MODEL_VERSION {now['model_version']} ({', '.join(cases)}): "
-                f"bump MODEL_VERSION in pump_env/versions.py, {fix}"]
-    out = []
+        return [Finding(f"the model's behaviour changed under MODEL_VERSION {now['model_version']} "
+                        f"({', '.join(cases)}): bump MODEL_VERSION in pump_env/versions.py, {fix}", True)]
+    out = [Finding(f"model case {k} is not recorded: {record_it}", False) for k in sorted(set(now["model"]) - set(recorded["model"]))]
     for key, agent in sorted(now["agents"].items()):
         was = recorded["agents"].get(key)
         spec = key.rsplit(" on ", 1)[0]
         if was is None or was["version"] != agent["version"]:
-            out.append(f"agent {key}: version {agent['version']} is not recorded: {fix}")
+            out.append(Finding(f"agent {key}: version {agent['version']} is not recorded: {record_it}", False))
         elif was["records"] != agent["records"]:
-            out.append(f"agent {key}: its actions changed under version {agent['version']}: bump "
-                       f"{_version_home(spec)}, {fix}")
+            out.append(Finding(f"agent {key}: its actions changed under version {agent['version']}: bump "
+                               f"{_version_home(spec)}, {fix}", True))
         elif was["metrics"] != agent["metrics"] and recorded["metrics_version"] == now["metrics_version"]:
-            out.append(f"agent {key}: the same records score otherwise: bump METRICS_VERSION in "
-                       f"pump_env/versions.py, {fix}")
+            out.append(Finding(f"agent {key}: the same records score otherwise: bump METRICS_VERSION in "
+                               f"pump_env/versions.py, {fix}", True))
     if recorded["metrics_version"] != now["metrics_version"]:
-        out.append(f"METRICS_VERSION is {now['metrics_version']} but {RECORD.name} holds the scores of "
-                   f"{recorded['metrics_version']}: record it: python -m tests.behaviour --record")
+        out.append(Finding(f"METRICS_VERSION is {now['metrics_version']} but {RECORD.name} holds the scores of "
+                           f"{recorded['metrics_version']}: {record_it}", False))
     return out
 
 
-def record(now: dict) -> list[str]:
+def record(now: dict) -> list[Finding]:
     """Write ``now`` to :data:`RECORD` (atomically) unless a digest moved under an
-    unchanged version; the refusals (empty when written)."""
+    unchanged version; those findings (empty when written)."""
     if RECORD.exists():
-        recorded = json.loads(RECORD.read_text())
-        refusals = [line for line in moved(recorded, now) if "bump" in line]
+        refusals = [f for f in moved(json.loads(RECORD.read_text()), now) if f.bump]
         if refusals:
             return refusals
     tmp = RECORD.with_name(f".{RECORD.name}.{os.getpid()}.tmp")
@@ -221,8 +256,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     now = measure()
     problems = record(now) if args.record else moved(json.loads(RECORD.read_text()), now)
-    for line in problems:
-        print(line, file=sys.stderr)
+    for finding in problems:
+        print(finding.text, file=sys.stderr)
     if args.record and not problems:
         print(f"recorded {RECORD.relative_to(ROOT)}: model {now['model_version']}, metrics "
               f"{now['metrics_version']}, {len(now['agents'])} agents")
