@@ -15,8 +15,8 @@ splits replayed), and chooses on val only:
 The chosen seed must be the one ``TRAINING`` gives (a test holds them together); the test
 numbers of the other seeds are the spread, reported, never used to choose. Candidates and
 their scores live in ``benchmarks/data/ppo-seeds/`` (not committed; kept while their
-command, the model version, the PPO agent's version, the suite hash and the features model
-are the same); the chosen
+command, the model and metrics versions, the PPO agent's version, the suite hash and the
+features model are the same); the chosen
 one is copied to ``benchmarks/models/`` (with its ``.features.npz``) unless the committed
 model is already it, and then its leaderboard rows' results are removed, to be scored
 again by ``benchmarks/leaderboard.py``. A model whose results entry has today's candidate
@@ -66,14 +66,14 @@ def seed_of(command: list[str]) -> int:
 
 
 def _key(name: str, command: list[str], features_sha256: str, lb) -> str:
-    """What a candidate of model ``name`` trained by ``command`` depends on: the command,
-    the model version, the PPO agent's version, the suite's hash and the features model's
-    SHA-256."""
+    """What a candidate of model ``name`` trained by ``command`` and its scores depend on:
+    the command, the model and metrics versions, the PPO agent's version, the suite's hash
+    and the features model's SHA-256."""
     from pump_env.benchmark.agents import agent_version
-    from pump_env.versions import MODEL_VERSION
+    from pump_env.versions import METRICS_VERSION, MODEL_VERSION
 
-    what = [command, MODEL_VERSION, agent_version("ppo"), lb.get_suite(CHOSEN_BY[name][0]).version_hash(),
-            features_sha256]
+    what = [command, MODEL_VERSION, METRICS_VERSION, agent_version("ppo"),
+            lb.get_suite(CHOSEN_BY[name][0]).version_hash(), features_sha256]
     return hashlib.sha256(json.dumps(what).encode()).hexdigest()[:16]
 
 

@@ -9,12 +9,12 @@ that only monitors, and stores, in one group named after the split:
 * ``episode`` (W,) int64 — which episode each window belongs to;
 * ``cost`` (W,) float64, ``solver_ok`` (W,) bool, ``clipped`` (W,) int64 — the step
   info the labels do not give, so that the file can stand in for the simulator
-  (``gym.make(id, episodes=PATH)``, :class:`Recording`);
+  (``gym.make(id, episodes=PATH)``, :class:`pump_env.envs.replay.Recording`);
 * ``scenarios`` (E,) JSON strings — every episode's scenario, so any sample can be
   regenerated with ``env.reset(options={"scenario": json.loads(...)})``;
 * attributes ``suite``, ``suite_hash``, ``model_version`` (:data:`pump_env.versions.MODEL_VERSION`),
   ``split``, ``env_id``, ``groups``, ``sampler`` (the split's sampler config, JSON),
-  ``channels`` and ``class_names`` (JSON lists), ``sample_rate`` [Hz], ``format`` (3).
+  ``channels`` and ``class_names`` (JSON lists), ``sample_rate`` [Hz], ``format`` (4).
 
 :func:`load_arrays` gives a split as plain arrays in one call, writing it first if needed.
 
@@ -42,7 +42,7 @@ from faults import CLASS_NAMES, GROUPS
 from .benchmark.suites import suite as get_suite
 from .envs import task_of
 from .sensors import CHANNELS, DEFAULT_CHANNELS
-from .envs.replay import FORMAT, Recording, open_dataset, scenario_key  # noqa: F401  (Recording: the replay's reader)
+from .envs.replay import FORMAT, open_dataset, scenario_key, stale_recording
 from .versions import MODEL_VERSION
 
 
@@ -331,7 +331,7 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
     """``(X, y, groups, meta)`` of a split in one call: ``X`` (W, window, channels) float32
     windows, ``y`` (W,) int64 fault class, ``groups`` (W,) int64 episode index (keep an
     episode's windows on one side of a split: GroupKFold), ``meta`` a dict of channel
-    names and units, class names, sample rate [Hz], suite, suite hash and model hash,
+    names and units, class names, sample rate [Hz], suite, suite hash and model version,
     episodes.
 
     Reads ``path`` (default ``~/.cache/pump-env/datasets/SUITE-SPLIT-HASH-MODELVERSION[-LIMIT].h5``,
@@ -355,9 +355,9 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
         if grp.attrs.get("suite_hash") != suite.version_hash():
             raise ValueError(f"{path} holds suite {grp.attrs.get('suite')} [{grp.attrs.get('suite_hash')}], "
                              f"not {suite_name} [{suite.version_hash()}]: write it again")
-        if grp.attrs.get("model_version") != MODEL_VERSION:
-            raise ValueError(f"{path} was computed by model version {grp.attrs.get('model_version')}, not "
-                             f"today's {MODEL_VERSION} (pump_env.versions): write it again")
+        stale = stale_recording(grp.attrs, path)
+        if stale:
+            raise ValueError(stale)
         x, y, groups = grp["obs"][:], grp["fault_class"][:], grp["episode"][:]
         channels = json.loads(grp.attrs["channels"]) if "channels" in grp.attrs else list(DEFAULT_CHANNELS)
         meta = {"channels": channels,

@@ -10,8 +10,9 @@ actions and scores to the values recorded under today's versions; when behaviour
 without a bump it fails and names the version to bump.
 
 * :data:`MODEL_VERSION`: the simulated world — dynamics (blocks, laws, integrator,
-  tolerances), faults, sensors and noise, load cycles, the episode sampler, scenarios and
-  the environments' observations, labels and rewards.
+  tolerances), faults, sensors and noise, load cycles, the episode sampler, scenarios, the
+  environments' observations, labels and rewards, and the twin oracle's visibility of
+  fault events (:mod:`.benchmark.visibility`, which simulates).
 * :data:`METRICS_VERSION`: how the benchmark scores records (:mod:`.benchmark.metrics`
   and the runner's judging of alarms, declarations and replacements).
 * A suite's identity is the hash of its definition (:meth:`.benchmark.suites.Suite.version_hash`).

@@ -112,7 +112,7 @@ def load_agent(spec: str, env_id: str) -> Agent:
     name, eq, arg = spec.partition("=")
     if eq and not arg:
         raise ValueError(f"agent {spec!r}: give a value after '=' (for instance a model file)")
-    factory = _factory(name) if eq else _factory(spec)
+    factory = _factory(name)  # the whole spec when it has no '='
     args = (env_id, arg) if eq else (env_id,)
     try:
         inspect.signature(factory).bind(*args)
@@ -137,8 +137,7 @@ def agent_version(spec: str) -> str | None:
     """The ``version`` of agent ``spec``'s factory (its behaviour: bumped by hand when the
     agent's actions change, held by the behaviour test for the built-in baselines), or
     None for a factory that declares none (its results are never taken as fresh)."""
-    name, eq, _ = spec.partition("=")
-    version = getattr(_factory(name if eq else spec), "version", None)
+    version = getattr(_factory(spec.partition("=")[0]), "version", None)
     return None if version is None else str(version)
 
 

@@ -114,6 +114,8 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
     suite = get_suite(suite_name)
     split = suite.split(split_name)
     agent = load_agent(agent_name, suite.env_id)  # a bad spec fails here, before any work
+    # what acts, read as it is loaded (a model file replaced during the run is not taken for it)
+    acting = {"agent_version": agent_version(agent_name), "model_files": model_files(agent_name)}
     seeds = list(split.seeds)
     if episodes is not None:
         episodes = _checked_recording(suite, split, split_name, episodes)
@@ -137,8 +139,7 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
             for shard in ordered_results(episode_records, shards, address, workers):
                 records += shard
                 bar.update(len(shard))
-    return {"agent": agent_name, "agent_version": agent_version(agent_name), "model_files": model_files(agent_name),
-            "suite": suite_name, "split": split_name, "suite_hash": suite.version_hash(),
+    return {"agent": agent_name, **acting, "suite": suite_name, "split": split_name, "suite_hash": suite.version_hash(),
             "model_version": MODEL_VERSION, "metrics_version": METRICS_VERSION, "episodes": len(records),
             "metrics": score(task_of(suite.env_id), split, records), "records": _plain(records)}
 
@@ -185,7 +186,7 @@ def _checked_recording(suite, split, split_name: str, episodes) -> str:
     import json
     import pathlib
 
-    from ..envs.replay import open_dataset
+    from ..envs.replay import open_dataset, stale_recording
 
     path, _, name = str(episodes).partition("::")
     name = name or split_name
@@ -207,9 +208,9 @@ def _checked_recording(suite, split, split_name: str, episodes) -> str:
             int(attrs.get("episodes_done", 0)) < split.count:
         raise ValueError(f"episodes: {path}::{name} does not hold the whole {split_name} split of "
                          f"{suite.name}")
-    if attrs.get("model_version") != MODEL_VERSION:
-        raise ValueError(f"episodes: {path} was computed by model version {attrs.get('model_version')}, not "
-                         f"today's {MODEL_VERSION}: write it again")
+    stale = stale_recording(attrs, path)
+    if stale:
+        raise ValueError(f"episodes: {stale}")
     return f"{path}::{name}"
 
 

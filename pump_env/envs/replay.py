@@ -17,11 +17,24 @@ import numpy as np
 
 from ..sampler import SamplerConfig
 from ..sensors import DEFAULT_CHANNELS
+from ..versions import MODEL_VERSION
 
 #: File format written today (4: the model version, :data:`pump_env.versions.MODEL_VERSION`,
 #: instead of a hash of the model's sources; 3 added the split's own channels; 2 ``cost``,
 #: ``solver_ok``, ``clipped``, ``sampler``).
 FORMAT = 4
+
+
+def stale_recording(attrs, path) -> str | None:
+    """Why the split recorded in ``path`` (its group's ``attrs``) does not stand for today's
+    model: an older file format, or another model version; None when it does."""
+    written = int(attrs.get("format", 1))
+    if written != FORMAT:
+        return f"{path} is dataset format {written}; today's is {FORMAT}: write it again with pump-env dataset"
+    if attrs.get("model_version") != MODEL_VERSION:
+        return (f"{path} was computed by model version {attrs.get('model_version')}, not today's "
+                f"{MODEL_VERSION} (pump_env.versions): write it again with pump-env dataset")
+    return None
 
 
 def scenario_key(record: dict) -> str:

@@ -88,3 +88,16 @@ def test_replay_refuses_what_it_cannot_serve(recording, tmp_path):
         dst["quick"].attrs["format"] = 1
     with pytest.raises(ValueError, match="format 1"):
         gym.make("PumpHealth/Detect-v2", episodes=str(old))
+
+
+def test_a_recording_of_another_format_or_model_version_says_which():
+    """A recorded split stands for today's model only at today's format and model version;
+    the message names what differs (a file of the format before versions has no model
+    version, and once read "model version None")."""
+    from pump_env.envs.replay import FORMAT, stale_recording
+    from pump_env.versions import MODEL_VERSION
+
+    assert stale_recording({"format": FORMAT, "model_version": MODEL_VERSION}, "d.h5") is None
+    assert "d.h5 is dataset format 3; today's is 4" in stale_recording({"format": 3, "model_hash": "b0c5b29fd064"}, "d.h5")
+    assert f"model version 1.0, not today's {MODEL_VERSION}" in stale_recording(
+        {"format": FORMAT, "model_version": "1.0"}, "d.h5")
