@@ -98,6 +98,6 @@ def test_a_recording_of_another_format_or_model_version_says_which():
     from pump_env.versions import MODEL_VERSION
 
     assert stale_recording({"format": FORMAT, "model_version": MODEL_VERSION}, "d.h5") is None
-    assert "d.h5 is dataset format 3; today's is 4" in stale_recording({"format": 3, "model_hash": "b0c5b29fd064"}, "d.h5")
+    assert f"d.h5 is dataset format 3; today's is {FORMAT}" in stale_recording({"format": 3, "model_hash": "b0c5b29fd064"}, "d.h5")
     assert f"model version 1.0, not today's {MODEL_VERSION}" in stale_recording(
         {"format": FORMAT, "model_version": "1.0"}, "d.h5")
