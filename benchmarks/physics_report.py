@@ -15,7 +15,10 @@ quantity SI in the file and in engineering units on screen (bar, L/min, Hz, °C)
   over its mean and its lines at N·f, 2N·f, 3N·f; the control pressure's and the swash
   angle's peak-to-peak;
 * the two fidelities on every built-in scenario: the RMS and largest difference of the
-  outlet pressure averaged over each shaft revolution.
+  outlet pressure averaged over each shaft revolution;
+* look-alikes, what a monitor could take for a fault: the spool's motion when a jam
+  switches off, the relief valve opening on a healthy closure in cold oil, and the rated
+  point in hot oil beside full slipper wear (outlet pressure, the swash's stroke margin).
 
 Speed is ``benchmarks/bench_dynamics.py``'s. Usage: ``python benchmarks/physics_report.py
 [--json PATH] [--no-piston]`` (about two minutes on one core with the kernels compiled).
@@ -105,6 +108,46 @@ def jams() -> dict:
     return out
 
 
+def open_time(run) -> float:
+    """Seconds the relief valve passes flow (more than 1e-3 L/min) in a run."""
+    return float(np.count_nonzero(run["q_relief"] > 1e-3 / 6e4) / run.t.size * (run.t[-1] - run.t[0]))
+
+
+def reversals(x: np.ndarray) -> int:
+    """How often a signal's direction of change reverses."""
+    step = np.sign(np.diff(x))
+    step = step[step != 0]
+    return int(np.count_nonzero(step[1:] != step[:-1]))
+
+
+def look_alikes() -> dict:
+    """Healthy conditions and model behaviours that a monitor could take for a fault:
+    the spool's motion when a jam switches off (paper-jamming, the 0.1 s after its end);
+    the relief valve opening on a healthy closure (paper-jamming-healthy) in cold oil; and
+    the outlet pressure and the swash angle's margin to its stop at the rated load in hot
+    oil, beside full slipper wear at 60 °C."""
+    jam = simulate(_scenario("paper-jamming", output_rate=100_000.0).case())
+    end = next(f for f in scenarios.builtin("paper-jamming").faults if f.kind == "jamming")
+    after = (jam.t >= end.onset + end.duration) & (jam.t < end.onset + end.duration + 0.1)
+    out = {"jam release": {"spool_reversals": reversals(jam["x_spool"][after]),
+                           "control_pressure_range_pa": [float(jam["p_control"][after].min()),
+                                                         float(jam["p_control"][after].max())]}}
+    for temperature in (60.0, -10.0, -20.0, -40.0):
+        run = simulate(_scenario("paper-jamming-healthy", output_rate=10_000.0,
+                                 oil_temperature={"kind": "constant", "value": temperature}).case())
+        out[f"healthy closure at {temperature:g} degC"] = {"relief_open_s": open_time(run),
+                                                           "peak_pressure_pa": float(run["p_out"].max())}
+    max_angle = float(scenarios.builtin("rated").case().layout().parameter_specs["swashplate.max_angle"].default)
+    for label, fields in (("healthy at 60 degC", {}),
+                          ("hot oil 120 degC", {"oil_temperature": {"kind": "constant", "value": 120.0}}),
+                          ("full slipper wear at 60 degC", {"faults": [{"kind": "slipper-wear", "onset": 0.0,
+                                                                        "severity": 1.0}]})):
+        run = simulate(_scenario("rated", **fields).case())
+        out[f"rated, {label}"] = {"outlet_pressure_pa": float(run["p_out"][-1]),
+                                 "stroke_margin": float(1.0 - run["swash_angle"][-1] / max_angle)}
+    return out
+
+
 def modes() -> list[dict]:
     """The regulation mode and the stroking piston's mode (:func:`dynamics.linear.control_mode`)
     at every opening of :data:`OPENINGS`."""
@@ -165,7 +208,7 @@ def measure(piston: bool = True) -> dict:
     from pump_env.versions import MODEL_VERSION
 
     result = {"model_version": MODEL_VERSION, "rated_point": rated_point(), "jams": jams(), "modes": modes(),
-              "efficiency": efficiencies()}
+              "efficiency": efficiencies(), "look_alikes": look_alikes()}
     if piston:
         result["piston_ripple"] = piston_ripple()
         result["fidelities"] = fidelities()
@@ -192,6 +235,15 @@ def summary(r: dict) -> list[str]:
     for key, e in r["efficiency"].items():
         lines.append(f"overall efficiency, {key}: {round(e['efficiency'], 3) + 0.0:.3f} ({e['shaft_power_w'] / 1e3:.2f} kW "
                      "at the shaft)")
+    la = r["look_alikes"]
+    rel = la["jam release"]
+    lines.append(f"jam release on paper-jamming: {rel['spool_reversals']} spool reversals in 0.1 s, control pressure "
+                 f"{rel['control_pressure_range_pa'][0] * bar:.1f} .. {rel['control_pressure_range_pa'][1] * bar:.1f} bar")
+    for key, v in la.items():
+        if key.startswith("healthy closure"):
+            lines.append(f"{key}: relief open {v['relief_open_s'] * 1e3:.0f} ms, peak {v['peak_pressure_pa'] * bar:.1f} bar")
+        elif key.startswith("rated, "):
+            lines.append(f"{key}: {v['outlet_pressure_pa'] * bar:.2f} bar, stroke margin {100 * v['stroke_margin']:.1f} %")
     if "piston_ripple" in r:
         pr = r["piston_ripple"]
         po, pc, sw = pr["p_out"], pr["p_control"], pr["swash_angle"]

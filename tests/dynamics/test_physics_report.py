@@ -44,3 +44,30 @@ def test_powers_are_the_steady_parts_means(report):
     hydraulic, shaft = report.powers(Run(), 0.5)
     assert hydraulic == pytest.approx(160e5 * 27.17e-3 / 60)
     assert shaft == pytest.approx(17.0 * 481.7)  # the start-up (zero torque) left out
+
+
+def test_reversals_and_open_time_count_what_they_say(report):
+    assert report.reversals(np.array([0.0, 1.0, 2.0, 2.0, 1.0, 3.0])) == 2  # a flat step is no reversal
+    assert report.reversals(np.linspace(0.0, 1.0, 50)) == 0
+
+    class Run:
+        t = np.linspace(0.0, 1.0, 1001)
+        q = np.where((t >= 0.2) & (t < 0.25), 1e-4, 0.0)
+
+        def __getitem__(self, name):
+            return {"q_relief": self.q}[name]
+
+    assert report.open_time(Run()) == pytest.approx(0.05, abs=2e-3)
+
+
+def test_the_committed_report_is_of_todays_model():
+    """benchmarks/results/physics.json is re-measured with every model version bump
+    (``python benchmarks/physics_report.py``, under a minute)."""
+    import json
+
+    from pump_env.versions import MODEL_VERSION
+    from tests.helpers import ROOT
+
+    result = json.loads((ROOT / "benchmarks" / "results" / "physics.json").read_text())
+    assert result["model_version"] == MODEL_VERSION
+    assert result["rated_point"]["outlet_pressure_pa"] == pytest.approx(160e5, abs=0.01e5)
