@@ -88,6 +88,13 @@ BESIDE = {"detect-v2": ("val", "test-severity", "healthy-hours"), "diagnose-v2":
           "maintain-v2": ()}
 
 
+#: Model versions whose results the table still shows while their re-run waits, and why
+#: (a physics revision whose leaderboard the next benchmark version re-runs anyway, say
+#: ``{"2.0": "benchmark v3 re-runs every row"}``): ``--table-only`` shows a row scored on
+#: one of them, marked pending; a run scores it again. Empty while every row is of today's
+#: model.
+PENDING: dict[str, str] = {}
+
 #: Tags of rows whose agent name alone would be ambiguous.
 TAGS = {"cusum": "cusum-oracle", "cusum=benchmarks/models/features-v2.skops": "cusum-identified",
         "ppo=benchmarks/models/ppo-features-detect-v2.zip": "ppo-features",
@@ -220,16 +227,18 @@ def record_split(split: str) -> None:
     pump_env(args)
 
 
-def _fresh(out: pathlib.Path, digest: str, agent: str | None = None) -> dict | None:
+def _fresh(out: pathlib.Path, digest: str, agent: str | None = None, pending: bool = False) -> dict | None:
     """The result in ``out`` if it is under today's suite hash and model and metrics
-    versions (:mod:`pump_env.versions`) and, given ``agent``, of that agent spec at today's
-    agent version with today's model files (their SHA-256: a row pointed at another model
-    file, a model retrained under the same name or a baseline whose version was bumped
-    runs again); else None."""
+    versions (:mod:`pump_env.versions`; with ``pending``, a model version of
+    :data:`PENDING` too) and, given ``agent``, of that agent spec at today's agent version
+    with today's model files (their SHA-256: a row pointed at another model file, a model
+    retrained under the same name or a baseline whose version was bumped runs again);
+    else None."""
     if not out.exists():
         return None
     data = json.loads(out.read_text())
-    fresh = data["suite_hash"] == digest and data.get("model_version") == MODEL_VERSION and \
+    model = data.get("model_version")
+    fresh = data["suite_hash"] == digest and (model == MODEL_VERSION or (pending and model in PENDING)) and \
         data.get("metrics_version") == METRICS_VERSION and (agent is None or (
             data.get("agent") == agent and agent_version(agent) is not None
             and data.get("agent_version") == agent_version(agent)
@@ -238,9 +247,10 @@ def _fresh(out: pathlib.Path, digest: str, agent: str | None = None) -> dict | N
 
 
 def score_row(suite: str, agent: str, split: str, table_only: bool) -> dict | None:
-    """The result of one row on one split (run unless fresh); None if missing and table-only."""
+    """The result of one row on one split (run unless fresh; table-only, a pending one
+    counts too); None if missing and table-only."""
     out = RESULTS / f"{suite}-{tag(agent)}-{split}.json"
-    result = _fresh(out, get_suite(suite).version_hash(), agent)
+    result = _fresh(out, get_suite(suite).version_hash(), agent, pending=table_only)
     if result is None:
         if table_only:
             print(f"no fresh {split} result for {agent} on {suite}: run "
@@ -259,9 +269,11 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
     """Score the rows of the suites ``only`` (default: every row) on ``split``, training
     what a row needs first; the table's lines of every row with a fresh result, so
     ``--only`` limits what runs, never what the written table shows. With ``table_only``
-    nothing runs and rows without a fresh result are left out."""
+    nothing runs, rows without a fresh result are left out and rows scored on a model
+    version of :data:`PENDING` are shown, marked pending."""
     RESULTS.mkdir(exist_ok=True)
     lines = [f"model version {MODEL_VERSION}, metrics version {METRICS_VERSION}", "", "| suite [hash] | agent | result | command |", "|---|---|---|---|"]
+    pending = set()
     for suite, agent in ROWS:
         formatting_only = table_only or (bool(only) and suite not in only)
         if "=" in agent and "/" in agent and not formatting_only:
@@ -269,16 +281,21 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
         result = score_row(suite, agent, split, formatting_only)
         if result is None:
             continue
-        beside = {}
+        beside, results_beside = {}, []
         if split == "test":
             for other in BESIDE[suite]:
                 got = score_row(suite, agent, other, formatting_only)
                 if got is not None:
+                    results_beside.append(got)
                     beside[other] = with_cold_starts(suite, other, got) if other == "healthy-hours" \
                         else got["metrics"]
         args = _evaluate_args(suite, agent, split, replay=False)
-        lines.append(f"| {suite} [{get_suite(suite).version_hash()}] | {tag(agent)} | "
+        stale = {r["model_version"] for r in [result, *results_beside]} - {MODEL_VERSION}
+        pending |= stale
+        marked = tag(agent) + "".join(f" (model {v}, pending)" for v in sorted(stale))
+        lines.append(f"| {suite} [{get_suite(suite).version_hash()}] | {marked} | "
                      f"{result_line(result['metrics'], beside)} | `{_command(args)}` |")
+    lines[1:1] = [f"rows marked pending were scored on model version {v}: {PENDING[v]}" for v in sorted(pending)]
     return lines
 
 
@@ -317,7 +334,7 @@ def visibility(split: str, table_only: bool = False) -> dict | None:
     per episode kind; computed unless a fresh result is there (None if not, table-only)."""
     out = RESULTS / f"detect-v2-visibility-{split}.json"
     digest = get_suite("detect-v2").version_hash()
-    fresh = _fresh(out, digest)
+    fresh = _fresh(out, digest, pending=table_only)
     if fresh is not None:
         return fresh
     if table_only:
@@ -374,7 +391,7 @@ def by_kind(split: str) -> list[str]:
         scenarios = None
         for s, agent in ROWS:
             out = RESULTS / f"{suite}-{tag(agent)}-{split}.json"
-            result = _fresh(out, get_suite(suite).version_hash(), agent) if s == suite else None
+            result = _fresh(out, get_suite(suite).version_hash(), agent, pending=True) if s == suite else None
             if result is None:
                 continue
             scenarios = scenarios or episode_scenarios(suite, split)

@@ -40,7 +40,7 @@ def test_the_leaderboard_trains_each_ppo_features_model_with_the_seed_chosen_on_
         _, criterion, tried = seeds.CHOSEN_BY[name]
         per_seed = {int(s): m for s, m in entry["per_seed"].items()}
         assert sorted(per_seed) == list(tried)
-        assert entry["model_version"] == MODEL_VERSION
+        assert entry["model_version"] in (MODEL_VERSION, *lb.PENDING)  # today's, or pending a re-run
         assert entry["chosen_seed"] == seeds.choose(per_seed, criterion)
         assert seeds.seed_of(lb.TRAINING[name]) == entry["chosen_seed"]
         assert entry["summary"] == seeds.summary_of(name, per_seed, entry["chosen_seed"])

@@ -153,3 +153,33 @@ def test_readme_analysis_quotes_the_results():
     assert len(quoted) >= 15
     for number in quoted:
         assert quoted_from(number, sources), number
+
+
+def test_a_row_of_a_pending_model_version_is_shown_marked_and_run_again(tmp_path, monkeypatch):
+    """A result of a model version in ``PENDING`` (its re-run waits for the next benchmark
+    version) is shown by ``--table-only``, its row marked and the reason stated, but is
+    not fresh for a run, which scores it again; a version not in ``PENDING`` is left out."""
+    from pump_env.benchmark.agents import agent_version, model_files
+    from pump_env.benchmark.suites import suite
+    from pump_env.versions import METRICS_VERSION
+
+    lb = load_script("benchmarks/leaderboard.py")
+    for name, folder in (("HERE", "benchmarks"), ("RESULTS", "benchmarks/leaderboard"), ("DATA", "benchmarks/data")):
+        monkeypatch.setattr(lb, name, tmp_path / folder)
+    lb.RESULTS.mkdir(parents=True)
+    agent = "run-to-failure"
+    result = {"agent": agent, "agent_version": agent_version(agent), "model_files": model_files(agent),
+              "suite_hash": suite("maintain-v2").version_hash(), "model_version": "1.9",
+              "metrics_version": METRICS_VERSION, "records": [],
+              "metrics": {"cost_per_flight_hour": 0.146, "unscheduled_failures_per_1000_fh": 1.46, "replacements": 0}}
+    out = lb.RESULTS / "maintain-v2-run-to-failure-test.json"
+    out.write_text(json.dumps(result))
+    digest = result["suite_hash"]
+    assert lb.run("test", table_only=True)[4:] == []  # 1.9 is not pending: left out
+    monkeypatch.setattr(lb, "PENDING", {"1.9": "benchmark v3 re-runs every row"})
+    assert lb._fresh(out, digest, agent) is None and lb._fresh(out, digest, agent, pending=True) == result
+    assert lb.score_row("maintain-v2", agent, "test", table_only=True) == result
+    lines = lb.run("test", table_only=True)
+    assert lines[1] == "rows marked pending were scored on model version 1.9: benchmark v3 re-runs every row"
+    [row] = [line for line in lines if line.startswith("| maintain-v2")]
+    assert "| run-to-failure (model 1.9, pending) | 0.146 cost/FH" in row
