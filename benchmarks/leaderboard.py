@@ -26,7 +26,6 @@ from __future__ import annotations
 import argparse
 import functools
 import json
-import math
 import pathlib
 import shlex
 
@@ -216,8 +215,10 @@ def record_split(split: str) -> None:
     if path.exists():
         import h5py
 
+        from pump_env.envs.replay import stale_recording
+
         with h5py.File(path, "r") as f:
-            if f[split].attrs.get("model_version") == MODEL_VERSION and \
+            if stale_recording(f[split].attrs, path) is None and \
                     f[split].attrs.get("suite_hash") == get_suite("detect-v2").version_hash():
                 return
         path.unlink()
@@ -239,10 +240,11 @@ def _fresh(out: pathlib.Path, digest: str, agent: str | None = None, pending: bo
     data = json.loads(out.read_text())
     model = data.get("model_version")
     fresh = data["suite_hash"] == digest and (model == MODEL_VERSION or (pending and model in PENDING)) and \
-        data.get("metrics_version") == METRICS_VERSION and (agent is None or (
-            data.get("agent") == agent and agent_version(agent) is not None
-            and data.get("agent_version") == agent_version(agent)
-            and data.get("model_files") == model_files(agent, HERE.parent)))
+        data.get("metrics_version") == METRICS_VERSION
+    if fresh and agent is not None:
+        version = agent_version(agent)
+        fresh = data.get("agent") == agent and version is not None and data.get("agent_version") == version \
+            and data.get("model_files") == model_files(agent, HERE.parent)
     return data if fresh else None
 
 
@@ -281,16 +283,15 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
         result = score_row(suite, agent, split, formatting_only)
         if result is None:
             continue
-        beside, results_beside = {}, []
+        beside, stale = {}, {result["model_version"]} - {MODEL_VERSION}
         if split == "test":
             for other in BESIDE[suite]:
                 got = score_row(suite, agent, other, formatting_only)
                 if got is not None:
-                    results_beside.append(got)
+                    stale |= {got["model_version"]} - {MODEL_VERSION}
                     beside[other] = with_cold_starts(suite, other, got) if other == "healthy-hours" \
                         else got["metrics"]
         args = _evaluate_args(suite, agent, split, replay=False)
-        stale = {r["model_version"] for r in [result, *results_beside]} - {MODEL_VERSION}
         pending |= stale
         marked = tag(agent) + "".join(f" (model {v}, pending)" for v in sorted(stale))
         lines.append(f"| {suite} [{get_suite(suite).version_hash()}] | {marked} | "

@@ -33,7 +33,7 @@ import pathlib
 
 import numpy as np
 
-from dynamics.layout import RATED_SPEED
+from dynamics.layout import MEAN_VALUE, RATED_SPEED
 from dynamics.linear import control_mode, equilibrium, jacobian, operating_point
 from dynamics.simulator import simulate
 from pump_env import scenarios
@@ -96,10 +96,10 @@ def rated_point() -> dict:
 def jams() -> dict:
     """The jam's symptoms with the model's edge obstruction and with friction alone."""
     out = {}
+    healthy = simulate(_scenario("rated", duration=2.0).case())  # the obstruction acts only with a jam
     for label, parameters in (("with obstruction", {}), ("friction alone", {"compensator.jam_obstruction": 0.0})):
         steady = simulate(_scenario("rated", duration=2.0, parameters=parameters, faults=[
             {"kind": "jamming", "onset": 0.5, "duration": 1.5, "value": 10.0}]).case())
-        healthy = simulate(_scenario("rated", duration=2.0, parameters=parameters).case())
         cycle = simulate(_scenario("paper-jamming", parameters=parameters).case())
         out[label] = {"steady_10N_offset_pa": float(steady["p_out"][-1] - healthy["p_out"][-1]),
                       "cycle_25N_peak_pa": float(cycle["p_out"].max())}
@@ -137,7 +137,7 @@ def look_alikes() -> dict:
                                  oil_temperature={"kind": "constant", "value": temperature}).case())
         out[f"healthy closure at {temperature:g} degC"] = {"relief_open_s": open_time(run),
                                                            "peak_pressure_pa": float(run["p_out"].max())}
-    max_angle = float(scenarios.builtin("rated").case().layout().parameter_specs["swashplate.max_angle"].default)
+    max_angle = MEAN_VALUE.parameter_specs["swashplate.max_angle"].default
     for label, fields in (("healthy at 60 degC", {}),
                           ("hot oil 120 degC", {"oil_temperature": {"kind": "constant", "value": 120.0}}),
                           ("full slipper wear at 60 degC", {"faults": [{"kind": "slipper-wear", "onset": 0.0,

@@ -23,6 +23,8 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import inspect
+import json
 import os
 import pathlib
 import platform
@@ -32,6 +34,8 @@ from numba.core import caching
 
 #: The :mod:`dynamics` package folder, whose sources key the cache folder.
 PACKAGE = pathlib.Path(__file__).parent
+#: The cache's base folder (``PUMP_ENV_CACHE``, default ``~/.cache/pump-env``).
+CACHE_BASE = pathlib.Path(os.environ.get("PUMP_ENV_CACHE", pathlib.Path.home() / ".cache" / "pump-env"))
 # numba's locator for NUMBA_CACHE_DIR and its cache implementation (older numba names
 # them with a leading underscore)
 _UserProvidedLocator = getattr(caching, "UserProvidedCacheLocator", None) or caching._UserProvidedCacheLocator
@@ -62,10 +66,50 @@ def code_hash(source: str) -> str:
     return _code(ast.parse(source))[0]
 
 
+def _memo_path() -> pathlib.Path:
+    """Where code hashes are kept between processes, by the SHA-256 of a file's bytes
+    (parsing and dumping every source of :mod:`dynamics` takes about a third of a second,
+    which every import would pay): one file per Python version and per text of
+    :func:`_code`, so a changed hashing never reads another's values."""
+    scheme = hashlib.sha256(inspect.getsource(_code).encode()).hexdigest()[:12]
+    return CACHE_BASE / f"code-hashes-python{platform.python_version()}-{scheme}.json"
+
+
+@functools.lru_cache(maxsize=1)
+def _memo() -> dict:
+    try:
+        return json.loads(_memo_path().read_text())
+    except (OSError, ValueError):  # none yet, or unreadable: parse again
+        return {}
+
+
+def _remember(key: str, value: list) -> None:
+    """Add a file's code hashes to the memo, written atomically (a cache that cannot be
+    written only costs the parse again)."""
+    memo = _memo()
+    memo[key] = value
+    path = _memo_path()
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_text(json.dumps(memo))
+        os.replace(tmp, path)
+    except OSError:
+        tmp.unlink(missing_ok=True)
+
+
 @functools.lru_cache(maxsize=None)
 def _file_code(path: str, mtime_ns: int, size: int) -> tuple[str, dict[int, str]]:
-    # memoised on the file's stat, as numba's own stamp is, so an edit is seen
-    return _code(ast.parse(pathlib.Path(path).read_text(encoding="utf-8")))
+    # memoised on the file's stat in a process, as numba's own stamp is, so an edit is seen;
+    # across processes by the file's bytes
+    data = pathlib.Path(path).read_bytes()
+    key = hashlib.sha256(data).hexdigest()
+    known = _memo().get(key)
+    if known is None:
+        file_hash, functions = _code(ast.parse(data.decode("utf-8")))
+        _remember(key, [file_hash, functions])
+        return file_hash, functions
+    return known[0], {int(line): h for line, h in known[1].items()}
 
 
 def file_code(path) -> tuple[str, dict[int, str]]:
@@ -113,8 +157,7 @@ class CodeLocator(_UserProvidedLocator):
 _CacheImpl._locator_classes.insert(0, CodeLocator)
 
 if "NUMBA_CACHE_DIR" not in os.environ:
-    _base = pathlib.Path(os.environ.get("PUMP_ENV_CACHE", pathlib.Path.home() / ".cache" / "pump-env"))
-    numba.config.CACHE_DIR = str(_base / "numba" / sources_hash())
+    numba.config.CACHE_DIR = str(CACHE_BASE / "numba" / sources_hash())
 
 
 def _decorator(**options):

@@ -36,6 +36,7 @@ from . import assemble, autodiff, integrator
 from . import model as mean_model
 from . import model_jacobian as mean_jacobian
 from ._jit import sources_hash
+from .integrator import CONTINUATION_HALVINGS
 from .layout import MEAN_VALUE, Layout, piston_layout
 
 #: Default relative tolerance of the compiled integrator (the absolute tolerance follows
@@ -120,9 +121,9 @@ class CompiledModel:
     """The compiled kernels of one fidelity (``pistons``: None at mean-value fidelity, or
     the piston count): its ``layout``, right-hand side ``evaluate`` and ``jacobian``, and
     the integrator's kernels bound to them (:mod:`dynamics.integrator`: ``integrate``,
-    ``physical``, ``newton_steady_state``, ``continue_steady_state``,
-    ``continue_steady_states``, ``lu_factor``, ``lu_solve``), with
-    :meth:`integrate_batch`."""
+    ``physical``, ``newton_steady_state``, ``continue_steady_state``, ``lu_factor``,
+    ``lu_solve``), with the batch drivers :meth:`integrate_batch` and
+    :meth:`continue_steady_states`, which take a batch of one in the calling thread."""
 
     def __init__(self, pistons: int | None = None):
         self.pistons = pistons
@@ -141,7 +142,7 @@ class CompiledModel:
         self.integrate, self.physical = kernels.integrate, kernels.physical
         self.newton_steady_state = kernels.newton_steady_state
         self.continue_steady_state = kernels.continue_steady_state
-        self.continue_steady_states = kernels.continue_steady_states
+        self._continue_steady_states = kernels.continue_steady_states
         self.lu_factor, self.lu_solve = kernels.lu_factor, kernels.lu_solve
         self._integrate_batch = kernels.integrate_batch
 
@@ -156,6 +157,17 @@ class CompiledModel:
         elif active[0]:
             self.integrate(y0[0], p[0], in_t[0], in_v[0], in_n[0], t_out[0], rtol, atol, h_max, max_steps,
                            out[0], stats[0], y_end[0])
+
+
+    def continue_steady_states(self, y, p_from, u_from, p_to, u_to, atol, res) -> None:
+        """:func:`dynamics.integrator.continue_steady_states`: each member's equilibrium
+        continued from one (``p_from``, ``u_from``), spread over threads; a batch of one
+        in this thread (the same bits: the same function continues it)."""
+        if y.shape[0] != 1:
+            self._continue_steady_states(y, p_from, u_from, p_to, u_to, atol, res)
+        else:
+            res[0] = self.continue_steady_state(y[0], p_from, u_from, p_to[0], u_to[0], atol,
+                                                CONTINUATION_HALVINGS)
 
 
 @functools.lru_cache(maxsize=None)

@@ -12,7 +12,7 @@ from functools import lru_cache
 import numpy as np
 
 from .compiled import compiled_model, tolerances
-from .integrator import CONTINUATION_HALVINGS, N_STATS, NEWTON_TOLERANCE
+from .integrator import N_STATS, NEWTON_TOLERANCE
 from .layout import MEAN_VALUE, N_SIGNALS, P, S, U
 
 #: Time the released-friction pump is run with its t = 0 inputs before the Newton polish [s].
@@ -82,10 +82,7 @@ def steady_states(params: np.ndarray, u0: np.ndarray, rtol: float, atol: np.ndar
     y_ref, p_ref, u_ref = reference_equilibrium()
     y = np.repeat(y_ref[None, :], n, axis=0)
     res = np.empty(n)
-    if n == 1:  # an env's reset: no thread launch for one member
-        res[0] = model.continue_steady_state(y[0], p_ref, u_ref, free[0], u_free[0], atol, CONTINUATION_HALVINGS)
-    else:
-        model.continue_steady_states(y, p_ref, u_ref, free, u_free, atol, res)
+    model.continue_steady_states(y, p_ref, u_ref, free, u_free, atol, res)
     found = np.full(n, CONTINUED, dtype=np.int64)
     ok = (res < NEWTON_TOLERANCE) & np.array([model.physical(y[i], free[i]) for i in range(n)], dtype=bool)
     failed = np.flatnonzero(~ok)

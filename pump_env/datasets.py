@@ -266,10 +266,8 @@ def _resume_point(partial: pathlib.Path, suite_hash: str, split: str, wanted: in
     try:
         with h5py.File(partial, "a") as f:
             grp = f[split]
-            if grp.attrs.get("suite_hash") != suite_hash or grp.attrs.get("model_version") != MODEL_VERSION:
-                raise ValueError("another suite or model version")
-            if int(grp.attrs.get("format", 1)) != FORMAT:
-                raise ValueError("another file format")
+            if grp.attrs.get("suite_hash") != suite_hash or stale_recording(grp.attrs, partial):
+                raise ValueError("another suite, model version or file format")
             done = min(int(grp.attrs.get("episodes_done", 0)), wanted)
             _trim(grp, done)
             return done

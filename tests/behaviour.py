@@ -60,12 +60,10 @@ QUICK_VARIANTS = (("alarm-at=5", "detect-v2"), ("declare-at-end=9.9", "diagnose-
 def agents() -> list[tuple[str, str]]:
     """Every (agent spec, suite) the guard runs: the leaderboard's rows and
     :data:`QUICK_VARIANTS`."""
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import leaderboard
-    finally:
-        sys.path.remove(str(ROOT / "benchmarks"))
-    return [(agent, suite) for suite, agent in leaderboard.ROWS] + list(QUICK_VARIANTS)
+    from tests.helpers import load_script
+
+    rows = load_script("benchmarks/leaderboard.py").ROWS
+    return [(agent, suite) for suite, agent in rows] + list(QUICK_VARIANTS)
 
 
 def rounded(a: np.ndarray) -> np.ndarray:

@@ -113,3 +113,23 @@ def test_the_cache_folder_follows_the_code_of_every_source(tmp_path):
     assert sources_hash(tmp_path) == key
     (tmp_path / "blocks" / "b.py").write_text("K = 3\n")
     assert sources_hash(tmp_path) != key
+
+
+def test_code_hashes_are_kept_by_content_and_a_bad_memo_is_parsed_again(tmp_path, monkeypatch):
+    """A file's code hashes come back from the memo by its bytes, equal to a fresh parse;
+    an unreadable memo is ignored (the file is parsed again) and rewritten."""
+    from dynamics import _jit
+
+    monkeypatch.setattr(_jit, "CACHE_BASE", tmp_path / "cache")
+    _jit._memo.cache_clear()
+    path = tmp_path / "k.py"
+    path.write_text(CODE)
+    fresh = _jit._file_code(str(path), 0, 0)
+    assert fresh[0] == code_hash(CODE) and len(fresh[1]) == 1
+    _jit._memo.cache_clear()
+    assert _jit._file_code.__wrapped__(str(path), 0, 0) == fresh  # read back from the memo file
+    _jit._memo_path().write_text("{not json")
+    _jit._memo.cache_clear()
+    assert _jit._file_code.__wrapped__(str(path), 0, 0) == fresh
+    assert json.loads(_jit._memo_path().read_text())  # rewritten
+    _jit._memo.cache_clear()
