@@ -16,10 +16,13 @@ quantity SI in the file and in engineering units on screen (bar, L/min, Hz, °C)
   over its mean and its lines at N·f, 2N·f, 3N·f; the control pressure's and the swash
   angle's peak-to-peak;
 * the two fidelities on every built-in scenario: the RMS and largest difference of the
-  outlet pressure averaged over each shaft revolution;
+  outlet pressure averaged over each shaft revolution (on ``low-inlet`` also the lost flow
+  and the outlet pressure on the swash's stop);
+* the mean-value filling loss at the rated load by inlet pressure (``filling``);
 * look-alikes, what a monitor could take for a fault: the spool's motion when a jam
   switches off, the relief valve opening on a healthy closure in cold oil, and the rated
-  point in hot oil beside full slipper wear (outlet pressure, the swash's stroke margin).
+  point in hot oil beside full slipper wear and a low inlet pressure (outlet pressure, the
+  swash's stroke margin, the case drain).
 
 Speed is ``benchmarks/bench_dynamics.py``'s. Usage: ``python benchmarks/physics_report.py
 [--json PATH] [--no-piston]`` (about two minutes on one core with the kernels compiled).
@@ -151,8 +154,8 @@ def look_alikes() -> dict:
     the spool's motion when a jam clears (paper-jamming, from the start of its release to
     0.1 s after its end: reversals, the spool's travel and the control pressure);
     the relief valve opening on a healthy closure (paper-jamming-healthy) in cold oil; and
-    the outlet pressure and the swash angle's margin to its stop at the rated load in hot
-    oil, beside full slipper wear at 60 °C."""
+    the outlet pressure, the swash angle's margin to its stop and the case drain at the
+    rated load in hot oil, beside full slipper wear at 60 °C and a low inlet pressure."""
     jam = simulate(_scenario("paper-jamming", output_rate=100_000.0).case())
     event = next(f.event() for f in scenarios.builtin("paper-jamming").faults if f.kind == "jamming")
     end = event.onset + event.duration
@@ -173,10 +176,28 @@ def look_alikes() -> dict:
     for label, fields in (("healthy at 60 degC", {}),
                           ("hot oil 120 degC", {"oil_temperature": {"kind": "constant", "value": 120.0}}),
                           ("full slipper wear at 60 degC", {"faults": [{"kind": "slipper-wear", "onset": 0.0,
-                                                                        "severity": 1.0}]})):
+                                                                        "severity": 1.0}]}),
+                          ("inlet 0.6 bar below the reservoir",
+                           {"inlet_pressure": {"kind": "constant", "value": -0.6e5}})):
         run = simulate(_scenario("rated", **fields).case())
         out[f"rated, {label}"] = {"outlet_pressure_pa": float(run["p_out"][-1]),
-                                 "stroke_margin": float(1.0 - run["swash_angle"][-1] / max_angle)}
+                                 "stroke_margin": float(1.0 - run["swash_angle"][-1] / max_angle),
+                                 "case_drain_m3s": float(run["q_case"][-1])}
+    return out
+
+
+#: Inlet pressures [Pa gauge] of the filling-loss sweep at the rated load.
+INLETS = (0.0, -0.4e5, -0.45e5, -0.5e5, -0.55e5, -0.6e5, -0.7e5, -0.8e5)
+
+
+def filling() -> dict:
+    """The mean-value bank's lost flow (pre-compression and filling loss) at the rated
+    load per inlet pressure of :data:`INLETS`, and the outlet pressure there."""
+    out = {}
+    for p_in in INLETS:
+        run = simulate(_scenario("rated", inlet_pressure={"kind": "constant", "value": p_in}).case())
+        out[f"{p_in:g}"] = {"lost_flow_m3s": float(run["q_precompression"][-1]),
+                           "outlet_pressure_pa": float(run["p_out"][-1])}
     return out
 
 
@@ -233,6 +254,10 @@ def fidelities() -> dict:
         _, b = revolution_means(piston.t, piston["p_out"], period)
         out[name] = {"duration_s": base.duration, "rms_difference_pa": float(np.sqrt(np.mean((a - b) ** 2))),
                      "max_difference_pa": float(np.abs(a - b).max()), "solver": [mean.status, piston.status]}
+        if name == "low-inlet":  # the last 0.15 s, on the stop at the lowest inlet pressure
+            hold = [run.t > base.duration - 0.15 for run in (mean, piston)]
+            out[name]["lost_flow_m3s"] = [float(run["q_precompression"][w].mean()) for run, w in zip((mean, piston), hold)]
+            out[name]["outlet_pressure_pa"] = [float(run["p_out"][w].mean()) for run, w in zip((mean, piston), hold)]
     return out
 
 
@@ -240,7 +265,7 @@ def measure(piston: bool = True) -> dict:
     from pump_env.versions import MODEL_VERSION
 
     result = {"model_version": MODEL_VERSION, "rated_point": rated_point(), "jams": jams(), "modes": modes(),
-              "efficiency": efficiencies(), "look_alikes": look_alikes()}
+              "efficiency": efficiencies(), "look_alikes": look_alikes(), "filling": filling()}
     if piston:
         result["piston_ripple"] = piston_ripple()
         result["fidelities"] = fidelities()
@@ -278,7 +303,13 @@ def summary(r: dict) -> list[str]:
         if key.startswith("healthy closure"):
             lines.append(f"{key}: relief open {v['relief_open_s'] * 1e3:.0f} ms, peak {v['peak_pressure_pa'] * bar:.1f} bar")
         elif key.startswith("rated, "):
-            lines.append(f"{key}: {v['outlet_pressure_pa'] * bar:.2f} bar, stroke margin {100 * v['stroke_margin']:.1f} %")
+            lines.append(f"{key}: {v['outlet_pressure_pa'] * bar:.2f} bar, stroke margin {100 * v['stroke_margin']:.1f} %, "
+                         f"case drain {v['case_drain_m3s'] * lpm:.3f} L/min")
+    healthy_loss = r["filling"]["0"]["lost_flow_m3s"]
+    lines.append("lost flow at the rated load beyond the reservoir's (mean-value: the entrained air's larger "
+                 "pre-compression, then the filling loss), by inlet pressure: "
+                 + ", ".join(f"{float(k) * bar:+.2f} bar {(v['lost_flow_m3s'] - healthy_loss) * lpm:.2f} L/min "
+                             f"({v['outlet_pressure_pa'] * bar:.1f} bar)" for k, v in r["filling"].items()))
     if "piston_ripple" in r:
         pr = r["piston_ripple"]
         po, pc, sw = pr["p_out"], pr["p_control"], pr["swash_angle"]
@@ -291,6 +322,10 @@ def summary(r: dict) -> list[str]:
         for name, f in r["fidelities"].items():
             lines.append(f"fidelities on {name}: per-revolution mean outlet pressure {f['rms_difference_pa'] * bar:.2f} "
                          f"bar RMS apart, at most {f['max_difference_pa'] * bar:.2f} bar")
+            if "lost_flow_m3s" in f:
+                (qm, qp), (pm, pp) = f["lost_flow_m3s"], f["outlet_pressure_pa"]
+                lines.append(f"fidelities on {name}, on the stop: lost flow {qm * lpm:.1f} (mean-value) and {qp * lpm:.1f} "
+                             f"L/min (piston), outlet {pm * bar:.1f} and {pp * bar:.1f} bar, {(pm - pp) * bar:.1f} bar apart")
     return lines
 
 

@@ -35,10 +35,12 @@ RUN_IN = 0.4
 MAX_RTOL = 2e-4
 
 
-def initial_states(model: CompiledModel, params: np.ndarray, mean_states: np.ndarray) -> np.ndarray:
+def initial_states(model: CompiledModel, params: np.ndarray, mean_states: np.ndarray,
+                   inlet: np.ndarray) -> np.ndarray:
     """Piston-fidelity states (N, S) from mean-value equilibria ``mean_states``: shared
     states copied by name, shaft angle 0, each chamber at the pressure of the kidney
-    it faces (the outlet's on the delivery half, the reservoir's, 0, on the suction half)."""
+    it faces (the outlet's on the delivery half, the ``inlet`` pressure [Pa gauge, one
+    per case] on the suction half)."""
     lay = model.layout
     y = np.zeros((mean_states.shape[0], lay.n_states))
     for name in lay.state_names:
@@ -48,7 +50,7 @@ def initial_states(model: CompiledModel, params: np.ndarray, mean_states: np.nda
         phase = params[:, lay.parameter_names.index(f"piston_{k}.phase")]
         delivering = np.mod(phase, 2 * np.pi) > np.pi
         y[:, lay.state_names.index(f"piston_{k}.pressure")] = np.where(
-            delivering, y[:, lay.state_names.index("outlet.pressure")], 0.0)
+            delivering, y[:, lay.state_names.index("outlet.pressure")], inlet)
     return y
 
 
@@ -69,7 +71,8 @@ def run_in(model: CompiledModel, cases, params: np.ndarray, u0: np.ndarray, rtol
         {**{k: v for k, v in c.parameters.items() if k in MEAN_VALUE.parameter_specs},
          "piston_bank.count": float(model.pistons)}) for c in cases])
     u_mean = u0[:, [lay.input_names.index(name) for name in MEAN_VALUE.input_names]]
-    y = initial_states(model, params, steady_states(p_mean, u_mean, rtol, tolerances(rtol)[1], how))
+    y = initial_states(model, params, steady_states(p_mean, u_mean, rtol, tolerances(rtol)[1], how),
+                       u0[:, lay.input_names.index("inlet.pressure")])
     n, nc = u0.shape
     held_t = np.zeros((n, nc, 1))
     held_n = np.ones((n, nc), dtype=np.int64)

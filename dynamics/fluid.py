@@ -20,8 +20,17 @@ The oil is MIL-PRF-83282, the synthetic hydrocarbon (PAO) of military aircraft h
   (Gholizadeh, Burton & Schoenau, *Fluid bulk modulus: a literature survey*, Int. J.
   Fluid Power 12(3), 2011): the air volume per unit liquid volume is
   r = a₀/(1−a₀)·(p_atm/p_abs)^(1/n), and the mixture compliance is
-  1/E = (1/(1+r))/E_liquid + (r/(1+r))/(n·p_abs). Low absolute pressure makes the mixture
-  very soft, which keeps node pressures from crossing the vapour pressure, used as floor.
+  1/E = (1/(1+r))/E_liquid + (r/(1+r))/(n·p_abs) (absolute pressure floored at the
+  vapour pressure in the air law).
+* **Cavitation**: near the vapour pressure the oil flashes. The model is barotropic
+  (homogeneous equilibrium, the usual form of lumped hydraulic simulators): vapour per
+  unit liquid v = exp((p_vap − p_abs)/w) in a narrow band w, which adds v/w to the
+  mixture's compliance, so the modulus collapses and a chamber whose inflow cannot keep
+  up with its growth fills with vapour at nearly the vapour pressure instead of
+  reaching vacuum (:func:`effective_bulk_modulus`). Free air only: the release of
+  dissolved air (gaseous cavitation) is slower than a piston's stroke (seconds, against
+  the 7 ms of a suction stroke at rated speed; Gholizadeh et al., section 4) and is
+  left out.
 
 * **Thermal conductivity** about 0.13 W/(m K), typical of PAO and mineral hydraulic
   oils near room temperature; with the viscosity's temperature sensitivity
@@ -46,6 +55,13 @@ DEFAULT_TEMPERATURE = 60.0
 TEMPERATURE_RANGE = (-40.0, 135.0)
 _KELVIN = 273.15
 _T40, _T100 = 40.0 + _KELVIN, 100.0 + _KELVIN
+#: Width [Pa] of the barotropic vapour band (:func:`vapour_share`): a regularisation of
+#: the phase change, which happens at one pressure. 0.02 bar: narrow against the
+#: pressures the model resolves, and about the chambers' absolute error tolerance
+#: (0.1 bar at rtol 1e-4, :mod:`dynamics.blocks.piston_chamber`) over the band's depth,
+#: so the step control follows a chamber into it (a tenth of it let a chamber run far
+#: below vacuum within one accepted step, and stay there).
+CAVITATION_BAND = 2000.0
 
 
 def block(name: str = "fluid") -> Block:
@@ -80,7 +96,9 @@ def block(name: str = "fluid") -> Block:
             Parameter("thermal_conductivity", 0.13, "W/(m K)", 0.05, 0.5,
                       "thermal conductivity of the oil (typical of PAO hydraulic fluids)"),
             Parameter("vapour_pressure", 2.0e3, "Pa", 1.0, 5e4,
-                      "absolute floor used in the air law (order of the oil's vapour pressure)"),
+                      "absolute pressure at which cavitating oil holds as much vapour as liquid (the "
+                      "barotropic band's centre; order of the oil's vapour pressure, guess); also "
+                      "the floor of the air law"),
         ),
     )
 
@@ -132,16 +150,44 @@ def density_at(temperature_c: float, rho_60: float, expansion: float) -> float:
 
 
 @jit
-def effective_bulk_modulus(p_gauge: float, e_liquid: float, air0: float, n_poly: float,
-                 p_atm: float, p_vap: float) -> float:
-    """Effective bulk modulus [Pa] of oil with entrained air at gauge pressure [Pa]."""
+def vapour_share(p_abs: float, p_vap: float) -> float:
+    """Vapour volume per unit liquid volume [1] of cavitating oil at absolute pressure
+    ``p_abs`` [Pa]: exp((p_vap − p_abs)/w), the barotropic band of :data:`CAVITATION_BAND`
+    w around the vapour pressure ``p_vap`` [Pa] (as much vapour as liquid at p_vap, a
+    millionth 14 w above it); the exponent is capped so that a trial state far below
+    vacuum stays finite."""
+    return math.exp(min((p_vap - p_abs) / CAVITATION_BAND, 40.0))
+
+
+@jit
+def inflow_swell(p_gauge: float, air0: float, n_poly: float, p_atm: float, p_vap: float) -> float:
+    """Volume [1] a unit volume of oil flowing into a node at gauge pressure ``p_gauge``
+    [Pa] takes up there, against what the node's mixture would: 1 + v/(1 + r), v the
+    vapour share (:func:`vapour_share`) and r the air's. The inflow brings liquid and its
+    entrained air but no vapour, so it fills a cavitating volume faster than its own
+    volume of mixture would (1 while the node holds no vapour)."""
     p_abs = p_gauge + p_atm
-    if p_abs < p_vap:
-        p_abs = p_vap
-    if air0 <= 0.0:
-        return e_liquid
-    r = air0 / (1.0 - air0) * (p_atm / p_abs) ** (1.0 / n_poly)
-    compliance = (1.0 / (1.0 + r)) / e_liquid + (r / (1.0 + r)) / (n_poly * p_abs)
+    r = air0 / (1.0 - air0) * (p_atm / max(p_abs, p_vap)) ** (1.0 / n_poly)
+    return 1.0 + vapour_share(p_abs, p_vap) / (1.0 + r)
+
+
+@jit
+def effective_bulk_modulus(p_gauge: float, e_liquid: float, air0: float, n_poly: float,
+                           p_atm: float, p_vap: float) -> float:
+    """Effective bulk modulus [Pa] of oil with entrained air at gauge pressure [Pa], and
+    with the vapour of :func:`vapour_share` near the vapour pressure ``p_vap``: per unit
+    liquid the mixture holds 1 of liquid, r of air and v of vapour, and its compliance is
+    (1/E_liquid + r/(n·p_abs) + v/w)/(1 + r + v), w the band (dv/dp = −v/w). So the
+    modulus collapses as the pressure nears p_vap, and the mass balance of a chamber
+    whose inflow cannot follow its growth turns the missing volume into vapour at
+    nearly constant pressure (the filling loss) instead of pulling the pressure below
+    vacuum; the vapour condenses again as the chamber is compressed."""
+    p_abs = p_gauge + p_atm
+    v = vapour_share(p_abs, p_vap)
+    p_air = max(p_abs, p_vap)
+    r = air0 / (1.0 - air0) * (p_atm / p_air) ** (1.0 / n_poly)
+    share = 1.0 + r + v
+    compliance = (1.0 / share) / e_liquid + (r / share) / (n_poly * p_air) + (v / share) / CAVITATION_BAND
     return 1.0 / compliance
 
 

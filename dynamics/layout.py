@@ -5,7 +5,7 @@ tables are namedtuples (``P``, ``S``, ``U``, ``G``) whose field names are the do
 with dots replaced by underscores; numba reads them as compile-time constants.
 
 Input channels are time signals: ``load_circuit.opening`` [1], ``shaft.speed`` [rad/s]
-and ``fluid.temperature`` [°C] carry absolute values; every modulable parameter has a channel carrying an amount *added*
+``fluid.temperature`` [°C] and ``inlet.pressure`` [Pa gauge] carry absolute values; every modulable parameter has a channel carrying an amount *added*
 to that parameter (the paper's modulated elements), 0 when unmodulated.
 """
 
@@ -20,12 +20,19 @@ from .blocks.shaft import RATED_SPEED
 from .fluid import DEFAULT_TEMPERATURE, TEMPERATURE_RANGE, walther_line
 from .pump import PISTON_COUNTS, build_pump
 
+#: The inlet pressures [Pa gauge] a scenario may set: from 0.95 bar below the reservoir
+#: (near vacuum at sea level) to a 10 bar boost.
+INLET_RANGE = (-0.95e5, 10.0e5)
+
 #: Input channels: name -> (unit, low, high, default, description).
 INPUT_SPECS = {
     "load_circuit.opening": ("1", 0.0, 1.0, 1.0, "loading valve opening, 0 closed .. 1 open"),
     "shaft.speed": ("rad/s", 0.0, 1500.0, RATED_SPEED, "shaft speed (rated 4600 rpm)"),
     "fluid.temperature": ("degC", *TEMPERATURE_RANGE, DEFAULT_TEMPERATURE,
                           "oil temperature (sets viscosity and density)"),
+    "inlet.pressure": ("Pa", INLET_RANGE[0], INLET_RANGE[1], 0.0,
+                       "pressure at the pump's suction port, gauge to the reservoir (default: the "
+                       "reservoir's; the absolute pressure must stay above the oil's vapour pressure)"),
 }
 
 #: Output signals, SI: name -> (unit, description). The first ones are the public signal contract.
@@ -47,7 +54,8 @@ SIGNAL_SPECS = {
     "p_annulus": ("Pa", "compensator annular chamber pressure"),
     "swash_rate": ("rad/s", "swashplate tilt rate"),
     "q_geometric": ("m^3/s", "geometric flow of the piston bank"),
-    "q_precompression": ("m^3/s", "pre-compression back-flow loss, outlet to inlet"),
+    "q_precompression": ("m^3/s", "pre-compression back-flow loss, outlet to inlet, with the "
+                                   "filling loss of chambers that cavitate at a low inlet pressure"),
     "q_leakage": ("m^3/s", "internal leakage into the case (pistons, slippers, valve plate)"),
     "q_leak_suction": ("m^3/s", "the part of q_leakage from the suction side (negative: case to inlet)"),
     "q_pilot": ("m^3/s", "compensator supply-edge flow taken from the outlet"),
@@ -56,6 +64,7 @@ SIGNAL_SPECS = {
     "breakaway_force": ("N", "breakaway force of the spool's contaminated contact (0: clean)"),
     "relief_lift": ("m", "relief valve poppet lift"),
     "viscosity": ("Pa s", "dynamic viscosity of the oil"),
+    "p_in": ("Pa", "pump inlet (suction port) pressure (gauge)"),
 }
 SIGNAL_NAMES = tuple(SIGNAL_SPECS)
 

@@ -145,62 +145,6 @@ def evaluate(y, p, u, dy, sig):
     # reservoir
     reservoir__e_port = boundary.reservoir_pressure()
     e_tank = reservoir__e_port
-    # piston_bank
-    (piston_bank__q_outlet,
-     piston_bank__q_inlet,
-     piston_bank__e_swash,
-     piston_bank__g_q_geometric,
-     piston_bank__g_q_precompression) = piston_bank.laws(
-        e_outlet=e_supply,
-        e_inlet=e_tank,
-        e_case=e_case_node,
-        f_rotation=f_barrel,
-        f_swash=f_tilt,
-        x_swash=x_tilt,
-        mu=fluid__mu,
-        count=p[P.piston_bank_count],
-        piston_diameter=p[P.piston_bank_piston_diameter],
-        pitch_radius=p[P.piston_bank_pitch_radius],
-        dead_volume=p[P.piston_bank_dead_volume],
-        timing_offset_1=p[P.piston_bank_timing_offset_1],
-        timing_offset_2=p[P.piston_bank_timing_offset_2],
-        timing_offset_zero_stroke=p[P.piston_bank_timing_offset_zero_stroke],
-        leakage__piston_clearance=p[P.leakage_piston_clearance] + u[U.leakage_piston_clearance],
-        leakage__piston_length=p[P.leakage_piston_length],
-        leakage__piston_eccentricity=p[P.leakage_piston_eccentricity],
-        swashplate__cradle_load_friction=p[P.swashplate_cradle_load_friction],
-        swashplate__cradle_velocity_scale=p[P.swashplate_cradle_velocity_scale],
-        swashplate__max_angle=p[P.swashplate_max_angle],
-        fluid__bulk_modulus=p[P.fluid_bulk_modulus],
-        fluid__air_fraction=p[P.fluid_air_fraction],
-        fluid__polytropic_index=p[P.fluid_polytropic_index],
-        fluid__atmospheric_pressure=p[P.fluid_atmospheric_pressure],
-        fluid__vapour_pressure=p[P.fluid_vapour_pressure])
-    # leakage
-    (leakage__q_high,
-     leakage__q_low,
-     leakage__q_case,
-     leakage__g_q_leakage,
-     leakage__g_q_leak_suction) = leakage_gaps.laws(
-        e_high=e_supply,
-        e_low=e_tank,
-        e_case=e_case_node,
-        mu=fluid__mu,
-        piston_clearance=p[P.leakage_piston_clearance] + u[U.leakage_piston_clearance],
-        piston_length=p[P.leakage_piston_length],
-        piston_eccentricity=p[P.leakage_piston_eccentricity],
-        slipper_film=p[P.leakage_slipper_film] + u[U.leakage_slipper_film],
-        slipper_pocket_radius=p[P.leakage_slipper_pocket_radius],
-        slipper_outer_radius=p[P.leakage_slipper_outer_radius],
-        slipper_pocket_ratio=p[P.leakage_slipper_pocket_ratio],
-        valve_plate_film=p[P.leakage_valve_plate_film],
-        valve_plate_r1=p[P.leakage_valve_plate_r1],
-        valve_plate_r2=p[P.leakage_valve_plate_r2],
-        valve_plate_r3=p[P.leakage_valve_plate_r3],
-        valve_plate_r4=p[P.leakage_valve_plate_r4],
-        valve_plate_kidney_angle=p[P.leakage_valve_plate_kidney_angle],
-        piston_bank__count=p[P.piston_bank_count],
-        piston_bank__piston_diameter=p[P.piston_bank_piston_diameter])
     # relief
     (relief__q_inlet,
      relief__q_outlet,
@@ -229,6 +173,74 @@ def evaluate(y, p, u, dy, sig):
         stop_damping=p[P.relief_stop_damping],
         stop_depth=p[P.relief_stop_depth],
         compensator__critical_reynolds=p[P.compensator_critical_reynolds])
+    # inlet
+    inlet__e_port, inlet__g_p_in = boundary.inlet_pressure(
+        s_pressure=u[U.inlet_pressure])
+    e_suction = inlet__e_port
+    # piston_bank
+    (piston_bank__q_outlet,
+     piston_bank__q_inlet,
+     piston_bank__e_swash,
+     piston_bank__g_q_geometric,
+     piston_bank__g_q_precompression) = piston_bank.laws(
+        e_outlet=e_supply,
+        e_inlet=e_suction,
+        e_case=e_case_node,
+        f_rotation=f_barrel,
+        f_swash=f_tilt,
+        x_swash=x_tilt,
+        rho=fluid__rho,
+        mu=fluid__mu,
+        count=p[P.piston_bank_count],
+        piston_diameter=p[P.piston_bank_piston_diameter],
+        pitch_radius=p[P.piston_bank_pitch_radius],
+        port_area=p[P.piston_bank_port_area],
+        port_discharge_coefficient=p[P.piston_bank_port_discharge_coefficient],
+        port_transition_pressure=p[P.piston_bank_port_transition_pressure],
+        port_ramp=p[P.piston_bank_port_ramp],
+        decompression_angle=p[P.piston_bank_decompression_angle],
+        suction_groove_length=p[P.piston_bank_suction_groove_length],
+        suction_groove_area=p[P.piston_bank_suction_groove_area],
+        dead_volume=p[P.piston_bank_dead_volume],
+        timing_offset_1=p[P.piston_bank_timing_offset_1],
+        timing_offset_2=p[P.piston_bank_timing_offset_2],
+        timing_offset_zero_stroke=p[P.piston_bank_timing_offset_zero_stroke],
+        leakage__piston_clearance=p[P.leakage_piston_clearance] + u[U.leakage_piston_clearance],
+        leakage__piston_length=p[P.leakage_piston_length],
+        leakage__piston_eccentricity=p[P.leakage_piston_eccentricity],
+        swashplate__cradle_load_friction=p[P.swashplate_cradle_load_friction],
+        swashplate__cradle_velocity_scale=p[P.swashplate_cradle_velocity_scale],
+        swashplate__max_angle=p[P.swashplate_max_angle],
+        fluid__bulk_modulus=p[P.fluid_bulk_modulus],
+        fluid__air_fraction=p[P.fluid_air_fraction],
+        fluid__polytropic_index=p[P.fluid_polytropic_index],
+        fluid__atmospheric_pressure=p[P.fluid_atmospheric_pressure],
+        fluid__vapour_pressure=p[P.fluid_vapour_pressure])
+    # leakage
+    (leakage__q_high,
+     leakage__q_low,
+     leakage__q_case,
+     leakage__g_q_leakage,
+     leakage__g_q_leak_suction) = leakage_gaps.laws(
+        e_high=e_supply,
+        e_low=e_suction,
+        e_case=e_case_node,
+        mu=fluid__mu,
+        piston_clearance=p[P.leakage_piston_clearance] + u[U.leakage_piston_clearance],
+        piston_length=p[P.leakage_piston_length],
+        piston_eccentricity=p[P.leakage_piston_eccentricity],
+        slipper_film=p[P.leakage_slipper_film] + u[U.leakage_slipper_film],
+        slipper_pocket_radius=p[P.leakage_slipper_pocket_radius],
+        slipper_outer_radius=p[P.leakage_slipper_outer_radius],
+        slipper_pocket_ratio=p[P.leakage_slipper_pocket_ratio],
+        valve_plate_film=p[P.leakage_valve_plate_film],
+        valve_plate_r1=p[P.leakage_valve_plate_r1],
+        valve_plate_r2=p[P.leakage_valve_plate_r2],
+        valve_plate_r3=p[P.leakage_valve_plate_r3],
+        valve_plate_r4=p[P.leakage_valve_plate_r4],
+        valve_plate_kidney_angle=p[P.leakage_valve_plate_kidney_angle],
+        piston_bank__count=p[P.piston_bank_count],
+        piston_bank__piston_diameter=p[P.piston_bank_piston_diameter])
     # fluid at case_node
     k_case_node = fluid.node_bulk_modulus(
         pressure=e_case_node,
@@ -355,7 +367,7 @@ def evaluate(y, p, u, dy, sig):
         # piston_bank
         piston_bank__e_rotation = piston_bank.torque(
             e_outlet=e_supply,
-            e_inlet=e_tank,
+            e_inlet=e_suction,
             f_rotation=f_barrel,
             x_swash=x_tilt,
             mu=fluid__mu,
@@ -401,3 +413,4 @@ def evaluate(y, p, u, dy, sig):
         sig[G.breakaway_force] = compensator__g_breakaway_force
         sig[G.relief_lift] = relief__g_relief_lift
         sig[G.viscosity] = fluid__g_viscosity
+        sig[G.p_in] = inlet__g_p_in

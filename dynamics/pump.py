@@ -39,7 +39,7 @@ def build_pump(pistons: int | None = None) -> Assembly:
         fluid.block(), shaft.block(angle=resolved), *bank, swashplate.block(),
         stroking_piston.block(), rate_piston.block(), compensator.block(),
         leakage_gaps.block(resolved=resolved), case_volume.block(), outlet_volume.block(),
-        load_circuit.block(), relief_valve.block(), boundary.reservoir(),
+        load_circuit.block(), relief_valve.block(), boundary.reservoir(), boundary.inlet(),
         boundary.signal_sources(pistons=n),
     ]
     junctions = [
@@ -47,6 +47,7 @@ def build_pump(pistons: int | None = None) -> Assembly:
         Junction("control", "0", H, "stroking-piston chamber node: p_control"),
         Junction("case_node", "0", H, "pump case node: p_case"),
         Junction("tank", "0", H, "reservoir node: 0 Pa gauge"),
+        Junction("suction", "0", H, "pump inlet node: p_in, the scenario's inlet pressure"),
         Junction("tilt", "1", R, "common tilt rate of the swashplate"),
     ]
     junctions.append(Junction("barrel", "1", R, "common rotation of the shaft, the pistons and the "
@@ -55,11 +56,11 @@ def build_pump(pistons: int | None = None) -> Assembly:
     if resolved:
         for k in range(1, n + 1):
             bank_bonds += [(f"piston_{k}.rotation", "barrel"), (f"piston_{k}.swash", "tilt"),
-                           (f"piston_{k}.outlet", "supply"), (f"piston_{k}.inlet", "tank"),
+                           (f"piston_{k}.outlet", "supply"), (f"piston_{k}.inlet", "suction"),
                            (f"piston_{k}.case", "case_node"), (f"bench.wear_{k}", f"piston_{k}.wear_modulation")]
     else:
         bank_bonds += [("piston_bank.rotation", "barrel"), ("piston_bank.outlet", "supply"),
-                      ("piston_bank.inlet", "tank"), ("piston_bank.swash", "tilt"),
+                      ("piston_bank.inlet", "suction"), ("piston_bank.swash", "tilt"),
                       ("piston_bank.case", "case_node")]
     bonds = [Bond(a, b) for a, b in (
         *bank_bonds,
@@ -70,12 +71,12 @@ def build_pump(pistons: int | None = None) -> Assembly:
         ("compensator.return", "case_node"), ("leakage.case", "case_node"),
         ("stroking_piston.case", "case_node"),
         ("case.port", "case_node"),
-        ("leakage.low", "tank"), ("case.drain", "tank"),
+        ("leakage.low", "suction"), ("inlet.port", "suction"), ("case.drain", "tank"),
         ("load_circuit.outlet", "tank"), ("relief.outlet", "tank"), ("reservoir.port", "tank"),
         ("swashplate.tilt", "tilt"),
         ("stroking_piston.tilt", "tilt"), ("rate_piston.tilt", "tilt"),
         ("bench.opening", "load_circuit.opening"), ("bench.speed", "shaft.speed_command"),
-        ("bench.temperature", "fluid.temperature"),
+        ("bench.temperature", "fluid.temperature"), ("bench.inlet", "inlet.pressure"),
         ("bench.friction", "compensator.friction_modulation"),
         ("bench.edges", "compensator.edge_modulation"),
         ("bench.wear", "leakage.wear_modulation"),
@@ -88,6 +89,7 @@ def build_pump(pistons: int | None = None) -> Assembly:
         "leakage": (2.2, 1.2), "compensator": (6.6, 4.4), "control": (6.6, 6.6),
         "load_circuit": (6.6, 1.4), "relief": (8.8, 1.4), "case_node": (6.6, 0.0),
         "case": (4.4, -1.2), "tank": (8.8, -1.2), "reservoir": (8.8, 0.2),
+        "suction": (0.8, 0.0), "inlet": (-0.6, 0.0),
         "fluid": (8.8, 6.6),
     }
     positions["barrel"] = (0.8, 1.7)  # off the ring of chambers around the bank

@@ -78,7 +78,14 @@ class Case:
             raise ValueError(f"parameter 'piston_bank.count' = {count!r}: this case resolves {self.pistons} "
                              "pistons (Case.pistons); a scenario's count is set with fidelity: piston "
                              "and piston_bank.count together")
-        layout.parameter_vector(self.parameters)
+        params = layout.parameter_vector(self.parameters)
+        inlet = self.inputs.get("inlet.pressure")
+        if inlet is not None:
+            floor = params[layout.P.fluid_vapour_pressure] - params[layout.P.fluid_atmospheric_pressure]
+            if inlet.low <= floor:
+                raise ValueError(f"inlet pressure falls to {inlet.low:g} Pa gauge, at or below the oil's "
+                                 f"vapour pressure ({floor:g} Pa gauge with fluid.atmospheric_pressure = "
+                                 f"{params[layout.P.fluid_atmospheric_pressure]:g} Pa): allowed above it")
         for name, sig in self.modulations.items():
             if name not in layout.modulated:
                 raise ValueError(f"parameter {name!r} cannot be modulated; modulable: {list(layout.modulated)}")

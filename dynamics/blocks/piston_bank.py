@@ -16,6 +16,12 @@ averages are used"):
   (:mod:`dynamics.blocks.piston_chamber`): at BDC V_BDC = V_dead + A·R·(tan β_max + tan β),
   which at zero stroke is the dead volume plus half the full stroke's swept volume, not
   the dead volume alone;
+* filling loss Q_f = N·n·V_u: at a low inlet pressure a chamber's suction port cannot
+  pass the flow its growth asks for, and the chamber fills with vapour
+  (:func:`unfilled_volume`: the vapour left at BDC, which the delivery stroke must first
+  collapse, so it is lost like the pre-compression volume). The suction kidney's
+  geometry is the resolved valve plate's (:func:`kidney_area`, shared with
+  :mod:`dynamics.blocks.piston_chamber`);
 * mean pressure moment on the swashplate from the valve-plate timing offsets δ₁, δ₂,
   −N·A_p·R·Δp·(sin δ₁ + sin δ₂)/(2π·cos²β), tending to destroke for positive offsets. The
   offsets are effective ones: the angles past the dead centres at which a chamber's
@@ -38,9 +44,22 @@ import math
 
 from .._jit import jit
 from ..bondgraph import Block, Domain, Law, Parameter, Port
-from ..fluid import compression_strain
+from ..fluid import CAVITATION_BAND, compression_strain
+from ..laws.orifice import orifice_flow
 from .leakage_gaps import piston_drag_force, slipper_drag_torque
 from .swashplate import cradle_friction
+
+
+def valve_plate_kidney(kidney: str, sealed: str, after: str, area_reason: str) -> tuple[Parameter, ...]:
+    """The timing parameters of one kidney: the sealed arc before it, its relief groove."""
+    return (
+        Parameter(sealed, 0.05, "rad", 0.0, 0.5,
+                  f"sealed arc after {after} before the {kidney} groove, 3 deg (guess)"),
+        Parameter(f"{kidney}_groove.length", 0.17, "rad", 1e-3, 0.6,
+                  f"relief groove ahead of the {kidney} kidney, 10 deg (guess)"),
+        Parameter(f"{kidney}_groove.area", 1.0e-6, "m^2", 1e-9, 1e-4,
+                  f"groove flow area where the {kidney} kidney begins, 1 mm^2 (guess){area_reason}"),
+    )
 
 
 def block(name: str = "piston_bank") -> Block:
@@ -60,6 +79,21 @@ def block(name: str = "piston_bank") -> Block:
                       "number of pistons N; any integer, odd in practice"),
             Parameter("piston_diameter", 9.0e-3, "m", 2e-3, 40e-3, "kinematics of the default pump"),
             Parameter("pitch_radius", 20.0e-3, "m", 5e-3, 100e-3, "kinematics of the default pump"),
+            Parameter("port.area", 30.0e-6, "m^2", 1e-7, 1e-3,
+                      "barrel-port (and full kidney) flow area, about half the piston area (guess)"),
+            Parameter("port.discharge_coefficient", 0.7, "1", 0.1, 1.0, "port orifice"),
+            Parameter("port.transition_pressure", 1.25e5, "Pa", 1e3, 1e6,
+                      "drop below which the port law turns laminar (linear through zero): a "
+                      "smoothing of the square-root law, independent of the oil temperature; "
+                      "1.25 bar, what Reynolds 150 over a 0.1 mm groove depth gives at 60 degC. "
+                      "The kidney's own transition (Reynolds 150 over its 2 mm) lies far lower, "
+                      "but that near-zero slope makes the linearly implicit integrator chatter "
+                      "at dead head (measured: paper-jamming-healthy runs out of steps with "
+                      "it). Derived from the viscosity, the smoothing grows as its square, to "
+                      "over 100 bar at 0 degC, and the chambers no longer fill on suction"),
+            Parameter("port.ramp", 0.35, "rad", 0.01, 1.0,
+                      "angle over which a barrel port crosses a kidney edge, 20 deg (guess)"),
+            *valve_plate_kidney("suction", "decompression_angle", "TDC", ""),
             Parameter("dead_volume", 0.35e-6, "m^3", 0.0, 2e-5,
                       "chamber volume at top dead centre at full stroke (guess)"),
             Parameter("timing_offset_1", 0.119972, "rad", -0.3, 0.3,
@@ -96,6 +130,61 @@ def precompression_flow(beta: float, rev_per_s: float, strain: float, count: flo
 
 
 @jit
+def kidney_area(phi: float, start: float, groove_length: float, groove_area: float,
+                ramp: float, end: float, full_area: float) -> float:
+    """Flow area [m²] between a barrel port at angle ``phi`` [rad] and a kidney whose
+    relief groove begins at ``start`` and whose closing edge ends at ``end``."""
+    if phi <= start or phi >= end:
+        return 0.0
+    s = phi - start
+    if s < groove_length:
+        opening = groove_area * (s / groove_length) ** 2
+    else:
+        opening = min(groove_area + (full_area - groove_area) * (s - groove_length) / ramp, full_area)
+    return min(opening, full_area * (end - phi) / ramp)
+
+
+#: Midpoint steps of the suction stroke in :func:`unfilled_volume` (12 give its loss
+#: within 0.1 L/min of 2000 at every inlet pressure, measured at rated speed).
+SUCTION_STEPS = 12
+
+
+@jit
+def unfilled_volume(beta: float, omega: float, p_inlet_abs: float, p_vap: float, rho: float,
+                    d_piston: float, radius: float, port_area: float, cd: float,
+                    p_transition: float, ramp: float, decompression: float, groove_length: float,
+                    groove_area: float) -> float:
+    """Vapour volume [m³] one chamber still holds at bottom dead centre when its suction
+    port cannot keep up with its growth, at shaft speed ``omega`` [rad/s] and swash angle
+    ``beta`` [rad]. Over the suction stroke (φ from TDC to BDC) the chamber grows at
+    A·R·tan β·ω·sin φ; through the suction kidney's area at φ (:func:`kidney_area`: the
+    sealed arc, the relief groove, the edge ramps) the port passes at most its flow
+    (:func:`dynamics.laws.orifice.orifice_flow`) at the whole drop from the inlet
+    (``p_inlet_abs`` [Pa] absolute) to a cavitating chamber's pressure. The vapour grows
+    by the difference while the demand exceeds what the port passes and condenses while
+    it falls below, never below zero; a forward sweep of :data:`SUCTION_STEPS` midpoints
+    integrates that. The chamber's pressure while it cavitates is taken where the
+    barotropic band (:func:`dynamics.fluid.vapour_share`) holds a tenth of vapour,
+    p_vap + w·ln 10: in the resolved chambers it sits there (measured against the piston
+    model at rated speed, its loss is within about 1 L/min from 0.5 to 0.9 bar below
+    the reservoir)."""
+    grow = 0.25 * math.pi * d_piston * d_piston * radius * math.tan(beta)  # dV/dφ / sin φ [m³/rad]
+    head = p_inlet_abs - p_vap - CAVITATION_BAND * math.log(10.0)
+    if head <= 0.0:
+        return 2.0 * grow  # nothing enters: the whole stroke is vapour
+    if omega <= 0.0:
+        return 0.0
+    per_area = orifice_flow(cd, 1.0, head, rho, p_transition) / omega  # [m³/rad per m² of port]
+    vapour = 0.0
+    step = math.pi / SUCTION_STEPS
+    for i in range(SUCTION_STEPS):
+        phi = (i + 0.5) * step
+        area = kidney_area(phi, decompression, groove_length, groove_area, ramp, math.pi, port_area)
+        vapour = max(0.0, vapour + (grow * math.sin(phi) - per_area * area) * step)
+    return vapour
+
+
+@jit
 def swash_moment(beta: float, dp: float, count: float, d_piston: float, radius: float,
                  delta1: float, delta2: float, delta0: float, beta_max: float) -> float:
     """Mean pressure moment [N m] of the pistons on the swashplate (positive = stroking),
@@ -116,8 +205,10 @@ def piston_drag_per_speed(d_piston: float, clearance: float, length: float, ecce
 
 
 @jit
-def laws(e_outlet, e_inlet, e_case, f_rotation, f_swash, x_swash, mu, count, piston_diameter,
-         pitch_radius, dead_volume, timing_offset_1, timing_offset_2, timing_offset_zero_stroke,
+def laws(e_outlet, e_inlet, e_case, f_rotation, f_swash, x_swash, rho, mu, count, piston_diameter,
+         pitch_radius, port_area, port_discharge_coefficient, port_transition_pressure, port_ramp,
+         decompression_angle, suction_groove_length, suction_groove_area, dead_volume,
+         timing_offset_1, timing_offset_2, timing_offset_zero_stroke,
          leakage__piston_clearance,
          leakage__piston_length, leakage__piston_eccentricity, swashplate__cradle_load_friction,
          swashplate__cradle_velocity_scale, swashplate__max_angle, fluid__bulk_modulus,
@@ -126,7 +217,8 @@ def laws(e_outlet, e_inlet, e_case, f_rotation, f_swash, x_swash, mu, count, pis
     """Port flows [m³/s] (into the bank from the outlet and inlet junctions), the moment on
     the swashplate [N m] (the pistons' pressure, their bores' drag on the tilt and the
     cradle friction their load makes: half the pistons at outlet pressure, half at the
-    inlet's), and the geometric and pre-compression flows as signals; ``x_swash`` is the
+    inlet's), and the geometric flow and the lost flow (pre-compression and filling
+    loss) as signals; ``x_swash`` is the
     swash angle [rad], ``f_swash`` its rate [rad/s], ``f_rotation`` the shaft speed [rad/s]."""
     dp = e_outlet - e_inlet
     rev = f_rotation / (2.0 * math.pi)
@@ -136,6 +228,11 @@ def laws(e_outlet, e_inlet, e_case, f_rotation, f_swash, x_swash, mu, count, pis
                                 fluid__polytropic_index, fluid__atmospheric_pressure, fluid__vapour_pressure)
     q_pre = precompression_flow(x_swash, rev, strain, count, piston_diameter, pitch_radius,
                                 dead_volume, swashplate__max_angle)
+    q_pre += count * rev * unfilled_volume(x_swash, f_rotation, e_inlet + fluid__atmospheric_pressure,
+                                           fluid__vapour_pressure, rho, piston_diameter, pitch_radius,
+                                           port_area, port_discharge_coefficient, port_transition_pressure,
+                                           port_ramp, decompression_angle, suction_groove_length,
+                                           suction_groove_area)
     m_swash = swash_moment(x_swash, dp, count, piston_diameter, pitch_radius, timing_offset_1,
                            timing_offset_2, timing_offset_zero_stroke, swashplate__max_angle)
     c2 = math.cos(x_swash) ** 2

@@ -27,32 +27,23 @@ import math
 
 from .._jit import jit
 from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
-from ..fluid import effective_bulk_modulus
+from ..fluid import effective_bulk_modulus, inflow_swell
 from ..laws.orifice import orifice_flow
 from .leakage_gaps import piston_bore_flow, piston_drag_force, slipper_drag_torque, slipper_flow
-from .piston_bank import block as mean_value_block
+from .piston_bank import block as mean_value_block, kidney_area, valve_plate_kidney
 from .swashplate import cradle_friction
 
 _TWO_PI = 2.0 * math.pi
-
-
-def _kidney(kidney: str, sealed: str, after: str, area_reason: str) -> tuple[Parameter, ...]:
-    """The timing parameters of one kidney: the sealed arc before it, its relief groove."""
-    return (
-        Parameter(sealed, 0.05, "rad", 0.0, 0.5,
-                  f"sealed arc after {after} before the {kidney} groove, 3 deg (guess)"),
-        Parameter(f"{kidney}_groove.length", 0.17, "rad", 1e-3, 0.6,
-                  f"relief groove ahead of the {kidney} kidney, 10 deg (guess)"),
-        Parameter(f"{kidney}_groove.area", 1.0e-6, "m^2", 1e-9, 1e-4,
-                  f"groove flow area where the {kidney} kidney begins, 1 mm^2 (guess){area_reason}"),
-    )
 
 
 def resolved_block(count: int, name: str = "piston_bank") -> Block:
     """The piston bank's shared geometry and valve plate at piston fidelity (``count``
     pistons): parameters only, read by every chamber."""
     mean = mean_value_block(name)
-    shared = [p for p in mean.parameters if p.name in ("piston_diameter", "pitch_radius")]
+    shared = [p for p in mean.parameters
+              if p.name in ("piston_diameter", "pitch_radius", "port.area", "port.discharge_coefficient",
+                            "port.transition_pressure", "port.ramp", "decompression_angle",
+                            "suction_groove.length", "suction_groove.area")]
     return Block(
         name=name,
         kind="PistonBank (piston-resolved)",
@@ -67,23 +58,8 @@ def resolved_block(count: int, name: str = "piston_bank") -> Block:
                       "chamber volume at top dead centre at full stroke (guess, the mean-value "
                       "bank's value); the swashplate tilts about the shaft axis, so at smaller "
                       "angles the TDC volume grows by A R (tan b_max - tan b)"),
-            Parameter("port.area", 30.0e-6, "m^2", 1e-7, 1e-3,
-                      "barrel-port (and full kidney) flow area, about half the piston area (guess)"),
-            Parameter("port.ramp", 0.35, "rad", 0.01, 1.0,
-                      "angle over which a barrel port crosses a kidney edge, 20 deg (guess)"),
-            Parameter("port.discharge_coefficient", 0.7, "1", 0.1, 1.0, "port orifice"),
-            Parameter("port.transition_pressure", 1.25e5, "Pa", 1e3, 1e6,
-                      "drop below which the port law turns laminar (linear through zero): a "
-                      "smoothing of the square-root law, independent of the oil temperature; "
-                      "1.25 bar, what Reynolds 150 over a 0.1 mm groove depth gives at 60 degC. "
-                      "The kidney's own transition (Reynolds 150 over its 2 mm) lies far lower, "
-                      "but that near-zero slope makes the linearly implicit integrator chatter "
-                      "at dead head (measured: paper-jamming-healthy runs out of steps with "
-                      "it). Derived from the viscosity, the smoothing grows as its square, to "
-                      "over 100 bar at 0 degC, and the chambers no longer fill on suction"),
-            *_kidney("delivery", "precompression_angle", "BDC", ": it fills the chamber's "
+            *valve_plate_kidney("delivery", "precompression_angle", "BDC", ": it fills the chamber's "
                      "pre-compression over the groove without a flow spike"),
-            *_kidney("suction", "decompression_angle", "TDC", ""),
         ),
     )
 
@@ -124,21 +100,6 @@ def chamber(k: int, count: int) -> Block:
                                  "g_q_leakage", "g_q_leak_suction")),
               Law(chamber_torque, ("e_rotation",))),
     )
-
-
-@jit
-def kidney_area(phi: float, start: float, groove_length: float, groove_area: float,
-                ramp: float, end: float, full_area: float) -> float:
-    """Flow area [m²] between a barrel port at angle ``phi`` [rad] and a kidney whose
-    relief groove begins at ``start`` and whose closing edge ends at ``end``."""
-    if phi <= start or phi >= end:
-        return 0.0
-    s = phi - start
-    if s < groove_length:
-        opening = groove_area * (s / groove_length) ** 2
-    else:
-        opening = min(groove_area + (full_area - groove_area) * (s - groove_length) / ramp, full_area)
-    return min(opening, full_area * (end - phi) / ramp)
 
 
 @jit
@@ -211,7 +172,11 @@ def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_
     e_oil = effective_bulk_modulus(pressure, fluid__bulk_modulus, fluid__air_fraction,
                                    fluid__polytropic_index, fluid__atmospheric_pressure,
                                    fluid__vapour_pressure)
-    dp = e_oil / volume * (-volume_rate - q_out - q_in - q_gap)
+    # a cavitating chamber takes in liquid only (its flows are inflows there): each unit
+    # of it fills more than a unit of the chamber's vapour-laden mixture
+    swell = inflow_swell(pressure, fluid__air_fraction, fluid__polytropic_index,
+                         fluid__atmospheric_pressure, fluid__vapour_pressure)
+    dp = e_oil / volume * (-volume_rate - swell * (q_out + q_in + q_gap))
     cos_phi = math.cos(phi)
     cos2 = math.cos(x_swash) ** 2
     force = stroke_force(pressure, e_case, volume_rate, area, piston_bank__piston_diameter,

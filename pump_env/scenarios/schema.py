@@ -8,7 +8,10 @@ file's fields replace the base's, key by key), ``duration`` [s] (0 < d <= 36000)
 ``piston``: every piston resolved, :mod:`dynamics.fidelity`; ``parameters`` may then set
 ``piston_bank.count`` to 5 .. 13, default 9), ``load_opening`` (a signal,
 values 0 .. 1), ``speed`` (a signal [rad/s], values 0 .. 1500), ``oil_temperature`` (a
-signal [°C], values −40 .. 135, default 60: sets the oil's viscosity and density), ``parameters`` (dotted
+signal [°C], values −40 .. 135, default 60: sets the oil's viscosity and density),
+``inlet_pressure`` (a signal [Pa gauge to the reservoir], values −0.95e5 .. 1e6, default 0,
+the reservoir's: the pump's suction-port pressure; its absolute value must stay above the
+oil's vapour pressure, ``fluid.vapour_pressure``), ``parameters`` (dotted
 parameter name -> SI value, each within its documented range), ``modulations`` (a list:
 ``parameter`` plus a signal whose value is *added* to that modulable parameter), ``faults``
 (a list of fault entries, below), ``noise_seed`` (int >= 0: seeds the sensor noise),
@@ -353,6 +356,7 @@ class Scenario(_Strict):
     load_opening: SignalSpec = Constant(kind="constant", value=1.0)
     speed: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["shaft.speed"][3])
     oil_temperature: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["fluid.temperature"][3])
+    inlet_pressure: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["inlet.pressure"][3])
     parameters: dict[str, float] = Field(default_factory=dict)
     modulations: list[Modulation] = Field(default_factory=list)
     faults: list[FaultSpec] = Field(default_factory=list)
@@ -376,6 +380,12 @@ class Scenario(_Strict):
     @classmethod
     def _temperature_range(cls, v):
         check_input("fluid.temperature", v.build())
+        return v
+
+    @field_validator("inlet_pressure")
+    @classmethod
+    def _inlet_range(cls, v):
+        check_input("inlet.pressure", v.build())
         return v
 
     @field_validator("parameters")
@@ -441,7 +451,8 @@ class Scenario(_Strict):
                 output_rate=self.output_rate,
                 inputs={"load_circuit.opening": self.load_opening.build(),
                         "shaft.speed": self.speed.build(),
-                        "fluid.temperature": self.oil_temperature.build()},
+                        "fluid.temperature": self.oil_temperature.build(),
+                        "inlet.pressure": self.inlet_pressure.build()},
                 modulations=self.modulation_signals(),
                 parameters=dict(self.parameters),
                 pistons=self.pistons,

@@ -56,7 +56,7 @@ def test_the_fidelities_agree_per_revolution(name):
 
 @pytest.mark.parametrize("name", ["paper-jamming", "jam-at-closure"])
 def test_on_a_jam_the_fidelities_tell_the_same_story(name):
-    """The stick-slip cycle's phase drifts (paper-jamming: 4.40 bar RMS apart, a few ms by
+    """The stick-slip cycle's phase drifts (paper-jamming: 4.41 bar RMS apart, a few ms by
     the third cycle on ramps of thousands of bar per second), but the story is the same:
     as many openings of the relief valve, each starting within 10 ms of the other
     fidelity's and as long within 5 ms or 5 %, and the cycle's range within 1 bar."""
@@ -68,3 +68,20 @@ def test_on_a_jam_the_fidelities_tell_the_same_story(name):
     for pick in (np.min, np.max):
         window = [(run.t > 0.5) & (run.t < 1.1) for run in (mean, piston)]
         assert abs(pick(mean["p_out"][window[0]]) - pick(piston["p_out"][window[1]])) < 1e5
+
+
+def test_on_a_cavitating_inlet_the_fidelities_lose_the_same_flow():
+    """low-inlet: the mean-value filling loss (a sweep of the suction kidney) is within
+    1 L/min of the resolved chambers' (README: 7.8 against 8.5 L/min on the stop at 0.6 bar
+    below the reservoir). On its stop the pump's pressure follows the loading valve's
+    square law, 2p/Q ≈ 12 bar per L/min there, so the fidelities' pressures stand 7.7 bar
+    apart (3.54 bar RMS over the run): a tested reason, not a 1.5 bar agreement."""
+    mean, piston = _both("low-inlet")
+    hold = [run.t > 1.05 for run in (mean, piston)]
+    lost = [run["q_precompression"][w].mean() * 6e4 for run, w in zip((mean, piston), hold)]
+    p_hold = [run["p_out"][w].mean() for run, w in zip((mean, piston), hold)]
+    assert 6.0 < lost[0] < lost[1] < lost[0] + 1.0
+    assert 120e5 < p_hold[1] < p_hold[0] < p_hold[1] + 10e5 < 145e5
+    before = [run["p_out"][run.t < 0.2].mean() for run in (mean, piston)]
+    assert abs(before[0] - before[1]) < 0.3e5  # the healthy start agrees as at rated
+    assert _rms_apart(mean, piston) < 4e5

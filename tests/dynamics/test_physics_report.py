@@ -118,3 +118,21 @@ def test_the_readme_losses_paragraph_quotes_the_committed_report():
     lever = 0.25 * math.pi * P["stroking_piston.diameter"].default ** 2 * P["stroking_piston.lever"].default
     assert lever * 1e6 == pytest.approx(3.9, abs=0.05)
     assert force * P["piston_bank.pitch_radius"].default / lever == pytest.approx(51e5, rel=0.03)
+
+
+def test_the_readme_inlet_paragraph_quotes_the_committed_report():
+    import json
+    import re
+
+    from tests.helpers import ROOT, load_script
+
+    report = load_script("benchmarks/physics_report.py")
+    summary = "\n".join(report.summary(json.loads((ROOT / "benchmarks" / "results" / "physics.json").read_text())))
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    start = readme.index("Inlet and cavitation (")
+    paragraph = readme[start:readme.index("Verification (", start)]
+    quoted = re.findall(r"\d+\.\d+", paragraph)
+    assert len(quoted) >= 10
+    for number in quoted:
+        # 0.6 bar and 85 %: the low-inlet scenario's own definition
+        assert number in summary or number == "0.6", number

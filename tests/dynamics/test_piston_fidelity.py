@@ -14,7 +14,7 @@ from dynamics.blocks import piston_chamber
 from dynamics.blocks.shaft import RATED_SPEED
 from dynamics.compiled import compiled_model, tolerances
 from dynamics.fidelity import run_in
-from dynamics.layout import piston_layout
+from dynamics.layout import N_SIGNALS, piston_layout
 from dynamics.pump import build_pump
 from dynamics.simulator import Case, input_tables, simulate
 from tests.helpers import ROOT
@@ -155,7 +155,7 @@ def test_volume_balance_of_every_chamber_over_a_revolution():
     held = input_tables([case])
     samples, states = 720, []
     dt = 1.0 / F_SHAFT / samples
-    out = np.empty((1, 2, 26))
+    out = np.empty((1, 2, N_SIGNALS))
     stats = np.zeros((1, 4), dtype=np.int64)
     for _ in range(samples + 1):
         states.append(y.copy())
