@@ -154,9 +154,12 @@ def vapour_share(p_abs: float, p_vap: float) -> float:
     """Vapour volume per unit liquid volume [1] of cavitating oil at absolute pressure
     ``p_abs`` [Pa]: exp((p_vap − p_abs)/w), the barotropic band of :data:`CAVITATION_BAND`
     w around the vapour pressure ``p_vap`` [Pa] (as much vapour as liquid at p_vap, a
-    millionth 14 w above it); the exponent is capped so that a trial state far below
-    vacuum stays finite."""
-    return math.exp(min((p_vap - p_abs) / CAVITATION_BAND, 40.0))
+    millionth 14 w above it, zero from 40 w above); the exponent is capped so that a trial
+    state far below vacuum stays finite."""
+    x = (p_vap - p_abs) / CAVITATION_BAND
+    if x < -40.0:  # 0.8 bar above p_vap: below 1e-17, nothing a sum of volumes can hold
+        return 0.0
+    return math.exp(min(x, 40.0))
 
 
 @jit

@@ -150,29 +150,40 @@ SUCTION_STEPS = 12
 
 
 @jit
-def unfilled_volume(beta: float, omega: float, p_inlet_abs: float, p_vap: float, rho: float,
-                    d_piston: float, radius: float, port_area: float, cd: float,
-                    p_transition: float, ramp: float, decompression: float, groove_length: float,
-                    groove_area: float) -> float:
+def unfilled_volume(grow: float, omega: float, p_inlet_abs: float, p_vap: float, rho: float,
+                    port_area: float, cd: float, p_transition: float, ramp: float,
+                    decompression: float, groove_length: float, groove_area: float) -> float:
     """Vapour volume [m³] one chamber still holds at bottom dead centre when its suction
-    port cannot keep up with its growth, at shaft speed ``omega`` [rad/s] and swash angle
-    ``beta`` [rad]. Over the suction stroke (φ from TDC to BDC) the chamber grows at
-    A·R·tan β·ω·sin φ; through the suction kidney's area at φ (:func:`kidney_area`: the
+    port cannot keep up with its growth, at shaft speed ``omega`` [rad/s], the chamber
+    growing by ``grow`` = A·R·tan β [m³/rad] times sin φ per radian of shaft (φ from TDC):
+    over the suction stroke (TDC to BDC) it grows at grow·ω·sin φ; through the suction kidney's area at φ (:func:`kidney_area`: the
     sealed arc, the relief groove, the edge ramps) the port passes at most its flow
     (:func:`dynamics.laws.orifice.orifice_flow`) at the whole drop from the inlet
     (``p_inlet_abs`` [Pa] absolute) to a cavitating chamber's pressure. The vapour grows
     by the difference while the demand exceeds what the port passes and condenses while
     it falls below, never below zero; a forward sweep of :data:`SUCTION_STEPS` midpoints
-    integrates that. The chamber's pressure while it cavitates is taken where the
+    integrates that, unless a bound shows that nothing can be left (the common case: the
+    inlet at the reservoir's pressure). The chamber's pressure while it cavitates is taken where the
     barotropic band (:func:`dynamics.fluid.vapour_share`) holds a tenth of vapour,
     p_vap + w·ln 10: in the resolved chambers it sits there (measured against the piston
     model at rated speed, its loss is within about 1 L/min from 0.5 to 0.9 bar below
     the reservoir)."""
-    grow = 0.25 * math.pi * d_piston * d_piston * radius * math.tan(beta)  # dV/dφ / sin φ [m³/rad]
     head = p_inlet_abs - p_vap - CAVITATION_BAND * math.log(10.0)
     if head <= 0.0:
         return 2.0 * grow  # nothing enters: the whole stroke is vapour
     if omega <= 0.0:
+        return 0.0
+    # No vapour is left when the full port outruns k times the peak demand A·R·tan β·ω:
+    # then it outruns the demand everywhere past full opening (φ_f) and, over the rest of
+    # the open kidney, passes at least (π − ramp − φ_f)·k·A·R·tan β ≥ 2·A·R·tan β, more than
+    # the vapour the stroke can have made before φ_f, A·R·tan β·(1 − cos φ_f), plus the
+    # demand it has to meet there. The common case (the inlet at the reservoir's pressure)
+    # skips the sweep; the test is on fourth powers of the orifice law (no square roots).
+    opened = decompression + groove_length + ramp
+    k = max(1.0, 2.0 / (math.pi - ramp - opened))
+    peak = k * grow * omega
+    port_squared = 2.0 / rho * (cd * port_area * head) ** 2  # (Cd A √(2/ρ) Δp)²
+    if port_squared * port_squared >= peak ** 4 * (head * head + p_transition * p_transition):
         return 0.0
     per_area = orifice_flow(cd, 1.0, head, rho, p_transition) / omega  # [m³/rad per m² of port]
     vapour = 0.0
@@ -228,11 +239,10 @@ def laws(e_outlet, e_inlet, e_case, f_rotation, f_swash, x_swash, rho, mu, count
                                 fluid__polytropic_index, fluid__atmospheric_pressure, fluid__vapour_pressure)
     q_pre = precompression_flow(x_swash, rev, strain, count, piston_diameter, pitch_radius,
                                 dead_volume, swashplate__max_angle)
-    q_pre += count * rev * unfilled_volume(x_swash, f_rotation, e_inlet + fluid__atmospheric_pressure,
-                                           fluid__vapour_pressure, rho, piston_diameter, pitch_radius,
-                                           port_area, port_discharge_coefficient, port_transition_pressure,
-                                           port_ramp, decompression_angle, suction_groove_length,
-                                           suction_groove_area)
+    q_pre += count * rev * unfilled_volume(0.5 * disp / count, f_rotation, e_inlet + fluid__atmospheric_pressure,
+                                           fluid__vapour_pressure, rho, port_area, port_discharge_coefficient,
+                                           port_transition_pressure, port_ramp, decompression_angle,
+                                           suction_groove_length, suction_groove_area)
     m_swash = swash_moment(x_swash, dp, count, piston_diameter, pitch_radius, timing_offset_1,
                            timing_offset_2, timing_offset_zero_stroke, swashplate__max_angle)
     c2 = math.cos(x_swash) ** 2

@@ -55,9 +55,9 @@ def _loss(p_inlet_gauge, omega=RATED_SPEED, beta=math.radians(15.5)):
     spec = {n: s.default for n, s in PARAMETER_SPECS.items()}
     rho = fluid.density_at(60.0, spec["fluid.density"], spec["fluid.expansion"])
     b = "piston_bank."
+    grow = 0.25 * math.pi * spec[b + "piston_diameter"] ** 2 * spec[b + "pitch_radius"] * math.tan(beta)
     return piston_bank.unfilled_volume(
-        beta, omega, p_inlet_gauge + P_ATM, P_VAP, rho, spec[b + "piston_diameter"], spec[b + "pitch_radius"],
-        spec[b + "port.area"], spec[b + "port.discharge_coefficient"], spec[b + "port.transition_pressure"],
+        grow, omega, p_inlet_gauge + P_ATM, P_VAP, rho, spec[b + "port.area"], spec[b + "port.discharge_coefficient"], spec[b + "port.transition_pressure"],
         spec[b + "port.ramp"], spec[b + "decompression_angle"], spec[b + "suction_groove.length"],
         spec[b + "suction_groove.area"])
 
