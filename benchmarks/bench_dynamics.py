@@ -60,7 +60,10 @@ def main(argv=None) -> dict:
 
     numba.set_num_threads(1)
     simulate(scenarios.builtin("rated").case())  # compile or load the cached kernels
-    result = {"machine": platform.processor() or platform.machine(), "threads": 1, "scenarios": {}}
+    from pump_env.versions import MODEL_VERSION
+
+    result = {"model_version": MODEL_VERSION, "machine": platform.processor() or platform.machine(),
+              "threads": 1, "scenarios": {}}
     for name in scenarios.builtin_names():
         case = scenarios.builtin(name).case()
         result["scenarios"][name] = row = _factor(case, args.repeats)

@@ -148,7 +148,10 @@ def main(argv=None) -> dict:
     parser.add_argument("--ppo-timesteps", type=int, default=8192)
     parser.add_argument("--json", default=str(pathlib.Path(__file__).parent / "results" / "envs.json"))
     args = parser.parse_args(argv)
-    result = {"env_id": ENV_ID, "policy": f"random, alarm probability {ALARM_P} per step",
+    from pump_env.versions import MODEL_VERSION
+
+    result = {"model_version": MODEL_VERSION, "env_id": ENV_ID,
+              "policy": f"random, alarm probability {ALARM_P} per step",
               "machine": platform.processor() or platform.machine(), "native": [], "sync": []}
     numba.set_num_threads(1)
     result.update(_reset_us())

@@ -32,7 +32,7 @@ def section(dynamics: dict, envs: dict) -> str:
     batch = {b["threads"]: f"{b['real_time_factor_aggregate']:.0f}" for b in dynamics["batch"]}
     lines = [
         f"Measured on a 2-core {dynamics['machine'] or 'x86_64'} machine, each table in one run (`python benchmarks/bench_dynamics.py`, `python benchmarks/bench_envs.py`; "
-        "results in `benchmarks/results/`).",
+        f"results in `benchmarks/results/`), at model version {dynamics['model_version']}.",
         "",
         "| one pump, one thread (t = 0 steady state included) | real-time factor |",
         "|---|---|",

@@ -39,17 +39,28 @@ from ._jit import sources_hash
 from .integrator import CONTINUATION_HALVINGS
 from .layout import MEAN_VALUE, Layout, piston_layout
 
-#: Default relative tolerance of the compiled integrator (the absolute tolerance follows
-#: it, see :func:`tolerances`). The accuracy target it is chosen for, checked by
-#: tests/dynamics/test_reference.py: outlet pressure within 0.5 bar RMS and swash angle
-#: within 0.1 deg RMS of scipy's Radau at rtol 1e-8, on every built-in scenario and on
-#: jammed flight episodes.
-RTOL = 1e-4
+#: Default relative tolerance of the compiled integrator at mean-value fidelity (the
+#: absolute tolerance follows it, see :func:`tolerances`). The accuracy target it is chosen
+#: for, checked by tests/dynamics/test_reference.py: outlet pressure within 0.5 bar RMS and
+#: swash angle within 0.1 deg RMS of scipy's Radau at rtol 1e-8, on every built-in scenario
+#: and on jammed flight episodes.
+RTOL = 5e-4
+#: Default relative tolerance at piston fidelity, where the kidneys' edges bound it
+#: (:data:`dynamics.fidelity.MAX_RTOL`).
+PISTON_RTOL = 1e-4
 
 
-def tolerances(rtol: float = RTOL, layout: Layout = MEAN_VALUE):
-    """The one tolerance policy: relative ``rtol`` and absolute ``rtol`` x each state's
-    scale (:data:`dynamics.layout.STATE_SCALES`), so tightening rtol tightens both."""
+def default_rtol(layout: Layout = MEAN_VALUE) -> float:
+    """The default relative tolerance of ``layout``'s fidelity: :data:`RTOL` at mean-value
+    fidelity, :data:`PISTON_RTOL` at piston fidelity."""
+    return RTOL if layout is MEAN_VALUE else PISTON_RTOL
+
+
+def tolerances(rtol: float | None = None, layout: Layout = MEAN_VALUE):
+    """The one tolerance policy: relative ``rtol`` (default: :func:`default_rtol`) and
+    absolute ``rtol`` x each state's scale (:data:`dynamics.layout.STATE_SCALES`), so
+    tightening rtol tightens both."""
+    rtol = default_rtol(layout) if rtol is None else rtol
     return float(rtol), (rtol * layout.state_scales).astype(np.float64)
 
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import signals as sg
-from .compiled import RTOL, compiled_model, tolerances
+from .compiled import compiled_model, tolerances
 from .equilibrium import NOT_CONVERGED, steady_states
 from .fidelity import run_in
 from .integrator import N_STATS, STATUS_TEXT
@@ -160,9 +160,10 @@ def input_tables(cases: list[Case]):
     return in_t, in_v, in_n
 
 
-def simulate_batch(cases: list[Case], rtol: float = RTOL,
+def simulate_batch(cases: list[Case], rtol: float | None = None,
                    max_steps: int | None = None) -> list[Trajectory]:
-    """Simulate cases that share a duration and output rate in one compiled call."""
+    """Simulate cases that share a duration and output rate in one compiled call, at
+    relative tolerance ``rtol`` (default: the fidelity's, :func:`dynamics.compiled.default_rtol`)."""
     if not cases:
         return []
     for c in cases:

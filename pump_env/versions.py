@@ -30,9 +30,10 @@ import pathlib
 #: v2 sampler drawing them, drag torque, cradle friction under load, the pre-compression of
 #: entrained air, the bank's swash moment calibrated on the resolved bank; 2.4: the inlet
 #: pressure, cavitating chambers and the mean-value filling loss, the p_in signal; 2.5: no
-#: vapour term far above the vapour pressure, which moves piston fidelity's last bits): bump when
-#: observations, labels or rewards change by any bit.
-MODEL_VERSION = "2.5"
+#: vapour term far above the vapour pressure, which moves piston fidelity's last bits; 2.6: the
+#: mean-value default tolerance 5e-4, from 1e-4): bump when observations, labels or rewards
+#: change by any bit.
+MODEL_VERSION = "2.6"
 #: The benchmark's scoring: bump when a metric or the judging of a record changes.
 METRICS_VERSION = "2.0"
 

@@ -48,15 +48,15 @@ def _openings(run, gap=0.005):
 @pytest.mark.parametrize("name", ["rated", "paper-erosion-new", "paper-erosion-worn", "paper-jamming-healthy",
                                   "jam-at-closure"])
 def test_the_fidelities_agree_per_revolution(name):
-    """README: 0.13 bar RMS at rated, 0.10 and 0.08 on the erosion tests, 1.04 on the
-    healthy cycle, 1.54 on jam-at-closure (its stick-slip drifts least)."""
+    """README: 0.13 bar RMS at rated, 0.09 and 0.08 on the erosion tests, 1.04 on the
+    healthy cycle, 1.57 on jam-at-closure (its stick-slip drifts least)."""
     limit = {"rated": 0.3e5, "paper-erosion-new": 0.3e5, "paper-erosion-worn": 0.3e5}.get(name, 1.6e5)
     assert _rms_apart(*_both(name)) < limit
 
 
 @pytest.mark.parametrize("name", ["paper-jamming", "jam-at-closure"])
 def test_on_a_jam_the_fidelities_tell_the_same_story(name):
-    """The stick-slip cycle's phase drifts (paper-jamming: 4.41 bar RMS apart, a few ms by
+    """The stick-slip cycle's phase drifts (paper-jamming: 4.27 bar RMS apart, a few ms by
     the third cycle on ramps of thousands of bar per second), but the story is the same:
     as many openings of the relief valve, each starting within 10 ms of the other
     fidelity's and as long within 5 ms or 5 %, and the cycle's range within 1 bar."""
@@ -74,8 +74,8 @@ def test_on_a_cavitating_inlet_the_fidelities_lose_the_same_flow():
     """low-inlet: the mean-value filling loss (a sweep of the suction kidney) is within
     1 L/min of the resolved chambers' (README: 7.8 against 8.5 L/min on the stop at 0.6 bar
     below the reservoir). On its stop the pump's pressure follows the loading valve's
-    square law, 2p/Q ≈ 12 bar per L/min there, so the fidelities' pressures stand 7.7 bar
-    apart (3.54 bar RMS over the run): a tested reason, not a 1.5 bar agreement."""
+    square law, 2p/Q ≈ 12 bar per L/min there, so the fidelities' pressures stand 7.4 bar
+    apart (3.45 bar RMS over the run): a tested reason, not a 1.5 bar agreement."""
     mean, piston = _both("low-inlet")
     hold = [run.t > 1.05 for run in (mean, piston)]
     lost = [run["q_precompression"][w].mean() * 6e4 for run, w in zip((mean, piston), hold)]

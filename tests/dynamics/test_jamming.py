@@ -109,7 +109,7 @@ def test_half_the_supply_edge_blocked_slips_at_the_papers_time_and_never_opens_t
 def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_climb(builtin_run):
     """Why the paper's jam blocks the supply edge: with friction alone (obstruction 0) the
     frozen valve is a pressure divider and the dead-head pump finds a nearby equilibrium,
-    short of the breakaway, by how much depending on the onset (the README: "0 to 56 bar")."""
+    short of the breakaway, by how much depending on the onset (the README: "0 to 57 bar")."""
     from dynamics.simulator import simulate_batch
 
     healthy = builtin_run("paper-jamming-healthy")
@@ -120,7 +120,7 @@ def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_cl
         assert np.ptp(tr["x_spool"][window]) < 1e-6  # stuck, never slips until the jam clears
         assert not _relief_open(tr).any()
         rises.append((tr["p_out"] - healthy["p_out"])[window].max() / 1e5)
-    assert min(rises) < 0.5 and 55.5 < max(rises) < 57.0 < 25.0 / A_SENSE / 1e5
+    assert min(rises) < 0.5 and 55.5 < max(rises) < 57.5 < 25.0 / A_SENSE / 1e5
 
 
 def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_onset():

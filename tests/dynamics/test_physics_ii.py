@@ -112,7 +112,7 @@ def test_relief_valve_opens_at_cracking_and_reseats_a_few_percent_lower():
     crack, reseat = p[opened[0]], p[opened[-1]]
     rising = t < t[opened[0]]
     assert p[rising].max() > 229e5 and np.all(lift[rising & (p < 229.5e5)] < 1e-6)  # shut below
-    assert 230e5 <= crack < 234e5  # lifts at cracking (within the poppet's lag on a steep rise)
+    assert 230e5 <= crack < 235e5  # lifts at cracking (within the poppet's lag on a steep rise)
     assert 0.9 * 230e5 < reseat < 0.985 * 230e5  # hysteresis (pop action)
     # a few bar of override while it passes the pump's flow
     assert p[(t > 0.35) & (t < 0.6)].max() < 240e5

@@ -1,5 +1,5 @@
 """The compiled integrator against scipy's Radau at rtol 1e-8 — the one accuracy target of
-the default tolerance (``dynamics.compiled.RTOL``): outlet pressure within 0.5 bar RMS
+the mean-value default tolerance (``dynamics.compiled.RTOL``): outlet pressure within 0.5 bar RMS
 and swash angle within 0.1 deg RMS, on every built-in scenario and on jammed flights."""
 
 import numpy as np
@@ -22,8 +22,9 @@ JAMMED_FLIGHTS = SamplerConfig(duration=20.0, families=("flight",), p_healthy=0.
 #: held to the target at a tighter tolerance instead. Seed 0's second jam is pure stiction
 #: (35.5 N, no obstruction) at part load: the stuck spool makes the regulation hunt, the
 #: spool slamming from side to side and the pressure swinging 71 .. 216 bar. A limit
-#: cycle's phase is neutrally stable, so the slips' timing errors add up: 0.94 bar RMS over
-#: 20 s at the default rtol 1e-4, 0.47 at 1e-5, 0.11 at 1e-6, 0.02 at 1e-7 (README).
+#: cycle's phase is neutrally stable, so the slips' timing errors add up: 1.35 bar RMS over
+#: 20 s at the default rtol 5e-4, 0.94 at 1e-4, 0.47 at 1e-5, 0.11 at 1e-6, 0.02 at 1e-7
+#: (README).
 HUNTING = {"jammed-flight-0": 1e-6}
 
 
@@ -40,8 +41,8 @@ def test_compiled_integrator_meets_the_accuracy_target(make_case, name):
     ref = solve_reference(case, rtol=1e-8)
     fast = simulate(case, rtol=HUNTING[name]) if name in HUNTING else simulate(case)
     assert ref.ok and fast.ok
-    if name in HUNTING:  # at the default tolerance the cycle's drift stays under 1.2 bar RMS
-        assert np.sqrt(np.mean((simulate(case)["p_out"] - ref["p_out"]) ** 2)) < 1.2e5
+    if name in HUNTING:  # at the default tolerance the cycle's drift stays under 2 bar RMS
+        assert np.sqrt(np.mean((simulate(case)["p_out"] - ref["p_out"]) ** 2)) < 2e5
     dp = fast["p_out"] - ref["p_out"]
     dbeta = np.degrees(fast["swash_angle"] - ref["swash_angle"])
     assert np.sqrt(np.mean(dp ** 2)) < 0.5e5
