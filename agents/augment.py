@@ -31,8 +31,10 @@ _STREAM = 0xED6E5
 def retimed_points(points, rng: np.random.Generator, rise_range: tuple[float, float]) -> list:
     """A piecewise opening's points [[t s, opening], ...] with each change faster than
     ``rise_range``'s upper end given a rise time drawn uniformly from ``rise_range`` [s]
-    (ending no later than the next point, so the points stay in time order; the change
-    starts where it did)."""
+    (the change starts where it did). It ends no later than the next point, so the points
+    stay in time order, and where the next point begins a step (it shares its time with
+    the point after it) halfway to it instead, so that no three points share a time (a
+    signal's steps are pairs: :class:`dynamics.signals.Signal`)."""
     lo, hi = rise_range
     pts = [[float(t), float(v)] for t, v in points]
     for i in range(len(pts) - 1):
@@ -41,7 +43,9 @@ def retimed_points(points, rng: np.random.Generator, rise_range: tuple[float, fl
             continue
         end = t0 + float(rng.uniform(lo, hi))
         if i + 2 < len(pts):
-            end = min(end, pts[i + 2][0])
+            following = pts[i + 2][0]
+            step_there = i + 3 < len(pts) and pts[i + 3][0] == following
+            end = min(end, 0.5 * (t0 + following) if step_there else following)
         pts[i + 1][0] = max(t0, end)
     return pts
 

@@ -14,6 +14,8 @@ that only monitors, and stores, in one group named after the split:
   regenerated with ``env.reset(options={"scenario": json.loads(...)})``;
 * attributes ``suite``, ``suite_hash``, ``model_version`` (:data:`pump_env.versions.MODEL_VERSION`),
   ``split``, ``env_id``, ``groups``, ``sampler`` (the split's sampler config, JSON),
+  ``sampler_class`` (its class, :meth:`pump_env.sampler.SamplerConfig.class_name`: a
+  subclass such as ``agents.augment.RetimedEdges`` replays as itself),
   ``channels`` and ``class_names`` (JSON lists), ``sample_rate`` [Hz], ``format`` (4).
 
 :func:`load_arrays` gives a split as plain arrays in one call, writing it first if needed.
@@ -227,6 +229,7 @@ def _write(suite, split_name, split, seeds, path, partial, run, progress) -> pat
         grp.attrs.update(suite=suite_name, suite_hash=suite.version_hash(), model_version=MODEL_VERSION,
                          split=split_name, env_id=suite.env_id, groups=json.dumps(GROUPS), format=FORMAT,
                          sampler=json.dumps(split.config.asdict()),  # key order: draw order
+                         sampler_class=type(split.config).class_name(),
                          channels=json.dumps(list(split.channels)), class_names=json.dumps(list(CLASS_NAMES)),
                          sample_rate=float(split.config.output_rate))
         bar = tqdm(total=len(seeds), initial=done, desc=f"dataset {suite_name}/{split_name}",

@@ -36,7 +36,9 @@ after engine start (so an episode sees any part of the warm-up).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import importlib
 import math
 from dataclasses import dataclass, field
 
@@ -131,6 +133,31 @@ class SamplerConfig:
             raise ValueError(f"sensor_channels {list(self.sensor_channels)}: give one or more of "
                              f"{', '.join(CHANNELS)}")
 
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        SAMPLER_CLASSES[cls.class_name()] = cls
+
+    @classmethod
+    def class_name(cls) -> str:
+        """The name a file records for this sampler class: its module and class name."""
+        return f"{cls.__module__}.{cls.__qualname__}"
+
+    @staticmethod
+    def from_record(class_name: str, fields: dict) -> "SamplerConfig":
+        """The sampler a file recorded: class ``class_name`` (:meth:`class_name`) with its
+        ``fields`` (JSON lists as tuples). Only :class:`SamplerConfig` and its subclasses
+        are built, looked up by name (a subclass's module is imported if it lies in this
+        package or in ``agents``, so a file cannot name code to run); any other name is a
+        ``ValueError`` naming it."""
+        module = class_name.rpartition(".")[0]
+        if class_name not in SAMPLER_CLASSES and module.split(".")[0] in ("pump_env", "agents"):
+            with contextlib.suppress(ImportError):
+                importlib.import_module(module)
+        if class_name not in SAMPLER_CLASSES:
+            raise ValueError(f"sampler class {class_name!r} is not a known sampler (SamplerConfig or a "
+                             "subclass defined in pump_env or agents)")
+        return SAMPLER_CLASSES[class_name](**{k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()})
+
     def asdict(self) -> dict:
         return dataclasses.asdict(self)
 
@@ -224,3 +251,8 @@ class SamplerConfig:
             "oil_temperature": self._temperature(seed, family),
             "noise_seed": int(rng.integers(2**62)),
         })
+
+
+#: Sampler classes by :meth:`SamplerConfig.class_name`: what a recorded file's sampler is
+#: rebuilt from (every subclass registers itself when its module is imported).
+SAMPLER_CLASSES: dict[str, type] = {SamplerConfig.class_name(): SamplerConfig}

@@ -74,12 +74,12 @@ class Recording:
     """
 
     def __init__(self, obs, cost, solver_ok, clipped, episode, scenarios, sampler: dict,
-                 source: str, channels=DEFAULT_CHANNELS):
+                 source: str, channels=DEFAULT_CHANNELS, sampler_class: str = SamplerConfig.class_name()):
         self.obs, self.cost, self.solver_ok, self.clipped = obs, cost, solver_ok, clipped
         starts = np.searchsorted(episode, np.arange(len(scenarios) + 1))
         self._rows = {key: (int(starts[e]), int(starts[e + 1])) for e, key in enumerate(scenarios)}
         self._seen: dict[int, tuple] = {}
-        self.sampler = SamplerConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in sampler.items()})
+        self.sampler = SamplerConfig.from_record(sampler_class, sampler)
         self.channels, self.obs_mode, self.sample_rate = tuple(channels), "scaled", None
         self.source = source
 
@@ -113,7 +113,9 @@ class Recording:
             scenarios = [x.decode() if isinstance(x, bytes) else x for x in grp["scenarios"][:]]
             return cls(grp["obs"][:], grp["cost"][:], grp["solver_ok"][:], grp["clipped"][:], episode,
                        scenarios, json.loads(grp.attrs["sampler"]), f"{path}::{split}",
-                       json.loads(grp.attrs["channels"]))
+                       json.loads(grp.attrs["channels"]),
+                       # files written before the class was recorded hold plain samplers
+                       str(grp.attrs.get("sampler_class", SamplerConfig.class_name())))
 
     def rows_of(self, scenario) -> tuple[int, int]:
         """The [first, end) rows of a scenario's episode; ``ValueError`` if not recorded."""

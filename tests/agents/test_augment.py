@@ -32,6 +32,28 @@ def test_fast_changes_get_a_drawn_rise_time_and_everything_else_stays():
     assert retimed_points(points, np.random.default_rng(8), (0.05, 0.3)) != out
 
 
+def test_a_change_before_a_step_ends_short_of_it_so_no_three_points_share_a_time():
+    # a 0.02 s edge whose next point starts a step (1.1 s, twice): a rise capped at 1.1 s
+    # would put three points at 1.1 s, which a signal refuses; it ends halfway there instead
+    points = [[0.0, 0.2], [1.0, 0.2], [1.02, 0.8], [1.1, 0.8], [1.1, 0.4], [2.0, 0.4]]
+    out = retimed_points(points, np.random.default_rng(3), (0.5, 1.5))
+    times = [t for t, _ in out]
+    assert times[2] == pytest.approx(1.05) and times[3] == 1.1
+    assert max(times.count(t) for t in times) <= 2 and times == sorted(times)
+
+
+@pytest.mark.parametrize("high", [0.3, 1.5, 5.0])
+def test_every_retimed_mission_is_a_valid_scenario_at_every_rise_time(high):
+    """The utility family's missions hold steps right after fast edges: re-timed up to the
+    range's 5 s limit, every draw validates (model 2.5's re-timing made three points share
+    a time in 4 to 57 of 200 draws)."""
+    from pump_env.sampler import SamplerConfig
+
+    config = retimed(SamplerConfig(families=("utility",)), (0.02, high))
+    for seed in range(200):
+        config.sample(seed)
+
+
 def test_the_randomised_sampler_changes_only_the_missions_load_edges():
     config = suite("diagnose-v2").split("train").config
     randomised = retimed(config)

@@ -101,3 +101,33 @@ def test_a_recording_of_another_format_or_model_version_says_which():
     assert f"d.h5 is dataset format 3; today's is {FORMAT}" in stale_recording({"format": 3, "model_hash": "b0c5b29fd064"}, "d.h5")
     assert f"model version 1.0, not today's {MODEL_VERSION}" in stale_recording(
         {"format": FORMAT, "model_version": "1.0"}, "d.h5")
+
+
+def test_a_recording_rebuilds_the_sampler_class_that_drew_it(recording, tmp_path):
+    """The file records the sampler's class; a subclass (re-timed missions) replays as
+    itself, not as a plain SamplerConfig, and no other class can be named."""
+    import dataclasses
+    import shutil
+
+    from agents.augment import RetimedEdges
+    from pump_env.envs.replay import Recording
+    from pump_env.sampler import SamplerConfig
+
+    with h5py.File(recording, "r") as f:
+        assert f["quick"].attrs["sampler_class"] == "pump_env.sampler.SamplerConfig"
+    assert type(Recording.open(str(recording)).sampler) is SamplerConfig
+    retimed = RetimedEdges(**dataclasses.asdict(SPLIT.config), rise_range=(0.05, 0.5))
+    fields = {k: list(v) if isinstance(v, tuple) else v for k, v in retimed.asdict().items()}
+    rebuilt = SamplerConfig.from_record(RetimedEdges.class_name(), fields)
+    assert type(rebuilt) is RetimedEdges and rebuilt == retimed and rebuilt.sample(3) == retimed.sample(3)
+    copy = tmp_path / "named.h5"
+    for name in ("os.system", "pump_env.sampler.dataclass"):
+        shutil.copy(recording, copy)
+        with h5py.File(copy, "a") as f:
+            f["quick"].attrs["sampler_class"] = name
+        with pytest.raises(ValueError, match=f"sampler class '{name}' is not a known sampler"):
+            Recording.open(str(copy))
+    shutil.copy(recording, copy)
+    with h5py.File(copy, "a") as f:  # written before the class was recorded: a plain sampler
+        del f["quick"].attrs["sampler_class"]
+    assert type(Recording.open(str(copy)).sampler) is SamplerConfig
