@@ -27,7 +27,7 @@ The oil is MIL-PRF-83282, the synthetic hydrocarbon (PAO) of military aircraft h
   unit liquid v = exp((p_vap − p_abs)/w) in a narrow band w, which adds v/w to the
   mixture's compliance, so the modulus collapses and a chamber whose inflow cannot keep
   up with its growth fills with vapour at nearly the vapour pressure instead of
-  reaching vacuum (:func:`effective_bulk_modulus`). Free air only: the release of
+  reaching vacuum (:func:`mixture`). Free air only: the release of
   dissolved air (gaseous cavitation) is slower than a piston's stroke (seconds, against
   the 7 ms of a suction stroke at rated speed; Gholizadeh et al., section 4) and is
   left out.
@@ -163,35 +163,38 @@ def vapour_share(p_abs: float, p_vap: float) -> float:
 
 
 @jit
-def inflow_swell(p_gauge: float, air0: float, n_poly: float, p_atm: float, p_vap: float) -> float:
-    """Volume [1] a unit volume of oil flowing into a node at gauge pressure ``p_gauge``
-    [Pa] takes up there, against what the node's mixture would: 1 + v/(1 + r), v the
-    vapour share (:func:`vapour_share`) and r the air's. The inflow brings liquid and its
-    entrained air but no vapour, so it fills a cavitating volume faster than its own
-    volume of mixture would (1 while the node holds no vapour)."""
-    p_abs = p_gauge + p_atm
-    r = air0 / (1.0 - air0) * (p_atm / max(p_abs, p_vap)) ** (1.0 / n_poly)
-    return 1.0 + vapour_share(p_abs, p_vap) / (1.0 + r)
+def mixture(p_gauge: float, e_liquid: float, air0: float, n_poly: float, p_atm: float,
+            p_vap: float) -> tuple[float, float]:
+    """The oil at gauge pressure ``p_gauge`` [Pa]: its effective bulk modulus [Pa] with
+    entrained air and, near the vapour pressure ``p_vap``, the vapour of
+    :func:`vapour_share`, and the swell [1] of oil flowing in.
 
-
-@jit
-def effective_bulk_modulus(p_gauge: float, e_liquid: float, air0: float, n_poly: float,
-                           p_atm: float, p_vap: float) -> float:
-    """Effective bulk modulus [Pa] of oil with entrained air at gauge pressure [Pa], and
-    with the vapour of :func:`vapour_share` near the vapour pressure ``p_vap``: per unit
-    liquid the mixture holds 1 of liquid, r of air and v of vapour, and its compliance is
-    (1/E_liquid + r/(n·p_abs) + v/w)/(1 + r + v), w the band (dv/dp = −v/w). So the
-    modulus collapses as the pressure nears p_vap, and the mass balance of a chamber
-    whose inflow cannot follow its growth turns the missing volume into vapour at
-    nearly constant pressure (the filling loss) instead of pulling the pressure below
-    vacuum; the vapour condenses again as the chamber is compressed."""
+    * Modulus: per unit liquid the mixture holds 1 of liquid, r of air and v of vapour,
+      and its compliance is (1/E_liquid + r/(n·p_abs) + v/w)/(1 + r + v), w the band
+      (dv/dp = −v/w). So the modulus collapses as the pressure nears p_vap, and the mass
+      balance of a chamber whose inflow cannot follow its growth turns the missing volume
+      into vapour at nearly constant pressure (the filling loss) instead of pulling the
+      pressure below vacuum; the vapour condenses again as the chamber is compressed.
+    * Swell: the volume a unit volume of inflowing oil takes up there against what the
+      node's mixture would, 1 + v/(1 + r). The inflow brings liquid and its entrained air
+      but no vapour, so it fills a cavitating volume faster than its own volume of mixture
+      would (1 while the node holds no vapour)."""
     p_abs = p_gauge + p_atm
     v = vapour_share(p_abs, p_vap)
     p_air = max(p_abs, p_vap)
     r = air0 / (1.0 - air0) * (p_atm / p_air) ** (1.0 / n_poly)
     share = 1.0 + r + v
     compliance = (1.0 / share) / e_liquid + (r / share) / (n_poly * p_air) + (v / share) / CAVITATION_BAND
-    return 1.0 / compliance
+    return 1.0 / compliance, 1.0 + v / (1.0 + r)
+
+
+@jit
+def effective_bulk_modulus(p_gauge: float, e_liquid: float, air0: float, n_poly: float,
+                           p_atm: float, p_vap: float) -> float:
+    """Effective bulk modulus [Pa] of the oil at gauge pressure ``p_gauge`` [Pa]
+    (:func:`mixture`)."""
+    modulus, _ = mixture(p_gauge, e_liquid, air0, n_poly, p_atm, p_vap)
+    return modulus
 
 
 @jit

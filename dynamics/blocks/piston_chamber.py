@@ -27,7 +27,7 @@ import math
 
 from .._jit import jit
 from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
-from ..fluid import effective_bulk_modulus, inflow_swell
+from ..fluid import mixture
 from ..laws.orifice import orifice_flow
 from .leakage_gaps import piston_bore_flow, piston_drag_force, slipper_drag_torque, slipper_flow
 from .piston_bank import block as mean_value_block, kidney_area, valve_plate_kidney
@@ -169,13 +169,10 @@ def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_
              + slipper_flow(leakage__slipper_pocket_ratio * pressure - e_case,
                             leakage__slipper_film + slipper_wear, leakage__slipper_pocket_radius,
                             leakage__slipper_outer_radius, mu))
-    e_oil = effective_bulk_modulus(pressure, fluid__bulk_modulus, fluid__air_fraction,
-                                   fluid__polytropic_index, fluid__atmospheric_pressure,
-                                   fluid__vapour_pressure)
     # a cavitating chamber takes in liquid only (its flows are inflows there): each unit
-    # of it fills more than a unit of the chamber's vapour-laden mixture
-    swell = inflow_swell(pressure, fluid__air_fraction, fluid__polytropic_index,
-                         fluid__atmospheric_pressure, fluid__vapour_pressure)
+    # of it fills more than a unit of the chamber's vapour-laden mixture (swell)
+    e_oil, swell = mixture(pressure, fluid__bulk_modulus, fluid__air_fraction, fluid__polytropic_index,
+                           fluid__atmospheric_pressure, fluid__vapour_pressure)
     dp = e_oil / volume * (-volume_rate - swell * (q_out + q_in + q_gap))
     cos_phi = math.cos(phi)
     cos2 = math.cos(x_swash) ** 2

@@ -33,7 +33,7 @@ def _old_modulus(p_gauge):
 def test_vapour_changes_nothing_away_from_the_vapour_pressure():
     for p in (0.0, 2e5, 160e5, 350e5):
         assert fluid.effective_bulk_modulus(p, *OIL) == pytest.approx(_old_modulus(p), rel=1e-9)
-        assert fluid.inflow_swell(p, *OIL[1:]) == pytest.approx(1.0, abs=1e-9)
+        assert fluid.mixture(p, *OIL)[1] == pytest.approx(1.0, abs=1e-9)
     # 0.3 bar absolute, where the rated chambers dip: within 1 %
     assert fluid.effective_bulk_modulus(-0.7e5, *OIL) == pytest.approx(_old_modulus(-0.7e5), rel=1e-2)
 
@@ -48,7 +48,7 @@ def test_the_modulus_collapses_at_the_vapour_pressure_and_inflow_fills_vapour():
     deep = fluid.effective_bulk_modulus(-3e5, *OIL)
     assert np.isfinite(deep) and deep == pytest.approx(fluid.CAVITATION_BAND, rel=1e-6)
     # liquid flowing in brings no vapour: it fills more than its volume of the mixture
-    assert fluid.inflow_swell(at_vapour, *OIL[1:]) > 1.9
+    assert fluid.mixture(at_vapour, *OIL)[1] > 1.9
 
 
 def _loss(p_inlet_gauge, omega=RATED_SPEED, beta=math.radians(15.5)):
