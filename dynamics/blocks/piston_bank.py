@@ -71,7 +71,7 @@ def block(name: str = "piston_bank") -> Block:
             Port("rotation", Domain.ROTATION, "barrel rotation from the shaft"),
             Port("swash", Domain.ROTATION, "tilt moment on the swashplate"),
             Port("outlet", Domain.HYDRAULIC, "delivery kidney to the pump outlet"),
-            Port("inlet", Domain.HYDRAULIC, "suction kidney from the reservoir"),
+            Port("inlet", Domain.HYDRAULIC, "suction kidney, from the pump's inlet"),
             Port("case", Domain.HYDRAULIC, "the pistons' back faces, in the case"),
         ),
         parameters=(
@@ -155,19 +155,21 @@ def unfilled_volume(grow: float, omega: float, p_inlet_abs: float, p_vap: float,
                     decompression: float, groove_length: float, groove_area: float) -> float:
     """Vapour volume [m³] one chamber still holds at bottom dead centre when its suction
     port cannot keep up with its growth, at shaft speed ``omega`` [rad/s], the chamber
-    growing by ``grow`` = A·R·tan β [m³/rad] times sin φ per radian of shaft (φ from TDC):
-    over the suction stroke (TDC to BDC) it grows at grow·ω·sin φ; through the suction kidney's area at φ (:func:`kidney_area`: the
-    sealed arc, the relief groove, the edge ramps) the port passes at most its flow
+    growing by ``grow`` = A·R·tan β [m³/rad] times sin φ per radian of shaft (φ from
+    TDC): over the suction stroke (TDC to BDC) it grows at grow·ω·sin φ; through the
+    suction kidney's area at φ (:func:`kidney_area`: the sealed arc, the relief groove,
+    the edge ramps) the port passes at most its flow
     (:func:`dynamics.laws.orifice.orifice_flow`) at the whole drop from the inlet
     (``p_inlet_abs`` [Pa] absolute) to a cavitating chamber's pressure. The vapour grows
     by the difference while the demand exceeds what the port passes and condenses while
     it falls below, never below zero; a forward sweep of :data:`SUCTION_STEPS` midpoints
     integrates that, unless a bound shows that nothing can be left (the common case: the
-    inlet at the reservoir's pressure). The chamber's pressure while it cavitates is taken where the
-    barotropic band (:func:`dynamics.fluid.vapour_share`) holds a tenth of vapour,
-    p_vap + w·ln 10: in the resolved chambers it sits there (measured against the piston
-    model at rated speed, its loss is within about 1 L/min from 0.5 to 0.9 bar below
-    the reservoir)."""
+    inlet at the reservoir's pressure). The chamber's pressure while it cavitates is
+    taken where the barotropic band (:func:`dynamics.fluid.vapour_share`) holds a tenth
+    of vapour, p_vap + w·ln 10, where the resolved chambers sit. Measured against the
+    piston model at rated speed and full stroke, the loss is within 0.8 L/min of its
+    from 0.6 to 0.8 bar below the reservoir; at 0.5 bar below, where the loss sets in,
+    it is 1.7 against 3.4 L/min (the resolved grooves throttle earlier)."""
     head = p_inlet_abs - p_vap - CAVITATION_BAND * math.log(10.0)
     if head <= 0.0:
         return 2.0 * grow  # nothing enters: the whole stroke is vapour
