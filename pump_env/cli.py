@@ -193,11 +193,13 @@ def cmd_evaluate(args) -> int:
             raise ValueError(f"workers = {args.workers}: must be >= 1")
         _check_backend(args)
         result = evaluate(args.agent, args.suite, args.split, num_envs=args.num_envs, episodes=args.episodes,
-                          backend=args.backend, address=args.address, workers=args.workers)
+                          backend=args.backend, address=args.address, workers=args.workers,
+                          fresh=args.fresh, nonce=args.nonce)
     except ValueError as err:
         raise _fail(err) from None
+    drawn = f", a fresh draw, nonce {args.nonce}" if args.fresh is not None else ""
     print(f"{args.agent} on {args.suite}/{args.split} (suite {result['suite_hash']}, "
-          f"{result['episodes']} episodes): {_metrics_line(result['metrics'])}")
+          f"{result['episodes']} episodes{drawn}): {_metrics_line(result['metrics'])}")
     if args.json:
         tmp = pathlib.Path(str(args.json) + ".tmp")
         tmp.write_text(json.dumps(result, indent=1, default=float))
@@ -341,6 +343,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", metavar="FILE.h5[::SPLIT]",
                    help="Detect/Diagnose: replay the split from a dataset file (pump-env dataset) instead of "
                         "simulating it; the same result, much faster for many agents")
+    p.add_argument("--fresh", type=int, metavar="N",
+                   help="score N episodes of a fresh sample of the split's distribution instead of its fixed "
+                        "seeds (the seed block --nonce names, disjoint from every fixed split)")
+    p.add_argument("--nonce", type=int, default=0, metavar="K",
+                   help="which fresh draw (0 .. 10^9 - 1; default: %(default)s); the same nonce, the same episodes")
     _backend_arguments(p, "CPUs of the local Ray instance (--backend ray without --address)")
     p.set_defaults(func=cmd_evaluate)
 

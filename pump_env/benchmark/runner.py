@@ -103,16 +103,24 @@ def make_vector_env(suite, split, num_envs: int, episodes=None):
 
 def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 8,
              progress: bool = True, episodes=None, backend: str = "local", address: str | None = None,
-             workers: int = 1) -> dict:
+             workers: int = 1, fresh: int | None = None, nonce: int = 0) -> dict:
     """Run ``agent_name`` over every episode of a split; metrics and per-episode records.
     ``episodes``: a dataset file of the split (``pump-env dataset``) to replay instead of
     simulating (Detect and Diagnose: observations do not depend on actions, so the
     result is the same, bit for bit); it must hold the split's episodes and today's model.
     ``backend="ray"``: each group of ``num_envs`` episodes is a Ray task (on the cluster at
     ``address``, or on a local instance of ``workers`` CPUs), each with its own agent; the
-    groups are those a local run steps together, so the records are the same."""
+    groups are those a local run steps together, so the records are the same.
+    ``fresh`` = N: instead of the split's fixed seeds, N episodes of a fresh sample of its
+    distribution, the seed block ``nonce`` names (:meth:`.suites.Split.fresh`; the
+    result's ``fresh`` says which), to check that a score holds beyond the fixed seeds."""
     suite = get_suite(suite_name)
     split = suite.split(split_name)
+    if fresh is not None:
+        if episodes is not None:
+            raise ValueError("fresh draws are simulated: a dataset file holds the split's fixed seeds only "
+                             "(give fresh or episodes, not both)")
+        split = split.fresh(fresh, nonce)
     agent = load_agent(agent_name, suite.env_id)  # a bad spec fails here, before any work
     # what acts, read as it is loaded (a model file replaced during the run is not taken for it)
     acting = {"agent_version": agent_version(agent_name), "model_files": model_files(agent_name)}
@@ -139,9 +147,11 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
             for shard in ordered_results(episode_records, shards, address, workers):
                 records += shard
                 bar.update(len(shard))
-    return {"agent": agent_name, **acting, "suite": suite_name, "split": split_name, "suite_hash": suite.version_hash(),
-            "model_version": MODEL_VERSION, "metrics_version": METRICS_VERSION, "episodes": len(records),
-            "metrics": score(task_of(suite.env_id), split, records), "records": _plain(records)}
+    drawn = {} if fresh is None else {"fresh": {"nonce": nonce, "first_seed": split.first_seed, "count": split.count}}
+    return {"agent": agent_name, **acting, "suite": suite_name, "split": split_name, **drawn,
+            "suite_hash": suite.version_hash(), "model_version": MODEL_VERSION, "metrics_version": METRICS_VERSION,
+            "episodes": len(records), "metrics": score(task_of(suite.env_id), split, records),
+            "records": _plain(records)}
 
 
 def episode_records(agent_name: str, suite_name: str, split_name: str, seeds, num_envs: int,

@@ -33,6 +33,11 @@ from ..envs.maintain import MaintainConfig
 from ..sampler import SamplerConfig
 from ..sensors import DEFAULT_CHANNELS
 
+#: Fresh draws (:meth:`Split.fresh`): nonce K owns the seeds FRESH_BASE + K x FRESH_BLOCK
+#: onwards, far above every fixed split's (all below 10^6), and a sampler seed stays below
+#: 2^63 for every nonce.
+FRESH_BASE, FRESH_BLOCK, FRESH_NONCES = 10**9, 10**6, 10**9
+
 #: The monitoring suites' channels: the default four and the oil temperature probe.
 MONITOR_CHANNELS = DEFAULT_CHANNELS + ("oil_temperature",)
 
@@ -49,6 +54,17 @@ class Split:
     @property
     def seeds(self) -> range:
         return range(self.first_seed, self.first_seed + self.count)
+
+    def fresh(self, count: int, nonce: int) -> "Split":
+        """A fresh sample of this split's distribution: ``count`` seeds of the block that
+        ``nonce`` names (:data:`FRESH_BASE` + nonce x :data:`FRESH_BLOCK` on), disjoint from
+        every fixed split's seeds and from every other nonce's; the same nonce, the same
+        episodes. ``ValueError`` naming the field for a count or nonce out of range."""
+        if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= FRESH_BLOCK:
+            raise ValueError(f"fresh = {count!r}: give a whole number of episodes, 1 .. {FRESH_BLOCK}")
+        if isinstance(nonce, bool) or not isinstance(nonce, int) or not 0 <= nonce < FRESH_NONCES:
+            raise ValueError(f"nonce = {nonce!r}: give a whole number 0 .. {FRESH_NONCES - 1}")
+        return dataclasses.replace(self, first_seed=FRESH_BASE + nonce * FRESH_BLOCK, count=count)
 
     def env_kwargs(self) -> dict:
         key = "config" if isinstance(self.config, MaintainConfig) else "sampler"

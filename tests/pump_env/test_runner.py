@@ -200,3 +200,41 @@ def test_a_users_file_agent_runs_once_and_its_result_records_its_version(tmp_pat
     result = evaluate(f"{mine}:Mine", "detect-v2", "quick", num_envs=16, progress=False)
     assert result["agent_version"] == "7" and result["model_files"] == {}
     assert (tmp_path / "mine.runs").read_text() == "x"
+
+
+def test_a_fresh_draw_is_the_splits_distribution_on_seeds_no_fixed_split_uses():
+    from pump_env.benchmark.suites import FRESH_BLOCK
+
+    quick = SUITES["detect-v2"].split("quick")
+    fixed = {seed for s in SUITES.values() for split in s.splits.values() for seed in split.seeds}
+    a, b = quick.fresh(5, nonce=3), quick.fresh(5, nonce=4)
+    assert a.config == quick.config and a.channels == quick.channels and a.count == 5
+    assert not (set(a.seeds) & fixed) and not (set(a.seeds) & set(b.seeds))
+    assert list(a.seeds) == list(quick.fresh(5, nonce=3).seeds)
+    assert list(b.seeds)[0] - list(a.seeds)[0] == FRESH_BLOCK
+    for count, nonce, field in ((0, 0, "fresh"), (FRESH_BLOCK + 1, 0, "fresh"), (2.0, 0, "fresh"),
+                                (True, 0, "fresh"), (2, -1, "nonce"), (2, 10**9, "nonce"), (2, "1", "nonce")):
+        with pytest.raises(ValueError, match=f"^{field} = "):
+            quick.fresh(count, nonce)
+
+
+def test_evaluate_scores_a_fresh_draw_and_says_which(capsys):
+    split = SUITES["detect-v2"].split("quick")
+    result = evaluate("threshold", "detect-v2", "quick", fresh=3, nonce=5, progress=False)
+    seeds = list(split.fresh(3, nonce=5).seeds)
+    assert result["fresh"] == {"nonce": 5, "first_seed": seeds[0], "count": 3}
+    assert [r["seed"] for r in result["records"]] == seeds and result["episodes"] == 3
+    again = evaluate("threshold", "detect-v2", "quick", fresh=3, nonce=5, progress=False)
+    assert json.dumps(again, default=float) == json.dumps(result, default=float)  # NaN-safe: the same bits
+    other = evaluate("threshold", "detect-v2", "quick", fresh=3, nonce=6, progress=False)
+    assert [r["seed"] for r in other["records"]] == list(split.fresh(3, nonce=6).seeds)
+    assert [split.config.sample(r["seed"]) for r in other["records"]] != [split.config.sample(s) for s in seeds]
+    fixed = evaluate("threshold", "detect-v2", "quick", progress=False)
+    assert "fresh" not in fixed and [r["seed"] for r in fixed["records"]] == list(split.seeds)
+    with pytest.raises(ValueError, match="fresh draws are simulated"):
+        evaluate("threshold", "detect-v2", "quick", fresh=3, episodes="any.h5")
+    assert main(["evaluate", "never", "--suite", "diagnose-v2", "--split", "quick", "--fresh", "2",
+                 "--nonce", "1"]) == 0
+    assert "2 episodes, a fresh draw, nonce 1" in capsys.readouterr().out
+    with pytest.raises(SystemExit, match="nonce = -1: give a whole number"):
+        main(["evaluate", "never", "--suite", "diagnose-v2", "--fresh", "2", "--nonce", "-1"])
