@@ -33,7 +33,7 @@ def test_committed_table_is_what_the_code_computes(tables):
                 assert x == y
                 continue
             digits = len(y.strip("*%").partition(".")[2])
-            # the last digit shown, or the integrator's own accuracy (rtol 1e-4 over a run)
+            # the last digit shown, or the integrator's own accuracy (its default rtol over a run)
             tol = max(1.5 * 10.0 ** -digits, 2e-3 * abs(fy))
             assert fx == pytest.approx(fy, abs=tol, nan_ok=True), (row_b[0], y)
             assert x.startswith("**") == y.startswith("**"), (row_b[0], y)  # same verdict on temperature
