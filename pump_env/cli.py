@@ -46,9 +46,14 @@ def _scenario(source: str):
 
 
 def _panels_for(scenario):
-    from .plotting import PAPER_PANELS, SWEEP_PANELS
+    """The plot's panels: the load sweep's, the inlet's where the inlet pressure moves or
+    is not the reservoir's, else the paper's figure-13 four."""
+    from .plotting import INLET_PANELS, PAPER_PANELS, SWEEP_PANELS
 
-    return SWEEP_PANELS if scenario.load_opening.kind == "sweep-and-pulse" else PAPER_PANELS
+    if scenario.load_opening.kind == "sweep-and-pulse":
+        return SWEEP_PANELS
+    inlet = scenario.inlet_pressure.build()
+    return INLET_PANELS if inlet.low != 0.0 or inlet.high != 0.0 else PAPER_PANELS
 
 
 def _relief_openings(traj, threshold: float = 1e-7) -> list[tuple[float, float]]:

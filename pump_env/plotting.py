@@ -6,6 +6,7 @@ Units are converted here, at the edge, and labelled: bar, mm, degrees, L/min.
 from __future__ import annotations
 
 import math
+import textwrap
 
 import matplotlib
 
@@ -29,6 +30,14 @@ SWEEP_PANELS = (
     ("q_out", 6e4, "delivered flow [L/min]"),
     ("p_out", 1e-5, "discharge pressure [bar]"),
 )
+#: Panels for a varying inlet pressure: the suction port, the lost flow (pre-compression
+#: and filling loss), the swash angle against its stop, the discharge pressure.
+INLET_PANELS = (
+    ("p_in", 1e-5, "inlet pressure [bar gauge]"),
+    ("q_precompression", 6e4, "lost flow [L/min]"),
+    ("swash_angle", 180.0 / math.pi, "swash angle [deg]"),
+    ("p_out", 1e-5, "discharge pressure [bar]"),
+)
 DOMAIN_COLOURS = {Domain.HYDRAULIC: "tab:blue", Domain.ROTATION: "tab:green",
                   Domain.TRANSLATION: "tab:olive", Domain.SIGNAL: "tab:red"}
 
@@ -49,7 +58,7 @@ def plot_trajectory(traj: Trajectory, path, title: str = "", windows=(), panels=
     if windows:
         axes[0].plot([], [], color="gold", alpha=0.5, lw=6, label="fault active")
         axes[0].legend(loc="upper right", fontsize=8)
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle("\n".join(textwrap.wrap(title, 100)), fontsize=9)  # a long description wraps
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -24,6 +24,21 @@ def test_simulate_writes_npz_and_plot(tmp_path, capsys):
     assert "relief valve open" in out and "bar" in out
 
 
+def test_a_moving_inlet_pressure_is_plotted_with_the_inlet_panels(tmp_path):
+    from pump_env import scenarios
+    from pump_env.cli import _panels_for
+    from pump_env.plotting import INLET_PANELS, PAPER_PANELS, SWEEP_PANELS
+
+    assert _panels_for(scenarios.builtin("low-inlet")) is INLET_PANELS
+    assert _panels_for(scenarios.builtin("paper-jamming")) is PAPER_PANELS
+    assert _panels_for(scenarios.builtin("paper-erosion-new")) is SWEEP_PANELS
+    held = scenarios.from_dict({"base": "rated", "inlet_pressure": {"kind": "constant", "value": 2e5}})
+    assert _panels_for(held) is INLET_PANELS  # a boosted inlet, held: still not the reservoir's
+    png = tmp_path / "inlet.png"
+    assert main(["simulate", "low-inlet", "--plot", str(png)]) == 0
+    assert png.stat().st_size > 10_000
+
+
 def test_bad_scenario_is_rejected_before_anything_is_written(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("base: rated\nduration: -2\n")
