@@ -22,7 +22,7 @@ How the code is written:
 * Kernels may be called with keyword arguments (the written model names every one).
 
 The supported subset is what the model uses: arithmetic, ``**``, ``math`` functions
-(sqrt, exp, log, log10, log1p, sin, cos, tan, tanh, asin), ``abs``/``min``/``max``, comparisons,
+(sqrt, exp, log, log10, log1p, sin, cos, tan, tanh), ``abs``/``min``/``max``, comparisons,
 ``and``/``or``/``not``, conditional expressions, tuple returns and unpacking, augmented
 assignment, constant-index reads of the state ``y`` and of ``p`` and ``u``, writes to
 ``dy``, and ``x % c`` for a constant ``c`` (an angle wrapped to one turn). Anything else
@@ -40,7 +40,7 @@ import math
 import pathlib
 import textwrap
 
-_MATH_UNARY = ("sqrt", "exp", "log", "log10", "log1p", "sin", "cos", "tan", "tanh", "asin")
+_MATH_UNARY = ("sqrt", "exp", "log", "log10", "log1p", "sin", "cos", "tan", "tanh")
 
 
 class UnsupportedSource(ValueError):
@@ -467,7 +467,7 @@ class Generator:
         factor = {"sqrt": f"0.5 / {v}", "exp": v, "log": f"1.0 / {x}",
                   "log10": f"1.0 / ({x} * {math.log(10.0)!r})", "log1p": f"1.0 / (1.0 + {x})",
                   "sin": f"math.cos({x})", "cos": f"-math.sin({x})", "tan": f"1.0 + {v} * {v}",
-                  "tanh": f"1.0 - {v} * {v}", "asin": f"1.0 / math.sqrt(1.0 - {x} * {x})"}[name]
+                  "tanh": f"1.0 - {v} * {v}"}[name]
         g = self.bind(factor, {}).code
         return self.bind(v, {k: f"{g} * {t}" for k, t in a.tangents.items()})
 

@@ -169,7 +169,6 @@ class CompiledModel:
             self.integrate(y0[0], p[0], in_t[0], in_v[0], in_n[0], t_out[0], rtol, atol, h_max, max_steps,
                            out[0], stats[0], y_end[0])
 
-
     def continue_steady_states(self, y, p_from, u_from, p_to, u_to, atol, res) -> None:
         """:func:`dynamics.integrator.continue_steady_states`: each member's equilibrium
         continued from one (``p_from``, ``u_from``), spread over threads; a batch of one

@@ -144,6 +144,10 @@ def kidney_area(phi: float, start: float, groove_length: float, groove_area: flo
     return min(opening, full_area * (end - phi) / ramp)
 
 
+#: How far [Pa] above the vapour pressure a cavitating chamber sits: where the barotropic
+#: band (:func:`dynamics.fluid.vapour_share`) holds a tenth of vapour, w·ln 10.
+CAVITATING_ABOVE_VAPOUR = CAVITATION_BAND * math.log(10.0)
+
 #: Midpoint steps of the suction stroke in :func:`unfilled_volume` (12 give its loss
 #: within 0.1 L/min of 2000 at every inlet pressure, measured at rated speed).
 SUCTION_STEPS = 12
@@ -165,12 +169,11 @@ def unfilled_volume(grow: float, omega: float, p_inlet_abs: float, p_vap: float,
     it falls below, never below zero; a forward sweep of :data:`SUCTION_STEPS` midpoints
     integrates that, unless a bound shows that nothing can be left (the common case: the
     inlet at the reservoir's pressure). The chamber's pressure while it cavitates is
-    taken where the barotropic band (:func:`dynamics.fluid.vapour_share`) holds a tenth
-    of vapour, p_vap + w·ln 10, where the resolved chambers sit. Measured against the
+    p_vap + :data:`CAVITATING_ABOVE_VAPOUR`, where the resolved chambers sit. Measured against the
     piston model at rated speed and full stroke, the loss is within 0.8 L/min of its
     from 0.6 to 0.8 bar below the reservoir; at 0.5 bar below, where the loss sets in,
     it is 1.7 against 3.4 L/min (the resolved grooves throttle earlier)."""
-    head = p_inlet_abs - p_vap - CAVITATION_BAND * math.log(10.0)
+    head = p_inlet_abs - p_vap - CAVITATING_ABOVE_VAPOUR
     if head <= 0.0:
         return 2.0 * grow  # nothing enters: the whole stroke is vapour
     if omega <= 0.0:

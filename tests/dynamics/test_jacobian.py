@@ -105,7 +105,7 @@ def _law(a, b):
     if a > b:
         return a * b, math.sqrt(a)
     c = b ** 2 + a ** 3
-    c += math.tanh(a) - math.log1p(b * b) + math.asin(a / (1.0 + a))
+    c += math.tanh(a) - math.log1p(b * b)
     return c / (1.0 + abs(a)), math.exp(-a)
 
 
