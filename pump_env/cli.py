@@ -164,11 +164,15 @@ def cmd_architecture(args) -> int:
     return 0
 
 
-def _metrics_line(metrics: dict) -> str:
+def _metrics_line(metrics: dict, intervals: dict | None = None) -> str:
+    """The headline numbers, each with its 95 % interval [low, high] where ``intervals`` has one."""
     keys = ("event_detection_rate", "false_alarms_per_flight_hour", "median_detection_delay_s",
             "balanced_accuracy", "macro_f1", "mean_time_to_diagnosis_s", "cost_per_flight_hour",
             "unscheduled_failures_per_1000_fh", "mean_useful_life_thrown_away_h")
-    return ", ".join(f"{k} {metrics[k]:.3g}" for k in keys if k in metrics)
+    intervals = intervals or {}
+    return ", ".join(f"{k} {metrics[k]:.3g}" + (f" [{intervals[k]['low']:.3g}, {intervals[k]['high']:.3g}]"
+                                               if k in intervals else "")
+                     for k in keys if k in metrics)
 
 
 def _backend_arguments(p, workers_help: str) -> None:
@@ -204,7 +208,8 @@ def cmd_evaluate(args) -> int:
         raise _fail(err) from None
     drawn = f", a fresh draw, nonce {args.nonce}" if args.fresh is not None else ""
     print(f"{args.agent} on {args.suite}/{args.split} (suite {result['suite_hash']}, "
-          f"{result['episodes']} episodes{drawn}): {_metrics_line(result['metrics'])}")
+          f"{result['episodes']} episodes{drawn}): {_metrics_line(result['metrics'], result['intervals'])}"
+          " (95 % intervals)")
     if args.json:
         tmp = pathlib.Path(str(args.json) + ".tmp")
         tmp.write_text(json.dumps(result, indent=1, default=float))
@@ -314,8 +319,9 @@ def cmd_demo(args) -> int:
                                   ("condition-based", "maintain-v2"), ("predictive", "maintain-v2")):
             result = evaluate(agent, suite_name, "quick", progress=False)
             print(f"  {suite_name} [{suite(suite_name).version_hash()}] {agent:16s} "
-                  f"{_metrics_line(result['metrics'])}")
-        print("Test-split scores of every baseline, learned ones included: the README's leaderboard "
+                  f"{_metrics_line(result['metrics'], result['intervals'])}")
+        print("[low, high]: 95 % intervals; a quick split's 16 episodes tell little apart. Test-split "
+              "scores of every baseline, learned ones included: the README's leaderboard "
               "(python benchmarks/leaderboard.py reproduces it).")
     return 0
 

@@ -23,6 +23,14 @@ onset to a correct diagnosis [s], and balanced accuracy when a fault must be nam
 
 Maintenance (:func:`maintenance_metrics`): cost per flight hour, unscheduled failures per
 1000 flight hours, mean useful life thrown away [h] at each replacement.
+
+Intervals (:func:`detection_intervals`, :func:`diagnosis_intervals`,
+:func:`maintenance_intervals`): the 95 % interval of each headline number, by the
+estimator its sampling calls for (:mod:`.intervals`), as ``{name: {"value", "low",
+"high"}}``. Detect's also give the event detection rate per fault kind, its mean over the
+kinds present (a headline that jams, most of the events, cannot dominate) and the rate
+over overlapping events (those that begin while another is active: detected only by a
+raise after their own start).
 """
 
 from __future__ import annotations
@@ -30,17 +38,26 @@ from __future__ import annotations
 import numpy as np
 
 from ..envs.tasks import FALSE_ALARM, GRACE, MAX_DELAY, MISS, detection_reward
+from . import intervals as ci
 
 SECONDS_PER_HOUR = 3600.0
 DEADLINES = (1.0, 5.0, 20.0)  # s
 
 
-def score_alarms(intervals, alarms, duration: float) -> dict:
+def score_alarms(intervals, alarms, duration: float, kinds=None) -> dict:
     """One episode's detection outcome: ``intervals`` the (start, end) [s] of its fault
-    events, ``alarms`` the times [s] alarms were raised, ``duration`` the time flown [s].
-    Returns counts, delays, healthy seconds and the reward Detect-v2 pays for it."""
-    ev = np.array(sorted(intervals), dtype=np.float64).reshape(-1, 2)
-    ev = ev[ev[:, 0] < duration]
+    events, ``alarms`` the times [s] alarms were raised, ``duration`` the time flown [s],
+    ``kinds`` (optional) each event's class name, in the order of ``intervals``.
+    Returns counts, delays, healthy seconds and the reward Detect-v2 pays for it, and per
+    scored event, in time order: its kind (given ``kinds``), whether it was detected, and
+    whether it began inside another event's [start, end + 1 s) (an overlapping event,
+    which only a raise after its own start detects: an alarm held up since an earlier
+    event does not)."""
+    order = sorted(range(len(intervals)), key=lambda k: tuple(intervals[k]))
+    ev = np.array([intervals[k] for k in order], dtype=np.float64).reshape(-1, 2)
+    named = [None] * len(order) if kinds is None else [kinds[k] for k in order]
+    inside = ev[:, 0] < duration
+    ev, named = ev[inside], [n for n, keep in zip(named, inside) if keep]
     close = np.minimum(ev[:, 0] + MAX_DELAY, ev[:, 1] + GRACE)
     scored = close <= duration
     detected = np.zeros(len(ev), dtype=bool)
@@ -65,8 +82,13 @@ def score_alarms(intervals, alarms, duration: float) -> dict:
         if b > a:
             busy += b - a
             reach = b
+    overlapping = [bool(np.any((ev[:, 0] <= a) & (a < ev[:, 1] + GRACE) & (np.arange(len(ev)) != j)))
+                   for j, a in enumerate(ev[:, 0])]
+    keep = np.flatnonzero(scored)
     return {"healthy_episode": len(ev) == 0, "events": int(scored.sum()), "detected": int((scored & detected).sum()), "missed": missed,
-            "delays": delays, "false_alarms": false, "healthy_s": duration - busy, "reward": reward}
+            "delays": delays, "false_alarms": false, "healthy_s": duration - busy, "reward": reward,
+            "event_kinds": [named[j] for j in keep], "event_detected": [bool(detected[j]) for j in keep],
+            "event_overlapping": [overlapping[j] for j in keep]}
 
 
 def detection_metrics(outcomes: list[dict]) -> dict[str, float]:
@@ -171,3 +193,67 @@ def maintenance_metrics(total_cost, flight_hours, failures, thrown_away_h) -> di
         "replacements": int(thrown.size),
         "mean_useful_life_thrown_away_h": float(thrown.mean()) if thrown.size else 0.0,
     }
+
+
+def _entry(value: float, bounds: tuple[float, float]) -> dict[str, float]:
+    return {"value": float(value), "low": float(bounds[0]), "high": float(bounds[1])}
+
+
+def detection_intervals(outcomes: list[dict]) -> dict[str, dict]:
+    """95 % intervals of a Detect split's numbers from per-episode :func:`score_alarms`
+    outcomes (given event kinds): the event detection rate and its per-kind rates
+    (``detection_rate:KIND``), their mean over kinds, the overlapping events' rate (cluster
+    bootstrap by flight), false alarms per flight hour (exact Poisson over the healthy
+    hours) and the share of healthy flights with a false alarm (Wilson)."""
+    kinds = sorted({k for o in outcomes for k in o["event_kinds"]})
+    if any(k is None for k in kinds):
+        raise ValueError("detection_intervals needs each event's kind (score_alarms(..., kinds=...))")
+    hits = np.array([[sum(d for k, d in zip(o["event_kinds"], o["event_detected"]) if k == kind) for kind in kinds]
+                     for o in outcomes], dtype=np.float64).reshape(len(outcomes), len(kinds))
+    totals = np.array([[sum(k == kind for k in o["event_kinds"]) for kind in kinds] for o in outcomes],
+                      dtype=np.float64).reshape(len(outcomes), len(kinds))
+    out = {}
+    if totals.sum() > 0:
+        out["event_detection_rate"] = _entry(hits.sum() / totals.sum(),
+                                             ci.cluster_ratio(hits.sum(axis=1), totals.sum(axis=1)))
+        present = totals.sum(axis=0) > 0
+        out["detection_rate_mean_over_kinds"] = _entry(np.mean(hits.sum(axis=0)[present] / totals.sum(axis=0)[present]),
+                                                       ci.cluster_ratio(hits, totals, macro=True))
+        for j, kind in enumerate(kinds):
+            out[f"detection_rate:{kind}"] = _entry(hits[:, j].sum() / totals[:, j].sum(),
+                                                   ci.cluster_ratio(hits[:, j], totals[:, j]))
+        over_hits = [sum(d for d, v in zip(o["event_detected"], o["event_overlapping"]) if v) for o in outcomes]
+        over = [sum(o["event_overlapping"]) for o in outcomes]
+        if sum(over):
+            out["overlapping_detection_rate"] = _entry(sum(over_hits) / sum(over), ci.cluster_ratio(over_hits, over))
+    hours = sum(o["healthy_s"] for o in outcomes) / SECONDS_PER_HOUR
+    false = sum(o["false_alarms"] for o in outcomes)
+    if hours > 0:
+        out["false_alarms_per_flight_hour"] = _entry(false / hours, ci.poisson_rate(false, hours))
+    healthy = [o for o in outcomes if o["healthy_episode"]]
+    if healthy:
+        with_alarm = sum(o["false_alarms"] > 0 for o in healthy)
+        out["healthy_episodes_with_false_alarm"] = _entry(with_alarm / len(healthy), ci.wilson(with_alarm, len(healthy)))
+    return out
+
+
+def diagnosis_intervals(confusion) -> dict[str, dict]:
+    """95 % interval of balanced accuracy from a :func:`diagnosis_metrics` confusion
+    matrix (class-stratified bootstrap)."""
+    m = np.asarray(confusion, dtype=np.int64)
+    present = np.flatnonzero(m.sum(axis=1))
+    return {"balanced_accuracy": _entry(_balanced(m, present), ci.balanced_accuracy(m))}
+
+
+def maintenance_intervals(total_cost, flight_hours, failures) -> dict[str, dict]:
+    """95 % intervals of cost per flight hour (bootstrap by pump history) and unscheduled
+    failures per 1000 flight hours (exact Poisson) from per-episode values, as
+    :func:`maintenance_metrics` takes them."""
+    cost = np.asarray(total_cost, dtype=np.float64)
+    hours = np.asarray(flight_hours, dtype=np.float64)
+    fails = int(np.sum(failures))
+    if hours.sum() <= 0:
+        raise ValueError("flight_hours must add up to more than 0")
+    low, high = ci.poisson_rate(fails, hours.sum() / 1000.0)
+    return {"cost_per_flight_hour": _entry(cost.sum() / hours.sum(), ci.cluster_ratio(cost, hours)),
+            "unscheduled_failures_per_1000_fh": _entry(1000.0 * fails / hours.sum(), (low, high))}

@@ -18,8 +18,8 @@ import math
 import numpy as np
 from tqdm import tqdm
 
-from faults import (CLASS_NAMES, PHYSICAL, PISTON_CLASS_NAMES, GammaDegradation, class_up_to, episode_class,
-                    first_onsets, one_piston_until)
+from faults import (CLASS_NAMES, CLASS_OF, PHYSICAL, PISTON_CLASS_NAMES, GammaDegradation, class_up_to,
+                    episode_class, first_onsets, one_piston_until)
 
 from ..envs import task_of
 from ..envs.maintain import FLIGHT_HOURS, MaintainConfig, pump_seed
@@ -38,6 +38,20 @@ FAILURE_SEVERITY = {"slipper-wear": 0.72, "piston-wear": 0.95}
 def fault_intervals(record: dict) -> list[tuple[float, float]]:
     """Every fault event's (start, end) [s] of a scenario record."""
     return [iv for ev in from_dict(record).fault_events() for iv in ev.intervals()]
+
+
+def fault_kinds(record: dict) -> list[str]:
+    """The class name (:data:`faults.CLASS_NAMES`: jamming, erosion, internal-leakage,
+    cradle-friction, sensor) of each interval of :func:`fault_intervals`, in its order."""
+    return [CLASS_NAMES[CLASS_OF[ev.kind if ev.physical else "sensor"]]
+            for ev in from_dict(record).fault_events() for _ in ev.intervals()]
+
+
+def detection_outcomes(records: list[dict], scenarios: list[dict]) -> list[dict]:
+    """Each Detect record's :func:`.metrics.score_alarms` outcome, with its events' kinds,
+    ``scenarios`` the episodes' scenario records in the same order."""
+    return [metrics.score_alarms(fault_intervals(sc), r["alarms"], r["t"], fault_kinds(sc))
+            for r, sc in zip(records, scenarios)]
 
 
 def diagnosis_truth(record: dict, t_decision: float) -> tuple[int, int, float]:
@@ -113,7 +127,9 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
     groups are those a local run steps together, so the records are the same.
     ``fresh`` = N: instead of the split's fixed seeds, N episodes of a fresh sample of its
     distribution, the seed block ``nonce`` names (:meth:`.suites.Split.fresh`; the
-    result's ``fresh`` says which), to check that a score holds beyond the fixed seeds."""
+    result's ``fresh`` says which), to check that a score holds beyond the fixed seeds.
+    The result's ``intervals`` give each headline number with its 95 % interval
+    (:func:`intervals`)."""
     suite = get_suite(suite_name)
     split = suite.split(split_name)
     if fresh is not None:
@@ -148,9 +164,11 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
                 records += shard
                 bar.update(len(shard))
     drawn = {} if fresh is None else {"fresh": {"nonce": nonce, "first_seed": split.first_seed, "count": split.count}}
+    task = task_of(suite.env_id)
+    scored = score(task, split, records)
     return {"agent": agent_name, **acting, "suite": suite_name, "split": split_name, **drawn,
             "suite_hash": suite.version_hash(), "model_version": MODEL_VERSION, "metrics_version": METRICS_VERSION,
-            "episodes": len(records), "metrics": score(task_of(suite.env_id), split, records),
+            "episodes": len(records), "metrics": scored, "intervals": intervals(task, records, scored),
             "records": _plain(records)}
 
 
@@ -227,8 +245,7 @@ def _checked_recording(suite, split, split_name: str, episodes) -> str:
 def score(task: str, split, records: list[dict]) -> dict:
     """A split's metrics from the runner's per-episode records."""
     if task == "detect":
-        return metrics.detection_metrics(
-            [metrics.score_alarms(fault_intervals(r["scenario"]), r["alarms"], r["t"]) for r in records])
+        return metrics.detection_metrics(detection_outcomes(records, [r["scenario"] for r in records]))
     if task == "diagnose":
         truth, judged, declared, delay = [], [], [], []
         for r in records:
@@ -254,6 +271,20 @@ def score(task: str, split, records: list[dict]) -> dict:
     return metrics.maintenance_metrics([-r["return"] for r in records],
                                        [r["steps"] * FLIGHT_HOURS for r in records],
                                        [int(r["terminated"]) for r in records], thrown)
+
+
+def intervals(task: str, records: list[dict], scored: dict, scenarios: list[dict] | None = None) -> dict:
+    """The 95 % intervals of a split's numbers (:func:`.metrics.detection_intervals` and its
+    two siblings) from the runner's records and the metrics scored from them; Detect needs
+    the episodes' scenario records (``scenarios``, default each record's own)."""
+    if task == "detect":
+        scenarios = [r["scenario"] for r in records] if scenarios is None else scenarios
+        return metrics.detection_intervals(detection_outcomes(records, scenarios))
+    if task == "diagnose":
+        return metrics.diagnosis_intervals(scored["confusion_matrix"])
+    return metrics.maintenance_intervals([-r["return"] for r in records],
+                                         [r["steps"] * FLIGHT_HOURS for r in records],
+                                         [int(r["terminated"]) for r in records])
 
 
 def _plain(records: list[dict]) -> list[dict]:
