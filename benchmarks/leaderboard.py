@@ -137,34 +137,113 @@ def pct(x: float) -> str:
     return f"{100 * x:.0f} %" if x == x else "-"
 
 
-def result_line(m: dict, beside: dict) -> str:
-    """The table's result cell, in the units people read (%, per flight hour, s, h)."""
+def _ci(entry: dict | None, share: bool = True, digits: int = 2) -> str:
+    """`` [low, high]`` of an interval entry (:mod:`pump_env.benchmark.metrics`), in % for a
+    share; empty without one."""
+    if not entry:
+        return ""
+    if share:
+        return f" [{100 * entry['low']:.0f}, {100 * entry['high']:.0f}]"
+    return f" [{entry['low']:.{digits}f}, {entry['high']:.{digits}f}]"
+
+
+def result_line(m: dict, beside: dict, iv: dict | None = None, beside_iv: dict | None = None) -> str:
+    """The table's result cell, in the units people read (%, per flight hour, s, h), each
+    headline number with its 95 % interval where ``iv`` (this split's) and ``beside_iv``
+    (the other splits', by name) have one."""
+    iv, beside_iv = iv or {}, beside_iv or {}
     if "event_detection_rate" in m:
         hours = beside.get("healthy-hours", {})
+        hours_iv = beside_iv.get("healthy-hours", {})
         delay = m["median_detection_delay_s"]
-        return (f"{pct(m['event_detection_rate'])} of {m['fault_events']} events within 5 s"
-                + (f" (median {delay:.2f} s)" if delay == delay else "")
-                + (f"; {hours['false_alarms_per_flight_hour']:.2f} false alarms/FH over "
+        kinds = iv.get("detection_rate_mean_over_kinds")
+        notes = ([f"mean over kinds {pct(kinds['value'])}{_ci(kinds)}"] if kinds else []) + \
+            ([f"median {delay:.2f} s"] if delay == delay else [])
+        return (f"{pct(m['event_detection_rate'])}{_ci(iv.get('event_detection_rate'))} of {m['fault_events']} "
+                "events within 5 s"
+                + (f" ({'; '.join(notes)})" if notes else "")
+                + (f"; {hours['false_alarms_per_flight_hour']:.2f}"
+                   f"{_ci(hours_iv.get('false_alarms_per_flight_hour'), share=False)} false alarms/FH over "
                    f"{hours['healthy_flight_hours']:.0f} healthy FH" if hours else "")
                 + (f" ({hours['cold_start_false_alarms']} of {hours['false_alarms']} on the "
                    f"{hours['cold_starts']} missions starting below {COLD_START:.0f} °C)"
                    if hours.get("false_alarms") and "cold_starts" in hours else "")
-                + f"; false alarm in {pct(m['healthy_episodes_with_false_alarm'])} of healthy flights"
+                + f"; false alarm in {pct(m['healthy_episodes_with_false_alarm'])}"
+                  f"{_ci(iv.get('healthy_episodes_with_false_alarm'))} of healthy flights"
                 + (f"; val {pct(beside['val']['event_detection_rate'])}" if "val" in beside else "")
                 + (f", severities 0.7..1 {pct(beside['test-severity']['event_detection_rate'])}"
                    if "test-severity" in beside else ""))
     if "balanced_accuracy" in m:
-        return (f"balanced accuracy {m['balanced_accuracy']:.2f} (within 5 s "
-                f"{m['balanced_accuracy_within_5s']:.2f}), macro-F1 {m['macro_f1']:.2f}"
+        return (f"balanced accuracy {m['balanced_accuracy']:.2f}{_ci(iv.get('balanced_accuracy'), share=False)} "
+                f"(within 5 s {m['balanced_accuracy_within_5s']:.2f}), macro-F1 {m['macro_f1']:.2f}"
                 + (f", mean time to diagnosis {m['mean_time_to_diagnosis_s']:.1f} s"
                    if m["mean_time_to_diagnosis_s"] == m["mean_time_to_diagnosis_s"] else "")
                 + (f"; val {beside['val']['balanced_accuracy']:.2f}" if "val" in beside else "")
                 + (f", severities 0.7..1 {beside['test-severity']['balanced_accuracy']:.2f}"
                    if "test-severity" in beside else ""))
-    return (f"{m['cost_per_flight_hour']:.3f} cost/FH, "
-            f"{m['unscheduled_failures_per_1000_fh']:.2f} failures/1000 FH, "
+    return (f"{m['cost_per_flight_hour']:.3f}{_ci(iv.get('cost_per_flight_hour'), share=False, digits=3)} cost/FH, "
+            f"{m['unscheduled_failures_per_1000_fh']:.2f}"
+            f"{_ci(iv.get('unscheduled_failures_per_1000_fh'), share=False)} failures/1000 FH, "
             + (f"{m['replacements']} replacements, {m['mean_useful_life_thrown_away_h']:.0f} h "
                "of life thrown away each" if m["replacements"] else "no replacement"))
+
+
+@functools.lru_cache(maxsize=None)
+def _split_scenarios(suite: str, split: str) -> tuple[dict, ...]:
+    return tuple(episode_scenarios(suite, split))
+
+
+def row_intervals(suite: str, split: str, result: dict) -> dict:
+    """The 95 % intervals of a result's numbers (:func:`pump_env.benchmark.runner.intervals`).
+    A Detect result keeps only its alarms, so its events are those of the episodes
+    today's env draws for its seeds; that is refused (``ValueError``) unless those episodes
+    rescore its records to exactly the metrics it holds, the check that a pending row's
+    episodes are still the ones it was scored on. A result without records has none."""
+    from pump_env.benchmark import metrics as scoring
+    from pump_env.benchmark.runner import detection_outcomes, intervals
+
+    if not result["records"]:
+        return {}
+    task = suite.split("-")[0]
+    if task != "detect":
+        return intervals(task, result["records"], result["metrics"])
+    records = result["records"]
+    if [r["seed"] for r in records] != list(get_suite(suite).split(split).seeds):
+        raise ValueError(f"{suite}/{split}: the result's seeds are not the split's")
+    outcomes = detection_outcomes(records, _split_scenarios(suite, split))
+    again = scoring.detection_metrics(outcomes)
+    if json.dumps(again, sort_keys=True) != json.dumps(result["metrics"], sort_keys=True):
+        raise ValueError(f"{result['agent']} on {suite}/{split}: today's episodes of its seeds do not rescore "
+                         "its records to its metrics, so its intervals cannot be computed from them")
+    return scoring.detection_intervals(outcomes)
+
+
+#: The headline number of each suite that the sentence on ties reads: (interval name, how
+#: it reads, whether higher is better, the split it is read on).
+HEADLINES = {"detect-v2": [("event_detection_rate", "events detected within 5 s", True, "test"),
+                           ("false_alarms_per_flight_hour", "false alarms per flight hour over the healthy "
+                                                            "hours", False, "healthy-hours")],
+             "diagnose-v2": [("balanced_accuracy", "balanced accuracy", True, "test")],
+             "maintain-v2": [("cost_per_flight_hour", "cost per flight hour", False, "test")]}
+
+
+def ties(found: dict) -> list[str]:
+    """The sentence under the table on which rows the intervals cannot tell from the best:
+    ``found`` maps (suite, row tag, split) to that row's intervals."""
+    from pump_env.benchmark.intervals import tied_with_best
+
+    parts = []
+    for suite, headlines in HEADLINES.items():
+        for name, reads, higher, split in headlines:
+            rows = {t: iv[name] for (s, t, sp), iv in found.items() if s == suite and sp == split and name in iv}
+            tied = tied_with_best({t: e["value"] for t, e in rows.items()},
+                                  {t: (e["low"], e["high"]) for t, e in rows.items()}, higher)
+            if tied:
+                parts.append(f"{suite} {reads}: {', '.join(tied)}")
+    if not parts:
+        return []
+    return ["Rows the 95 % intervals cannot tell apart from the best (their intervals overlap the best "
+            "row's; a tie, not a ranking): " + "; ".join(parts) + "."]
 
 
 #: A healthy-hours mission "starts cold" when its oil is below this at its start [°C]: a
@@ -277,7 +356,7 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
     version of :data:`PENDING` are shown, marked pending."""
     RESULTS.mkdir(exist_ok=True)
     lines = [f"model version {MODEL_VERSION}, metrics version {METRICS_VERSION}", "", "| suite [hash] | agent | result | command |", "|---|---|---|---|"]
-    pending = set()
+    pending, found = set(), {}
     for suite, agent in ROWS:
         formatting_only = table_only or (bool(only) and suite not in only)
         if "=" in agent and "/" in agent and not formatting_only:
@@ -286,6 +365,8 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
         if result is None:
             continue
         beside, stale = {}, {result["model_version"]} - {MODEL_VERSION}
+        iv, beside_iv = row_intervals(suite, split, result), {}
+        found[(suite, tag(agent), split)] = iv
         if split == "test":
             for other in BESIDE[suite]:
                 got = score_row(suite, agent, other, formatting_only)
@@ -293,13 +374,16 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
                     stale |= {got["model_version"]} - {MODEL_VERSION}
                     beside[other] = with_cold_starts(suite, other, got) if other == "healthy-hours" \
                         else got["metrics"]
+                    if other == "healthy-hours":
+                        beside_iv[other] = found[(suite, tag(agent), other)] = row_intervals(suite, other, got)
         args = _evaluate_args(suite, agent, split, replay=False)
         pending |= stale
         marked = tag(agent) + "".join(f" (model {v}, pending)" for v in sorted(stale))
         lines.append(f"| {suite} [{result['suite_hash']}] | {marked} | "
-                     f"{result_line(result['metrics'], beside)} | `{_command(args)}` |")
+                     f"{result_line(result['metrics'], beside, iv, beside_iv)} | `{_command(args)}` |")
     lines[1:1] = [f"rows marked pending were scored on model version {v}: {PENDING[v]}" for v in sorted(pending)]
-    return lines
+    tied = ties(found)
+    return lines + ([""] + tied if tied else [])
 
 
 def draw_confusion(split: str) -> None:

@@ -4,6 +4,8 @@ quotes them."""
 import json
 import re
 
+import pytest
+
 from tests.helpers import ROOT, load_script
 
 
@@ -19,7 +21,8 @@ def test_readme_table_is_the_committed_results_of_todays_model():
     block = _block((ROOT / "README.md").read_text(), "test")
     lines = lb.run("test", table_only=True)
     reasons = [line for line in lines if line.startswith("rows marked pending were scored on model version")]
-    assert len(lines) == 4 + len(reasons) + len(lb.ROWS)
+    ties = [line for line in lines if line.startswith("Rows the 95 % intervals cannot tell apart")]
+    assert len(lines) == 4 + len(reasons) + len(lb.ROWS) + 2 * len(ties) and len(ties) == 1
     for line in lines:
         assert line in block, line
 
@@ -65,7 +68,8 @@ def test_scoring_one_suite_still_writes_the_whole_table():
     lb = load_script("benchmarks/leaderboard.py")
     lines = lb.run("test", ("maintain-v2",), table_only=True)
     reasons = [line for line in lines if line.startswith("rows marked pending were scored on model version")]
-    assert len(lines) == 4 + len(reasons) + len(lb.ROWS)
+    ties = [line for line in lines if line.startswith("Rows the 95 % intervals cannot tell apart")]
+    assert len(lines) == 4 + len(reasons) + len(lb.ROWS) + 2 * len(ties)
     assert sum(line.startswith("| detect-v2 [") for line in lines) == sum(s == "detect-v2" for s, _ in lb.ROWS)
 
 
@@ -185,3 +189,32 @@ def test_a_row_of_a_pending_model_version_is_shown_marked_and_run_again(tmp_path
     assert lines[1] == "rows marked pending were scored on model version 1.9: benchmark v3 re-runs every row"
     [row] = [line for line in lines if line.startswith("| maintain-v2")]
     assert "| run-to-failure (model 1.9, pending) | 0.146 cost/FH" in row
+
+
+def test_every_row_has_its_intervals_from_the_episodes_it_was_scored_on():
+    """A Detect result keeps only alarms, so its intervals come from the events of the
+    episodes today's env draws for its seeds: every committed row's records rescore on
+    them to exactly its metrics (checked inside ``row_intervals``), and a record changed
+    by one alarm is refused. The features row's false-alarm rate over the healthy hours,
+    one alarm in 40 hours, has the exact upper bound 0.139 per flight hour (above the
+    0.1 aim); the table prints each interval."""
+    from pump_env.benchmark.suites import suite
+
+    lb = load_script("benchmarks/leaderboard.py")
+    detect = suite("detect-v2").version_hash()
+    features = "features=benchmarks/models/features-retimed-v2.skops"
+    out = lb.RESULTS / f"detect-v2-{lb.tag(features)}-healthy-hours.json"
+    result = lb._fresh(out, detect, features, pending=True)
+    iv = lb.row_intervals("detect-v2", "healthy-hours", result)["false_alarms_per_flight_hour"]
+    assert result["metrics"]["false_alarms"] == 1 and iv["high"] == pytest.approx(0.139, abs=5e-4)
+    test = lb._fresh(lb.RESULTS / f"detect-v2-{lb.tag(features)}-test.json", detect, features, pending=True)
+    got = lb.row_intervals("detect-v2", "test", test)
+    rate = got["event_detection_rate"]
+    assert rate["low"] < test["metrics"]["event_detection_rate"] == rate["value"] < rate["high"]
+    tampered = json.loads(json.dumps(test))
+    hit = next(r for r in tampered["records"] if r["alarms"])
+    hit["alarms"] = hit["alarms"][1:]
+    with pytest.raises(ValueError, match="rescore"):
+        lb.row_intervals("detect-v2", "test", tampered)
+    block = _block((ROOT / "README.md").read_text(), "test")
+    assert f"{100 * rate['value']:.0f} % [{100 * rate['low']:.0f}, {100 * rate['high']:.0f}] of" in block
