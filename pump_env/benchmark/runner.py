@@ -273,13 +273,12 @@ def score(task: str, split, records: list[dict]) -> dict:
                                        [int(r["terminated"]) for r in records], thrown)
 
 
-def intervals(task: str, records: list[dict], scored: dict, scenarios: list[dict] | None = None) -> dict:
+def intervals(task: str, records: list[dict], scored: dict) -> dict:
     """The 95 % intervals of a split's numbers (:func:`.metrics.detection_intervals` and its
-    two siblings) from the runner's records and the metrics scored from them; Detect needs
-    the episodes' scenario records (``scenarios``, default each record's own)."""
+    two siblings) from the runner's records (Detect's with their scenario records, as a run
+    keeps them) and the metrics scored from them."""
     if task == "detect":
-        scenarios = [r["scenario"] for r in records] if scenarios is None else scenarios
-        return metrics.detection_intervals(detection_outcomes(records, scenarios))
+        return metrics.detection_intervals(detection_outcomes(records, [r["scenario"] for r in records]))
     if task == "diagnose":
         return metrics.diagnosis_intervals(scored["confusion_matrix"])
     return metrics.maintenance_intervals([-r["return"] for r in records],
