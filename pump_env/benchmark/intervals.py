@@ -13,11 +13,13 @@ Each number gets the interval its sampling calls for (docs/benchmark.md, "Interv
   events whose outcomes go together; a Maintain pump's cost over its flight hours): a
   percentile bootstrap that resamples whole episodes (a cluster bootstrap, Field and
   Welsh 2007), so an interval is not narrowed by counting one flight's events as
-  independent;
+  independent; at a share of 0 or 1, where no resample moves, the Wilson interval with
+  each cluster one trial;
 * balanced accuracy: a bootstrap stratified by class (each class's episodes resampled
   among themselves, so every class keeps its count); since a class's recall depends only
   on how many of its episodes were called right, a draw is one binomial per row of the
-  confusion matrix.
+  confusion matrix. A class called right every time, or never, adds no spread: a blind
+  row's score, which no draw changes, has an interval of width 0.
 
 Bootstrap draws come from a fixed seed, so an interval is the same bits on every run.
 Two rows are *tied* on a number when their intervals overlap (:func:`tied_with_best`): a
@@ -104,7 +106,14 @@ def cluster_ratio(numerator, denominator, level: float = LEVEL, macro: bool = Fa
         ratios = np.where(bottom > 0, top / bottom, np.nan)
     present = den.sum(axis=0) > 0  # the kinds the sample holds; a resample missing one is left out
     statistic = ratios[:, present].mean(axis=1) if present.any() else np.full(draws, np.nan)
-    return _percentile(statistic, alpha)
+    low, high = _percentile(statistic, alpha)
+    if present.any():
+        share = float(np.mean(num.sum(axis=0)[present] / den.sum(axis=0)[present]))
+        if share in (0.0, 1.0):  # no resample can move it: bound it by its clusters as trials
+            trials = int((den[:, present] > 0).any(axis=1).sum())
+            wide = wilson(int(share) * trials, trials, level)
+            low, high = min(low, wide[0]), max(high, wide[1])
+    return low, high
 
 
 def balanced_accuracy(confusion, level: float = LEVEL, draws: int = DRAWS,

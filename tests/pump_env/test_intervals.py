@@ -45,6 +45,9 @@ def test_a_cluster_bootstrap_is_wider_when_a_flights_events_go_together():
     got = ci.cluster_ratio(single, np.ones(400))
     assert got == pytest.approx(ci.wilson(int(single.sum()), 400), abs=0.01)
     assert ci.cluster_ratio(single, np.ones(400)) == got  # the same bits on every run
+    # every event of 50 flights detected: no resample moves, so each flight is a trial
+    assert ci.cluster_ratio(np.full(50, 3), np.full(50, 3)) == ci.wilson(50, 50)
+    assert ci.cluster_ratio(np.zeros(50), np.full(50, 3)) == ci.wilson(0, 50)
 
 
 def test_the_mean_over_kinds_weighs_each_kind_once():
@@ -108,7 +111,8 @@ def test_detection_intervals_per_kind_and_over_overlapping_events():
     assert got["detection_rate:erosion"]["value"] == 1.0 and got["detection_rate:jamming"]["value"] == 0.0
     assert got["event_detection_rate"]["value"] == 0.5
     assert got["detection_rate_mean_over_kinds"]["value"] == 0.5
-    assert got["overlapping_detection_rate"] == {"value": 0.0, "low": 0.0, "high": 0.0}
+    over = got["overlapping_detection_rate"]  # none of 6 flights' overlapping events: Wilson over 6 flights
+    assert (over["value"], over["low"], over["high"]) == (0.0, *ci.wilson(0, 6))
     healthy_hours = (4 * 3600.0 + 6 * 29.0) / 3600.0  # 60 s flights, events' spans 10 .. 41 s
     assert got["false_alarms_per_flight_hour"]["value"] == pytest.approx(2 / healthy_hours)
     assert got["false_alarms_per_flight_hour"]["high"] == pytest.approx(ci.poisson_rate(2, healthy_hours)[1])
