@@ -87,8 +87,9 @@ def cluster_ratio(numerator, denominator, level: float = LEVEL, macro: bool = Fa
     ``numerator`` and ``denominator`` one row per cluster, say detected and scored events
     of each flight. Given columns (one per kind), each resample's ratio is taken per
     column and, with ``macro``, averaged over the columns whose denominator is positive
-    (a per-kind headline); without ``macro`` there must be one column. NaNs for no
-    cluster or an empty denominator."""
+    (a per-kind headline); without ``macro`` there must be one column. At a statistic of
+    0 or 1, which no resample moves, the interval is widened to Wilson's with each
+    cluster one trial. NaNs for no cluster or an empty denominator."""
     alpha = _check_level(level)
     num = np.asarray(numerator, dtype=np.float64)
     den = np.asarray(denominator, dtype=np.float64)
