@@ -201,10 +201,11 @@ def row_intervals(suite: str, split: str, result: dict) -> dict:
     episodes are still the ones it was scored on. A result without records has none."""
     from pump_env.benchmark import metrics as scoring
     from pump_env.benchmark.runner import detection_outcomes, intervals
+    from pump_env.envs import task_of
 
     if not result["records"]:
         return {}
-    task = suite.split("-")[0]
+    task = task_of(get_suite(suite).env_id)
     if task != "detect":
         return intervals(task, result["records"], result["metrics"])
     records = result["records"]

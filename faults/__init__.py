@@ -9,12 +9,13 @@ physical element it degrades (the seed paper's method).
 """
 
 from .kinds import CLASS_NAMES, CLASS_OF, KIND_NAMES, ONE_PISTON_LABEL, PHYSICAL, PISTON_CLASS_NAMES, SENSOR
-from .labels import GROUP_CLASS, GROUPS, class_up_to, episode_class, first_onsets, labels, one_piston_until
+from .labels import (GROUP_CLASS, GROUPS, class_up_to, episode_class, first_onsets, group_of, labels,
+                     one_piston_until)
 from .onset import GammaDegradation, PoissonEpisodes
 from .schedules import Episode, FaultEvent, FaultSet
 from .sensor import apply_sensor_fault
 
 __all__ = ["CLASS_NAMES", "CLASS_OF", "KIND_NAMES", "ONE_PISTON_LABEL", "PHYSICAL", "PISTON_CLASS_NAMES", "SENSOR",
-           "GROUPS", "GROUP_CLASS", "labels", "first_onsets", "class_up_to", "episode_class", "one_piston_until",
+           "GROUPS", "GROUP_CLASS", "group_of", "labels", "first_onsets", "class_up_to", "episode_class", "one_piston_until",
            "GammaDegradation", "PoissonEpisodes", "Episode", "FaultEvent", "FaultSet",
            "apply_sensor_fault"]

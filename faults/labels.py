@@ -29,7 +29,8 @@ GROUP_CLASS = np.array([CLASS_OF[name] for name in GROUPS], dtype=np.int64)
 LEAKAGE = CLASS_OF["slipper-wear"]
 
 
-def _group(event: FaultEvent) -> str:
+def group_of(event: FaultEvent) -> str:
+    """The label group of ``event`` (:data:`GROUPS`): its kind if physical, else "sensor"."""
     return event.kind if event.physical else "sensor"
 
 
@@ -62,7 +63,7 @@ def labels(events: list[FaultEvent], t: np.ndarray) -> dict[str, np.ndarray]:
     severity = np.zeros((n, g))
     first = first_onsets(events)
     for ev in events:
-        j = GROUPS.index(_group(ev))
+        j = GROUPS.index(group_of(ev))
         on = np.zeros(n, dtype=bool)
         for a, b in ev.intervals():
             on |= (t >= a) & (t < b)
@@ -80,7 +81,7 @@ def first_onsets(events: list[FaultEvent]) -> np.ndarray:
     group that never appears."""
     first = np.full(len(GROUPS), np.inf)
     for ev in events:
-        j = GROUPS.index(_group(ev))
+        j = GROUPS.index(group_of(ev))
         for a, _ in ev.intervals():
             first[j] = min(first[j], a)
     return first
@@ -100,7 +101,7 @@ def class_up_to(onsets: np.ndarray, t, one_until=-np.inf) -> np.ndarray:
 def episode_class(events: list[FaultEvent], duration: float) -> int:
     """The class of an episode of ``duration`` [s]: 0 if no fault is active at any time in
     [0, duration), else the lowest class label among the groups that are."""
-    present = [CLASS_OF[_group(ev)] for ev in events
+    present = [CLASS_OF[group_of(ev)] for ev in events
                if any(a < min(b, duration) for a, b in ev.intervals())]
     return int(_leakage_as(min(present, default=0), one_piston_until(events) >= duration))
 

@@ -14,3 +14,11 @@ def load_script(relative: str):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def quotes(number: str, text: str) -> bool:
+    """``number`` ("0.63") stands in ``text`` as a whole number, not inside a longer one
+    ("10.634" does not quote "0.63")."""
+    import re
+
+    return re.search(rf"(?<![\d.]){re.escape(number)}(?![\d])", text) is not None

@@ -19,7 +19,7 @@ import numpy as np
 from tqdm import tqdm
 
 from faults import (CLASS_NAMES, CLASS_OF, PHYSICAL, PISTON_CLASS_NAMES, GammaDegradation, class_up_to,
-                    episode_class, first_onsets, one_piston_until)
+                    episode_class, first_onsets, group_of, one_piston_until)
 
 from ..envs import task_of
 from ..envs.maintain import FLIGHT_HOURS, MaintainConfig, pump_seed
@@ -40,18 +40,16 @@ def fault_intervals(record: dict) -> list[tuple[float, float]]:
     return [iv for ev in from_dict(record).fault_events() for iv in ev.intervals()]
 
 
-def fault_kinds(record: dict) -> list[str]:
-    """The class name (:data:`faults.CLASS_NAMES`: jamming, erosion, internal-leakage,
-    cradle-friction, sensor) of each interval of :func:`fault_intervals`, in its order."""
-    return [CLASS_NAMES[CLASS_OF[ev.kind if ev.physical else "sensor"]]
-            for ev in from_dict(record).fault_events() for _ in ev.intervals()]
-
-
 def detection_outcomes(records: list[dict], scenarios: list[dict]) -> list[dict]:
-    """Each Detect record's :func:`.metrics.score_alarms` outcome, with its events' kinds,
-    ``scenarios`` the episodes' scenario records in the same order."""
-    return [metrics.score_alarms(fault_intervals(sc), r["alarms"], r["t"], fault_kinds(sc))
-            for r, sc in zip(records, scenarios)]
+    """Each Detect record's :func:`.metrics.score_alarms` outcome, with each event's kind
+    (its class name, :data:`faults.CLASS_NAMES`), ``scenarios`` the episodes' scenario
+    records in the same order."""
+    out = []
+    for r, sc in zip(records, scenarios):
+        events = from_dict(sc).fault_events()
+        spans = [(iv, CLASS_NAMES[CLASS_OF[group_of(ev)]]) for ev in events for iv in ev.intervals()]
+        out.append(metrics.score_alarms([iv for iv, _ in spans], r["alarms"], r["t"], [k for _, k in spans]))
+    return out
 
 
 def diagnosis_truth(record: dict, t_decision: float) -> tuple[int, int, float]:

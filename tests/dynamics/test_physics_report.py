@@ -82,7 +82,7 @@ def test_the_benchmark_pages_look_alikes_quote_the_committed_report():
     import json
     import re
 
-    from tests.helpers import ROOT, load_script
+    from tests.helpers import ROOT, load_script, quotes
 
     report = load_script("benchmarks/physics_report.py")
     result = json.loads((ROOT / "benchmarks" / "results" / "physics.json").read_text())
@@ -93,14 +93,14 @@ def test_the_benchmark_pages_look_alikes_quote_the_committed_report():
     quoted = re.findall(r"\d+\.\d+", section)
     assert len(quoted) >= 10
     for number in quoted:
-        assert number in summary, number
+        assert quotes(number, summary), number
 
 
 def test_the_readme_losses_paragraph_quotes_the_committed_report():
     import json
     import re
 
-    from tests.helpers import ROOT, load_script
+    from tests.helpers import ROOT, load_script, quotes
 
     report = load_script("benchmarks/physics_report.py")
     summary = "\n".join(report.summary(json.loads((ROOT / "benchmarks" / "results" / "physics.json").read_text())))
@@ -110,7 +110,7 @@ def test_the_readme_losses_paragraph_quotes_the_committed_report():
     quoted = re.findall(r"\d+\.\d+", paragraph)
     assert len(quoted) >= 12
     for number in quoted:
-        assert number in summary or number == "3.9", number  # 3.9 cm^3: the area times lever below
+        assert quotes(number, summary) or number == "3.9", number  # 3.9 cm^3: the area times lever below
     # the control pressure's swing is the quasi-static reaction to a piston crossing a dead centre
     from dynamics.layout import PARAMETER_SPECS as P
     import math
@@ -124,7 +124,7 @@ def test_the_readme_inlet_paragraph_quotes_the_committed_report():
     import json
     import re
 
-    from tests.helpers import ROOT, load_script
+    from tests.helpers import ROOT, load_script, quotes
 
     report = load_script("benchmarks/physics_report.py")
     summary = "\n".join(report.summary(json.loads((ROOT / "benchmarks" / "results" / "physics.json").read_text())))
@@ -135,4 +135,4 @@ def test_the_readme_inlet_paragraph_quotes_the_committed_report():
     assert len(quoted) >= 10
     for number in quoted:
         # 0.6 bar and 85 %: the low-inlet scenario's own definition
-        assert number in summary or number == "0.6", number
+        assert quotes(number, summary) or number == "0.6", number

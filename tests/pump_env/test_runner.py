@@ -53,9 +53,9 @@ def test_every_baseline_runs_on_the_quick_split(agent, suite_name):
     headline = {"detect-v2": "event_detection_rate", "diagnose-v2": "balanced_accuracy",
                 "maintain-v2": "cost_per_flight_hour"}[suite_name]
     ci = result["intervals"].get(headline)  # each headline with its 95 % interval, around the metric's value
+    assert (ci is not None) == (suite_name != "detect-v2" or m["fault_events"] > 0)
     if ci is not None:
         assert ci["value"] == pytest.approx(m[headline]) and ci["low"] <= ci["value"] <= ci["high"]
-    assert suite_name != "maintain-v2" or ci is not None
     json.dumps(result, default=float)
 
 
