@@ -22,7 +22,14 @@ kind (weights ``fault_weights``):
   ``onset_fraction`` of the episode (0 onset = already worn when the flight starts);
   cradle friction has weight 0 by default: the default sensors cannot see it
   (docs/benchmark.md), so a benchmark that drew it would score luck;
-* sensor faults: one of bias, drift, stuck, dropout on one channel, onset uniform.
+* sensor faults: one of bias, drift, stuck, dropout on one channel, onset uniform;
+* a second fault (overlapping faults): with probability ``second_fault_share`` a faulty
+  draw has one more fault, of a kind of another class than the first's (weights
+  ``fault_weights``), beginning while the first is active (at a time uniform over a jam
+  episode picked at random, or over a progressive or sensor fault from its onset), no
+  later than the first ``onset_fraction`` of the episode unless the first begins later; a
+  second jam is one episode of the usual make-up and duration. It draws from a stream of
+  its own, so a config with the share 0 draws exactly what it drew before the option.
 
 Every draw also has an oil temperature (its own random stream, so the load and fault of a
 seed do not depend on it): for the steady families (``basic``, ``paper``) a constant
@@ -44,13 +51,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from faults import PoissonEpisodes
+from faults import CLASS_OF, PoissonEpisodes
 
 from . import loads
 from .scenarios import Scenario, from_dict
 from .sensors import CHANNELS, DEFAULT_CHANNELS
 
 _SENSOR_KINDS = ("sensor-bias", "sensor-drift", "sensor-stuck", "sensor-dropout")
+#: Fields added to :class:`SamplerConfig` after suites were frozen, with the default at
+#: which each draws what the config drew before it (:meth:`SamplerConfig.asdict`).
+ADDED_FIELDS = {"second_fault_share": 0.0}
 #: The make-ups a jam episode may have (``SamplerConfig.jam_mix``).
 JAM_MAKEUPS = ("stiction", "obstruction", "both")
 
@@ -82,6 +92,7 @@ class SamplerConfig:
     cold_soak_range: tuple[float, float] = (-10.0, 40.0)
     warmup_time_range: tuple[float, float] = (300.0, 900.0)
     flight_time_range: tuple[float, float] = (0.0, 2400.0)
+    second_fault_share: float = 0.0
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):  # types first, so the range checks below can compare
@@ -105,6 +116,8 @@ class SamplerConfig:
         lo, hi = self.severity_range
         if not 0.0 <= lo <= hi <= 1.0:
             raise ValueError(f"severity_range = {self.severity_range}: need 0 <= low <= high <= 1")
+        if not 0.0 <= self.second_fault_share <= 1.0:
+            raise ValueError(f"second_fault_share = {self.second_fault_share}: allowed 0 .. 1")
         if not 0.0 <= self.jam_transient_share <= 1.0:
             raise ValueError(f"jam_transient_share = {self.jam_transient_share}: allowed 0 .. 1")
         if not 0.0 < self.onset_fraction <= 1.0:
@@ -159,7 +172,11 @@ class SamplerConfig:
         return SAMPLER_CLASSES[class_name](**{k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()})
 
     def asdict(self) -> dict:
-        return dataclasses.asdict(self)
+        """The fields as a plain dict, leaving out a field of :data:`ADDED_FIELDS` that holds
+        its default, so that a config's record (a suite's hash, a dataset's attribute)
+        stays what it was before that field existed."""
+        return {k: v for k, v in dataclasses.asdict(self).items()
+                if not (k in ADDED_FIELDS and v == ADDED_FIELDS[k])}
 
     def _makeup(self, rng: np.random.Generator) -> tuple[float, float]:
         """(friction severity, obstruction share) of one jam episode: a make-up drawn by
@@ -196,18 +213,25 @@ class SamplerConfig:
                 eps[j] = (float(a[free][rng.integers(free.sum())]), d, sev)
         return sorted(eps)
 
-    def _fault(self, rng: np.random.Generator, transients: np.ndarray) -> list[dict]:
-        kinds = [k for k, w in self.fault_weights.items() if w > 0]
-        w = np.array([self.fault_weights[k] for k in kinds], dtype=float)
+    def _fault(self, rng: np.random.Generator, transients: np.ndarray, weights: dict | None = None,
+               onset: float | None = None) -> list[dict]:
+        """One fault of a kind drawn by ``weights`` (default ``fault_weights``); ``onset``
+        [s], if given, is its onset (a jam: one episode starting then) instead of a draw."""
+        weights = self.fault_weights if weights is None else weights
+        kinds = [k for k, w in weights.items() if w > 0]
+        w = np.array([weights[k] for k in kinds], dtype=float)
         kind = kinds[rng.choice(len(kinds), p=w / w.sum())]
         lo, hi = self.severity_range
         if kind == "jamming":
             episodes = []
-            for a, d, _ in self._jams(rng, transients):
+            spans = self._jams(rng, transients) if onset is None else \
+                [(onset, float(self.jam_median_duration * np.exp(rng.standard_normal())), 0.0)]
+            for a, d, _ in spans:
                 friction, obstruction = self._makeup(rng)
                 episodes.append({"start": a, "duration": d, "severity": friction, "obstruction": obstruction})
             return [{"kind": "jamming", "episodes": episodes}]
-        onset = float(rng.uniform(0.0, self.onset_fraction * self.duration))
+        if onset is None:
+            onset = float(rng.uniform(0.0, self.onset_fraction * self.duration))
         if kind == "sensor":
             sk = _SENSOR_KINDS[rng.integers(len(_SENSOR_KINDS))]
             ch = CHANNELS[self.sensor_channels[rng.integers(len(self.sensor_channels))]]
@@ -219,6 +243,25 @@ class SamplerConfig:
         if kind == "erosion":
             entry["edge"] = "all"
         return [entry]
+
+    def _second_fault(self, seed: int, first: dict, transients: np.ndarray) -> list[dict]:
+        """The overlapping second fault of ``seed`` whose first fault is ``first`` (see the
+        module docstring), or [] when the draw has none."""
+        rng = np.random.default_rng([int(seed), 0x2F17])
+        if not rng.random() < self.second_fault_share:
+            return []
+        group = "jamming" if first["kind"] == "jamming" else \
+            ("sensor" if first["kind"] in _SENSOR_KINDS else first["kind"])
+        weights = {k: w for k, w in self.fault_weights.items() if CLASS_OF[k] != CLASS_OF[group]}
+        if not any(w > 0 for w in weights.values()):
+            return []
+        if first["kind"] == "jamming":
+            episode = first["episodes"][rng.integers(len(first["episodes"]))]
+            start, end = episode["start"], episode["start"] + episode["duration"]
+        else:
+            start, end = first["onset"], self.duration
+        latest = max(start, min(end, self.onset_fraction * self.duration))
+        return self._fault(rng, transients, weights, float(rng.uniform(start, latest)))
 
     def _temperature(self, seed: int, family: str) -> dict:
         """The oil temperature signal [°C] of ``seed`` (see the module docstring)."""
@@ -242,8 +285,10 @@ class SamplerConfig:
         cycles = loads.FAMILIES[family]
         name = cycles[rng.integers(len(cycles))]
         opening, speed = loads.cycle(name, rng, self.duration)
-        faults = [] if rng.random() < self.p_healthy else \
-            self._fault(rng, loads.transients(opening, self.duration))
+        transients = loads.transients(opening, self.duration)
+        faults = [] if rng.random() < self.p_healthy else self._fault(rng, transients)
+        if faults and self.second_fault_share > 0:
+            faults += self._second_fault(seed, faults[0], transients)
         return from_dict({
             "name": f"sampled-{seed}", "description": f"{name} load ({family} family), seed {seed}",
             "duration": self.duration, "output_rate": self.output_rate,

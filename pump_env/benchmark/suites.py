@@ -71,6 +71,11 @@ class Split:
         return {key: self.config, "channels": self.channels}
 
 
+def _record(config: SamplerConfig | MaintainConfig) -> dict:
+    """The definition of a split's config that its suite's hash covers."""
+    return config.asdict() if isinstance(config, SamplerConfig) else dataclasses.asdict(config)
+
+
 @dataclass(frozen=True)
 class Suite:
     name: str
@@ -79,7 +84,7 @@ class Suite:
 
     def version_hash(self) -> str:
         definition = {"name": self.name, "env_id": self.env_id,
-                      "splits": {k: {"config": dataclasses.asdict(s.config), "first_seed": s.first_seed,
+                      "splits": {k: {"config": _record(s.config), "first_seed": s.first_seed,
                                      "count": s.count, "channels": list(s.channels)}
                                  for k, s in sorted(self.splits.items())}}
         return hashlib.sha256(json.dumps(definition, sort_keys=True).encode()).hexdigest()[:12]

@@ -165,6 +165,35 @@ def test_the_sampler_draws_a_jams_two_components_apart():
         SamplerConfig(jam_mix={"glue": 1.0})
 
 
+def test_the_sampler_draws_a_second_fault_of_another_class_during_the_first():
+    """``second_fault_share``: the second fault is of another class than the first and
+    begins inside one of the first's active intervals; at 0 the field stays out of the
+    config's record, so frozen suites keep their hash (the behaviour guard holds that
+    their draws are the old ones)."""
+    from faults import CLASS_OF, group_of
+    from pump_env.sampler import SamplerConfig
+
+    both = SamplerConfig(p_healthy=0.0, second_fault_share=1.0, onset_fraction=11 / 12)
+    classes = set()
+    for seed in range(120):
+        first, second = both.sample(seed).fault_events()
+        start = min(a for a, _ in second.intervals())
+        assert any(a <= start < b for a, b in first.intervals())
+        assert CLASS_OF[group_of(first)] != CLASS_OF[group_of(second)]
+        classes.add((CLASS_OF[group_of(first)], CLASS_OF[group_of(second)]))
+    assert len(classes) >= 10  # every pairing of kinds comes up
+    half = SamplerConfig(p_healthy=0.0, second_fault_share=0.5)
+    counts = [len(half.sample(s).faults) for s in range(200)]
+    assert 0.38 < counts.count(2) / 200 < 0.62
+    plain, zero = SamplerConfig(), SamplerConfig(second_fault_share=0.0)
+    assert all(plain.sample(s) == zero.sample(s) for s in range(20))
+    assert "second_fault_share" not in plain.asdict() and half.asdict()["second_fault_share"] == 0.5
+    only_jams = SamplerConfig(p_healthy=0.0, fault_weights={"jamming": 1.0}, second_fault_share=1.0)
+    assert all(len(only_jams.sample(s).faults) == 1 for s in range(10))  # no other class to draw
+    with pytest.raises(ValueError, match="second_fault_share"):
+        SamplerConfig(second_fault_share=1.5)
+
+
 def test_a_jam_entry_takes_its_obstruction_and_release_and_refuses_them_elsewhere():
     base = {"base": "rated", "faults": [{"kind": "jamming", "onset": 0.1, "duration": 0.5, "value": 0.0,
                                          "obstruction": 0.4, "release": 0.05}]}
