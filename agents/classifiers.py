@@ -78,7 +78,7 @@ def train_cnn(dataset, epochs: int = 5, batch_size: int = 256, lr: float = 2e-3,
 
 
 class CnnDiagnoser:
-    """Diagnose-v2 agent (``cnn=CHECKPOINT``): declares the fault class whose accumulated
+    """Diagnose-v3 agent (``cnn=CHECKPOINT``): declares the fault class whose accumulated
     evidence (the per-class CUSUM of the module docstring, ``drift`` and ``threshold`` in
     nats) first reaches ``threshold``; monitoring to the end is the healthy call."""
 

@@ -8,7 +8,7 @@ pressure, shaft speed and oil temperature (a least-squares *healthy map* fitted 
 healthy windows of the training split), accumulate evidence with moving averages and
 running extremes, and let a classifier (scikit-learn's ``HistGradientBoostingClassifier``)
 learn the rest. Two classifiers share the features: one for "a fault is active now"
-(Detect), one for "the class present so far" (Diagnose, as Diagnose-v2 judges it).
+(Detect), one for "the class present so far" (Diagnose, as Diagnose-v3 judges it).
 
 Features of one window (:class:`FeatureState`), from the suites' five channels (outlet
 pressure, case pressure, case drain, speed, oil temperature; scaled by nominal): channel

@@ -55,7 +55,7 @@ def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup:
     monitoring rollout (recorded in the wrapper as ``mean`` and ``std``, to be saved beside
     the model), the classifier ``clf``'s probabilities and, with ``alarm`` (Detect), the
     alarm's state after the previous action. ``false_alarm_cost`` (Detect, training only)
-    is taken from the reward of every alarm raised while no fault is present: Detect-v2
+    is taken from the reward of every alarm raised while no fault is present: Detect-v3
     prices a false alarm like a miss, and on the jam-dense training episodes a raise pays
     often enough that the policy learns to flicker; the benchmark's rules are untouched."""
     import gymnasium as gym

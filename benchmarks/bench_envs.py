@@ -1,6 +1,6 @@
 """Environment throughput over full episodes, every configuration side by side in one run.
 
-A random policy that alarms with probability 5 % per step drives ``PumpHealth/Detect-v2``
+A random policy that alarms with probability 5 % per step drives ``PumpHealth/Detect-v3``
 on the train split's sampler (60 s episodes), so episodes end and reset all the time, as
 in training. Measured, in env steps (sub-env steps) per second:
 
@@ -35,7 +35,7 @@ import numpy as np
 import pump_env  # noqa: F401
 from pump_env.benchmark.suites import suite
 
-ENV_ID = "PumpHealth/Detect-v2"
+ENV_ID = "PumpHealth/Detect-v3"
 SPLIT = suite("detect-v2").split("train")
 ALARM_P = 0.05
 

@@ -49,7 +49,7 @@ def _wire_bytes(batch: int = 8) -> tuple[int, int]:
     from pump_env.datasets import episode_batch
 
     sp = suite("diagnose-v2").split("train")
-    args = ("PumpHealth/Diagnose-v2", sp.env_kwargs(), list(sp.seeds)[:batch])
+    args = ("PumpHealth/Diagnose-v3", sp.env_kwargs(), list(sp.seeds)[:batch])
     buffers: list = []
     head = pickle.dumps(episode_batch(*args), protocol=5, buffer_callback=buffers.append)
     result = len(head) + sum(b.raw().nbytes for b in buffers)

@@ -38,7 +38,7 @@ def main(argv=None, sampler=None) -> list[pathlib.Path]:
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
-    for env_id in ("PumpHealth/Detect-v2", "PumpHealth/Diagnose-v2"):
+    for env_id in ("PumpHealth/Detect-v3", "PumpHealth/Diagnose-v3"):
         data, total, info, steps = episode(env_id, args.seed, sampler)
         t = np.arange(len(data)) / 1000.0
         fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 4))

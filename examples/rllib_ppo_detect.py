@@ -2,7 +2,7 @@
 
     python examples/rllib_ppo_detect.py [--iterations N] [--split train] [--address ADDR]
 
-Each env runner steps its own copy of ``PumpHealth/Detect-v2`` on the suite split's
+Each env runner steps its own copy of ``PumpHealth/Detect-v3`` on the suite split's
 sampler (`pump_env.distributed.register_rllib_envs` registers the ids with Ray Tune; the
 window is flattened for RLlib's default encoder). Prints the mean episode return of each
 training iteration. Needs ``pip install 'pump-env[distributed]'``.
@@ -33,7 +33,7 @@ def main(argv=None) -> list[float]:
     register_rllib_envs()
     env_config = suite("detect-v2").split(args.split).env_kwargs()
     config = (PPOConfig()
-              .environment("PumpHealth/Detect-v2", env_config=env_config)
+              .environment("PumpHealth/Detect-v3", env_config=env_config)
               .env_runners(num_env_runners=2, rollout_fragment_length="auto", sample_timeout_s=600)
               .training(train_batch_size=args.batch, minibatch_size=min(128, args.batch), num_epochs=2)
               .debugging(seed=0))

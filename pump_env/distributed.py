@@ -89,7 +89,7 @@ def rllib_env(env_id: str, env_config: dict | None = None):
 
 def register_rllib_envs() -> list[str]:
     """Register every PumpHealth env with Ray Tune's registry (``ray.tune.register_env``),
-    under its Gymnasium id, so ``PPOConfig().environment("PumpHealth/Detect-v2",
+    under its Gymnasium id, so ``PPOConfig().environment("PumpHealth/Detect-v3",
     env_config=...)`` builds it through :func:`rllib_env`; returns the ids."""
     import functools
 

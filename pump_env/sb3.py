@@ -17,7 +17,7 @@ from .vector import VECTOR_ENVS
 
 
 class PumpVecEnv(VecEnv):
-    """``PumpVecEnv("PumpHealth/Detect-v2", num_envs=8, seed=0, **env_kwargs)``."""
+    """``PumpVecEnv("PumpHealth/Detect-v3", num_envs=8, seed=0, **env_kwargs)``."""
 
     def __init__(self, env_id: str, num_envs: int = 1, seed: int | None = None, **kwargs):
         if env_id not in VECTOR_ENVS:

@@ -50,6 +50,10 @@ CHANNELS = {c.name: c for c in (
             "opt-in: hydraulic fluid temperature probe [degC], 0.2 degC rms noise"),
 )}
 DEFAULT_CHANNELS = ("p_out", "p_case", "q_case", "speed")
+#: What the monitoring envs (Detect-v3, Diagnose-v3) and the monitoring suites read by
+#: default: the four above and the oil temperature probe, so a model can learn how
+#: temperature moves the case drain.
+MONITOR_CHANNELS = DEFAULT_CHANNELS + ("oil_temperature",)
 
 
 def decimate(window: np.ndarray, factor: int) -> np.ndarray:

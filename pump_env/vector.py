@@ -17,9 +17,9 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from .envs import env_id
+from .envs import LEGACY, env_id
 from .envs.maintain import MaintainEnv
-from .envs.monitor import DetectEnv, DiagnoseEnv, reset_options
+from .envs.monitor import DetectEnv, DetectV2Env, DiagnoseEnv, DiagnoseV2Env, reset_options
 
 
 #: Most sub-envs one vector env may hold (each keeps its own input tables and labels).
@@ -153,6 +153,19 @@ class MaintainVectorEnv(PumpHealthVectorEnv):
     scalar = MaintainEnv
 
 
-#: The native vector class of each registered id.
+class DetectV2VectorEnv(PumpHealthVectorEnv):
+    """Vector :class:`pump_env.envs.monitor.DetectV2Env` (``PumpHealth/Detect-v2``)."""
+
+    scalar = DetectV2Env
+
+
+class DiagnoseV2VectorEnv(PumpHealthVectorEnv):
+    """Vector :class:`pump_env.envs.monitor.DiagnoseV2Env` (``PumpHealth/Diagnose-v2``)."""
+
+    scalar = DiagnoseV2Env
+
+
+#: The native vector class of each registered id, current and legacy.
 VECTOR_ENVS = {env_id("detect"): DetectVectorEnv, env_id("diagnose"): DiagnoseVectorEnv,
-               env_id("maintain"): MaintainVectorEnv}
+               env_id("maintain"): MaintainVectorEnv,
+               **dict(zip(LEGACY, (DetectV2VectorEnv, DiagnoseV2VectorEnv)))}

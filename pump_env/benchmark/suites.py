@@ -31,15 +31,12 @@ from dataclasses import dataclass
 from ..envs import env_id
 from ..envs.maintain import MaintainConfig
 from ..sampler import SamplerConfig
-from ..sensors import DEFAULT_CHANNELS
+from ..sensors import DEFAULT_CHANNELS, MONITOR_CHANNELS
 
 #: Fresh draws (:meth:`Split.fresh`): nonce K owns the seeds FRESH_BASE + K x FRESH_BLOCK
 #: onwards, far above every fixed split's (all below 10^6), and a sampler seed stays below
 #: 2^63 for every nonce.
 FRESH_BASE, FRESH_BLOCK, FRESH_NONCES = 10**9, 10**6, 10**9
-
-#: The monitoring suites' channels: the default four and the oil temperature probe.
-MONITOR_CHANNELS = DEFAULT_CHANNELS + ("oil_temperature",)
 
 
 @dataclass(frozen=True)
@@ -131,8 +128,8 @@ def _maintain_splits() -> dict:
 
 
 SUITES = {s.name: s for s in (
-    Suite("detect-v2", env_id("detect"), _monitor_splits(detect=True)),
-    Suite("diagnose-v2", env_id("diagnose"), _monitor_splits(detect=False)),
+    Suite("detect-v2", "PumpHealth/Detect-v2", _monitor_splits(detect=True)),
+    Suite("diagnose-v2", "PumpHealth/Diagnose-v2", _monitor_splits(detect=False)),
     Suite("maintain-v2", env_id("maintain"), _maintain_splits()),
 )}
 

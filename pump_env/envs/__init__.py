@@ -1,25 +1,34 @@
-"""The Gymnasium environments: Detect, Diagnose and Maintain, scalar and natively batched.
+"""The Gymnasium environments: Detect and Diagnose (:mod:`.monitor`) and Maintain
+(:mod:`.maintain`), scalar and natively batched (:mod:`pump_env.vector`).
 
-:data:`VERSION` is the one place the env ids' version lives; :func:`env_id` and
-:func:`task_of` translate between a task name and its id.
+:data:`VERSIONS` is the one place the current env ids' versions live, :data:`LEGACY` the
+earlier ids still served; :func:`env_id` and :func:`task_of` translate between a task
+name and an id.
 """
 
-#: Version suffix of every PumpHealth env id (bumped whenever observations, rewards or
-#: episode rules change, Gymnasium's convention). History in each env's docstring.
-VERSION = "v2"
-TASK_NAMES = ("detect", "diagnose", "maintain")
+#: Version suffix of each task's current env id (bumped whenever its observations,
+#: rewards or episode rules change, Gymnasium's convention). History in each env's docstring.
+VERSIONS = {"detect": "v3", "diagnose": "v3", "maintain": "v2"}
+TASK_NAMES = tuple(VERSIONS)
+#: Earlier ids still registered, each with its task: they differ from the current ones
+#: only in defaults (Detect-v2 and Diagnose-v2 read the four default channels, not five),
+#: so results recorded on them stay reproducible.
+LEGACY = {"PumpHealth/Detect-v2": "detect", "PumpHealth/Diagnose-v2": "diagnose"}
 
 
 def env_id(task: str) -> str:
-    """The env id of ``task`` (``"detect"`` -> ``"PumpHealth/Detect-v2"``)."""
+    """The current env id of ``task`` (``"detect"`` -> ``"PumpHealth/Detect-v3"``)."""
     if task not in TASK_NAMES:
         raise ValueError(f"task {task!r}: allowed {', '.join(TASK_NAMES)}")
-    return f"PumpHealth/{task.capitalize()}-{VERSION}"
+    return f"PumpHealth/{task.capitalize()}-{VERSIONS[task]}"
 
 
 def task_of(env_id_: str) -> str:
-    """The task of a current PumpHealth env id; a clear error for any other id."""
+    """The task of a PumpHealth env id, current or :data:`LEGACY`; a clear error for any
+    other id."""
     for task in TASK_NAMES:
         if env_id_ == env_id(task):
             return task
-    raise ValueError(f"env id {env_id_!r}: allowed {', '.join(env_id(t) for t in TASK_NAMES)}")
+    if env_id_ in LEGACY:
+        return LEGACY[env_id_]
+    raise ValueError(f"env id {env_id_!r}: allowed {', '.join([env_id(t) for t in TASK_NAMES] + list(LEGACY))}")

@@ -16,7 +16,7 @@ from faults.kinds import PER_PISTON
 from ..sampler import SamplerConfig
 from ..scenarios import Scenario, from_dict, load
 from ..scenarios.schema import SensorSpec
-from ..sensors import CHANNELS, DEFAULT_CHANNELS, SensorSuite, decimate
+from ..sensors import CHANNELS, DEFAULT_CHANNELS, MONITOR_CHANNELS, SensorSuite, decimate
 from . import tasks
 from .core import PumpBatch, fidelity_pistons, row_info
 from .replay import Recording
@@ -303,16 +303,17 @@ def one_piston_wear(scenario: Scenario, key: int) -> Scenario:
 
 
 def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = None,
-                     channels=DEFAULT_CHANNELS, obs_mode: str = "scaled",
+                     channels=None, obs_mode: str = "scaled",
                      sample_rate: float | None = None, episodes=None, obs_shape: str = "window",
-                     fidelity: str = "mean", pistons: int = 9) -> Episodes:
-    """Build the batched episodes of a monitoring task from the env keyword arguments;
-    with ``episodes`` (a dataset file, optionally ``PATH::SPLIT``) they are replayed from it."""
+                     fidelity: str = "mean", pistons: int = 9,
+                     default_channels=MONITOR_CHANNELS) -> Episodes:
+    """Build the batched episodes of a monitoring task from the env keyword arguments
+    (``channels`` None: ``default_channels``, the env version's); with ``episodes`` (a
+    dataset file, optionally ``PATH::SPLIT``) they are replayed from it."""
     if obs_shape not in ("window", "flat"):
         raise ValueError(f"obs_shape {obs_shape!r}: allowed 'window' (samples x channels) or 'flat'")
     if episodes is not None:
-
-        if sampler is not None or tuple(channels) != DEFAULT_CHANNELS or obs_mode != "scaled" \
+        if sampler is not None or channels is not None or obs_mode != "scaled" \
                 or sample_rate is not None or fidelity != "mean":
             raise ValueError("episodes=PATH replays the environment the file was recorded with: "
                              "do not pass sampler, channels, obs_mode, sample_rate or fidelity with it")
@@ -322,6 +323,7 @@ def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = N
             sampler = SamplerConfig(**sampler)
         elif sampler is not None and not isinstance(sampler, SamplerConfig):
             raise ValueError(f"sampler {sampler!r}: give a SamplerConfig or a dict of its fields")
+        channels = default_channels if channels is None else channels
         out = Episodes(task, n, sampler, tuple(channels), obs_mode, sample_rate, fidelity, pistons)
     out.flat = obs_shape == "flat"
     return out
@@ -332,10 +334,12 @@ class PumpHealthEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
     task = "detect"
+    #: The channels read when ``channels`` is not given (the env version's).
+    default_channels = MONITOR_CHANNELS
 
     @classmethod
     def make_episodes(cls, n: int, **kwargs):
-        return monitor_episodes(cls.task, n, **kwargs)
+        return monitor_episodes(cls.task, n, default_channels=cls.default_channels, **kwargs)
 
     def __init__(self, render_mode: str | None = None, **kwargs):
         if render_mode not in (None, "rgb_array"):
@@ -404,7 +408,8 @@ class DetectEnv(PumpHealthEnv):
 
     ## Observation Space
     ``Box(float32)`` of shape (100, C): 100 samples at 1 kHz of C channels (default outlet
-    pressure, case pressure, case drain flow, shaft speed), each divided by its nominal
+    pressure, case pressure, case drain flow, shaft speed and oil temperature,
+    :data:`pump_env.sensors.MONITOR_CHANNELS`, as the benchmark suites read), each divided by its nominal
     value (:data:`pump_env.sensors.CHANNELS`) and clipped to [-20, 20];
     ``obs_mode="physical"`` gives SI units instead.
 
@@ -445,11 +450,14 @@ class DetectEnv(PumpHealthEnv):
     dipped below 140 bar in the window), ``solver_ok``, ``clipped``.
 
     ## Vectorized environment
-    ``gymnasium.make_vec("PumpHealth/Detect-v2", num_envs=N)`` steps all N pumps in one
+    ``gymnasium.make_vec("PumpHealth/Detect-v3", num_envs=N)`` steps all N pumps in one
     compiled call (:class:`pump_env.vector.DetectVectorEnv`); sub-env i seeded s + i equals
     this env seeded s + i bit for bit.
 
     ## Version History
+    * v3: benchmark v3: the oil temperature probe is a fifth default channel, as every
+      monitoring suite reads it (rules and rewards as v2). ``PumpHealth/Detect-v2`` is
+      still registered (:class:`DetectV2Env`: four default channels).
     * v2: benchmark v2: alarms no longer end the episode and are scored per fault event
       within a maximum delay; five fault classes in the labels (slipper and piston wear are
       one class, internal leakage); sampler v2 (governor speed in every load family,
@@ -504,6 +512,9 @@ class DiagnoseEnv(PumpHealthEnv):
     :class:`pump_env.vector.DiagnoseVectorEnv`, bit-identical per sub-env.
 
     ## Version History
+    * v3: the oil temperature probe is a fifth default channel, as :class:`DetectEnv`
+      (rules and rewards as v2; ``PumpHealth/Diagnose-v2``, :class:`DiagnoseV2Env`, is still
+      registered).
     * v2: benchmark v2: a declaration is judged by the faults present when it is made, the
       delay is charged, no healthy declaration, five classes (sampler v2 as
       :class:`DetectEnv`).
@@ -514,4 +525,19 @@ class DiagnoseEnv(PumpHealthEnv):
     task = "diagnose"
 
 
-__all__ = ["DetectEnv", "DiagnoseEnv", "GROUPS"]
+class DetectV2Env(DetectEnv):
+    """``PumpHealth/Detect-v2``: :class:`DetectEnv` reading the four channels of
+    :data:`pump_env.sensors.DEFAULT_CHANNELS` by default (no oil temperature), as v2 did;
+    kept so that results recorded on v2 replay."""
+
+    default_channels = DEFAULT_CHANNELS
+
+
+class DiagnoseV2Env(DiagnoseEnv):
+    """``PumpHealth/Diagnose-v2``: :class:`DiagnoseEnv` with v2's four default channels
+    (see :class:`DetectV2Env`)."""
+
+    default_channels = DEFAULT_CHANNELS
+
+
+__all__ = ["DetectEnv", "DetectV2Env", "DiagnoseEnv", "DiagnoseV2Env", "GROUPS"]

@@ -78,8 +78,8 @@ def test_ppo_models_load_without_running_code_from_the_file(tmp_path):
 
     split = suite("detect-v2").split("quick")
     model = tmp_path / "ppo.zip"
-    train_ppo("PumpHealth/Detect-v2", split.env_kwargs(), 256, num_envs=2, out=model, progress=False)
-    agent = PpoAgent("PumpHealth/Detect-v2", str(model))
+    train_ppo("PumpHealth/Detect-v3", split.env_kwargs(), 256, num_envs=2, out=model, progress=False)
+    agent = PpoAgent("PumpHealth/Detect-v3", str(model))
     obs = np.random.default_rng(0).normal(size=(5, 100, 5)).astype(np.float32)
     expected, _ = PPO.load(model, device="cpu").predict(obs, deterministic=True)
     assert np.array_equal(agent.act(obs, {}), expected)  # the same policy, rebuilt from weights
@@ -91,19 +91,19 @@ def test_ppo_models_load_without_running_code_from_the_file(tmp_path):
     data.update(lr_schedule=payload, observation_space=payload, policy_class=payload)
     evil = tmp_path / "evil.zip"
     _rewrite_zip(model, evil, {"data": json.dumps(data)})
-    PpoAgent("PumpHealth/Detect-v2", str(evil))
+    PpoAgent("PumpHealth/Detect-v3", str(evil))
     assert not marker.exists()
 
     buf = io.BytesIO()
     pickle.dump({"weights": _Payload(marker)}, buf)
     _rewrite_zip(model, tmp_path / "evil2.zip", {"policy.pth": buf.getvalue()})
     with pytest.raises(ValueError, match="more than tensors"):
-        PpoAgent("PumpHealth/Detect-v2", str(tmp_path / "evil2.zip"))
+        PpoAgent("PumpHealth/Detect-v3", str(tmp_path / "evil2.zip"))
     assert not marker.exists()
-    with pytest.raises(ValueError, match="does not fit the MlpPolicy of PumpHealth/Diagnose-v2"):
-        PpoAgent("PumpHealth/Diagnose-v2", str(model))
+    with pytest.raises(ValueError, match="does not fit the MlpPolicy of PumpHealth/Diagnose-v3"):
+        PpoAgent("PumpHealth/Diagnose-v3", str(model))
     with pytest.raises(ValueError, match="no such file"):
-        PpoAgent("PumpHealth/Detect-v2", str(tmp_path / "none.zip"))
+        PpoAgent("PumpHealth/Detect-v3", str(tmp_path / "none.zip"))
 
 
 def test_features_baseline_trains_scores_and_refuses_untrusted_files(tmp_path, capsys):
@@ -139,15 +139,15 @@ def test_features_baseline_trains_scores_and_refuses_untrusted_files(tmp_path, c
     assert 0.0 <= result["metrics"]["event_detection_rate"] <= 1.0
     from agents.rl import PpoAgent
 
-    first = PpoAgent("PumpHealth/Detect-v2", str(ppo)).policy.mlp_extractor.policy_net[0]
+    first = PpoAgent("PumpHealth/Detect-v3", str(ppo)).policy.mlp_extractor.policy_net[0]
     assert first.in_features == 35 + 2 + 1  # features, the detect classifier's two probabilities, the alarm
     _false_alarm_cost_is_taken_from_raises_with_no_fault(model)
     model.write_bytes(model.read_bytes() + b"\0")  # another features model under the same name
     with pytest.raises(ValueError, match="trained with another 'f.skops'"):
-        PpoAgent("PumpHealth/Detect-v2", str(ppo))
+        PpoAgent("PumpHealth/Detect-v3", str(ppo))
     model.unlink()
     with pytest.raises(ValueError, match="needs its features model 'f.skops' beside it"):
-        PpoAgent("PumpHealth/Detect-v2", str(ppo))
+        PpoAgent("PumpHealth/Detect-v3", str(ppo))
 
 
 def _garbage(folder):
@@ -172,7 +172,7 @@ def _false_alarm_cost_is_taken_from_raises_with_no_fault(features_model):
     raised = ([True, True], [False, False], [False, True], [True, False])
 
     def run(cost):
-        venv = feature_env(PumpVecEnv("PumpHealth/Detect-v2", num_envs=2, seed=3, **kwargs), np.asarray(fm["coef"]),
+        venv = feature_env(PumpVecEnv("PumpHealth/Detect-v3", num_envs=2, seed=3, **kwargs), np.asarray(fm["coef"]),
                            fm["detect"], running=False, alarm=True, warmup=4, false_alarm_cost=cost)
         venv.reset()
         out = []
@@ -210,7 +210,7 @@ def test_a_diagnose_policy_of_the_piston_fidelity_classes_loads(tmp_path):
             archive.writestr("policy.pth", buf.getvalue())
         return path
 
-    assert load_policy(saved(7, "seven.zip"), "PumpHealth/Diagnose-v2").action_space.n == 7
-    assert load_policy(saved(6, "six.zip"), "PumpHealth/Diagnose-v2").action_space.n == 6
-    with pytest.raises(ValueError, match="does not fit the MlpPolicy of PumpHealth/Detect-v2"):
-        load_policy(saved(7, "seven.zip"), "PumpHealth/Detect-v2")
+    assert load_policy(saved(7, "seven.zip"), "PumpHealth/Diagnose-v3").action_space.n == 7
+    assert load_policy(saved(6, "six.zip"), "PumpHealth/Diagnose-v3").action_space.n == 6
+    with pytest.raises(ValueError, match="does not fit the MlpPolicy of PumpHealth/Detect-v3"):
+        load_policy(saved(7, "seven.zip"), "PumpHealth/Detect-v3")

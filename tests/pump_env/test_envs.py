@@ -12,7 +12,7 @@ from gymnasium.vector import AutoresetMode
 import pump_env  # noqa: F401  (registers the ids)
 from pump_env.sampler import SamplerConfig
 
-IDS = ["PumpHealth/Detect-v2", "PumpHealth/Diagnose-v2", "PumpHealth/Maintain-v2"]
+IDS = ["PumpHealth/Detect-v3", "PumpHealth/Diagnose-v3", "PumpHealth/Maintain-v2"]
 SHORT = {"duration": 3.0}  # short episodes keep the suite fast
 LABEL_KEYS = {"fault_class", "fault_active", "severity", "onset_time", "t", "cost", "solver_ok", "clipped"}
 
@@ -63,7 +63,7 @@ def test_seeded_rollout_is_reproducible_and_labels_are_stable(env_id):
 
 
 def test_replay_a_scenario_exactly():
-    env = _env("PumpHealth/Detect-v2")
+    env = _env("PumpHealth/Detect-v3")
     _, info = env.reset(seed=5)
     first = [env.step(0)[0] for _ in range(10)]
     env.reset(seed=99)
@@ -151,7 +151,7 @@ def test_observations_stay_inside_the_space_over_whole_episodes():
     @given(seed=st.integers(0, 10**6), p_healthy=st.floats(0.0, 1.0),
            family=st.sampled_from(["basic", "paper", "flight"]))
     def check(seed, p_healthy, family):
-        env = gym.make("PumpHealth/Detect-v2", sampler=SamplerConfig(
+        env = gym.make("PumpHealth/Detect-v3", sampler=SamplerConfig(
             duration=2.0, p_healthy=p_healthy, families=(family,))).unwrapped
         obs, _ = env.reset(seed=seed)
         done = False
@@ -185,7 +185,7 @@ def test_diagnose_judges_a_declaration_by_the_faults_present_when_it_is_made():
     from faults import CLASS_NAMES
     from pump_env.envs.tasks import DELAY_COST
 
-    env = _env("PumpHealth/Diagnose-v2")
+    env = _env("PumpHealth/Diagnose-v3")
     assert env.action_space.n == len(CLASS_NAMES) == 6
     leak = CLASS_NAMES.index("internal-leakage")
     late_wear = {"base": "rated", "name": "late-wear", "duration": 1.0,
@@ -212,7 +212,7 @@ def test_detect_scores_each_fault_event_and_keeps_monitoring():
     window closes); an alarm raised in between, with no jam in progress, is false."""
     from pump_env.envs.tasks import GRACE, detection_reward
 
-    env = _env("PumpHealth/Detect-v2")
+    env = _env("PumpHealth/Detect-v3")
     jams = {"base": "rated", "name": "two-jams", "duration": 6.0, "faults": [
         {"kind": "jamming", "episodes": [{"start": 0.5, "duration": 0.3, "severity": 0.5},
                                          {"start": 3.0, "duration": 0.3, "severity": 0.5}]}]}
@@ -230,7 +230,7 @@ def test_detect_scores_each_fault_event_and_keeps_monitoring():
 
 
 def test_render_returns_an_image():
-    env = gym.make("PumpHealth/Detect-v2", sampler=SamplerConfig(**SHORT), render_mode="rgb_array")
+    env = gym.make("PumpHealth/Detect-v3", sampler=SamplerConfig(**SHORT), render_mode="rgb_array")
     env.reset(seed=0)
     env.step(0)
     frame = env.render()
@@ -239,17 +239,17 @@ def test_render_returns_an_image():
 
 def test_bad_arguments_are_rejected_clearly():
     with pytest.raises(ValueError, match="obs_mode 'raw'"):
-        gym.make("PumpHealth/Detect-v2", obs_mode="raw")
+        gym.make("PumpHealth/Detect-v3", obs_mode="raw")
     with pytest.raises(ValueError, match="unknown sensor channel"):
-        gym.make("PumpHealth/Detect-v2", channels=("p_out", "thermo"))
-    env = _env("PumpHealth/Detect-v2")
+        gym.make("PumpHealth/Detect-v3", channels=("p_out", "thermo"))
+    env = _env("PumpHealth/Detect-v3")
     env.reset(seed=0)
     with pytest.raises(ValueError, match="not in Discrete"):
         env.step(5)
 
 
 def test_solver_failure_ends_the_episode_with_a_finite_observation():
-    env = _env("PumpHealth/Detect-v2")
+    env = _env("PumpHealth/Detect-v3")
     env.reset(seed=0)
     env._episodes.batch.max_steps = 3  # starve the integrator
     obs, reward, terminated, truncated, info = env.step(0)
@@ -259,21 +259,44 @@ def test_solver_failure_ends_the_episode_with_a_finite_observation():
 
 
 def test_sensor_sample_rate_decimates_through_block_means():
-    fast = _env("PumpHealth/Detect-v2")
-    slow = _env("PumpHealth/Detect-v2", sample_rate=200.0)
+    fast = _env("PumpHealth/Detect-v3")
+    slow = _env("PumpHealth/Detect-v3", sample_rate=200.0)
     a, _ = fast.reset(seed=4)
     b, _ = slow.reset(seed=4)
-    assert a.shape == (100, 4) and b.shape == (20, 4)
-    assert np.allclose(b, a.reshape(20, 5, 4).mean(axis=1), atol=1e-6)
+    assert a.shape == (100, 5) and b.shape == (20, 5)
+    assert np.allclose(b, a.reshape(20, 5, 5).mean(axis=1), atol=1e-6)
     with pytest.raises(ValueError, match="sample_rate 300"):
-        _env("PumpHealth/Detect-v2", sample_rate=300.0)
+        _env("PumpHealth/Detect-v3", sample_rate=300.0)
 
 
 def test_the_scenario_record_names_its_sensors_and_a_mismatch_is_refused():
-    env = _env("PumpHealth/Detect-v2")
+    env = _env("PumpHealth/Detect-v3")
     _, info = env.reset(seed=2)
-    assert info["scenario"]["sensors"] == {"channels": ["p_out", "p_case", "q_case", "speed"],
+    assert info["scenario"]["sensors"] == {"channels": ["p_out", "p_case", "q_case", "speed", "oil_temperature"],
                                            "sample_rate": 1000.0}
-    other = _env("PumpHealth/Detect-v2", channels=("p_out", "swash_angle"))
+    other = _env("PumpHealth/Detect-v3", channels=("p_out", "swash_angle"))
     with pytest.raises(ValueError, match="was recorded with sensors"):
         other.reset(options={"scenario": info["scenario"]})
+
+
+def test_the_default_env_reads_what_the_suites_read_and_v2_keeps_its_four_channels():
+    """Benchmark v3 item 8: ``gym.make`` of Detect-v3 / Diagnose-v3 observes the five
+    channels every monitoring suite reads; the v2 ids, still registered for results
+    recorded on them, read the four they did, with bit-identical readings there."""
+    from pump_env.benchmark.suites import SUITES
+    from pump_env.envs import LEGACY, env_id, task_of
+    from pump_env.sensors import DEFAULT_CHANNELS, MONITOR_CHANNELS
+
+    for task in ("detect", "diagnose"):
+        current = gym.make(env_id(task), sampler=SamplerConfig(**SHORT)).unwrapped
+        assert current._episodes.sensors.names == MONITOR_CHANNELS
+        assert all(s.channels == MONITOR_CHANNELS for name, suite in SUITES.items()
+                   if name.startswith(task) for s in suite.splits.values())
+        with pytest.warns(DeprecationWarning, match="out of date"):
+            old = gym.make(f"PumpHealth/{task.capitalize()}-v2", sampler=SamplerConfig(**SHORT)).unwrapped
+        assert old._episodes.sensors.names == DEFAULT_CHANNELS and LEGACY[old.spec.id] == task_of(old.spec.id) == task
+        a, _ = current.reset(seed=11)
+        b, _ = old.reset(seed=11)
+        assert a.shape == (100, 5) and b.shape == (100, 4) and np.array_equal(a[:, :4], b)
+    with pytest.raises(ValueError, match="Detect-v3"):
+        task_of("PumpHealth/Detect-v1")

@@ -8,7 +8,7 @@ import pump_env  # noqa: F401
 
 
 def _vec(n=2):
-    return gym.make_vec("PumpHealth/Detect-v2", num_envs=n, vectorization_mode="vector_entry_point",
+    return gym.make_vec("PumpHealth/Detect-v3", num_envs=n, vectorization_mode="vector_entry_point",
                         sampler={"duration": 1.0})
 
 
@@ -112,24 +112,24 @@ def _write(tmp_path, name, content: bytes):
      "not UTF-8 text"),
     (lambda d: __import__("pump_env").scenarios.load(_write(d, "deep.yaml", b"[" * 100000 + b"]" * 100000)),
      "nested too deeply"),
-    (lambda d: gym.make("PumpHealth/Detect-v2", sample_rate=0), "sample_rate 0 Hz: must be a positive divisor"),
+    (lambda d: gym.make("PumpHealth/Detect-v3", sample_rate=0), "sample_rate 0 Hz: must be a positive divisor"),
     (lambda d: __import__("pump_env.sampler").sampler.SamplerConfig(sensor_channels=("nope",)),
      r"sensor_channels \['nope'\]: give one or more of"),
     (lambda d: __import__("pump_env").scenarios.from_dict({"duration": 36000, "output_rate": 1e6}),
      "output samples: at most"),
-    (lambda d: gym.make_vec("PumpHealth/Detect-v2", num_envs=10**9, vectorization_mode="vector_entry_point"),
+    (lambda d: gym.make_vec("PumpHealth/Detect-v3", num_envs=10**9, vectorization_mode="vector_entry_point"),
      r"num_envs = 1000000000: allowed 1 \.\. 65536"),
     (lambda d: __import__("pump_env.sampler").sampler.SamplerConfig(families=()), r"families \[\]: give one or more"),
     (lambda d: __import__("pump_env.sampler").sampler.SamplerConfig(fault_weights={"jamming": float("inf")}),
      "each weight must be finite"),
-    (lambda d: gym.make_vec("PumpHealth/Detect-v2", num_envs=2, vectorization_mode="vector_entry_point").reset(seed=-1),
+    (lambda d: gym.make_vec("PumpHealth/Detect-v3", num_envs=2, vectorization_mode="vector_entry_point").reset(seed=-1),
      "seeds must be non-negative integers"),
     (lambda d: __import__("pump_env").scenarios.load(_write(d, "s.yaml", b"base: ../../etc/x\nduration: 1\n")),
      "unknown built-in scenario '../../etc/x'"),
     (lambda d: __import__("pump_env.benchmark.agents").benchmark.agents.load_agent(
-        f"cnn={_write(d, 'c.pt', b'garbage')}", "PumpHealth/Diagnose-v2"), "not a pump-env CNN checkpoint"),
+        f"cnn={_write(d, 'c.pt', b'garbage')}", "PumpHealth/Diagnose-v3"), "not a pump-env CNN checkpoint"),
     (lambda d: __import__("pump_env.benchmark.agents").benchmark.agents.load_agent(
-        f"cnn={d / 'none.pt'}", "PumpHealth/Diagnose-v2"), "no such file"),
+        f"cnn={d / 'none.pt'}", "PumpHealth/Diagnose-v3"), "no such file"),
     (lambda d: __import__("pump_env").scenarios.from_dict(
         {"duration": 1, "faults": [{"kind": "erosion", "onset": 5.0, "severity": 0.5}]}),
      "onset 5 s is not before the end of the scenario"),
@@ -164,12 +164,12 @@ def test_agents_load_from_a_file_or_from_the_current_folder(tmp_path, monkeypatc
     assert result["episodes"] == 16 and 0.0 <= result["metrics"]["event_detection_rate"] <= 1.0
     shutil.copy(ROOT / "examples" / "my_agent.py", tmp_path / "mine.py")
     monkeypatch.chdir(tmp_path)
-    assert load_agent("mine:make", "PumpHealth/Diagnose-v2").declare == 3
+    assert load_agent("mine:make", "PumpHealth/Diagnose-v3").declare == 3
     with pytest.raises(ValueError, match="cannot load agent 'nope.py:make'"):
-        load_agent("nope.py:make", "PumpHealth/Detect-v2")
+        load_agent("nope.py:make", "PumpHealth/Detect-v3")
 
 
-@pytest.mark.parametrize("env_id", ["PumpHealth/Detect-v2", "PumpHealth/Maintain-v2"])
+@pytest.mark.parametrize("env_id", ["PumpHealth/Detect-v3", "PumpHealth/Maintain-v2"])
 def test_a_copied_or_pickled_env_carries_its_episode(env_id):
     import copy
     import pickle
@@ -192,7 +192,7 @@ def test_simulate_readings_are_what_the_env_sensors_read(tmp_path):
 
     data = {"base": "rated", "duration": 1.0, "noise_seed": 7,
             "faults": [{"kind": "sensor-bias", "onset": 0.5, "sensor": "p_case", "magnitude": 3e5}]}
-    env = gym.make("PumpHealth/Detect-v2", obs_mode="physical")
+    env = gym.make("PumpHealth/Detect-v3", obs_mode="physical")
     obs, info = env.reset(options={"scenario": data})
     windows = [obs]
     done = False
@@ -218,11 +218,12 @@ def test_simulate_readings_are_what_the_env_sensors_read(tmp_path):
     assert bias == pytest.approx(3e5, rel=0.05)
     with pytest.raises(SystemExit, match="--readings needs --out"):
         main(["simulate", "rated", "--readings"])
-    assert scenarios.from_dict(info["scenario"]).sensors.channels == ["p_out", "p_case", "q_case", "speed"]
+    assert scenarios.from_dict(info["scenario"]).sensors.channels == ["p_out", "p_case", "q_case", "speed",
+                                                                      "oil_temperature"]
 
 
 def test_sensor_faults_only_on_channels_the_env_reads():
-    env = gym.make("PumpHealth/Detect-v2", channels=("p_out", "swash_angle"))
+    env = gym.make("PumpHealth/Detect-v3", channels=("p_out", "swash_angle"))
     sampler = env.unwrapped._episodes.sampler
     assert tuple(sampler.sensor_channels) == ("p_out",)  # the sampler draws only what is read
     with pytest.raises(ValueError, match=r"sensor faults on \['p_case'\], which this environment does not read"):
@@ -267,20 +268,20 @@ def test_a_killed_writer_leaves_no_file_and_the_next_run_resumes_to_the_same_con
 def test_flat_observations_are_the_window_row_by_row():
     from gymnasium.utils.env_checker import check_env
 
-    window = gym.make("PumpHealth/Detect-v2", sampler={"duration": 1.0})
-    flat = gym.make("PumpHealth/Detect-v2", sampler={"duration": 1.0}, obs_shape="flat", render_mode="rgb_array")
-    assert flat.observation_space.shape == (400,)
+    window = gym.make("PumpHealth/Detect-v3", sampler={"duration": 1.0})
+    flat = gym.make("PumpHealth/Detect-v3", sampler={"duration": 1.0}, obs_shape="flat", render_mode="rgb_array")
+    assert flat.observation_space.shape == (500,)
     a, _ = window.reset(seed=4)
     b, _ = flat.reset(seed=4)
     assert np.array_equal(a.reshape(-1), b)
     assert np.array_equal(window.step(0)[0].reshape(-1), flat.step(0)[0])
     assert flat.render().ndim == 3
     check_env(flat.unwrapped, skip_render_check=True)
-    venv = gym.make_vec("PumpHealth/Diagnose-v2", num_envs=2, vectorization_mode="vector_entry_point",
+    venv = gym.make_vec("PumpHealth/Diagnose-v3", num_envs=2, vectorization_mode="vector_entry_point",
                         sampler={"duration": 1.0}, obs_shape="flat")
-    assert venv.reset(seed=0)[0].shape == (2, 400)
+    assert venv.reset(seed=0)[0].shape == (2, 500)
     with pytest.raises(ValueError, match="obs_shape 'cube'"):
-        gym.make("PumpHealth/Detect-v2", obs_shape="cube")
+        gym.make("PumpHealth/Detect-v3", obs_shape="cube")
 
 
 def test_render_labels_units_and_leaves_out_the_maintain_inspection_row():

@@ -32,7 +32,7 @@ from pump_env.envs.replay import FORMAT
 from pump_env.scenarios import ScenarioError
 
 SE = ScenarioError
-DETECT, DIAGNOSE, MAINTAIN = "PumpHealth/Detect-v2", "PumpHealth/Diagnose-v2", "PumpHealth/Maintain-v2"
+DETECT, DIAGNOSE, MAINTAIN = "PumpHealth/Detect-v3", "PumpHealth/Diagnose-v3", "PumpHealth/Maintain-v2"
 #: Packages whose exceptions must never reach the user unwrapped.
 FOREIGN = {"numpy", "h5py", "yaml", "pydantic", "pydantic_core", "json", "torch", "zipfile", "skops",
            "pickle", "_pickle"}

@@ -8,10 +8,11 @@ import pytest
 import pump_env  # noqa: F401  (registers the ids)
 
 SAMPLER = {"duration": 1.0, "p_healthy": 1.0}
+CHANNELS4 = ("p_out", "p_case", "q_case", "speed")
 
 
 def test_detect_at_piston_fidelity_steps_replays_and_refuses_the_other_fidelity():
-    env = gym.make("PumpHealth/Detect-v2", fidelity="piston", sampler=SAMPLER, channels=("p_out", "p_case", "q_case", "speed"),
+    env = gym.make("PumpHealth/Detect-v3", fidelity="piston", sampler=SAMPLER, channels=CHANNELS4,
                    obs_mode="physical")
     obs, info = env.reset(seed=3)
     record = info["scenario"]
@@ -24,7 +25,7 @@ def test_detect_at_piston_fidelity_steps_replays_and_refuses_the_other_fidelity(
     replay, _ = env.reset(options={"scenario": record})
     again = [replay] + [env.step(0)[0] for _ in range(3)]
     np.testing.assert_array_equal(np.concatenate(again), np.concatenate(windows))
-    mean_env = gym.make("PumpHealth/Detect-v2", sampler=SAMPLER, obs_mode="physical")
+    mean_env = gym.make("PumpHealth/Detect-v3", sampler=SAMPLER, obs_mode="physical", channels=CHANNELS4)
     with pytest.raises(ValueError, match="is at piston fidelity with 9 pistons; this environment runs at "
                                          "mean-value fidelity"):
         mean_env.reset(options={"scenario": record})
@@ -39,28 +40,28 @@ def test_detect_at_piston_fidelity_steps_replays_and_refuses_the_other_fidelity(
 
 @pytest.mark.slow
 def test_vector_env_at_piston_fidelity_matches_its_scalar_env():
-    vec = gym.make_vec("PumpHealth/Diagnose-v2", num_envs=2, vectorization_mode="vector_entry_point",
+    vec = gym.make_vec("PumpHealth/Diagnose-v3", num_envs=2, vectorization_mode="vector_entry_point",
                        fidelity="piston", pistons=7, sampler=SAMPLER)
     obs, info = vec.reset(seed=11)
     first = info["scenario"][1]
     assert first["parameters"]["piston_bank.count"] == 7
-    scalar = gym.make("PumpHealth/Diagnose-v2", fidelity="piston", pistons=7, sampler=SAMPLER)
+    scalar = gym.make("PumpHealth/Diagnose-v3", fidelity="piston", pistons=7, sampler=SAMPLER)
     alone, _ = scalar.reset(options={"scenario": first})
     np.testing.assert_array_equal(alone, obs[1])
 
 
 def test_bad_fidelity_arguments_are_named():
     with pytest.raises(ValueError, match="fidelity 'pistons': allowed 'mean'"):
-        gym.make("PumpHealth/Detect-v2", fidelity="pistons")
+        gym.make("PumpHealth/Detect-v3", fidelity="pistons")
     with pytest.raises(ValueError, match=r"pistons 4: allowed 5 \.\. 13"):
-        gym.make("PumpHealth/Detect-v2", fidelity="piston", pistons=4)
+        gym.make("PumpHealth/Detect-v3", fidelity="piston", pistons=4)
 
 
 def _p_out_line(scenario_faults, seconds=1.0):
     """Amplitude [Pa] at the shaft frequency of the outlet-pressure readings a Diagnose env
     at piston fidelity gives over ``seconds``, read at 10 kHz with the transducer's noise."""
     sampler = {"duration": 2.0, "output_rate": 10_000.0, "p_healthy": 1.0}
-    env = gym.make("PumpHealth/Diagnose-v2", fidelity="piston", sampler=sampler, obs_mode="physical")
+    env = gym.make("PumpHealth/Diagnose-v3", fidelity="piston", sampler=sampler, obs_mode="physical")
     scenario = {"duration": 2.0, "output_rate": 10_000.0, "fidelity": "piston", "faults": scenario_faults,
                 "parameters": {"piston_bank.count": 9.0}}
     obs, _ = env.reset(options={"scenario": scenario})
@@ -138,8 +139,8 @@ def test_one_piston_wear_is_a_class_of_its_own_at_piston_fidelity():
     np.testing.assert_array_equal(reward, [1.0, -1.0, 1.0])  # at 0.6 s the second's wear is on all
     assert declared.all()
 
-    env = gym.make("PumpHealth/Diagnose-v2", fidelity="piston", sampler=SAMPLER)
-    assert env.action_space.n == 7 and gym.make("PumpHealth/Diagnose-v2").action_space.n == 6
+    env = gym.make("PumpHealth/Diagnose-v3", fidelity="piston", sampler=SAMPLER)
+    assert env.action_space.n == 7 and gym.make("PumpHealth/Diagnose-v3").action_space.n == 6
     env.reset(options={"scenario": _one_piston_scenario().model_dump(mode="json")})
     for _ in range(3):
         _, reward, terminated, _, info = env.step(0)
@@ -172,7 +173,7 @@ def test_half_the_drawn_worn_pumps_wear_one_piston_and_the_draw_replays():
     assert worn > 60
     assert abs(moved / worn - ONE_PISTON_SHARE) < 0.15
     # through the env: a seed whose draw wears one piston, its severity and onset kept
-    env = gym.make("PumpHealth/Diagnose-v2", fidelity="piston", sampler={"duration": 1.0})
+    env = gym.make("PumpHealth/Diagnose-v3", fidelity="piston", sampler={"duration": 1.0})
     episodes = env.unwrapped._episodes
     seed = next(s for s in range(200) if any(
         f.piston for f in episodes.draw(int(np.random.default_rng(s).integers(2**62))).faults))

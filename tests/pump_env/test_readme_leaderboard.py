@@ -39,7 +39,7 @@ def test_the_false_alarms_of_the_cold_starts_are_counted_on_the_missions_that_st
     split = suite("detect-v2").split("healthy-hours")
     cold = lb.cold_starts("detect-v2", "healthy-hours")
     assert 0 < len(cold) < split.count / 4
-    env = gym.make("PumpHealth/Detect-v2", **split.env_kwargs())
+    env = gym.make("PumpHealth/Detect-v3", **split.env_kwargs())
     for seed in sorted(cold)[:1] + [min(set(split.seeds) - cold)]:
         _, info = env.reset(seed=seed)
         assert (info["scenario"]["oil_temperature"]["points"][0][1] < lb.COLD_START) == (seed in cold)

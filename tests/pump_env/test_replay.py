@@ -26,7 +26,7 @@ def _same_info(a: dict, b: dict):
             assert np.array_equal(np.asarray(a[k]), np.asarray(b[k])), k
 
 
-@pytest.mark.parametrize("env_id", ["PumpHealth/Detect-v2", "PumpHealth/Diagnose-v2"])
+@pytest.mark.parametrize("env_id", ["PumpHealth/Detect-v3", "PumpHealth/Diagnose-v3"])
 def test_scalar_replay_equals_the_live_env(recording, env_id):
     live = gym.make(env_id, **SPLIT.env_kwargs())
     replay = gym.make(env_id, episodes=str(recording))
@@ -49,8 +49,8 @@ def test_scalar_replay_equals_the_live_env(recording, env_id):
 
 def test_vector_replay_equals_the_live_vector_env(recording):
     kwargs = dict(num_envs=len(SEEDS), vectorization_mode="vector_entry_point")
-    live = gym.make_vec("PumpHealth/Detect-v2", **kwargs, **SPLIT.env_kwargs())
-    replay = gym.make_vec("PumpHealth/Detect-v2", **kwargs, episodes=str(recording))
+    live = gym.make_vec("PumpHealth/Detect-v3", **kwargs, **SPLIT.env_kwargs())
+    replay = gym.make_vec("PumpHealth/Detect-v3", **kwargs, episodes=str(recording))
     (o1, _), (o2, _) = live.reset(seed=SEEDS), replay.reset(seed=SEEDS)
     assert np.array_equal(o1, o2)
     done = np.zeros(len(SEEDS), dtype=bool)
@@ -73,21 +73,21 @@ def test_vector_replay_equals_the_live_vector_env(recording):
 
 
 def test_replay_refuses_what_it_cannot_serve(recording, tmp_path):
-    replay = gym.make("PumpHealth/Detect-v2", episodes=str(recording))
+    replay = gym.make("PumpHealth/Detect-v3", episodes=str(recording))
     with pytest.raises(ValueError, match="not recorded in"):
         replay.reset(seed=SEEDS[-1] + 1)  # a seed of the split beyond the recorded ones
     with pytest.raises(ValueError, match="do not pass sampler"):
-        gym.make("PumpHealth/Detect-v2", episodes=str(recording), sampler={"duration": 5.0})
+        gym.make("PumpHealth/Detect-v3", episodes=str(recording), sampler={"duration": 5.0})
     with pytest.raises(ValueError, match="no dataset file"):
-        gym.make("PumpHealth/Detect-v2", episodes=str(tmp_path / "nope.h5"))
+        gym.make("PumpHealth/Detect-v3", episodes=str(tmp_path / "nope.h5"))
     with pytest.raises(ValueError, match="no split 'train'"):
-        gym.make("PumpHealth/Detect-v2", episodes=f"{recording}::train")
+        gym.make("PumpHealth/Detect-v3", episodes=f"{recording}::train")
     old = tmp_path / "old.h5"
     with h5py.File(recording, "r") as src, h5py.File(old, "w") as dst:
         src.copy("quick", dst)
         dst["quick"].attrs["format"] = 1
     with pytest.raises(ValueError, match="format 1"):
-        gym.make("PumpHealth/Detect-v2", episodes=str(old))
+        gym.make("PumpHealth/Detect-v3", episodes=str(old))
 
 
 def test_a_recording_of_another_format_or_model_version_says_which():

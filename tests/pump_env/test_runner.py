@@ -154,12 +154,12 @@ def test_agents_plug_in_by_name_module_or_file(tmp_path, monkeypatch):
     assert result["metrics"]["false_alarms"] >= result["metrics"]["healthy_episodes"] > 0
     plugin.register("always", AlarmUp)
     assert "always" in plugin.available() and "threshold" in plugin.available()
-    assert isinstance(plugin.load_agent("always", "PumpHealth/Detect-v2"), plugin.Agent)
+    assert isinstance(plugin.load_agent("always", "PumpHealth/Detect-v3"), plugin.Agent)
     with pytest.raises(ValueError, match="unknown agent 'nobody'"):
         evaluate("nobody", "detect-v2", "quick", progress=False)
     with pytest.raises(ValueError, match="no act"):
         plugin.register("broken", lambda env_id: object())
-        plugin.load_agent("broken", "PumpHealth/Detect-v2")
+        plugin.load_agent("broken", "PumpHealth/Detect-v3")
 
 
 def test_pump_env_does_not_import_the_baselines_package():
