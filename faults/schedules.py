@@ -123,11 +123,14 @@ class FaultEvent:
         return self._levels_signal("obstruction")
 
     def _window(self, start: float, duration: float, level: float) -> sg.Signal:
-        """``level`` over [start, start + duration); a jam's falls to 0 over its release."""
+        """``level`` over [start, start + duration); a jam's falls to 0 over its release (a
+        jam no longer than its release falls from its start)."""
         release = min(self.release_time, duration)
         if not release:
             return sg.window(start, duration, level)
         end = start + duration
+        if release >= duration:
+            return sg.points([(start, 0.0), (start, level), (end, 0.0)])
         return sg.points([(start, 0.0), (start, level), (end - release, level), (end, 0.0)])
 
     def _levels_signal(self, field: str) -> sg.Signal:

@@ -142,6 +142,21 @@ def test_the_papers_jam_has_both_components_and_clears_over_its_release():
     assert friction(1.1 - JAM_RELEASE / 2) == pytest.approx(12.5)
 
 
+def test_a_jam_shorter_than_its_release_falls_from_its_start():
+    """A 4 ms jam (shorter than the 10 ms release) is a valid scenario whose components
+    fall linearly from their level at the start to 0 at the end (it was refused: three
+    breakpoints at one time); the sampler's short-jam draws are valid."""
+    from pump_env.sampler import SamplerConfig
+
+    case = scenarios.from_dict({"base": "rated", "faults": [{"kind": "jamming", "onset": 0.2, "duration": 0.004,
+                                                             "value": 20.0, "obstruction": 0.8}]}).case()
+    blocked = case.modulations["compensator.edge_supply.obstruction"]
+    assert blocked(0.1999) == 0.0 and blocked(0.2) == 0.8
+    assert blocked(0.202) == pytest.approx(0.4) and blocked(0.2041) == 0.0
+    short = SamplerConfig(p_healthy=0.0, fault_weights={"jamming": 1.0}, jam_median_duration=0.005)
+    assert all(short.sample(s).faults for s in range(40))
+
+
 def test_the_sampler_draws_a_jams_two_components_apart():
     """Each jam episode is pure stiction, pure obstruction or both, by ``jam_mix``, and each
     component present is uniform in ``severity_range``, drawn apart from the other."""
