@@ -19,6 +19,7 @@ from faults import CLASS_OF
 from pump_env.sampler import SamplerConfig
 
 from ._args import number_arg, require_task
+from .alarms import EpisodeClock
 
 
 def most_common_class() -> int:
@@ -39,9 +40,10 @@ class AlarmAt:
     def __init__(self, env_id: str, arg: str | None = None):
         require_task(env_id, "detect", "alarm-at")
         self.at = number_arg(30.0 if arg is None else arg, "alarm-at", "s")
+        self.clock = EpisodeClock()
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
-        return (np.asarray(info["t"]) >= self.at - 1e-9).astype(np.int64)
+        return (self.clock.time(info) >= self.at - 1e-9).astype(np.int64)
 
 
 class DeclareAtEnd:
@@ -57,9 +59,10 @@ class DeclareAtEnd:
         require_task(env_id, "diagnose", type(self).__name__)
         self.at = number_arg(self.default if arg is None else arg, "declare time", "s")
         self.cls = most_common_class()
+        self.clock = EpisodeClock()
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
-        return np.where(np.asarray(info["t"]) >= self.at - 1e-9, self.cls, 0).astype(np.int64)
+        return np.where(self.clock.time(info) >= self.at - 1e-9, self.cls, 0).astype(np.int64)
 
 
 class DeclareAtOnce(DeclareAtEnd):

@@ -107,7 +107,7 @@ class CnnDiagnoser:
         with torch.no_grad():
             logp = torch.log_softmax(self.model((torch.from_numpy(obs) - self.mean) / self.std), dim=1).numpy()
         ratio = logp[:, 1:] - logp[:, :1] - self.drift  # each fault class against healthy
-        first = episode_starts(info["t"])
+        first = episode_starts(info)
         if self._evidence is None or self._evidence.shape != ratio.shape:
             self._evidence = np.zeros_like(ratio)
         self._evidence = np.maximum(0.0, np.where(first[:, None], 0.0, self._evidence) + ratio)

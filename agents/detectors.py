@@ -62,8 +62,7 @@ class ThresholdDetector:
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         raw = self.classify(obs)
-        t = np.asarray(info["t"])
-        cls = np.where(self._runs.update(raw, raw > 0, t) >= self.persistence, raw, 0)
+        cls = np.where(self._runs.update(raw, raw > 0, episode_starts(info)) >= self.persistence, raw, 0)
         if not self.diagnose:
             return (cls > 0).astype(np.int64)
         return cls  # action k declares class k
@@ -141,7 +140,7 @@ class CusumDetector:
         n = obs.shape[0]
         if self._g is None or self._g.shape[0] != n:
             self._g = np.zeros((n, 2))
-        self._g[episode_starts(info["t"])] = 0.0
+        self._g[episode_starts(info)] = 0.0
         mean = obs.mean(axis=1)
         resid, inside = self._residuals(mean)
         r = resid / self.sigma

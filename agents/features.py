@@ -312,13 +312,13 @@ class AlarmRule:
         self._up = None
         self._quiet = None
 
-    def update(self, p_fault: np.ndarray, t) -> np.ndarray:
-        """The alarm state (bool per sub-env) after this window's ``p_fault``; ``t`` the
-        decision times [s] (``info["t"]``), which mark where episodes begin."""
+    def update(self, p_fault: np.ndarray, first: np.ndarray) -> np.ndarray:
+        """The alarm state (bool per sub-env) after this window's ``p_fault``; ``first``
+        where an episode begins (:func:`agents.alarms.episode_starts`)."""
         n = p_fault.size
-        first = episode_starts(t)
+        first = np.asarray(first, dtype=bool)
         ones = np.ones(n, dtype=np.int64)
-        sure = self._runs.update(ones, p_fault >= self.confidence, t) >= self.persistence
+        sure = self._runs.update(ones, p_fault >= self.confidence, first) >= self.persistence
         if self._up is None or self._up.size != n:
             self._up, self._quiet = np.zeros(n, dtype=bool), np.zeros(n, dtype=np.int64)
         self._quiet = np.where(p_fault < self.release, np.where(first, 0, self._quiet) + 1, 0)
@@ -370,17 +370,17 @@ class FeatureAgent:
         (the episode accumulators advance)."""
         if obs.shape[2] < 5:
             raise ValueError("the features agent needs the suites' five channels (oil temperature last)")
-        x = self.state.update(obs.astype(np.float64), episode_starts(info["t"]))
+        x = self.state.update(obs.astype(np.float64), episode_starts(info))
         with one_thread():
             return self.clf.predict_proba(x)
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         p = self.probabilities(obs, info)
         if self.rule is not None:
-            return self.rule.update(fault_probability(p, self.clf.classes_), info["t"]).astype(np.int64)
+            return self.rule.update(fault_probability(p, self.clf.classes_), episode_starts(info)).astype(np.int64)
         cls = self.clf.classes_[p.argmax(axis=1)]
         sure = (p.max(axis=1) >= self.confidence) & (cls > 0)
-        return np.where(self._runs.update(cls, sure, info["t"]) >= self.persistence, cls, 0).astype(np.int64)
+        return np.where(self._runs.update(cls, sure, episode_starts(info)) >= self.persistence, cls, 0).astype(np.int64)
 
 
 def fault_probability(p: np.ndarray, classes) -> np.ndarray:

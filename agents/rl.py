@@ -225,7 +225,7 @@ class PpoAgent:
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         if self.features is not None:
-            first = episode_starts(info["t"])
+            first = episode_starts(info)
             if self.alarm is not None and self.alarm.size != obs.shape[0]:
                 self.alarm = np.zeros(obs.shape[0])
             x = belief_observation(self.features, self.clf, self.mean, self.std, obs, first, self.alarm)

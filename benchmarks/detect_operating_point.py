@@ -148,6 +148,7 @@ def probe_cached(split_obj, split_name: str, episodes, num_envs: int = 40):
 def score_rules(episodes, rules) -> list[dict]:
     """The benchmark's Detect metrics of each (confidence, persistence) of ``rules`` on
     probed episodes (all of one length, as a split's are)."""
+    from agents.alarms import episode_starts
     from agents.features import AlarmRule
     from pump_env.benchmark.metrics import detection_metrics, score_alarms
     from pump_env.benchmark.runner import fault_intervals
@@ -160,7 +161,7 @@ def score_rules(episodes, rules) -> list[dict]:
     results = []
     for confidence, persistence in rules:
         rule = AlarmRule(confidence, persistence, RELEASE)
-        up = np.array([rule.update(p[k], t[k]) for k in range(t.shape[0])])
+        up = np.array([rule.update(p[k], episode_starts({"t": t[k]})) for k in range(t.shape[0])])
         raised = up & ~np.r_[np.zeros((1, up.shape[1]), dtype=bool), up[:-1]]
         results.append(detection_metrics([
             score_alarms(iv, list(t[raised[:, j], j]), float(e[0]["duration"]))

@@ -29,7 +29,7 @@ import numpy as np
 from tqdm import tqdm
 
 from .benchmark.agents import load_agent
-from .benchmark.runner import drive, make_vector_env
+from .benchmark.runner import agent_view, drive, make_vector_env
 from .benchmark.suites import suite as get_suite
 from .envs import task_of
 
@@ -130,7 +130,8 @@ def record_minari(suite_name: str, split_name: str, root, agent_name: str | None
     episodes = _Episodes(seeds)
     with tqdm(total=len(seeds), desc=f"recording {agent_name} on {suite_name}/{split_name}",
               unit="episode", disable=not progress) as bar:
-        drive(venv, agent, seeds, episodes.on_reset, episodes.on_step, bar)
+        drive(venv, agent, seeds, episodes.on_reset, episodes.on_step, bar,
+              agent_view if suite.hidden_clock else None)
     root.mkdir(exist_ok=True)
     staging = root / f".{ident.replace('/', '_')}.partial"
     shutil.rmtree(staging, ignore_errors=True)

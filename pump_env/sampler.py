@@ -25,10 +25,11 @@ kind (weights ``fault_weights``):
 * sensor faults: one of bias, drift, stuck, dropout on one channel, onset uniform;
 * a second fault (overlapping faults): with probability ``second_fault_share`` a faulty
   draw has one more fault, of a kind of another class than the first's (weights
-  ``fault_weights``), beginning while the first is active (at a time uniform over a jam
-  episode picked at random, or over a progressive or sensor fault from its onset), no
-  later than the first ``onset_fraction`` of the episode unless the first begins later; a
-  second jam is one episode of the usual make-up and duration. It draws from a stream of
+  ``fault_weights``), beginning while the first is active and within the first
+  ``onset_fraction`` of the episode (at a time uniform over that part of a jam episode
+  picked at random among those begun by then, or of a progressive or sensor fault from
+  its onset; none if every jam episode begins later); a second jam is one episode of the
+  usual make-up and duration. It draws from a stream of
   its own, so a config with the share 0 draws exactly what it drew before the option.
 
 Every draw also has an oil temperature (its own random stream, so the load and fault of a
@@ -255,13 +256,16 @@ class SamplerConfig:
         weights = {k: w for k, w in self.fault_weights.items() if CLASS_OF[k] != CLASS_OF[group]}
         if not any(w > 0 for w in weights.values()):
             return []
+        latest = self.onset_fraction * self.duration
         if first["kind"] == "jamming":
-            episode = first["episodes"][rng.integers(len(first["episodes"]))]
+            early = [e for e in first["episodes"] if e["start"] <= latest]
+            if not early:
+                return []
+            episode = early[rng.integers(len(early))]
             start, end = episode["start"], episode["start"] + episode["duration"]
         else:
             start, end = first["onset"], self.duration
-        latest = max(start, min(end, self.onset_fraction * self.duration))
-        return self._fault(rng, transients, weights, float(rng.uniform(start, latest)))
+        return self._fault(rng, transients, weights, float(rng.uniform(start, min(end, latest))))
 
     def _temperature(self, seed: int, family: str) -> dict:
         """The oil temperature signal [°C] of ``seed`` (see the module docstring)."""

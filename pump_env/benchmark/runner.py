@@ -23,6 +23,7 @@ from faults import (CLASS_NAMES, CLASS_OF, PHYSICAL, PISTON_CLASS_NAMES, GammaDe
 
 from ..envs import task_of
 from ..envs.maintain import FLIGHT_HOURS, MaintainConfig, pump_seed
+from ..envs.monitor import DECISION_DT
 from ..scenarios import from_dict
 from ..vector import VECTOR_ENVS
 from . import metrics
@@ -78,9 +79,18 @@ def useful_life_left(config: MaintainConfig, seed: int, age_h: float) -> float:
     return float(min(left)) if left else 0.0
 
 
-def drive(venv, agent, seeds, on_reset, on_step, bar=None) -> None:
+def agent_view(info: dict) -> dict:
+    """What an agent is told besides the observation on a suite that hides the clock
+    (benchmark v3): which sub-envs begin an episode with this decision, nothing else (no
+    mission time, no labels). An agent that needs the time since the start counts its
+    own steps (:class:`agents.alarms.EpisodeClock`)."""
+    return {"episode_start": np.asarray(info["t"]) <= 1.5 * DECISION_DT}
+
+
+def drive(venv, agent, seeds, on_reset, on_step, bar=None, view=None) -> None:
     """Run one episode per seed through ``venv``, ``venv.num_envs`` at a time, ``agent``
-    acting; finished sub-envs are held at action 0 and left out of the callbacks.
+    acting on each observation and ``view(info)`` (default: the env's whole step info);
+    finished sub-envs are held at action 0 and left out of the callbacks.
 
     ``on_reset(first, obs, info)`` gets each chunk's reset (sub-env i is episode
     ``first + i``); ``on_step(first, live, actions, obs, reward, terminated, truncated,
@@ -88,13 +98,14 @@ def drive(venv, agent, seeds, on_reset, on_step, bar=None) -> None:
     """
     seeds = list(seeds)
     n = venv.num_envs
+    view = view or (lambda info: info)
     for first in range(0, len(seeds), n):
         chunk = seeds[first:first + n]
         obs, info = venv.reset(seed=chunk + [chunk[-1]] * (n - len(chunk)))
         on_reset(first, obs, info)
         done = np.arange(n) >= len(chunk)
         while not done.all():
-            actions = np.where(done, 0, agent.act(obs, info))
+            actions = np.where(done, 0, agent.act(obs, view(info)))
             info_before = info
             obs, reward, term, trunc, info = venv.step(actions)
             live = np.flatnonzero(~done)
@@ -203,7 +214,7 @@ def episode_records(agent_name: str, suite_name: str, split_name: str, seeds, nu
                 rec.update(terminated=bool(term[i]), action=int(actions[i]), t=float(info["t"][i]),
                            t_decision=t_decision, solver_ok=bool(info["solver_ok"][i]))
 
-    drive(venv, agent, seeds, on_reset, on_step, bar)
+    drive(venv, agent, seeds, on_reset, on_step, bar, agent_view if suite.hidden_clock else None)
     return records
 
 

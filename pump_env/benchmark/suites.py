@@ -29,6 +29,7 @@ import json
 from dataclasses import dataclass
 
 from ..envs import env_id
+from ..envs.tasks import MAX_DELAY
 from ..envs.maintain import MaintainConfig
 from ..sampler import SamplerConfig
 from ..sensors import DEFAULT_CHANNELS, MONITOR_CHANNELS
@@ -75,15 +76,25 @@ def _record(config: SamplerConfig | MaintainConfig) -> dict:
 
 @dataclass(frozen=True)
 class Suite:
+    """A frozen suite: its env id, its splits by name, and what an agent is told besides
+    the observation (``hidden_clock`` False: the env's whole step info, as the v2 suites
+    gave it; True, from v3 on: only which sub-envs began an episode,
+    :func:`pump_env.benchmark.runner.agent_view`). ``shifts``: the named shift splits and
+    what each holds out (scored each on its own)."""
+
     name: str
     env_id: str
     splits: dict
+    hidden_clock: bool = False
+    shifts: dict = dataclasses.field(default_factory=dict)
 
     def version_hash(self) -> str:
         definition = {"name": self.name, "env_id": self.env_id,
                       "splits": {k: {"config": _record(s.config), "first_seed": s.first_seed,
                                      "count": s.count, "channels": list(s.channels)}
                                  for k, s in sorted(self.splits.items())}}
+        if self.hidden_clock:  # v2 suites predate the field: their hash leaves it out
+            definition["hidden_clock"] = True
         return hashlib.sha256(json.dumps(definition, sort_keys=True).encode()).hexdigest()[:12]
 
     def split(self, name: str) -> Split:
@@ -117,6 +128,68 @@ def _monitor_splits(detect: bool) -> dict:
     return splits
 
 
+def onsets_anywhere(duration: float) -> float:
+    """Benchmark v3's ``onset_fraction`` for flights of ``duration`` [s]: onsets anywhere
+    but in the last :data:`~pump_env.envs.tasks.MAX_DELAY`, so that every event's detection
+    window closes inside the flight and healthy and faulty time come from the same flights
+    (v2: the first 30 %)."""
+    return 1.0 - MAX_DELAY / duration
+
+
+#: Benchmark v3's training envelope (``train`` and ``val``): the ``basic``, ``paper`` and
+#: ``flight`` families (every one in the governor's speed band), severities 0.3 .. 1, onsets
+#: anywhere, oil from the coldest soak a helicopter starts in (-40 °C) to the hot end (120
+#: °C, where a healthy pump at the rated load is near its stroke stop), and one faulty
+#: flight in ten with a second fault during the first.
+ENVELOPE = dict(families=("basic", "paper", "flight"), severity_range=(0.3, 1.0),
+                onset_fraction=onsets_anywhere(60.0), steady_temperature_range=(-40.0, 120.0),
+                cold_soak_range=(-40.0, 40.0), temperature_range=(40.0, 120.0), second_fault_share=0.1)
+
+#: Benchmark v3's named shift splits: (what differs from :data:`ENVELOPE`, why it is held out).
+SHIFTS = {
+    "unseen-load": (dict(families=("utility",)),
+                    "the utility mission, a load profile no training family has (its phases lie "
+                    "inside the flight envelope): generalisation to an unseen profile"),
+    "cold-start": (dict(families=("flight",), cold_soak_range=(-40.0, -10.0), flight_time_range=(0.0, 300.0)),
+                   "a winter start: oil soaked at -40 .. -10 °C, the first 5 minutes after engine "
+                   "start, where the healthy case pressure and drain read far from their warm values"),
+    "hot-oil": (dict(steady_temperature_range=(105.0, 120.0), temperature_range=(105.0, 120.0),
+                     flight_time_range=(1800.0, 2400.0)),
+                "oil at 105 .. 120 °C, where a healthy pump nears its stroke stop as full slipper "
+                "wear does at 60 °C (docs/benchmark.md, look-alikes)"),
+    "incipient": (dict(severity_range=(0.15, 0.3)),
+                  "severities 0.15 .. 0.3, below the training range: faults caught early"),
+    "overlapping": (dict(second_fault_share=1.0),
+                    "every faulty flight has a second fault, of another class, beginning while the "
+                    "first is active"),
+    "short-jams": (dict(fault_weights={"jamming": 1.0}, jam_median_duration=0.05),
+                   "jams only, with a median duration of 50 ms (three in four shorter than 0.1 s, "
+                   "one decision step)"),
+}
+
+
+def _v3_splits(detect: bool) -> dict:
+    """Benchmark v3's monitoring splits: ``train``, ``val`` and ``test`` on
+    :data:`ENVELOPE`, each of :data:`SHIFTS`, and ``quick``. Detect's ``test`` holds 3300
+    flights, about 38 healthy flight hours, so that a false-alarm rate of 0.1 per flight
+    hour is resolved where detection is scored (the 95 % Poisson upper bound of zero
+    alarms, 3.69, is under 0.1 per hour from 37 h), and each Detect shift split 400
+    flights (4.4 .. 5.8 healthy hours: zero alarms bound the rate below 1 per flight hour);
+    Diagnose's test 500, its shift splits 300."""
+    ch = MONITOR_CHANNELS
+    test, shift, val = (3300, 400, 1000) if detect else (500, 300, 300)
+    splits = {
+        "train": Split(SamplerConfig(**ENVELOPE), 0, 2000, ch),
+        "val": Split(SamplerConfig(**ENVELOPE), 100_000, val, ch),
+        "test": Split(SamplerConfig(**ENVELOPE), 200_000, test, ch),
+        "quick": Split(SamplerConfig(**{**ENVELOPE, "duration": 10.0, "onset_fraction": onsets_anywhere(10.0)}),
+                       300_000, 16, ch),
+    }
+    for k, (name, (change, _)) in enumerate(SHIFTS.items()):
+        splits[name] = Split(SamplerConfig(**{**ENVELOPE, **change}), 500_000 + 20_000 * k, shift, ch)
+    return splits
+
+
 def _maintain_splits() -> dict:
     fast = dict(max_flights=60, wear_rates={"slipper-wear": 0.01, "piston-wear": 0.007, "erosion": 0.01})
     return {
@@ -131,6 +204,10 @@ SUITES = {s.name: s for s in (
     Suite("detect-v2", "PumpHealth/Detect-v2", _monitor_splits(detect=True)),
     Suite("diagnose-v2", "PumpHealth/Diagnose-v2", _monitor_splits(detect=False)),
     Suite("maintain-v2", env_id("maintain"), _maintain_splits()),
+    Suite("detect-v3", env_id("detect"), _v3_splits(detect=True), hidden_clock=True,
+          shifts={k: why for k, (_, why) in SHIFTS.items()}),
+    Suite("diagnose-v3", env_id("diagnose"), _v3_splits(detect=False), hidden_clock=True,
+          shifts={k: why for k, (_, why) in SHIFTS.items()}),
 )}
 
 

@@ -14,7 +14,7 @@ from tests.helpers import ROOT, load_script
 
 def _run(rule, p, t=None):
     t = np.arange(1, len(p) + 1) * 0.1 + 0.1 if t is None else np.asarray(t)
-    return [bool(rule.update(np.array([x]), np.array([s]))[0]) for x, s in zip(p, t)]
+    return [bool(rule.update(np.array([x]), np.array([s <= 0.15]))[0]) for x, s in zip(p, t)]
 
 
 def test_the_alarm_goes_up_after_persistent_evidence_and_down_after_persistent_calm():
