@@ -326,6 +326,12 @@ def cmd_demo(args) -> int:
     return 0
 
 
+#: The ``--split`` help of the commands that take a suite split.
+SPLITS_HELP = ("train, val, test or quick; on a v3 suite also its shift splits unseen-load, cold-start, "
+               "hot-oil, incipient, overlapping, short-jams; on a v2 suite test-severity and healthy-hours "
+               "(detect) (default: %(default)s)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -346,9 +352,9 @@ def build_parser() -> argparse.ArgumentParser:
                                  "condition-based, predictive), a trained one (features=MODEL.skops, "
                                  "cnn=MODEL.pt, ppo=MODEL.zip), or module:callable / file.py:callable "
                                  "(imported and run: only code you trust)")
-    p.add_argument("--suite", required=True, help="detect-v2, diagnose-v2 or maintain-v2")
-    p.add_argument("--split", default="quick", help="train, val, test, test-severity, healthy-hours (detect) "
-                                                    "or quick (default: %(default)s)")
+    p.add_argument("--suite", required=True, help="detect-v3, diagnose-v3 (benchmark v3), detect-v2, diagnose-v2 "
+                                                  "or maintain-v2")
+    p.add_argument("--split", default="quick", help=SPLITS_HELP)
     p.add_argument("--num-envs", type=int, default=8, help="sub-envs stepped together (default: %(default)s)")
     p.add_argument("--json", metavar="FILE", help="write the suite hash, metrics and per-episode records")
     p.add_argument("--episodes", metavar="FILE.h5[::SPLIT]",
@@ -393,9 +399,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("dataset", help="write a labelled dataset of a suite split (HDF5 windows, "
                                        "or env episodes as a Minari dataset)")
-    p.add_argument("suite", help="detect-v2 or diagnose-v2 (hdf5); any suite (minari)")
-    p.add_argument("--split", default="quick", help="train, val, test, test-severity, healthy-hours (detect) "
-                                                    "or quick (default: %(default)s)")
+    p.add_argument("suite", help="detect-v3, diagnose-v3, detect-v2 or diagnose-v2 (hdf5); any suite (minari)")
+    p.add_argument("--split", default="quick", help=SPLITS_HELP)
     p.add_argument("--format", choices=("hdf5", "minari"), default="hdf5",
                    help="hdf5: labelled windows in FILE.h5; minari: episodes as a Minari dataset "
                         "pump-env/SUITE-SPLIT-AGENT-v0 in the Minari datasets folder --out")

@@ -125,3 +125,15 @@ def test_a_blind_clock_policy_acts_the_same_with_the_clock_hidden():
         a = hidden.act(np.zeros((1, 100, 5)), {"episode_start": np.array([k == 0])})
         b = shown.act(np.zeros((1, 100, 5)), {"t": t})
         assert a[0] == b[0] == int(k >= 4)
+
+
+def test_the_cli_help_names_every_suite_and_split():
+    from pump_env.cli import SPLITS_HELP, build_parser
+
+    text = " ".join(build_parser().format_help().split())
+    helps = " ".join(a.help or "" for p in build_parser()._subparsers._group_actions[0].choices.values()
+                     for a in p._actions)
+    for name, s in SUITES.items():
+        assert name in helps, name
+        assert all(split in SPLITS_HELP or split in ("train", "val", "test", "quick") for split in s.splits)
+    assert "pump-env" in text
