@@ -62,8 +62,10 @@ class ThresholdDetector:
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         raw = self.classify(obs)
-        cls = np.where(self._runs.update(raw, raw > 0, episode_starts(info)) >= self.persistence, raw, 0)
+        run = self._runs.update(raw, raw > 0, episode_starts(info))
+        cls = np.where(run >= self.persistence, raw, 0)
         if not self.diagnose:
+            self.alarm_score = run / self.persistence  # the alarm: a verdict persisting >= 1
             return (cls > 0).astype(np.int64)
         return cls  # action k declares class k
 
@@ -148,6 +150,7 @@ class CusumDetector:
         steady = (np.ptp(obs[:, :, P_OUT], axis=1) < self.steady_ptp) & inside
         self._g = np.where(steady[:, None], np.maximum(0.0, self._g + r - self.drift), self._g)
         implausible = self.sensor_check.classify(obs) == SENSOR
+        self.alarm_score = np.where(implausible, np.inf, self._g.max(axis=1) / self.threshold)
         return ((self._g > self.threshold).any(axis=1) | implausible).astype(np.int64)
 
 

@@ -377,7 +377,8 @@ class FeatureAgent:
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         p = self.probabilities(obs, info)
         if self.rule is not None:
-            return self.rule.update(fault_probability(p, self.clf.classes_), episode_starts(info)).astype(np.int64)
+            self.alarm_score = fault_probability(p, self.clf.classes_)
+            return self.rule.update(self.alarm_score, episode_starts(info)).astype(np.int64)
         cls = self.clf.classes_[p.argmax(axis=1)]
         sure = (p.max(axis=1) >= self.confidence) & (cls > 0)
         return np.where(self._runs.update(cls, sure, episode_starts(info)) >= self.persistence, cls, 0).astype(np.int64)

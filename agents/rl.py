@@ -206,6 +206,7 @@ class PpoAgent:
 
     def __init__(self, env_id: str, path: str):
         self.policy = load_policy(path, env_id)
+        self.task = task_of(env_id)
         self.features = None
         self.alarm = None  # Detect on features: the alarm's state after the last action
         side = sidecar(path)
@@ -233,6 +234,12 @@ class PpoAgent:
             x = obs.reshape(obs.shape[0], -1)
         actions, _ = self.policy.predict(x.astype(np.float32), deterministic=True)
         actions = np.asarray(actions, dtype=np.int64)
+        if self.task == "detect":  # the statistic its alarm thresholds at 1/2: the policy's odds of "up"
+            import torch
+
+            with torch.no_grad():
+                dist = self.policy.get_distribution(self.policy.obs_to_tensor(x.astype(np.float32))[0])
+            self.alarm_score = dist.distribution.probs[:, 1].cpu().numpy().astype(np.float64)
         if self.alarm is not None:
             self.alarm = (actions == 1).astype(np.float64)
         return actions

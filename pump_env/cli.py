@@ -207,9 +207,11 @@ def cmd_evaluate(args) -> int:
     except ValueError as err:
         raise _fail(err) from None
     drawn = f", a fresh draw, nonce {args.nonce}" if args.fresh is not None else ""
+    curve = result.get("operating_curve")
+    auc = f"; partial AUC up to 1 false alarm/FH {curve['partial_auc']:.3g}" if curve else ""
     print(f"{args.agent} on {args.suite}/{args.split} (suite {result['suite_hash']}, "
           f"{result['episodes']} episodes{drawn}): {_metrics_line(result['metrics'], result['intervals'])}"
-          " (95 % intervals)")
+          f" (95 % intervals){auc}")
     if args.json:
         tmp = pathlib.Path(str(args.json) + ".tmp")
         tmp.write_text(json.dumps(result, indent=1, default=float))

@@ -48,6 +48,9 @@ SCENARIOS = ("rated", "paper-jamming", "paper-erosion-worn")
 SEEDS = {"detect-v2": (300000, 300003, 300007, 300011, 300013, 300014),
          "diagnose-v2": (300001, 300002, 300007, 300011, 300012, 300013),
          "maintain-v2": (300000, 300001)}
+#: The runner record's keys of a Detect agent's alarm statistic (decision times and scores):
+#: digested apart from its actions.
+SCORE_KEYS = ("decisions", "scores")
 #: Loading-valve openings at which the regulation mode is digested.
 OPENINGS = (1.0, 0.3)
 #: The leaderboard's agents (``benchmarks/leaderboard.py`` ROWS, each on its suite), and
@@ -156,7 +159,9 @@ def _info(info: dict) -> dict:
 
 def agent_behaviour() -> dict[str, dict]:
     """Per agent of :func:`agents` (``SPEC on SUITE``): its version, the digest of its
-    records over the suite's :data:`SEEDS` and the digest of the metrics scored from them."""
+    records over the suite's :data:`SEEDS` (its actions), of the metrics scored from them
+    and of the alarm statistic it exposes (:data:`SCORE_KEYS`: what its operating curve
+    is drawn from)."""
     from pump_env.benchmark.agents import agent_version
     from pump_env.benchmark.runner import episode_records, score
     from pump_env.benchmark.suites import suite
@@ -169,8 +174,10 @@ def agent_behaviour() -> dict[str, dict]:
             s = suite(suite_name)
             seeds = list(SEEDS[suite_name])
             records = episode_records(spec, suite_name, "quick", seeds, len(seeds))
-            out[f"{spec} on {suite_name}"] = {"version": agent_version(spec), "records": digest(records),
-                                              "metrics": digest(score(task_of(s.env_id), s.split("quick"), records))}
+            actions = [{k: v for k, v in r.items() if k not in SCORE_KEYS} for r in records]
+            out[f"{spec} on {suite_name}"] = {"version": agent_version(spec), "records": digest(actions),
+                                              "metrics": digest(score(task_of(s.env_id), s.split("quick"), records)),
+                                              "scores": digest([[r.get(k) for k in SCORE_KEYS] for r in records])}
     finally:
         os.chdir(here)
     return out
@@ -225,6 +232,11 @@ def moved(recorded: dict, now: dict) -> list[Finding]:
         elif was["records"] != agent["records"]:
             out.append(Finding(f"agent {key}: its actions changed under version {agent['version']}: bump "
                                f"{_version_home(spec)}, {fix}", True))
+        elif "scores" not in was:
+            out.append(Finding(f"agent {key}: its alarm statistic is not recorded: {record_it}", False))
+        elif was["scores"] != agent["scores"]:
+            out.append(Finding(f"agent {key}: its alarm statistic (the operating curve's) changed under "
+                               f"version {agent['version']}: bump {_version_home(spec)}, {fix}", True))
         elif was["metrics"] != agent["metrics"] and recorded["metrics_version"] == now["metrics_version"]:
             out.append(Finding(f"agent {key}: the same records score otherwise: bump METRICS_VERSION in "
                                f"pump_env/versions.py, {fix}", True))

@@ -27,6 +27,7 @@ from ..envs.monitor import DECISION_DT
 from ..scenarios import from_dict
 from ..vector import VECTOR_ENVS
 from . import metrics
+from .curves import operating_curve
 from ..versions import METRICS_VERSION, MODEL_VERSION
 from .agents import agent_version, load_agent, model_files
 from .suites import suite as get_suite
@@ -138,7 +139,8 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
     distribution, the seed block ``nonce`` names (:meth:`.suites.Split.fresh`; the
     result's ``fresh`` says which), to check that a score holds beyond the fixed seeds.
     The result's ``intervals`` give each headline number with its 95 % interval
-    (:func:`intervals`)."""
+    (:func:`intervals`); a Detect agent that exposes its ``alarm_score`` also gets its
+    ``operating_curve`` (:mod:`.curves`)."""
     suite = get_suite(suite_name)
     split = suite.split(split_name)
     if fresh is not None:
@@ -175,10 +177,14 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
     drawn = {} if fresh is None else {"fresh": {"nonce": nonce, "first_seed": split.first_seed, "count": split.count}}
     task = task_of(suite.env_id)
     scored = score(task, split, records)
+    curve = {}
+    if task == "detect" and records and all("scores" in r for r in records):
+        curve = {"operating_curve": operating_curve([(fault_intervals(r["scenario"]), r["decisions"], r["scores"],
+                                                      r["t"]) for r in records])}
     return {"agent": agent_name, **acting, "suite": suite_name, "split": split_name, **drawn,
             "suite_hash": suite.version_hash(), "model_version": MODEL_VERSION, "metrics_version": METRICS_VERSION,
             "episodes": len(records), "metrics": scored, "intervals": intervals(task, records, scored),
-            "records": _plain(records)}
+            **curve, "records": _plain(records)}
 
 
 def episode_records(agent_name: str, suite_name: str, split_name: str, seeds, num_envs: int,
@@ -199,6 +205,7 @@ def episode_records(agent_name: str, suite_name: str, split_name: str, seeds, nu
                        for i, s in enumerate(seeds[first:first + venv.num_envs]))
 
     def on_step(first, live, actions, obs, reward, term, trunc, info, info_before):
+        scores = getattr(agent, "alarm_score", None)  # the statistic of the act just taken
         for i in live:
             rec = records[first + i]
             rec["return"] += float(reward[i])
@@ -208,6 +215,9 @@ def episode_records(agent_name: str, suite_name: str, split_name: str, seeds, nu
                 if actions[i] == 1 and not rec["up"]:
                     rec["alarms"].append(t_decision)
                 rec["up"] = bool(actions[i] == 1)
+                if scores is not None:
+                    rec.setdefault("decisions", []).append(t_decision)
+                    rec.setdefault("scores", []).append(float(scores[i]))
             if task == "maintain" and actions[i] == 2:
                 rec["replacements"].append(t_decision / 3600.0)
             if term[i] or trunc[i]:
@@ -296,5 +306,5 @@ def intervals(task: str, records: list[dict], scored: dict) -> dict:
 
 
 def _plain(records: list[dict]) -> list[dict]:
-    return [{k: v for k, v in r.items() if k not in ("scenario", "up")}
+    return [{k: v for k, v in r.items() if k not in ("scenario", "up", "decisions", "scores")}
             | {"scenario_name": r["scenario"].get("name", "")} for r in records]
