@@ -43,13 +43,19 @@ class ThresholdDetector:
         self.persistence = persistence
         self._runs = Persistence()
 
+    @staticmethod
+    def implausible(obs: np.ndarray) -> np.ndarray:
+        """Per sub-env: a reading no pump makes (outlet pressure, case pressure or speed
+        frozen, at zero, or the speed 10 % off rated): a sensor fault."""
+        mean = obs.mean(axis=1)
+        frozen = (obs.std(axis=1)[:, [P_OUT, P_CASE, SPEED]] < 1e-6).any(axis=1)
+        lost = (np.abs(mean[:, [P_OUT, P_CASE, SPEED]]) < 1e-3).any(axis=1)
+        return frozen | lost | (np.abs(mean[:, SPEED] - 1.0) > 0.1)
+
     def classify(self, obs: np.ndarray) -> np.ndarray:
         """Class per sub-env: 0 healthy, 1 jamming, 3 internal leakage, 5 sensor."""
         mean = obs.mean(axis=1)
-        std = obs.std(axis=1)
-        frozen = (std[:, [P_OUT, P_CASE, SPEED]] < 1e-6).any(axis=1)
-        lost = (np.abs(mean[:, [P_OUT, P_CASE, SPEED]]) < 1e-3).any(axis=1)
-        sensor = frozen | lost | (np.abs(mean[:, SPEED] - 1.0) > 0.1)
+        sensor = self.implausible(obs)
         wear = mean[:, Q_CASE] > self.drain_limit
         jam = np.ptp(obs[:, :, P_OUT], axis=1) > self.excursion
         off = np.abs(mean[:, P_OUT] - 1.0) > self.pressure_band
@@ -106,18 +112,19 @@ class CusumDetector:
     _map = None
 
     def __init__(self, env_id: str, arg: str | None = None, sigma: float = 0.05, drift: float = 1.5,
-                 threshold: float = 10.0, steady_ptp: float = 0.03):
+                 threshold: float = 10.0, steady_ptp: float = 0.03, healthy=None):
         if task_of(env_id) != "detect":
             raise ValueError("the CUSUM detector is a Detect baseline")
         self.sigma, self.drift, self.threshold = sigma, drift, threshold
         self.steady_ptp = steady_ptp
         self._g = None
         self.coef = None
-        if arg is not None:
+        self.healthy = healthy  # a subclass's own healthy model (its _residuals reads it)
+        if healthy is None and arg is not None:
             from .features import load_model
 
             self.coef = np.asarray(load_model(arg)["coef"])
-        elif CusumDetector._map is None:
+        elif healthy is None and CusumDetector._map is None:
             CusumDetector._map = _healthy_map()
         self.sensor_check = ThresholdDetector(env_id)
 
@@ -139,19 +146,28 @@ class CusumDetector:
         return np.stack([mean[:, Q_CASE] - q_model, mean[:, P_CASE] - pc_model], axis=1), inside
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
-        n = obs.shape[0]
-        if self._g is None or self._g.shape[0] != n:
-            self._g = np.zeros((n, 2))
-        self._g[episode_starts(info)] = 0.0
         mean = obs.mean(axis=1)
         resid, inside = self._residuals(mean)
+        if self._g is None or self._g.shape != resid.shape:
+            self._g = np.zeros(resid.shape)
+        self._g[episode_starts(info)] = 0.0
         r = resid / self.sigma
-        # the model is static: only quasi-steady windows count
-        steady = (np.ptp(obs[:, :, P_OUT], axis=1) < self.steady_ptp) & inside
+        steady = self._steady(obs, inside, episode_starts(info))
         self._g = np.where(steady[:, None], np.maximum(0.0, self._g + r - self.drift), self._g)
-        implausible = self.sensor_check.classify(obs) == SENSOR
+        implausible = self._implausible(obs)
         self.alarm_score = np.where(implausible, np.inf, self._g.max(axis=1) / self.threshold)
         return ((self._g > self.threshold).any(axis=1) | implausible).astype(np.int64)
+
+
+    def _implausible(self, obs: np.ndarray) -> np.ndarray:
+        """Where the alarm goes up at once: the threshold detector's sensor verdict (which
+        also takes an outlet pressure 10 % off nominal for a sensor fault)."""
+        return self.sensor_check.classify(obs) == SENSOR
+
+    def _steady(self, obs: np.ndarray, inside: np.ndarray, starts: np.ndarray) -> np.ndarray:
+        """Where the window counts: the model is static, so only quasi-steady windows
+        (outlet pressure peak-to-peak under ``steady_ptp``) where the model holds."""
+        return (np.ptp(obs[:, :, P_OUT], axis=1) < self.steady_ptp) & inside
 
 
 def _healthy_map():

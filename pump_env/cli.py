@@ -349,7 +349,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("evaluate", help="score an agent on a benchmark suite split (metrics as JSON)")
-    p.add_argument("agent", help="an installed agent by name (never, threshold, cusum, alarm-at[=T], "
+    p.add_argument("agent", help="an installed agent by name (never, threshold, cusum, reference, alarm-at[=T], "
                                  "declare-at-once, declare-at-end[=T], run-to-failure, fixed-interval, "
                                  "condition-based, predictive), a trained one (features=MODEL.skops, "
                                  "cnn=MODEL.pt, ppo=MODEL.zip), or module:callable / file.py:callable "

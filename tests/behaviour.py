@@ -44,8 +44,9 @@ MANTISSA_BITS = 34
 SCENARIOS = ("rated", "paper-jamming", "paper-erosion-worn")
 #: Quick-split seeds of each task: between them healthy flights, a jam, slipper wear,
 #: erosion and every sensor fault (the monitoring suites share their episodes, so each
-#: task takes its own seeds); Maintain: service lives.
+#: task takes its own seeds); Maintain: service lives; detect-v3: its first six.
 SEEDS = {"detect-v2": (300000, 300003, 300007, 300011, 300013, 300014),
+         "detect-v3": (300000, 300001, 300002, 300003, 300004, 300005),
          "diagnose-v2": (300001, 300002, 300007, 300011, 300012, 300013),
          "maintain-v2": (300000, 300001)}
 #: The runner record's keys of a Detect agent's alarm statistic (decision times and scores):
@@ -55,9 +56,10 @@ SCORE_KEYS = ("decisions", "scores")
 OPENINGS = (1.0, 0.3)
 #: The leaderboard's agents (``benchmarks/leaderboard.py`` ROWS, each on its suite), and
 #: variants whose arguments make them act within a quick-split episode (10 s flights,
-#: Maintain lives of at most 60 flights).
+#: Maintain lives of at most 60 flights), and benchmark v3's reference detector (on its
+#: suite until the v3 leaderboard names it).
 QUICK_VARIANTS = (("alarm-at=5", "detect-v2"), ("declare-at-end=9.9", "diagnose-v2"),
-                  ("fixed-interval=40", "maintain-v2"))
+                  ("fixed-interval=40", "maintain-v2"), ("reference", "detect-v3"))
 
 
 def agents() -> list[tuple[str, str]]:

@@ -35,16 +35,25 @@ LOW_FALSE_ALARMS = 1.0
 
 
 def levels(scores: np.ndarray, count: int = LEVELS) -> np.ndarray:
-    """``count`` threshold levels (ascending, distinct) for ``scores`` (every decision's):
-    the quantiles 1 - 10^-k for k from 0 to 6, so most levels fall among the highest
-    scores, and one above the highest (no alarm at all). Non-finite scores (an agent's
-    "certain", say) lie above every finite level."""
+    """Up to ``count`` threshold levels (ascending, distinct) for ``scores`` (every
+    decision's): the lowest score (every window alarms); of the scores above it (most
+    scores of a quiet detector sit at its floor), half the levels at the quantiles
+    1 - 10^-k for k from 0 to 6 (crowded among the highest) and half spaced evenly from
+    the lowest to the highest (on a log scale when they are all positive, so a statistic
+    spanning decades is resolved at each); and one above the highest (no alarm at all).
+    Non-finite scores (an agent's "certain", say) lie above every finite level."""
     finite = scores[np.isfinite(scores)]
     if finite.size == 0:
         return np.array([np.inf])
-    q = np.quantile(finite, 1.0 - np.logspace(0.0, -6.0, count - 1))
-    top = finite.max()
-    return np.unique(np.append(q, np.nextafter(top, np.inf)))
+    floor, top = finite.min(), finite.max()
+    above = finite[finite > floor]
+    parts = [[floor], [np.nextafter(top, np.inf)]]
+    if above.size:
+        half = (count - 2) // 2
+        low = above.min()
+        spread = np.geomspace(low, top, count - 2 - half) if low > 0 else np.linspace(low, top, count - 2 - half)
+        parts += [np.quantile(above, 1.0 - np.logspace(0.0, -6.0, half)), spread]
+    return np.unique(np.concatenate(parts))
 
 
 def operating_curve(episodes, count: int = LEVELS) -> dict:

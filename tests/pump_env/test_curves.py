@@ -22,11 +22,14 @@ def test_partial_auc_reads_the_staircase_of_the_best_detection_at_no_more_false_
     assert np.isnan(partial_auc([np.nan], [np.nan])) and LOW_FALSE_ALARMS == 1.0
 
 
-def test_levels_crowd_where_the_scores_are_high_and_end_above_them():
-    scores = np.random.default_rng(0).random(100_000)
+def test_levels_crowd_where_the_scores_are_high_resolve_every_decade_and_end_above_them():
+    rng = np.random.default_rng(0)
+    scores = np.concatenate([np.zeros(50_000), 10.0 ** rng.uniform(-2, 3, 50_000)])  # a floor, five decades
     grid = levels(np.append(scores, np.inf))
-    assert np.all(np.diff(grid) > 0) and grid[-1] > scores.max() and np.isfinite(grid).all()
-    assert np.mean(grid > 0.9) > 0.7  # most of the levels among the top tenth
+    assert np.all(np.diff(grid) > 0) and grid[0] == 0.0 and grid[-1] > scores.max() and np.isfinite(grid).all()
+    assert np.mean(grid > 100.0) > 0.4  # half the levels at the top quantiles
+    for decade in range(-2, 3):  # and some in every decade
+        assert np.sum((grid >= 10.0 ** decade) & (grid < 10.0 ** (decade + 1))) >= 4
 
 
 def test_each_point_of_the_curve_is_the_benchmark_metric_of_that_threshold():
