@@ -145,3 +145,39 @@ def plot_confusion(matrices: dict[str, list[list[int]]], class_names, columns, p
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def plot_operating_curves(rows: dict, path, title: str = "", limit: float = 1.0) -> None:
+    """Detect operating curves: per row, ``(curve, point)`` with ``curve`` a result's
+    ``operating_curve`` (or None: the point alone) and ``point`` its own (false alarms per
+    flight hour, event detection rate). Two panels: the whole curve on a log axis of the
+    false-alarm rate, and the low-false-alarm region 0 .. ``limit`` per flight hour that the
+    partial AUC covers (detection in %)."""
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.6))
+    for k, (name, (curve, point)) in enumerate(rows.items()):
+        colour = f"C{k % 10}"
+        auc = f", pAUC {curve['partial_auc']:.2f}" if curve else ""
+        for ax in axes:
+            if curve:
+                fa = np.asarray(curve["false_alarms_per_flight_hour"], dtype=float)
+                dr = 100 * np.asarray(curve["event_detection_rate"], dtype=float)
+                order = np.argsort(fa, kind="stable")
+                ax.step(fa[order], np.maximum.accumulate(dr[order]), where="post", color=colour, lw=1.3,
+                        label=f"{name}{auc}" if ax is axes[0] else None)
+            ax.plot(point[0], 100 * point[1], "o", color=colour, ms=5,
+                    label=None if curve or ax is axes[1] else name)
+    axes[0].set_xscale("symlog", linthresh=0.1)
+    axes[0].set_xlabel("false alarms per flight hour (symlog)")
+    axes[1].set_xlim(0.0, limit)
+    axes[1].set_xlabel("false alarms per flight hour")
+    for ax in axes:
+        ax.set_ylabel("events detected within 5 s [%]")
+        ax.set_ylim(0.0, 100.0)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, loc="lower right")
+    axes[0].set_title("whole curves; dots: each row's own operating point", fontsize=9)
+    axes[1].set_title(f"the partial AUC's region, 0 .. {limit:g} per flight hour", fontsize=9)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -137,3 +137,16 @@ def test_the_cli_help_names_every_suite_and_split():
         assert name in helps, name
         assert all(split in SPLITS_HELP or split in ("train", "val", "test", "quick") for split in s.splits)
     assert "pump-env" in text
+
+
+def test_jams_are_three_quarters_of_the_events_so_the_headline_averages_over_kinds():
+    from faults import CLASS_NAMES, CLASS_OF, group_of
+
+    split = SUITES["detect-v3"].split("test")
+    counts = {}
+    for seed in list(split.seeds)[:800]:
+        for ev in split.config.sample(seed).fault_events():
+            kind = CLASS_NAMES[CLASS_OF[group_of(ev)]]
+            counts[kind] = counts.get(kind, 0) + len(ev.intervals())
+    assert 0.65 < counts["jamming"] / sum(counts.values()) < 0.8
+    assert "Jams are about three quarters of the events, in v3 as in v2" in DOC

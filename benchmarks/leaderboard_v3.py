@@ -1,0 +1,243 @@
+"""Benchmark v3's leaderboard: every row on ``test`` and on each named shift split, each
+number with its 95 % interval, Detect's operating curves, and which rows tie.
+
+As ``benchmarks/leaderboard.py`` does for v2 (whose helpers this reuses): each evaluation
+split is simulated once into ``benchmarks/data/v3/`` (``pump-env dataset detect-v3``;
+Diagnose replays the same episodes, its splits are the first flights of Detect's), every
+agent is scored on its replay, the learned baselines are trained into
+``benchmarks/models/`` (the v2 recipes, on the v3 envelope's ``train`` split; nothing is
+tuned on a test or shift split), and each result, fresh while its versions and the suite
+hash are today's, goes to ``benchmarks/leaderboard/``. The table is written to the README
+between ``<!-- leaderboard:v3 -->`` and ``<!-- /leaderboard:v3 -->``, to
+``benchmarks/leaderboard/leaderboard-v3.md``, and the curves to
+``docs/detect-v3-operating-curves.png``.
+
+Headlines (benchmark v3, item 2 of its issue): Detect's is the event detection rate
+*averaged over the fault kinds present*, so that jams, three quarters of the events, weigh
+as much as erosion, leakage and sensor faults, beside the pooled rate, the false alarms per
+flight hour over the split's own healthy time, and the partial AUC up to 1 false alarm
+per flight hour; Diagnose's the balanced accuracy.
+
+Usage: ``python benchmarks/leaderboard_v3.py [--only SUITE ...] [--splits S ...]
+[--table-only]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+
+sys.path.insert(0, str(pathlib.Path(__file__).parent))  # the v2 script beside this one, however this is run
+import leaderboard as v2  # noqa: E402
+from pump_env.benchmark.suites import SHIFTS  # noqa: E402
+from pump_env.benchmark.suites import suite as get_suite  # noqa: E402
+from pump_env.versions import METRICS_VERSION, MODEL_VERSION  # noqa: E402
+
+DATA = v2.DATA / "v3"
+SPLITS = ("test",) + tuple(SHIFTS)
+
+#: The learned baselines of v3: the v2 recipes (``leaderboard.TRAINING``) on the v3 suites.
+TRAINING = {
+    "features-v3.skops": ["train", "features", "--suite", "diagnose-v3", "--split", "train", "--limit", "600",
+                          "--workers", "2"],
+    "features-retimed-v3.skops": ["train", "features", "--suite", "detect-v3", "--split", "train", "--limit",
+                                  "600", "--workers", "2", "--retimed", "600", "--detect-seeds", "3"],
+    "cnn-diagnose-v3.pt": ["train", "cnn", "--suite", "diagnose-v3", "--split", "train", "--stride", "2",
+                           "--epochs", "4", "--workers", "2"],
+    "ppo-features-detect-v3.zip": ["train", "ppo", "--suite", "detect-v3", "--split", "train",
+                                   "--timesteps", "500000", "--features", "benchmarks/models/features-v3.skops",
+                                   "--false-alarm-cost", "10"],
+    "ppo-features-diagnose-v3.zip": ["train", "ppo", "--suite", "diagnose-v3", "--split", "train",
+                                     "--timesteps", "300000", "--features",
+                                     "benchmarks/models/features-v3.skops", "--seed", "2"],
+}
+NEEDS = {"ppo-features-detect-v3.zip": "features-v3.skops", "ppo-features-diagnose-v3.zip": "features-v3.skops"}
+
+#: (suite, agent) rows, blind rows first in each suite.
+ROWS = [
+    ("detect-v3", "never"), ("detect-v3", "alarm-at=30"), ("detect-v3", "threshold"), ("detect-v3", "cusum"),
+    ("detect-v3", "reference"),
+    ("detect-v3", "cusum=benchmarks/models/features-v3.skops"),
+    ("detect-v3", "features=benchmarks/models/features-retimed-v3.skops"),
+    ("detect-v3", "ppo=benchmarks/models/ppo-features-detect-v3.zip"),
+    ("diagnose-v3", "never"), ("diagnose-v3", "declare-at-once"), ("diagnose-v3", "declare-at-end"),
+    ("diagnose-v3", "threshold"), ("diagnose-v3", "features=benchmarks/models/features-retimed-v3.skops"),
+    ("diagnose-v3", "cnn=benchmarks/models/cnn-diagnose-v3.pt"),
+    ("diagnose-v3", "ppo=benchmarks/models/ppo-features-diagnose-v3.zip"),
+]
+#: Tags of rows whose agent name alone would be ambiguous.
+TAGS = {"cusum": "cusum-oracle", "cusum=benchmarks/models/features-v3.skops": "cusum-identified",
+        "ppo=benchmarks/models/ppo-features-detect-v3.zip": "ppo-features",
+        "ppo=benchmarks/models/ppo-features-diagnose-v3.zip": "ppo-features"}
+
+#: The headline numbers the sentence on ties reads, all on ``test``.
+HEADLINES = {"detect-v3": [("detection_rate_mean_over_kinds", "events detected within 5 s, mean over kinds", True),
+                           ("false_alarms_per_flight_hour", "false alarms per flight hour", False)],
+             "diagnose-v3": [("balanced_accuracy", "balanced accuracy", True)]}
+
+
+def tag(agent: str) -> str:
+    return TAGS.get(agent) or v2.tag(agent)
+
+
+def data_file(split: str) -> pathlib.Path:
+    """The recorded v3 split (written with detect-v3; Diagnose replays its first flights)."""
+    return DATA / f"{split}.h5"
+
+
+def evaluate_args(suite: str, agent: str, split: str, out: pathlib.Path | None = None, replay: bool = True) -> list[str]:
+    args = ["evaluate", agent, "--suite", suite, "--split", split, "--num-envs", "40"]
+    if out is not None:
+        args += ["--json", str(out)]
+    if replay:
+        args += ["--episodes", str(data_file(split).relative_to(v2.HERE.parent))]
+    return args
+
+
+def record_split(split: str) -> None:
+    """Simulate ``split`` of detect-v3 once into :func:`data_file`, unless it is there and current."""
+    path = data_file(split)
+    if path.exists():
+        import h5py
+
+        from pump_env.envs.replay import stale_recording
+
+        with h5py.File(path, "r") as f:
+            if split in f and stale_recording(f[split].attrs, path) is None and \
+                    f[split].attrs.get("suite_hash") == get_suite("detect-v3").version_hash():
+                return
+        path.unlink()
+    DATA.mkdir(parents=True, exist_ok=True)
+    args = ["dataset", "detect-v3", "--split", split, "--out", str(path), "--workers", "2"]
+    print(f"$ {v2._command(args)}")
+    v2.pump_env(args)
+
+
+def train(agent: str) -> None:
+    """Train the model a learned row names (and what it needs first), if missing."""
+    name = pathlib.Path(agent.split("=", 1)[1]).name
+    if name in NEEDS:
+        train(f"x={NEEDS[name]}")
+    path = v2.MODELS / name
+    if not path.exists():
+        v2.MODELS.mkdir(exist_ok=True)
+        print(f"$ {v2._command(TRAINING[name] + ['--out', str(path.relative_to(v2.HERE.parent))])}")
+        v2.pump_env(TRAINING[name] + ["--out", str(path)])
+
+
+def score_row(suite: str, agent: str, split: str, table_only: bool) -> dict | None:
+    """The fresh result of one row on one split (run unless there; None if missing and table-only)."""
+    out = v2.RESULTS / f"{suite}-{tag(agent)}-{split}.json"
+    result = v2._fresh(out, get_suite(suite).version_hash(), agent)
+    if result is None and not table_only:
+        if "=" in agent and "/" in agent:
+            train(agent)
+        record_split(split)
+        print(f"$ {v2._command(evaluate_args(suite, agent, split, out.relative_to(v2.HERE.parent)))}")
+        v2.pump_env(evaluate_args(suite, agent, split, out))
+        result = json.loads(out.read_text())
+    return result
+
+
+def cell(result: dict) -> str:
+    """A table cell: the headline numbers of a result with their 95 % intervals."""
+    iv, m = result["intervals"], result["metrics"]
+    if "event_detection_rate" in m:
+        kinds = iv.get("detection_rate_mean_over_kinds")
+        curve = result.get("operating_curve")
+        return (f"{v2.pct(kinds['value']) if kinds else '-'}{v2._ci(kinds)} (pooled "
+                f"{v2.pct(m['event_detection_rate'])}); {m['false_alarms_per_flight_hour']:.2f}"
+                f"{v2._ci(iv.get('false_alarms_per_flight_hour'), share=False)} FA/FH"
+                + (f"; pAUC {curve['partial_auc']:.2f}" if curve else ""))
+    return f"{m['balanced_accuracy']:.2f}{v2._ci(iv.get('balanced_accuracy'), share=False)}"
+
+
+def ties(found: dict) -> list[str]:
+    """Which rows the intervals cannot tell from the best on each headline (``found``
+    maps (suite, row tag) to the row's test intervals)."""
+    from pump_env.benchmark.intervals import tied_with_best
+
+    parts = []
+    for suite, headlines in HEADLINES.items():
+        for name, reads, higher in headlines:
+            rows = {t: iv[name] for (s, t), iv in found.items() if s == suite and name in iv}
+            tied = tied_with_best({t: e["value"] for t, e in rows.items()},
+                                  {t: (e["low"], e["high"]) for t, e in rows.items()}, higher)
+            if tied:
+                parts.append(f"{suite} {reads}: {', '.join(tied)}")
+    return ["Rows the 95 % intervals cannot tell apart from the best on `test` (a tie, not a ranking): "
+            + "; ".join(parts) + "."] if parts else []
+
+
+def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only: bool = False) -> list[str]:
+    """Score the rows (of the suites ``only``; default all) on ``splits``; the table's lines
+    of every row with fresh results."""
+    v2.RESULTS.mkdir(exist_ok=True)
+    lines = [f"model version {MODEL_VERSION}, metrics version {METRICS_VERSION}; each cell: Detect, events "
+             "detected within 5 s, mean over the fault kinds [95 % interval] (pooled), false alarms per flight "
+             "hour over the split's healthy time [interval], partial AUC up to 1 false alarm/FH; Diagnose, "
+             "balanced accuracy [interval].", ""]
+    for suite in ("detect-v3", "diagnose-v3"):
+        shown = [s for s in SPLITS if s in splits or table_only]
+        lines += [f"| {suite} [{get_suite(suite).version_hash()}] | " + " | ".join(f"`{s}`" for s in shown) + " |",
+                  "|---" * (len(shown) + 1) + "|"]
+        for s, agent in ROWS:
+            if s != suite:
+                continue
+            formatting_only = table_only or (bool(only) and suite not in only)
+            results = {sp: score_row(suite, agent, sp, formatting_only or sp not in splits) for sp in shown}
+            if results.get("test") is None:
+                continue
+            lines.append(f"| {tag(agent)} | " + " | ".join(cell(r) if r else "-" for r in results.values()) + " |")
+        lines.append("")
+    found = {}
+    for suite, agent in ROWS:
+        result = v2._fresh(v2.RESULTS / f"{suite}-{tag(agent)}-test.json", get_suite(suite).version_hash(), agent)
+        if result is not None:
+            found[(suite, tag(agent))] = result["intervals"]
+    lines += ties(found)
+    lines += ["", "Each row's command: `pump-env evaluate AGENT --suite SUITE --split SPLIT` (with `--episodes "
+              "benchmarks/data/v3/SPLIT.h5` to replay the recorded split, the same result)."]
+    return lines
+
+
+def draw_curves(split: str = "test") -> None:
+    """Detect's operating curves on ``split``, each row with its own point."""
+    from pump_env.plotting import plot_operating_curves
+
+    curves = {}
+    for suite, agent in ROWS:
+        out = v2.RESULTS / f"{suite}-{tag(agent)}-{split}.json"
+        if suite == "detect-v3" and out.exists():
+            result = json.loads(out.read_text())
+            m = result["metrics"]
+            curves[tag(agent)] = (result.get("operating_curve"),
+                                  (m["false_alarms_per_flight_hour"], m["event_detection_rate"]))
+    if curves:
+        plot_operating_curves(curves, v2.HERE.parent / "docs" / f"detect-v3-operating-curves-{split}.png",
+                              title=f"detect-v3 [{get_suite('detect-v3').version_hash()}], {split} split")
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="*", default=(), help="suites to score (default: both)")
+    parser.add_argument("--splits", nargs="*", default=SPLITS, help="splits to score (default: test and every shift)")
+    parser.add_argument("--table-only", action="store_true", help="format existing results, run nothing")
+    args = parser.parse_args(argv)
+    lines = run(tuple(args.only), tuple(args.splits), args.table_only)
+    draw_curves()
+    markdown = "\n".join(lines) + "\n"
+    (v2.RESULTS / "leaderboard-v3.md").write_text(markdown)
+    readme = v2.HERE.parent / "README.md"
+    start, end = "<!-- leaderboard:v3 -->\n", "<!-- /leaderboard:v3 -->"
+    text = readme.read_text()
+    if start in text and end in text:
+        head, rest = text.split(start, 1)
+        readme.write_text(head + start + markdown + end + rest.split(end, 1)[1])
+    print(markdown)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,41 @@
+"""Benchmark v3's leaderboard script: its rows, training recipes and table cells."""
+
+import pytest
+
+from pump_env.benchmark.agents import load_agent
+from pump_env.benchmark.suites import SHIFTS, SUITES
+from tests.helpers import ROOT, load_script
+
+LB = load_script("benchmarks/leaderboard_v3.py")
+
+
+def test_every_row_is_an_agent_of_its_v3_suite_and_every_model_has_its_recipe():
+    for suite, agent in LB.ROWS:
+        assert suite in ("detect-v3", "diagnose-v3")
+        if "=" in agent and "/" in agent:
+            name = agent.split("=", 1)[1].rsplit("/", 1)[1]
+            assert name in LB.TRAINING and "-v3" in name
+            recipe = LB.TRAINING[name]
+            assert recipe[recipe.index("--suite") + 1].endswith("-v3") and recipe[recipe.index("--split") + 1] == "train"
+            if (ROOT / "benchmarks" / "models" / name).exists():
+                load_agent(agent, SUITES[suite].env_id)
+        else:
+            load_agent(agent, SUITES[suite].env_id)
+    assert LB.SPLITS == ("test",) + tuple(SHIFTS)
+    assert len({LB.tag(a) for s, a in LB.ROWS if s == "detect-v3"}) == sum(s == "detect-v3" for s, _ in LB.ROWS)
+
+
+def test_a_cell_gives_each_headline_with_its_interval():
+    detect = {"metrics": {"event_detection_rate": 0.8, "false_alarms_per_flight_hour": 0.25},
+              "intervals": {"detection_rate_mean_over_kinds": {"value": 0.7, "low": 0.65, "high": 0.75},
+                            "false_alarms_per_flight_hour": {"value": 0.25, "low": 0.1, "high": 0.5}},
+              "operating_curve": {"partial_auc": 0.61}}
+    assert LB.cell(detect) == "70 % [65, 75] (pooled 80 %); 0.25 [0.10, 0.50] FA/FH; pAUC 0.61"
+    diagnose = {"metrics": {"balanced_accuracy": 0.9}, "intervals": {"balanced_accuracy": {"value": 0.9, "low": 0.88,
+                                                                                            "high": 0.92}}}
+    assert LB.cell(diagnose) == "0.90 [0.88, 0.92]"
+    found = {("detect-v3", "a"): detect["intervals"],
+             ("detect-v3", "b"): {"detection_rate_mean_over_kinds": {"value": 0.6, "low": 0.5, "high": 0.66},
+                                  "false_alarms_per_flight_hour": {"value": 3.0, "low": 2.0, "high": 4.0}}}
+    text = LB.ties(found)[0]
+    assert "mean over kinds: a, b" in text and "false alarms per flight hour: a" in text
