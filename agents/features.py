@@ -421,6 +421,7 @@ def train_command(args) -> str:
     model = train_features(obs, fault_class, severity, episode, seed=args.seed, extra=extra,
                            detect_seeds=args.detect_seeds)
     save_model(model, args.out, suite, suite_hash)
+    detect, diagnose = suite.replace("diagnose-", "detect-"), suite.replace("detect-", "diagnose-")
     return (f"wrote {args.out} (trained on {suite} [{suite_hash}] {args.split}, classes "
             f"{', '.join(CLASS_NAMES)}); score it with: pump-env evaluate features={args.out} "
-            f"--suite detect-v2 (or diagnose-v2) --split test")
+            f"--suite {detect} (or {diagnose}) --split test")

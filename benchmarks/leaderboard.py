@@ -416,12 +416,13 @@ def episode_scenarios(suite_name: str, split_name: str) -> list[dict]:
     return list(info["scenario"])
 
 
-def visibility(split: str, table_only: bool = False) -> dict | None:
-    """The twin oracle's ceiling on a Detect split (:mod:`pump_env.benchmark.visibility`):
-    which scored fault events any detector of the split's sensors could see within 5 s,
-    per episode kind; computed unless a fresh result is there (None if not, table-only)."""
-    out = RESULTS / f"detect-v2-visibility-{split}.json"
-    digest = get_suite("detect-v2").version_hash()
+def visibility(split: str, table_only: bool = False, suite: str = "detect-v2") -> dict | None:
+    """The twin oracle's ceiling on a split of a Detect ``suite``
+    (:mod:`pump_env.benchmark.visibility`): which scored fault events any detector of the
+    split's sensors could see within 5 s, per episode kind; computed unless a fresh result
+    is there (None if not, table-only)."""
+    out = RESULTS / f"{suite}-visibility-{split}.json"
+    digest = get_suite(suite).version_hash()
     fresh = _fresh(out, digest, pending=table_only)
     if fresh is not None:
         return fresh
@@ -432,8 +433,8 @@ def visibility(split: str, table_only: bool = False) -> dict | None:
 
     from pump_env.benchmark.visibility import event_visibility
 
-    records = episode_scenarios("detect-v2", split)
-    channels = get_suite("detect-v2").split(split).channels
+    records = episode_scenarios(suite, split)
+    channels = get_suite(suite).split(split).channels
     rows = []
     for k in tqdm(range(0, len(records), 50), desc=f"twin oracle, {split}", unit="batch"):
         rows += event_visibility(records[k:k + 50], channels)

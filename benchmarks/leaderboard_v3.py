@@ -179,6 +179,7 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
              "detected within 5 s, mean over the fault kinds [95 % interval] (pooled), false alarms per flight "
              "hour over the split's healthy time [interval], partial AUC up to 1 false alarm/FH; Diagnose, "
              "balanced accuracy [interval].", ""]
+    missing = []
     for suite in ("detect-v3", "diagnose-v3"):
         shown = [s for s in SPLITS if s in splits or table_only]
         lines += [f"| {suite} [{get_suite(suite).version_hash()}] | " + " | ".join(f"`{s}`" for s in shown) + " |",
@@ -189,15 +190,26 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
             formatting_only = table_only or (bool(only) and suite not in only)
             results = {sp: score_row(suite, agent, sp, formatting_only or sp not in splits) for sp in shown}
             if results.get("test") is None:
+                missing.append(f"{suite} {tag(agent)}")
                 continue
             lines.append(f"| {tag(agent)} | " + " | ".join(cell(r) if r else "-" for r in results.values()) + " |")
         lines.append("")
+    if missing:
+        lines += [f"Rows not scored yet (`python benchmarks/leaderboard_v3.py` scores them): {', '.join(missing)}.", ""]
     found = {}
     for suite, agent in ROWS:
         result = v2._fresh(v2.RESULTS / f"{suite}-{tag(agent)}-test.json", get_suite(suite).version_hash(), agent)
         if result is not None:
             found[(suite, tag(agent))] = result["intervals"]
     lines += ties(found)
+    ceiling = v2.visibility("test", table_only, "detect-v3") if "test" in splits or table_only else None
+    if ceiling is not None:
+        m = ceiling["metrics"]
+        kinds = ", ".join(f"{k} {v2.pct(v)}" for k, v in m["visible_share_by_kind"].items())
+        lines += ["", f"Twin-oracle ceiling on `test` (`pump_env.benchmark.visibility`: an oracle that knows each "
+                      f"flight's healthy twin, load, speed and oil temperature exactly): {v2.pct(m['visible_share'])} "
+                      f"of the {m['fault_events']} scored events are visible within 5 s "
+                      f"({v2.pct(m['visible_within_1s_share'])} within 1 s); by the flight's faults: {kinds}."]
     lines += ["", "Each row's command: `pump-env evaluate AGENT --suite SUITE --split SPLIT` (with `--episodes "
               "benchmarks/data/v3/SPLIT.h5` to replay the recorded split, the same result)."]
     return lines

@@ -39,3 +39,40 @@ def test_a_cell_gives_each_headline_with_its_interval():
                                   "false_alarms_per_flight_hour": {"value": 3.0, "low": 2.0, "high": 4.0}}}
     text = LB.ties(found)[0]
     assert "mean over kinds: a, b" in text and "false alarms per flight hour: a" in text
+
+
+def test_readme_v3_table_is_the_committed_results_of_todays_code():
+    """Every v3 row has fresh results on test and every shift split (the suite hash, the
+    model, metrics and agent versions and the model files are today's), and the README's
+    v3 block is exactly what the script writes from them."""
+    readme = (ROOT / "README.md").read_text()
+    start, end = "<!-- leaderboard:v3 -->\n", "<!-- /leaderboard:v3 -->"
+    block = readme[readme.index(start) + len(start):readme.index(end)]
+    lines = LB.run(table_only=True)
+    rows = [line for line in lines if line.startswith("| ") and not line.startswith("| detect-v3 [")
+            and not line.startswith("| diagnose-v3 [")]
+    waiting = next((line for line in lines if line.startswith("Rows not scored yet")), "")
+    assert len(rows) + waiting.count(",") + bool(waiting) == len(LB.ROWS) and all(" - |" not in row for row in rows)
+    assert block == "\n".join(lines) + "\n"
+
+
+def test_no_blind_row_is_within_the_interval_of_a_real_detector_on_a_headline():
+    """Benchmark v3's aim on the blind rows: on test, neither ``never`` nor ``alarm-at``
+    reaches into any observing Detect row's interval of the mean detection rate over
+    kinds, and no blind Diagnose row into an observing row's balanced accuracy."""
+    import json
+
+    def result(suite, agent):
+        path = ROOT / "benchmarks" / "leaderboard" / f"{suite}-{LB.tag(agent)}-test.json"
+        return json.loads(path.read_text()) if path.exists() else None
+
+    blind = {"detect-v3": ("never", "alarm-at=30"), "diagnose-v3": ("never", "declare-at-once", "declare-at-end")}
+    headline = {"detect-v3": "detection_rate_mean_over_kinds", "diagnose-v3": "balanced_accuracy"}
+    for suite, names in blind.items():
+        real = [a for s, a in LB.ROWS if s == suite and a not in names]
+        for b in names:
+            top = result(suite, b)["intervals"][headline[suite]]["high"]
+            for agent in real:
+                got = result(suite, agent)
+                if got is not None:  # a row not scored yet is listed as such under the table
+                    assert top < got["intervals"][headline[suite]]["low"], (suite, b, agent)
