@@ -76,3 +76,30 @@ def test_no_blind_row_is_within_the_interval_of_a_real_detector_on_a_headline():
                 got = result(suite, agent)
                 if got is not None:  # a row not scored yet is listed as such under the table
                     assert top < got["intervals"][headline[suite]]["low"], (suite, b, agent)
+
+
+def test_the_readme_analysis_of_v3_quotes_its_table():
+    """Every number the README's v3 analysis states stands in the v3 table block."""
+    import re
+
+    from tests.helpers import quotes
+
+    readme = (ROOT / "README.md").read_text()
+    end = "<!-- /leaderboard:v3 -->"
+    block = readme[readme.index("<!-- leaderboard:v3 -->"):readme.index(end)]
+    analysis = readme[readme.index(end):readme.index("### Leaderboard (test splits)")]
+    numbers = re.findall(r"(?<![\\w.])\\d+(?:\\.\\d+)?(?![\\w.])", analysis.split("What v3 shows", 1)[1])
+    allowed = {"0.1", "90", "5", "1", "38", "2"}  # the aims, the window, the healthy hours, this list's own words
+    for number in numbers:
+        assert number in allowed or quotes(number, block), number
+
+
+def test_the_docs_quote_the_features_rows_curve_and_point():
+    import json
+
+    doc = " ".join((ROOT / "docs" / "benchmark.md").read_text().split())
+    r = json.loads((ROOT / "benchmarks" / "leaderboard" / "detect-v3-features-test.json").read_text())
+    m = r["metrics"]
+    assert (f"partial AUC, {r['operating_curve']['partial_auc']:.2f} on test" in doc
+            and f"{100 * m['event_detection_rate']:.0f} % pooled at {m['false_alarms_per_flight_hour']:.2f} false alarms"
+            in doc)
