@@ -179,7 +179,7 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
              "detected within 5 s, mean over the fault kinds [95 % interval] (pooled), false alarms per flight "
              "hour over the split's healthy time [interval], partial AUC up to 1 false alarm/FH; Diagnose, "
              "balanced accuracy [interval].", ""]
-    missing = []
+    missing, partial = [], []
     for suite in ("detect-v3", "diagnose-v3"):
         shown = [s for s in SPLITS if s in splits or table_only]
         lines += [f"| {suite} [{get_suite(suite).version_hash()}] | " + " | ".join(f"`{s}`" for s in shown) + " |",
@@ -192,10 +192,14 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
             if results.get("test") is None:
                 missing.append(f"{suite} {tag(agent)}")
                 continue
+            if None in results.values():
+                partial.append(f"{suite} {tag(agent)} ({', '.join(sp for sp, r in results.items() if r is None)})")
             lines.append(f"| {tag(agent)} | " + " | ".join(cell(r) if r else "-" for r in results.values()) + " |")
         lines.append("")
     if missing:
         lines += [f"Rows not scored yet (`python benchmarks/leaderboard_v3.py` scores them): {', '.join(missing)}.", ""]
+    if partial:
+        lines += [f"Cells marked - are not scored yet: {'; '.join(partial)}.", ""]
     found = {}
     for suite, agent in ROWS:
         result = v2._fresh(v2.RESULTS / f"{suite}-{tag(agent)}-test.json", get_suite(suite).version_hash(), agent)

@@ -52,7 +52,10 @@ def test_readme_v3_table_is_the_committed_results_of_todays_code():
     rows = [line for line in lines if line.startswith("| ") and not line.startswith("| detect-v3 [")
             and not line.startswith("| diagnose-v3 [")]
     waiting = next((line for line in lines if line.startswith("Rows not scored yet")), "")
-    assert len(rows) + waiting.count(",") + bool(waiting) == len(LB.ROWS) and all(" - |" not in row for row in rows)
+    partial = next((line for line in lines if line.startswith("Cells marked - are not scored yet")), "")
+    assert len(rows) + waiting.count(",") + bool(waiting) == len(LB.ROWS)
+    for row in rows:  # a cell not scored yet is said so under the table
+        assert " - |" not in row or f" {row.split(' | ')[0][2:]} (" in partial, row
     assert block == "\n".join(lines) + "\n"
 
 
@@ -89,7 +92,8 @@ def test_the_readme_analysis_of_v3_quotes_its_table():
     block = readme[readme.index("<!-- leaderboard:v3 -->"):readme.index(end)]
     analysis = readme[readme.index(end):readme.index("### Leaderboard (test splits)")]
     numbers = re.findall(r"(?<![\\w.])\\d+(?:\\.\\d+)?(?![\\w.])", analysis.split("What v3 shows", 1)[1])
-    allowed = {"0.1", "90", "5", "1", "38", "2"}  # the aims, the window, the healthy hours, this list's own words
+    allowed = {"0.1", "90", "0.90", "0.6", "5", "1", "38", "2", "36"}  # the aims, the window, the healthy
+    # hours, "about 0.6", the issue that takes RL on
     for number in numbers:
         assert number in allowed or quotes(number, block), number
 
