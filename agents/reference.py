@@ -34,6 +34,7 @@ import numpy as np
 from pump_env.envs import task_of
 from pump_env.sensors import CHANNELS
 
+from ._args import number_arg
 from .detectors import CusumDetector
 from .healthy_map import P_CASE, P_OUT, Q_CASE, SPEED, TEMP
 
@@ -62,7 +63,11 @@ class ModelReference:
     window's measured outlet pressure, speed and temperature."""
 
     def __init__(self):
-        self.table = _table()  # (speeds, temperatures, openings, 3): p_out, q_case, p_case
+        # (speeds, temperatures, openings from closed to open, 3): p_out, q_case, p_case;
+        # read with the openings reversed, so that each slice's outlet pressure ascends
+        # (it falls as the valve opens) as np.interp needs, without sorting every window
+        self.table = _table()
+        self._ascending = self.table[:, :, ::-1]
 
     def expected(self, p_out: np.ndarray, speed: np.ndarray, temp: np.ndarray):
         """Per window: the model's case drain and case pressure at the opening the outlet
@@ -71,11 +76,10 @@ class ModelReference:
         k = np.interp(temp, TEMPERATURES, np.arange(len(TEMPERATURES)))
         out = np.empty((p_out.size, 3))
         for i in range(p_out.size):
-            corner = _bilinear(self.table, s[i], k[i])  # (openings, 3)
-            order = np.argsort(corner[:, 0])
-            p = corner[order, 0]
-            out[i, 0] = np.interp(p_out[i], p, corner[order, 1])
-            out[i, 1] = np.interp(p_out[i], p, corner[order, 2])
+            corner = _bilinear(self._ascending, s[i], k[i])  # (openings, 3), p_out ascending
+            p = corner[:, 0]
+            out[i, 0] = np.interp(p_out[i], p, corner[:, 1])
+            out[i, 1] = np.interp(p_out[i], p, corner[:, 2])
             out[i, 2] = p[-1]
         return out[:, 0], out[:, 1], out[:, 2]
 
@@ -129,8 +133,6 @@ class ReferenceDetector(CusumDetector):
     def __init__(self, env_id: str, arg: str | None = None):
         if task_of(env_id) != "detect":
             raise ValueError("the reference detector is a Detect baseline")
-        from ._args import number_arg
-
         threshold = THRESHOLD if arg is None else number_arg(arg, "reference threshold", "sigma", above=True)
         super().__init__(env_id, sigma=1.0, drift=DRIFT, threshold=threshold, healthy=ModelReference())
         self._settled = None

@@ -290,21 +290,22 @@ def train_model(agent: str, retrain: bool = False) -> None:
         pump_env(TRAINING[name] + ["--out", str(path)])
 
 
-def record_split(split: str) -> None:
-    """Simulate a monitoring split once into :func:`data_file` (kept if already there and current)."""
-    path = data_file(split)
+def record_split(split: str, suite: str = "detect-v2", path: pathlib.Path | None = None) -> None:
+    """Simulate a monitoring split of ``suite`` once into ``path`` (default
+    :func:`data_file`; kept if already there and current)."""
+    path = data_file(split) if path is None else path
     if path.exists():
         import h5py
 
         from pump_env.envs.replay import stale_recording
 
         with h5py.File(path, "r") as f:
-            if stale_recording(f[split].attrs, path) is None and \
-                    f[split].attrs.get("suite_hash") == get_suite("detect-v2").version_hash():
+            if split in f and stale_recording(f[split].attrs, path) is None and \
+                    f[split].attrs.get("suite_hash") == get_suite(suite).version_hash():
                 return
         path.unlink()
-    DATA.mkdir(exist_ok=True)
-    args = ["dataset", "detect-v2", "--split", split, "--out", str(path), "--workers", "2"]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    args = ["dataset", suite, "--split", split, "--out", str(path), "--workers", "2"]
     print(f"$ {_command(args)}")
     pump_env(args)
 

@@ -38,22 +38,18 @@ from pump_env.versions import METRICS_VERSION, MODEL_VERSION  # noqa: E402
 DATA = v2.DATA / "v3"
 SPLITS = ("test",) + tuple(SHIFTS)
 
-#: The learned baselines of v3: the v2 recipes (``leaderboard.TRAINING``) on the v3 suites.
-TRAINING = {
-    "features-v3.skops": ["train", "features", "--suite", "diagnose-v3", "--split", "train", "--limit", "600",
-                          "--workers", "2"],
-    "features-retimed-v3.skops": ["train", "features", "--suite", "detect-v3", "--split", "train", "--limit",
-                                  "600", "--workers", "2", "--retimed", "600", "--detect-seeds", "3"],
-    "cnn-diagnose-v3.pt": ["train", "cnn", "--suite", "diagnose-v3", "--split", "train", "--stride", "2",
-                           "--epochs", "4", "--workers", "2"],
-    "ppo-features-detect-v3.zip": ["train", "ppo", "--suite", "detect-v3", "--split", "train",
-                                   "--timesteps", "500000", "--features", "benchmarks/models/features-v3.skops",
-                                   "--false-alarm-cost", "10"],
-    "ppo-features-diagnose-v3.zip": ["train", "ppo", "--suite", "diagnose-v3", "--split", "train",
-                                     "--timesteps", "300000", "--features",
-                                     "benchmarks/models/features-v3.skops", "--seed", "2"],
-}
-NEEDS = {"ppo-features-detect-v3.zip": "features-v3.skops", "ppo-features-diagnose-v3.zip": "features-v3.skops"}
+#: The learned baselines of v3: the v2 recipes (``leaderboard.TRAINING``, ``NEEDS``) with
+#: every suite and model name moved to v3 (the raw-window PPO recipes are not carried over).
+_KEPT = ("features-v2.skops", "features-retimed-v2.skops", "cnn-diagnose-v2.pt", "ppo-features-detect-v2.zip",
+         "ppo-features-diagnose-v2.zip")
+
+
+def _v3(text: str) -> str:
+    return text.replace("-v2", "-v3")
+
+
+TRAINING = {_v3(name): [_v3(arg) for arg in v2.TRAINING[name]] for name in _KEPT}
+NEEDS = {_v3(name): _v3(need) for name, need in v2.NEEDS.items() if name in _KEPT}
 
 #: (suite, agent) rows, blind rows first in each suite.
 ROWS = [
@@ -98,21 +94,7 @@ def evaluate_args(suite: str, agent: str, split: str, out: pathlib.Path | None =
 
 def record_split(split: str) -> None:
     """Simulate ``split`` of detect-v3 once into :func:`data_file`, unless it is there and current."""
-    path = data_file(split)
-    if path.exists():
-        import h5py
-
-        from pump_env.envs.replay import stale_recording
-
-        with h5py.File(path, "r") as f:
-            if split in f and stale_recording(f[split].attrs, path) is None and \
-                    f[split].attrs.get("suite_hash") == get_suite("detect-v3").version_hash():
-                return
-        path.unlink()
-    DATA.mkdir(parents=True, exist_ok=True)
-    args = ["dataset", "detect-v3", "--split", split, "--out", str(path), "--workers", "2"]
-    print(f"$ {v2._command(args)}")
-    v2.pump_env(args)
+    v2.record_split(split, "detect-v3", data_file(split))
 
 
 def train(agent: str) -> None:
@@ -179,7 +161,7 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
              "detected within 5 s, mean over the fault kinds [95 % interval] (pooled), false alarms per flight "
              "hour over the split's healthy time [interval], partial AUC up to 1 false alarm/FH; Diagnose, "
              "balanced accuracy [interval].", ""]
-    missing, partial = [], []
+    missing, partial, found = [], [], {}
     for suite in ("detect-v3", "diagnose-v3"):
         shown = [s for s in SPLITS if s in splits or table_only]
         lines += [f"| {suite} [{get_suite(suite).version_hash()}] | " + " | ".join(f"`{s}`" for s in shown) + " |",
@@ -192,6 +174,7 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
             if results.get("test") is None:
                 missing.append(f"{suite} {tag(agent)}")
                 continue
+            found[(suite, tag(agent))] = results["test"]["intervals"]
             if None in results.values():
                 partial.append(f"{suite} {tag(agent)} ({', '.join(sp for sp, r in results.items() if r is None)})")
             lines.append(f"| {tag(agent)} | " + " | ".join(cell(r) if r else "-" for r in results.values()) + " |")
@@ -200,11 +183,6 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
         lines += [f"Rows not scored yet (`python benchmarks/leaderboard_v3.py` scores them): {', '.join(missing)}.", ""]
     if partial:
         lines += [f"Cells marked - are not scored yet: {'; '.join(partial)}.", ""]
-    found = {}
-    for suite, agent in ROWS:
-        result = v2._fresh(v2.RESULTS / f"{suite}-{tag(agent)}-test.json", get_suite(suite).version_hash(), agent)
-        if result is not None:
-            found[(suite, tag(agent))] = result["intervals"]
     lines += ties(found)
     ceiling = v2.visibility("test", table_only, "detect-v3") if "test" in splits or table_only else None
     if ceiling is not None:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from agents import reference
-from agents.reference import SIGMA, ModelReference, ReferenceDetector
+from agents.reference import ModelReference, ReferenceDetector
 from pump_env.envs import env_id
 from pump_env.sensors import CHANNELS
 from tests.helpers import ROOT
@@ -61,7 +61,6 @@ def test_the_table_is_the_models_steady_state_and_reads_back_at_its_nodes():
     q, pc, dead = ref.expected(slice_[4:5, 0], np.array([1.0]), np.array([60.0]))
     assert q[0] == pytest.approx(slice_[4, 1]) and pc[0] == pytest.approx(slice_[4, 2])
     assert dead[0] == pytest.approx(slice_[0, 0])
-    assert len(SIGMA) == 3
 
 
 def test_the_threshold_is_the_one_calibrated_on_val_for_todays_model():

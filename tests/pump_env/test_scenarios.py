@@ -200,8 +200,10 @@ def test_the_sampler_draws_a_second_fault_of_another_class_during_the_first():
     half = SamplerConfig(p_healthy=0.0, second_fault_share=0.5)
     counts = [len(half.sample(s).faults) for s in range(200)]
     assert 0.38 < counts.count(2) / 200 < 0.62
-    plain, zero = SamplerConfig(), SamplerConfig(second_fault_share=0.0)
-    assert all(plain.sample(s) == zero.sample(s) for s in range(20))
+    first_only = SamplerConfig(p_healthy=0.0, onset_fraction=11 / 12)  # the second fault's own stream leaves the first's draw alone
+    for s in range(20):
+        assert both.sample(s).faults[0] == first_only.sample(s).faults[0]
+    plain = SamplerConfig()
     assert "second_fault_share" not in plain.asdict() and half.asdict()["second_fault_share"] == 0.5
     only_jams = SamplerConfig(p_healthy=0.0, fault_weights={"jamming": 1.0}, second_fault_share=1.0)
     assert all(len(only_jams.sample(s).faults) == 1 for s in range(10))  # no other class to draw
