@@ -1,11 +1,12 @@
-"""Benchmark v3's leaderboard: every row on ``test`` and on each named shift split, each
-number with its 95 % interval, Detect's operating curves, and which rows tie.
+"""Benchmark v3's leaderboard: every row on ``test``, on a fresh draw of test's
+distribution and on each named shift split, each number with its 95 % interval, Detect's
+operating curves, and which rows tie.
 
 As ``benchmarks/leaderboard.py`` does for v2 (whose helpers this reuses): each evaluation
 split is simulated once into ``benchmarks/data/v3/`` (``pump-env dataset detect-v3``;
 Diagnose replays the same episodes, its splits are the first flights of Detect's), every
-agent is scored on its replay, the learned baselines are trained into
-``benchmarks/models/`` (the v2 recipes, on the v3 envelope's ``train`` split; nothing is
+agent is scored on its replay and on a fresh draw of test's distribution (simulated,
+:data:`FRESH`), the learned baselines are trained into ``benchmarks/models/`` (the v2 recipes, on the v3 envelope's ``train`` split; nothing is
 tuned on a test or shift split), and each result, fresh while its versions and the suite
 hash are today's, goes to ``benchmarks/leaderboard/``. The table is written to the README
 between ``<!-- leaderboard:v3 -->`` and ``<!-- /leaderboard:v3 -->``, to
@@ -36,7 +37,15 @@ from pump_env.benchmark.suites import suite as get_suite  # noqa: E402
 from pump_env.versions import METRICS_VERSION, MODEL_VERSION  # noqa: E402
 
 DATA = v2.DATA / "v3"
-SPLITS = ("test",) + tuple(SHIFTS)
+#: The column of each release's fresh draw (benchmark v3, item 5): a new sample of the test
+#: split's distribution beside its fixed seeds, the seed block :data:`FRESH_NONCE` names
+#: (:meth:`pump_env.benchmark.suites.Split.fresh`, disjoint from every fixed split),
+#: :data:`FRESH_COUNT` flights simulated live and scored as test is. It checks that a score
+#: holds beyond the fixed seeds; nothing is chosen on it.
+FRESH = "fresh"
+FRESH_NONCE = 1
+FRESH_COUNT = {"detect-v3": 1000, "diagnose-v3": 300}
+SPLITS = ("test", FRESH) + tuple(SHIFTS)
 
 #: The learned baselines of v3: the v2 recipes (``leaderboard.TRAINING``, ``NEEDS``) with
 #: every suite and model name moved to v3 (the raw-window PPO recipes are not carried over).
@@ -84,12 +93,31 @@ def data_file(split: str) -> pathlib.Path:
 
 
 def evaluate_args(suite: str, agent: str, split: str, out: pathlib.Path | None = None, replay: bool = True) -> list[str]:
-    args = ["evaluate", agent, "--suite", suite, "--split", split, "--num-envs", "40"]
+    """The ``pump-env evaluate`` arguments of one cell: a fixed split replayed from its
+    recording (with ``replay``), the :data:`FRESH` column simulated from its seed block."""
+    if split == FRESH:
+        args = ["evaluate", agent, "--suite", suite, "--split", "test", "--fresh", str(FRESH_COUNT[suite]),
+                "--nonce", str(FRESH_NONCE), "--num-envs", "40"]
+    else:
+        args = ["evaluate", agent, "--suite", suite, "--split", split, "--num-envs", "40"]
     if out is not None:
         args += ["--json", str(out)]
-    if replay:
+    if replay and split != FRESH:
         args += ["--episodes", str(data_file(split).relative_to(v2.HERE.parent))]
     return args
+
+
+def result_file(suite: str, agent: str, split: str) -> pathlib.Path:
+    """Where one cell's result is kept (the fresh draw's as ``test-fresh``)."""
+    return v2.RESULTS / f"{suite}-{tag(agent)}-{'test-fresh' if split == FRESH else split}.json"
+
+
+def _drawn(result: dict | None, suite: str, split: str) -> dict | None:
+    """``result``, unless it is the :data:`FRESH` column's and of another draw."""
+    if result is None or split != FRESH:
+        return result
+    fresh = result.get("fresh") or {}
+    return result if (fresh.get("nonce"), fresh.get("count")) == (FRESH_NONCE, FRESH_COUNT[suite]) else None
 
 
 def record_split(split: str) -> None:
@@ -111,12 +139,13 @@ def train(agent: str) -> None:
 
 def score_row(suite: str, agent: str, split: str, table_only: bool) -> dict | None:
     """The fresh result of one row on one split (run unless there; None if missing and table-only)."""
-    out = v2.RESULTS / f"{suite}-{tag(agent)}-{split}.json"
-    result = v2._fresh(out, get_suite(suite).version_hash(), agent)
+    out = result_file(suite, agent, split)
+    result = _drawn(v2._fresh(out, get_suite(suite).version_hash(), agent), suite, split)
     if result is None and not table_only:
         if "=" in agent and "/" in agent:
             train(agent)
-        record_split(split)
+        if split != FRESH:
+            record_split(split)
         print(f"$ {v2._command(evaluate_args(suite, agent, split, out.relative_to(v2.HERE.parent)))}")
         v2.pump_env(evaluate_args(suite, agent, split, out))
         result = json.loads(out.read_text())
@@ -164,7 +193,9 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
     missing, partial, found = [], [], {}
     for suite in ("detect-v3", "diagnose-v3"):
         shown = [s for s in SPLITS if s in splits or table_only]
-        lines += [f"| {suite} [{get_suite(suite).version_hash()}] | " + " | ".join(f"`{s}`" for s in shown) + " |",
+        heads = [f"`test`, fresh draw (nonce {FRESH_NONCE}, {FRESH_COUNT[suite]} flights)" if s == FRESH else f"`{s}`"
+                 for s in shown]
+        lines += [f"| {suite} [{get_suite(suite).version_hash()}] | " + " | ".join(heads) + " |",
                   "|---" * (len(shown) + 1) + "|"]
         for s, agent in ROWS:
             if s != suite:
@@ -193,7 +224,9 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
                       f"of the {m['fault_events']} scored events are visible within 5 s "
                       f"({v2.pct(m['visible_within_1s_share'])} within 1 s); by the flight's faults: {kinds}."]
     lines += ["", "Each row's command: `pump-env evaluate AGENT --suite SUITE --split SPLIT` (with `--episodes "
-              "benchmarks/data/v3/SPLIT.h5` to replay the recorded split, the same result)."]
+              "benchmarks/data/v3/SPLIT.h5` to replay the recorded split, the same result); the fresh draw's: "
+              f"`pump-env evaluate AGENT --suite SUITE --split test --fresh N --nonce {FRESH_NONCE}`, N as its "
+              "column says."]
     return lines
 
 
@@ -203,7 +236,7 @@ def draw_curves(split: str = "test") -> None:
 
     curves = {}
     for suite, agent in ROWS:
-        out = v2.RESULTS / f"{suite}-{tag(agent)}-{split}.json"
+        out = result_file(suite, agent, split)
         if suite == "detect-v3" and out.exists():
             result = json.loads(out.read_text())
             m = result["metrics"]
@@ -217,7 +250,7 @@ def draw_curves(split: str = "test") -> None:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="*", default=(), help="suites to score (default: both)")
-    parser.add_argument("--splits", nargs="*", default=SPLITS, help="splits to score (default: test and every shift)")
+    parser.add_argument("--splits", nargs="*", default=SPLITS, help="splits to score (default: test, its fresh draw and every shift)")
     parser.add_argument("--table-only", action="store_true", help="format existing results, run nothing")
     args = parser.parse_args(argv)
     lines = run(tuple(args.only), tuple(args.splits), args.table_only)

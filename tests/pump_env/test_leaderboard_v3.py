@@ -21,8 +21,26 @@ def test_every_row_is_an_agent_of_its_v3_suite_and_every_model_has_its_recipe():
                 load_agent(agent, SUITES[suite].env_id)
         else:
             load_agent(agent, SUITES[suite].env_id)
-    assert LB.SPLITS == ("test",) + tuple(SHIFTS)
+    assert LB.SPLITS == ("test", LB.FRESH) + tuple(SHIFTS)
     assert len({LB.tag(a) for s, a in LB.ROWS if s == "detect-v3"}) == sum(s == "detect-v3" for s, _ in LB.ROWS)
+
+
+def test_the_fresh_column_is_a_simulated_draw_of_test_and_only_its_own_draw_counts():
+    """Benchmark v3, item 5: each release scores a fresh draw of test's distribution beside
+    its fixed seeds: simulated from the nonce's seed block (a recording holds the fixed
+    seeds only), kept apart from test's result, and a result of another draw is not it."""
+    args = LB.evaluate_args("detect-v3", "never", LB.FRESH)
+    assert args[args.index("--split") + 1] == "test" and "--episodes" not in args
+    assert args[args.index("--fresh") + 1] == str(LB.FRESH_COUNT["detect-v3"])
+    assert args[args.index("--nonce") + 1] == str(LB.FRESH_NONCE)
+    assert "--episodes" in LB.evaluate_args("detect-v3", "never", "test")
+    assert LB.result_file("detect-v3", "never", LB.FRESH).name == "detect-v3-never-test-fresh.json"
+    assert LB.result_file("detect-v3", "never", "test").name == "detect-v3-never-test.json"
+    ours = {"fresh": {"nonce": LB.FRESH_NONCE, "count": LB.FRESH_COUNT["diagnose-v3"], "first_seed": 0}}
+    assert LB._drawn(ours, "diagnose-v3", LB.FRESH) is ours
+    assert LB._drawn({"fresh": {**ours["fresh"], "nonce": LB.FRESH_NONCE + 1}}, "diagnose-v3", LB.FRESH) is None
+    assert LB._drawn({}, "diagnose-v3", LB.FRESH) is None  # a fixed split's result is no fresh draw
+    assert LB._drawn({}, "diagnose-v3", "test") == {}
 
 
 def test_a_cell_gives_each_headline_with_its_interval():
@@ -107,3 +125,24 @@ def test_the_docs_quote_the_features_rows_curve_and_point():
     assert (f"partial AUC, {r['operating_curve']['partial_auc']:.2f} on test" in doc
             and f"{100 * m['event_detection_rate']:.0f} % pooled at {m['false_alarms_per_flight_hour']:.2f} false alarms"
             in doc)
+
+
+def test_every_rows_fresh_draw_overlaps_its_test_interval():
+    """README ("What v3 shows"): on the release's fresh draw every row's headline intervals
+    overlap its test intervals (the numbers belong to the distribution, not to test's
+    fixed seeds), Detect's mean detection rate over kinds and false-alarm rate, Diagnose's
+    balanced accuracy."""
+    import json
+
+    headlines = {"detect-v3": ("detection_rate_mean_over_kinds", "false_alarms_per_flight_hour"),
+                 "diagnose-v3": ("balanced_accuracy",)}
+    compared = 0
+    for suite, agent in LB.ROWS:
+        test, fresh = (LB.result_file(suite, agent, split) for split in ("test", LB.FRESH))
+        if not (test.exists() and fresh.exists()):
+            continue  # a cell not scored yet is named under the table
+        a, b = (json.loads(path.read_text())["intervals"] for path in (test, fresh))
+        for name in headlines[suite]:
+            assert a[name]["low"] <= b[name]["high"] and b[name]["low"] <= a[name]["high"], (suite, agent, name)
+        compared += 1
+    assert compared >= 10
