@@ -334,6 +334,37 @@ class AlarmRule:
 #: re-timed) stay within the aim's 0.1 per flight hour, of confidence 0.80..0.96 and
 #: persistence 1..8.
 DETECT_CONFIDENCE, DETECT_PERSISTENCE, DETECT_RELEASE = 0.96, 1, 0.5
+#: A Detect operating point chosen for one model file travels beside it as
+#: ``MODEL`` + this suffix (JSON: ``{"detect": {"confidence": .., "persistence": ..,
+#: "release": ..}, "chosen_on": ..}``, written by ``benchmarks/detect_operating_point_v3.py``
+#: for benchmark v3's model); the agent takes it in place of :data:`DETECT_CONFIDENCE` ...
+#: A model without one keeps those.
+ALARM_RULE_SUFFIX = ".alarm.json"
+
+
+def read_alarm_rule(model_path: str) -> AlarmRule | None:
+    """The Detect rule kept beside ``model_path`` (:data:`ALARM_RULE_SUFFIX`), or None if
+    there is none. A file that is not such a rule is refused, naming the file and the field."""
+    import json
+    import pathlib
+
+    path = pathlib.Path(str(model_path) + ALARM_RULE_SUFFIX)
+    if not path.is_file():
+        return None
+    try:
+        detect = json.loads(path.read_text(encoding="utf-8"))["detect"]
+        fields = {name: detect[name] for name in ("confidence", "persistence", "release")}
+    except (ValueError, UnicodeDecodeError) as err:
+        raise ValueError(f"{path}: not a JSON alarm rule ({err})") from None
+    except (KeyError, TypeError) as err:
+        raise ValueError(f"{path}: an alarm rule needs detect.confidence, detect.persistence and "
+                         f"detect.release (missing or misplaced: {err})") from None
+    if any(isinstance(v, bool) for v in fields.values()):
+        raise ValueError(f"{path}: detect.confidence, persistence and release must be numbers")
+    try:
+        return AlarmRule(**fields)
+    except ValueError as err:
+        raise ValueError(f"{path}: {err}") from None
 #: Diagnose's: a class is declared once it has been the most probable, at least 0.94, for
 #: 3 windows in a row.
 DIAGNOSE_CONFIDENCE, DIAGNOSE_PERSISTENCE = 0.94, 3
@@ -341,8 +372,9 @@ DIAGNOSE_CONFIDENCE, DIAGNOSE_PERSISTENCE = 0.94, 3
 
 class FeatureAgent:
     """``features=MODEL.skops`` on Detect or Diagnose. Detect: the alarm of an
-    :class:`AlarmRule` on the probability of a fault now (operating point
-    :data:`DETECT_CONFIDENCE` ...). Diagnose: declares the class present so far once its
+    :class:`AlarmRule` on the probability of a fault now (operating point: the rule kept
+    beside the model, :func:`read_alarm_rule`, else :data:`DETECT_CONFIDENCE` ...; given
+    ``confidence`` or ``persistence`` override both). Diagnose: declares the class present so far once its
     probability has been at least ``confidence`` for ``persistence`` windows in a row."""
 
     #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
@@ -357,8 +389,9 @@ class FeatureAgent:
         self.clf = model[self.task]
         self.state = FeatureState(np.asarray(model["coef"]), running=self.task == "diagnose")
         if self.task == "detect":
-            self.rule = AlarmRule(DETECT_CONFIDENCE if confidence is None else confidence,
-                                  DETECT_PERSISTENCE if persistence is None else persistence, release)
+            kept = read_alarm_rule(path) if confidence is None and persistence is None else None
+            self.rule = kept or AlarmRule(DETECT_CONFIDENCE if confidence is None else confidence,
+                                          DETECT_PERSISTENCE if persistence is None else persistence, release)
         else:
             self.rule = None
             self.confidence = DIAGNOSE_CONFIDENCE if confidence is None else confidence

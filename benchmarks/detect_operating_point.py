@@ -81,15 +81,17 @@ class Probe:
         return np.zeros(obs.shape[0], dtype=np.int64)
 
 
-def probe_split(split_obj, split_name: str, episodes, num_envs: int = 40):
-    """Per episode of a split: (scenario record, decision times (T,), fault probability
-    (T,)), from one run of the features agent through the benchmark's runner."""
+def probe_split(split_obj, split_name: str, episodes, num_envs: int = 40, suite_name: str = "detect-v2",
+                model: str = MODEL):
+    """Per episode of a split of ``suite_name``: (scenario record, decision times (T,),
+    fault probability (T,)), from one run of the features agent with ``model`` through
+    the benchmark's runner."""
     from agents.features import FeatureAgent
     from pump_env.benchmark.runner import drive, make_vector_env
     from pump_env.benchmark.suites import suite as get_suite
 
-    suite = get_suite("detect-v2")
-    agent = FeatureAgent(suite.env_id, str(HERE.parent / MODEL))
+    suite = get_suite(suite_name)
+    agent = FeatureAgent(suite.env_id, str(HERE.parent / model))
     probe = Probe(agent)
     seeds = list(split_obj.seeds)
     n = max(1, min(num_envs, len(seeds)))
@@ -110,17 +112,18 @@ def probe_split(split_obj, split_name: str, episodes, num_envs: int = 40):
     return out
 
 
-def model_sha256() -> str:
+def model_sha256(model: str = MODEL) -> str:
     """The SHA-256 of the features model file the sweep scores."""
     from pump_env.versions import file_sha256
 
-    return file_sha256(HERE.parent / MODEL)
+    return file_sha256(HERE.parent / model)
 
 
-def probe_cached(split_obj, split_name: str, episodes, num_envs: int = 40):
-    """:func:`probe_split`, kept in ``benchmarks/data/`` (beside the recorded splits) and
-    read back while the features model file, the model version, the features agent's
-    version and the split are the same."""
+def probe_cached(split_obj, split_name: str, episodes, num_envs: int = 40, suite_name: str = "detect-v2",
+                 model: str = MODEL, cache_dir: pathlib.Path = HERE / "data"):
+    """:func:`probe_split`, kept in ``cache_dir`` (beside the recorded splits) and read
+    back while the features model file, the model version, the features agent's version
+    and the split are the same."""
     import sklearn
 
     from agents.features import FeatureAgent
@@ -128,15 +131,15 @@ def probe_cached(split_obj, split_name: str, episodes, num_envs: int = 40):
 
     what = [split_obj.config.asdict(), split_obj.first_seed, split_obj.count, list(split_obj.channels),
             sklearn.__version__, MODEL_VERSION, FeatureAgent.version]
-    key = model_sha256()[:12] + hashlib.sha256(json.dumps(what).encode()).hexdigest()[:12]
-    cache = HERE / "data" / f"probe-{split_name}.npz"
+    key = model_sha256(model)[:12] + hashlib.sha256(json.dumps(what).encode()).hexdigest()[:12]
+    cache = cache_dir / f"probe-{split_name}.npz"
     if cache.exists():
         with np.load(cache) as f:
             if str(f["key"]) == key:
                 t, p = f["t"], f["p"]
                 scenarios = json.loads(str(f["scenarios"]))
                 return [(sc, t[j], p[j]) for j, sc in enumerate(scenarios)]
-    out = probe_split(split_obj, split_name, episodes, num_envs)
+    out = probe_split(split_obj, split_name, episodes, num_envs, suite_name, model)
     cache.parent.mkdir(exist_ok=True)
     tmp = cache.with_name(f".{cache.stem}.{os.getpid()}.npz")
     np.savez(tmp, key=np.str_(key), t=np.stack([e[1] for e in out]), p=np.stack([e[2] for e in out]),
@@ -147,26 +150,39 @@ def probe_cached(split_obj, split_name: str, episodes, num_envs: int = 40):
 
 def score_rules(episodes, rules) -> list[dict]:
     """The benchmark's Detect metrics of each (confidence, persistence) of ``rules`` on
-    probed episodes (all of one length, as a split's are)."""
+    probed episodes (all of one length, as a split's are), with benchmark v3's headline,
+    the detection rate averaged over the fault kinds present
+    (``detection_rate_mean_over_kinds``)."""
     from agents.alarms import episode_starts
     from agents.features import AlarmRule
-    from pump_env.benchmark.metrics import detection_metrics, score_alarms
-    from pump_env.benchmark.runner import fault_intervals
+    from pump_env.benchmark.metrics import detection_metrics
+    from pump_env.benchmark.runner import detection_outcomes
 
     if len({e[1].size for e in episodes}) != 1:
         raise ValueError("probed episodes of one split must have one length")
     t = np.stack([e[1] for e in episodes], axis=1)  # (steps, episodes)
     p = np.stack([e[2] for e in episodes], axis=1)
-    intervals = [fault_intervals(e[0]) for e in episodes]
+    scenarios = [e[0] for e in episodes]
     results = []
     for confidence, persistence in rules:
         rule = AlarmRule(confidence, persistence, RELEASE)
         up = np.array([rule.update(p[k], episode_starts({"t": t[k]})) for k in range(t.shape[0])])
         raised = up & ~np.r_[np.zeros((1, up.shape[1]), dtype=bool), up[:-1]]
-        results.append(detection_metrics([
-            score_alarms(iv, list(t[raised[:, j], j]), float(e[0]["duration"]))
-            for j, (e, iv) in enumerate(zip(episodes, intervals))]))
+        outcomes = detection_outcomes([{"alarms": list(t[raised[:, j], j]), "t": float(sc["duration"])}
+                                       for j, sc in enumerate(scenarios)], scenarios)
+        results.append({**detection_metrics(outcomes), "detection_rate_mean_over_kinds": mean_over_kinds(outcomes)})
     return results
+
+
+def mean_over_kinds(outcomes: list[dict]) -> float:
+    """The event detection rate of each fault kind present, averaged over the kinds
+    (benchmark v3's Detect headline), from per-episode outcomes that name their kinds."""
+    hits, totals = {}, {}
+    for o in outcomes:
+        for kind, detected in zip(o["event_kinds"], o["event_detected"]):
+            hits[kind] = hits.get(kind, 0) + int(detected)
+            totals[kind] = totals.get(kind, 0) + 1
+    return float(np.mean([hits[k] / totals[k] for k in totals])) if totals else float("nan")
 
 
 #: The calibration flights: name -> first seed (each ``--hours`` healthy hour-long missions).

@@ -129,8 +129,9 @@ def load_agent(spec: str, env_id: str) -> Agent:
 
 
 #: Files beside a model that agents read with it (PPO on features keeps its healthy map and
-#: standardisation in ``MODEL.features.npz``): ``MODEL.*`` with these endings.
-SIDECAR_ENDINGS = (".npz",)
+#: standardisation in ``MODEL.features.npz``, the features agent a Detect operating point
+#: chosen for its model in ``MODEL.alarm.json``): ``MODEL.*`` with these endings.
+SIDECAR_ENDINGS = (".npz", ".json")
 
 
 def agent_version(spec: str) -> str | None:

@@ -150,3 +150,109 @@ def test_the_sweeps_replay_of_the_chosen_rule_is_the_leaderboards_features_row()
     assert row["val_false_alarms"] == metric("val", "false_alarms")
     assert row["test_detection"] == metric("test", "event_detection_rate")
     assert row["healthy_hours_false_alarms_per_fh"] == metric("healthy-hours", "false_alarms_per_flight_hour")
+
+
+def _v3_sweep():
+    return load_script("benchmarks/detect_operating_point_v3.py")
+
+
+def test_the_v3_features_row_runs_the_rule_chosen_on_v3_val_alone():
+    """Benchmark v3's features Detect row acts on the rule its model carries
+    (``MODEL.alarm.json``), and that rule is the committed choice on v3's val: of the grid's
+    rules whose val false alarms per flight hour keep within the aim's 0.1, the highest val
+    detection averaged over kinds. The choice read val only (its rows hold no other split),
+    under today's suite and model file. The v2 model carries no rule and keeps
+    ``DETECT_*``."""
+    from agents.features import ALARM_RULE_SUFFIX, read_alarm_rule
+    from pump_env.benchmark.suites import suite as get_suite
+
+    sweep = _v3_sweep()
+    result = json.loads(sweep.RESULT.read_text())
+    assert result["suite_hash"] == get_suite("detect-v3").version_hash()
+    model = ROOT / sweep.MODEL
+    assert hashlib.sha256(model.read_bytes()).hexdigest() == result["features_model_sha256"]
+    rows = result["rows"]
+    assert {(r["confidence"], r["persistence"]) for r in rows} == set(sweep.GRID)
+    assert {k for r in rows for k in r} == {"confidence", "persistence", "val_detection", "val_detection_pooled",
+                                            "val_false_alarms", "val_false_alarms_per_fh"}
+    for r in rows:
+        assert r["val_false_alarms_per_fh"] == pytest.approx(r["val_false_alarms"] / result["val_healthy_hours"])
+    assert result["val_healthy_hours"] > 10.0  # one alarm is under 0.1 per hour: the aim is a count
+    eligible = [r for r in rows if r["val_false_alarms_per_fh"] <= 0.1]
+    best = max(eligible, key=lambda r: (r["val_detection"], r["confidence"], r["persistence"]))
+    assert sweep.choose(rows) == best == result["chosen_val"]
+    assert result["chosen"] == {"confidence": best["confidence"], "persistence": best["persistence"]}
+    # a looser rule detects more on val but breaks the aim's rate there
+    assert any(r["val_detection"] > best["val_detection"] and r["val_false_alarms_per_fh"] > 0.1 for r in rows)
+    rule = read_alarm_rule(str(model))
+    assert (rule.confidence, rule.persistence, rule.release) == (best["confidence"], best["persistence"],
+                                                                result["release"])
+    assert not (ROOT / (sweep.MODEL.replace("-v3", "-v2") + ALARM_RULE_SUFFIX)).exists()
+
+
+def test_the_v3_choice_keeps_within_the_aim_on_val_and_prefers_val_detection():
+    """:func:`choose` of the v3 sweep on made-up rows: over the aim's val rate never,
+    at it allowed, the best val detection wins, a tie goes to the stricter rule, and a grid
+    with no rule within the aim is refused."""
+    sweep = _v3_sweep()
+    row = lambda c, k, det, rate: {"confidence": c, "persistence": k, "val_detection": det,
+                                   "val_false_alarms_per_fh": rate}
+    rows = [row(0.8, 1, 0.95, 0.2), row(0.9, 2, 0.8, 0.08), row(0.95, 2, 0.8, 0.0), row(0.99, 1, 0.6, 0.0)]
+    assert (sweep.choose(rows)["confidence"], sweep.choose(rows)["persistence"]) == (0.95, 2)
+    assert sweep.choose(rows + [row(0.85, 3, 0.85, 0.1)])["confidence"] == 0.85
+    with pytest.raises(RuntimeError, match="no rule of the grid keeps val's false alarms within 0.1"):
+        sweep.choose([row(0.8, 1, 0.95, 0.2)])
+
+
+def test_the_v3_sweeps_replay_of_the_chosen_rule_is_the_runners_own_val_run():
+    """The sweep replays rules on the probabilities the agent computes; for the chosen rule
+    its val numbers are those of ``pump-env evaluate`` running the agent, which reads the
+    rule beside its model, on the recorded val (``detect-v3-features-val.json``)."""
+    sweep = _v3_sweep()
+    result = json.loads(sweep.RESULT.read_text())
+    run = json.loads((ROOT / "benchmarks" / "leaderboard" / "detect-v3-features-val.json").read_text())
+    assert run["suite_hash"] == result["suite_hash"] and run["model_version"] == result["model_version"]
+    chosen = result["chosen_val"]
+    assert chosen["val_detection"] == pytest.approx(run["intervals"]["detection_rate_mean_over_kinds"]["value"])
+    assert chosen["val_detection_pooled"] == run["metrics"]["event_detection_rate"]
+    assert chosen["val_false_alarms"] == run["metrics"]["false_alarms"]
+
+
+@pytest.mark.parametrize("text, match", [
+    ('{"detect": {"confidence": 0.9, "persistence": 2, "release": 0.5}', "not a JSON alarm rule"),
+    ('{"diagnose": {}}', "needs detect.confidence, detect.persistence and detect.release"),
+    ('{"detect": {"confidence": 0.9, "persistence": 2}}', "needs detect.confidence"),
+    ('[1, 2]', "needs detect.confidence"),
+    ('{"detect": {"confidence": 1.2, "persistence": 2, "release": 0.5}}', "features confidence = 1.2: must lie in"),
+    ('{"detect": {"confidence": 0.9, "persistence": 0, "release": 0.5}}', "features persistence = 0 windows"),
+    ('{"detect": {"confidence": 0.9, "persistence": true, "release": 0.5}}', "must be numbers"),
+])
+def test_a_bad_alarm_rule_beside_a_model_is_refused_naming_the_file_and_field(tmp_path, text, match):
+    from agents.features import ALARM_RULE_SUFFIX, read_alarm_rule
+
+    model = tmp_path / "m.skops"
+    assert read_alarm_rule(str(model)) is None  # none beside it: the module's rule
+    (tmp_path / ("m.skops" + ALARM_RULE_SUFFIX)).write_text(text)
+    with pytest.raises(ValueError, match=match) as err:
+        read_alarm_rule(str(model))
+    assert "m.skops.alarm.json" in str(err.value)
+
+
+def test_the_alarm_rule_beside_a_model_joins_its_identity(tmp_path):
+    """A rule kept beside a model is one of the files that identify what acts
+    (:func:`pump_env.benchmark.agents.model_files`): choosing another makes the rows
+    that run it stale."""
+    from pump_env.benchmark.agents import model_files
+
+    (tmp_path / "m.skops").write_bytes(b"model")
+    before = model_files("features=m.skops", tmp_path)
+    (tmp_path / "m.skops.alarm.json").write_text('{"detect": {"confidence": 0.9, "persistence": 2, "release": 0.5}}')
+    after = model_files("features=m.skops", tmp_path)
+    assert set(after) == set(before) | {"m.skops.alarm.json"}
+
+
+def test_the_v3_val_curve_is_drawn_from_the_committed_results(tmp_path):
+    sweep = _v3_sweep()
+    out = tmp_path / "curve.png"
+    sweep.draw(json.loads(sweep.RESULT.read_text()), out)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 20_000
