@@ -19,7 +19,7 @@ from gymnasium.vector.utils import batch_space
 
 from .envs import LEGACY, env_id
 from .envs.maintain import MaintainEnv
-from .envs.monitor import DetectEnv, DetectV2Env, DiagnoseEnv, DiagnoseV2Env, reset_options
+from .envs.monitor import DetectEnv, DetectV2Env, DetectV3Env, DiagnoseEnv, DiagnoseV2Env, reset_options
 
 
 #: Most sub-envs one vector env may hold (each keeps its own input tables and labels).
@@ -159,6 +159,12 @@ class DetectV2VectorEnv(PumpHealthVectorEnv):
     scalar = DetectV2Env
 
 
+class DetectV3VectorEnv(PumpHealthVectorEnv):
+    """Vector :class:`pump_env.envs.monitor.DetectV3Env` (``PumpHealth/Detect-v3``)."""
+
+    scalar = DetectV3Env
+
+
 class DiagnoseV2VectorEnv(PumpHealthVectorEnv):
     """Vector :class:`pump_env.envs.monitor.DiagnoseV2Env` (``PumpHealth/Diagnose-v2``)."""
 
@@ -168,4 +174,4 @@ class DiagnoseV2VectorEnv(PumpHealthVectorEnv):
 #: The native vector class of each registered id, current and legacy.
 VECTOR_ENVS = {env_id("detect"): DetectVectorEnv, env_id("diagnose"): DiagnoseVectorEnv,
                env_id("maintain"): MaintainVectorEnv,
-               **dict(zip(LEGACY, (DetectV2VectorEnv, DiagnoseV2VectorEnv)))}
+               **dict(zip(LEGACY, (DetectV2VectorEnv, DiagnoseV2VectorEnv, DetectV3VectorEnv)))}

@@ -37,18 +37,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..envs.tasks import FALSE_ALARM, GRACE, MAX_DELAY, MISS, detection_reward
+from ..envs.tasks import GRACE, MAX_DELAY, V2_PRICES, DetectPrices, detection_reward
 from . import intervals as ci
 
 SECONDS_PER_HOUR = 3600.0
 DEADLINES = (1.0, 5.0, 20.0)  # s
 
 
-def score_alarms(intervals, alarms, duration: float, kinds=None) -> dict:
+def score_alarms(intervals, alarms, duration: float, kinds=None, prices: DetectPrices = V2_PRICES) -> dict:
     """One episode's detection outcome: ``intervals`` the (start, end) [s] of its fault
     events, ``alarms`` the times [s] alarms were raised, ``duration`` the time flown [s],
     ``kinds`` (optional) each event's class name, in the order of ``intervals``.
-    Returns counts, delays, healthy seconds and the reward Detect-v2 pays for it, and per
+    Returns counts, delays, healthy seconds and the reward Detect pays for it at
+    ``prices`` (default Detect-v2's and v3's), and per
     scored event, in time order: its kind (given ``kinds``), whether it was detected, and
     whether it began inside another event's [start, end + 1 s) (an overlapping event,
     which only a raise after its own start detects: an alarm held up since an earlier
@@ -68,13 +69,13 @@ def score_alarms(intervals, alarms, duration: float, kinds=None) -> dict:
             for j in np.flatnonzero(open_):
                 if scored[j]:
                     delays.append(t - ev[j, 0])
-                    reward += float(detection_reward(t - ev[j, 0]))
+                    reward += float(detection_reward(t - ev[j, 0], prices))
             detected |= open_
         elif not np.any((ev[:, 0] <= t) & (t < ev[:, 1] + GRACE)):
             false += 1
-            reward += FALSE_ALARM
+            reward -= prices.false_alarm_cost
     missed = int((scored & ~detected).sum())
-    reward += MISS * missed
+    reward -= prices.miss_cost * missed
     spans = sorted((a, min(b + GRACE, duration)) for a, b in ev)
     busy, reach = 0.0, 0.0
     for a, b in spans:  # length of the union of the events' spans

@@ -204,7 +204,7 @@ SUITES = {s.name: s for s in (
     Suite("detect-v2", "PumpHealth/Detect-v2", _monitor_splits(detect=True)),
     Suite("diagnose-v2", "PumpHealth/Diagnose-v2", _monitor_splits(detect=False)),
     Suite("maintain-v2", env_id("maintain"), _maintain_splits()),
-    Suite("detect-v3", env_id("detect"), _v3_splits(detect=True), hidden_clock=True,
+    Suite("detect-v3", "PumpHealth/Detect-v3", _v3_splits(detect=True), hidden_clock=True,
           shifts={k: why for k, (_, why) in SHIFTS.items()}),
     Suite("diagnose-v3", env_id("diagnose"), _v3_splits(detect=False), hidden_clock=True,
           shifts={k: why for k, (_, why) in SHIFTS.items()}),

@@ -8,16 +8,18 @@ name and an id.
 
 #: Version suffix of each task's current env id (bumped whenever its observations,
 #: rewards or episode rules change, Gymnasium's convention). History in each env's docstring.
-VERSIONS = {"detect": "v3", "diagnose": "v3", "maintain": "v2"}
+VERSIONS = {"detect": "v4", "diagnose": "v3", "maintain": "v2"}
 TASK_NAMES = tuple(VERSIONS)
-#: Earlier ids still registered, each with its task: they differ from the current ones
-#: only in defaults (Detect-v2 and Diagnose-v2 read the four default channels, not five),
-#: so results recorded on them stay reproducible.
-LEGACY = {"PumpHealth/Detect-v2": "detect", "PumpHealth/Diagnose-v2": "diagnose"}
+#: Earlier ids still registered, each with its task, so results recorded on them stay
+#: reproducible: Detect-v3 pays v3's prices (Detect-v4 takes them as arguments, its false
+#: alarm priced from the benchmark's aim) and its cost is the supply dip; Detect-v2 and
+#: Diagnose-v2 also read the four default channels, not five.
+LEGACY = {"PumpHealth/Detect-v2": "detect", "PumpHealth/Diagnose-v2": "diagnose",
+          "PumpHealth/Detect-v3": "detect"}
 
 
 def env_id(task: str) -> str:
-    """The current env id of ``task`` (``"detect"`` -> ``"PumpHealth/Detect-v3"``)."""
+    """The current env id of ``task`` (``"detect"`` -> ``"PumpHealth/Detect-v4"``)."""
     if task not in TASK_NAMES:
         raise ValueError(f"task {task!r}: allowed {', '.join(TASK_NAMES)}")
     return f"PumpHealth/{task.capitalize()}-{VERSIONS[task]}"

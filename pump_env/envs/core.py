@@ -26,10 +26,13 @@ from ..sensors import SensorSuite
 
 def row_info(arrays: dict[str, np.ndarray], i: int) -> dict:
     """Sub-env ``i``'s row of batched step infos, with Python scalars (the scalar env's form)."""
-    return {"fault_class": int(arrays["fault_class"][i]), "fault_active": arrays["fault_active"][i].copy(),
-            "severity": arrays["severity"][i].copy(), "onset_time": arrays["onset_time"][i].copy(),
-            "t": float(arrays["t"][i]), "cost": float(arrays["cost"][i]),
-            "solver_ok": bool(arrays["solver_ok"][i]), "clipped": int(arrays["clipped"][i])}
+    row = {"fault_class": int(arrays["fault_class"][i]), "fault_active": arrays["fault_active"][i].copy(),
+           "severity": arrays["severity"][i].copy(), "onset_time": arrays["onset_time"][i].copy(),
+           "t": float(arrays["t"][i]), "cost": float(arrays["cost"][i]),
+           "solver_ok": bool(arrays["solver_ok"][i]), "clipped": int(arrays["clipped"][i])}
+    if "low_supply" in arrays:  # Detect-v4, whose cost counts false alarms
+        row["low_supply"] = float(arrays["low_supply"][i])
+    return row
 
 
 def fidelity_pistons(fidelity: str, pistons) -> int | None:

@@ -232,7 +232,11 @@ class MaintainEnv(PumpHealthEnv):
     ## Rewards
     Minus the flight's cost: inspection, replacement, and ``failure_cost`` when the BIT
     finds the pump failed (case drain above ``case_drain_limit`` or regulation outside
-    ``pressure_band``), which grounds the aircraft.
+    ``pressure_band``), which grounds the aircraft. The prices are ``config``'s:
+    ``inspect_cost`` 1, ``replace_cost`` 20, ``failure_cost`` 100 by default.
+
+    ## Cost
+    ``info["cost"]`` is the flight's cost, the reward's negative (the prices above).
 
     ## Starting State
     A new pump (age 0 h); the first observation is its first BIT.

@@ -65,14 +65,17 @@ class Episodes:
     simulated = True  # False: windows come from a recording (:class:`ReplayEpisodes`)
 
     def __init__(self, task: str, n: int, sampler: SamplerConfig | None, channels, obs_mode: str,
-                 sample_rate: float | None = None, fidelity: str = "mean", pistons: int = 9):
+                 sample_rate: float | None = None, fidelity: str = "mean", pistons: int = 9,
+                 prices: tasks.DetectPrices | None = None):
         if task not in tasks.TASKS:
             raise ValueError(f"task {task!r}: allowed {', '.join(tasks.TASKS)}")
         if obs_mode not in ("scaled", "physical"):
             raise ValueError(f"obs_mode {obs_mode!r}: allowed 'scaled' or 'physical'")
         self.task = task
         pistons = fidelity_pistons(fidelity, pistons)
-        self.rules = tasks.TASKS[task](n, piston_fidelity=pistons is not None)
+        #: Detect-v4's prices; None: Detect-v2/v3's rules, whose ``cost`` is the supply dip.
+        self.prices = prices
+        self.rules = tasks.TASKS[task](n, piston_fidelity=pistons is not None, **({"prices": prices} if prices else {}))
         self.n_actions = self.rules.n_actions
         if not len(channels):
             raise ValueError(f"channels []: give one or more of {', '.join(CHANNELS)}")
@@ -194,17 +197,22 @@ class Episodes:
         terminated = (terminated | failed) & active
         truncated = at_end & ~terminated & active
         reward = np.where(active & ~failed, reward, 0.0)
-        cost = self.window_cost()
+        self.low_supply = self.window_cost()
+        cost = self.low_supply if self.prices is None else np.where(active, self.rules.false_alarms, 0.0)
         self.done |= terminated | truncated
         return obs, reward, terminated, truncated, cost
 
     def infos(self, cost: np.ndarray) -> dict[str, np.ndarray]:
         """Step labels of every sub-env as arrays. ``onset_time`` is −1 before onset (NaN in
         :mod:`faults.labels`): Gymnasium's env checker compares infos with ``allclose``,
-        for which NaN never equals NaN."""
+        for which NaN never equals NaN. With :attr:`prices` (Detect-v4), ``cost`` counts
+        false alarms and the supply dip is ``low_supply``."""
         lab = self.batch.labels()
-        return {**lab, "cost": cost.astype(np.float64), "solver_ok": self.batch.solver_ok.copy(),
-                "clipped": self.batch.clipped.copy()}
+        out = {**lab, "cost": cost.astype(np.float64), "solver_ok": self.batch.solver_ok.copy(),
+               "clipped": self.batch.clipped.copy()}
+        if self.prices is not None:
+            out["low_supply"] = getattr(self, "low_supply", np.zeros(self.batch.n)).astype(np.float64)
+        return out
 
     def info(self, i: int, cost: np.ndarray) -> dict:
         """Sub-env ``i``'s step info with Python scalars (the scalar env's form)."""
@@ -228,9 +236,9 @@ class ReplayEpisodes(Episodes):
 
     simulated = False
 
-    def __init__(self, task: str, n: int, recording):
+    def __init__(self, task: str, n: int, recording, prices: tasks.DetectPrices | None = None):
         super().__init__(task, n, recording.sampler, recording.channels, recording.obs_mode,
-                         recording.sample_rate)
+                         recording.sample_rate, prices=prices)
         self.recording = recording
         self.row = np.zeros(n, dtype=np.int64)  # next stored window of each member
         self.end = np.zeros(n, dtype=np.int64)
@@ -306,10 +314,10 @@ def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = N
                      channels=None, obs_mode: str = "scaled",
                      sample_rate: float | None = None, episodes=None, obs_shape: str = "window",
                      fidelity: str = "mean", pistons: int = 9,
-                     default_channels=MONITOR_CHANNELS) -> Episodes:
+                     default_channels=MONITOR_CHANNELS, prices: tasks.DetectPrices | None = None) -> Episodes:
     """Build the batched episodes of a monitoring task from the env keyword arguments
-    (``channels`` None: ``default_channels``, the env version's); with ``episodes`` (a
-    dataset file, optionally ``PATH::SPLIT``) they are replayed from it."""
+    (``channels`` None: ``default_channels``, the env version's; ``prices``: Detect-v4's);
+    with ``episodes`` (a dataset file, optionally ``PATH::SPLIT``) they are replayed from it."""
     if obs_shape not in ("window", "flat"):
         raise ValueError(f"obs_shape {obs_shape!r}: allowed 'window' (samples x channels) or 'flat'")
     if episodes is not None:
@@ -317,14 +325,14 @@ def monitor_episodes(task: str, n: int, sampler: SamplerConfig | dict | None = N
                 or sample_rate is not None or fidelity != "mean":
             raise ValueError("episodes=PATH replays the environment the file was recorded with: "
                              "do not pass sampler, channels, obs_mode, sample_rate or fidelity with it")
-        out = ReplayEpisodes(task, n, Recording.open(episodes))
+        out = ReplayEpisodes(task, n, Recording.open(episodes), prices)
     else:
         if isinstance(sampler, dict):
             sampler = SamplerConfig(**sampler)
         elif sampler is not None and not isinstance(sampler, SamplerConfig):
             raise ValueError(f"sampler {sampler!r}: give a SamplerConfig or a dict of its fields")
         channels = default_channels if channels is None else channels
-        out = Episodes(task, n, sampler, tuple(channels), obs_mode, sample_rate, fidelity, pistons)
+        out = Episodes(task, n, sampler, tuple(channels), obs_mode, sample_rate, fidelity, pistons, prices)
     out.flat = obs_shape == "flat"
     return out
 
@@ -415,10 +423,35 @@ class DetectEnv(PumpHealthEnv):
 
     ## Rewards
     Per fault event (:mod:`pump_env.envs.tasks`; the benchmark's metric counts the same
-    way): the first alarm raised within 5 s of its start (or 1 s after it ends, if
-    sooner) detects it, 1 − 0.9·delay / 5 s; an event left undetected when that window
-    closes is a miss, −1; an alarm raised when no event is in progress (nor ended less
-    than 1 s before) is a false alarm, −1. Otherwise 0.
+    way, :func:`pump_env.benchmark.metrics.score_alarms`), at the env's prices: the first
+    alarm raised within 5 s of its start (or 1 s after it ends, if sooner) detects it,
+    ``detection_reward``·(1 − 0.9·delay / 5 s); an event left undetected when that window
+    closes is a miss, −``miss_cost``; an alarm raised when no event is in progress (nor
+    ended less than 1 s before) is a false alarm, −``false_alarm_cost``. Otherwise 0.
+
+    | term | argument | default | why |
+    |---|---|---|---|
+    | detection at delay d | ``detection_reward`` r | 1 | r·(1 − 0.9·d / 5 s): earlier is worth more |
+    | miss | ``miss_cost`` m | 1 | a fault event let go |
+    | false alarm | ``false_alarm_cost`` c | 220 | the benchmark's aim prices it: see below |
+
+    The default false-alarm price comes from the benchmark's aim, 90 % of events within
+    5 s at no more than 0.1 false alarms per flight hour. At the aim a monitor may let 10 %
+    of the events go, each a detection (+r) turned into a miss (−m), and may raise 0.1
+    false alarms per flight hour. Pricing the two allowances alike, c·0.1 = 0.1·λ·(r + m),
+    gives c = λ·(r + m) = 220, with λ = 110 scored events per flight hour in benchmark v3's
+    training flights (:data:`pump_env.envs.tasks.EVENTS_PER_HOUR`, derived from the
+    ``detect-v3`` train split by a test). Under Detect-v3's prices (c = 1) a policy that
+    flickers gains more from early detections than its false alarms cost it.
+
+    ## Cost
+    ``info["cost"]`` is the number of false alarms raised at this step (0 or 1), in
+    Safety-Gymnasium's convention (a cost apart from the reward, ≥ 0 per step), so that a
+    constrained learner can hold a budget of them whatever ``false_alarm_cost`` is (0 puts
+    them in the cost alone). The aim's budget is
+    :data:`pump_env.envs.tasks.FALSE_ALARM_BUDGET` = 0.1 per flight hour: 0.1·duration /
+    3600 s per episode, 0.00167 for a 60 s flight. The supply dip that ``cost`` meant in
+    v3 (the outlet pressure under 140 bar in the window) is ``info["low_supply"]``.
 
     ## Starting State
     The pump at the steady state of the scenario's t = 0 inputs; the first observation is
@@ -430,7 +463,8 @@ class DetectEnv(PumpHealthEnv):
     ``max_episode_steps`` is None: the length follows the sampler's ``duration``.
 
     ## Arguments
-    ``sampler`` (SamplerConfig or dict), ``channels`` (sensor names), ``obs_mode``
+    ``false_alarm_cost``, ``miss_cost``, ``detection_reward`` (the prices above, each a
+    finite number >= 0), ``sampler`` (SamplerConfig or dict), ``channels`` (sensor names), ``obs_mode``
     (``"scaled"`` | ``"physical"``), ``sample_rate`` (Hz, a divisor of the 1 kHz output
     rate: readings are block-averaged down to it, which shortens the window),
     ``render_mode`` (``"rgb_array"``), ``fidelity`` (``"mean"``, the default, or
@@ -446,15 +480,22 @@ class DetectEnv(PumpHealthEnv):
     ``reset(seed=s)`` draws the scenario from s; ``reset(options={"scenario": x})``
     replays x (a Scenario, a dict or a file); ``info["scenario"]`` at reset holds it.
     Step info: ``fault_class``, ``fault_active``, ``severity``, ``onset_time`` (per group of
-    :data:`faults.GROUPS`; −1 before onset), ``t``, ``cost`` (1 when the outlet pressure
-    dipped below 140 bar in the window), ``solver_ok``, ``clipped``.
+    :data:`faults.GROUPS`; −1 before onset), ``t``, ``cost`` (false alarms raised at this
+    step), ``low_supply`` (1 when the outlet pressure dipped below 140 bar in the window),
+    ``solver_ok``, ``clipped``.
 
     ## Vectorized environment
-    ``gymnasium.make_vec("PumpHealth/Detect-v3", num_envs=N)`` steps all N pumps in one
+    ``gymnasium.make_vec("PumpHealth/Detect-v4", num_envs=N)`` steps all N pumps in one
     compiled call (:class:`pump_env.vector.DetectVectorEnv`); sub-env i seeded s + i equals
     this env seeded s + i bit for bit.
 
     ## Version History
+    * v4: rewards priced like operations: ``false_alarm_cost``, ``miss_cost`` and
+      ``detection_reward`` are arguments, a false alarm costs 220 by default (the aim's
+      price, above; v3: 1), and ``info["cost"]`` counts false alarms (v3: the supply dip,
+      now ``info["low_supply"]``). Observations and episodes as v3.
+      ``PumpHealth/Detect-v3`` is still registered (:class:`DetectV3Env`), as benchmark v3
+      scores it.
     * v3: benchmark v3: the oil temperature probe is a fifth default channel, as every
       monitoring suite reads it (rules and rewards as v2). ``PumpHealth/Detect-v2`` is
       still registered (:class:`DetectV2Env`: four default channels).
@@ -468,6 +509,12 @@ class DetectEnv(PumpHealthEnv):
     """
 
     task = "detect"
+
+    @classmethod
+    def make_episodes(cls, n: int, false_alarm_cost: float = tasks.FALSE_ALARM_COST, miss_cost: float = 1.0,
+                      detection_reward: float = 1.0, **kwargs):
+        prices = tasks.DetectPrices(false_alarm_cost, miss_cost, detection_reward)
+        return monitor_episodes(cls.task, n, default_channels=cls.default_channels, prices=prices, **kwargs)
 
 
 class DiagnoseEnv(PumpHealthEnv):
@@ -499,6 +546,10 @@ class DiagnoseEnv(PumpHealthEnv):
     without a declaration: +1 if the episode had no fault, −1 if it had one
     (:mod:`pump_env.envs.tasks`).
 
+    ## Cost
+    ``info["cost"]`` is 1 when the outlet pressure dipped below 140 bar in the window (the
+    flight-control supply minimum, :data:`P_MIN`), else 0; it is not in the reward.
+
     ## Starting State
     As :class:`DetectEnv`.
 
@@ -525,8 +576,17 @@ class DiagnoseEnv(PumpHealthEnv):
     task = "diagnose"
 
 
-class DetectV2Env(DetectEnv):
-    """``PumpHealth/Detect-v2``: :class:`DetectEnv` reading the four channels of
+class DetectV3Env(DetectEnv):
+    """``PumpHealth/Detect-v3``: :class:`DetectEnv` at v3's prices (+1 at best for a
+    detection, −1 a miss, −1 a false alarm; :data:`pump_env.envs.tasks.V2_PRICES`, not
+    arguments) with ``info["cost"]`` the supply dip; kept because benchmark v3's suites
+    score it."""
+
+    make_episodes = classmethod(PumpHealthEnv.make_episodes.__func__)
+
+
+class DetectV2Env(DetectV3Env):
+    """``PumpHealth/Detect-v2``: :class:`DetectV3Env` reading the four channels of
     :data:`pump_env.sensors.DEFAULT_CHANNELS` by default (no oil temperature), as v2 did;
     kept so that results recorded on v2 replay."""
 
@@ -540,4 +600,4 @@ class DiagnoseV2Env(DiagnoseEnv):
     default_channels = DEFAULT_CHANNELS
 
 
-__all__ = ["DetectEnv", "DetectV2Env", "DiagnoseEnv", "DiagnoseV2Env", "GROUPS"]
+__all__ = ["DetectEnv", "DetectV2Env", "DetectV3Env", "DiagnoseEnv", "DiagnoseV2Env", "GROUPS"]

@@ -30,7 +30,7 @@ def _healthy_hours(split) -> float:
 def test_the_v3_suites_run_on_the_v3_envs_hide_the_clock_and_keep_the_v2_hashes_apart():
     for name in V3:
         s = SUITES[name]
-        assert s.env_id == env_id(name.split("-")[0]) and s.env_id.endswith("-v3") and s.hidden_clock
+        assert s.env_id == f"PumpHealth/{name.split('-')[0].capitalize()}-v3" and s.hidden_clock
         assert set(s.shifts) == set(SHIFTS) and set(SHIFTS) <= set(s.splits)
         v2 = SUITES[name.replace("v3", "v2")]
         assert not v2.hidden_clock and v2.env_id.endswith("-v2")
