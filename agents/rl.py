@@ -111,19 +111,85 @@ def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup:
     return FeatureVecEnv()
 
 
+class CostMultiplier:
+    """The Lagrange multiplier of a false-alarm budget, PPO-Lagrangian's (Ray, Achiam &
+    Amodei, *Benchmarking Safe Exploration in Deep Reinforcement Learning*, OpenAI 2019):
+    the constrained problem, the most return with at most ``budget`` false alarms per
+    flight hour, is sought as a saddle point of return − λ·(cost rate − budget). The
+    policy learns from r − λ·cost (:meth:`shaped`); after each rollout λ takes a step of
+    gradient ascent, λ ← max(0, λ + ``lr``·(rate − budget)), the rate being the rollout's
+    false alarms per flight hour (Detect-v4's ``info["cost"]`` over its 0.1 s steps). λ is
+    in reward units per false alarm, ``lr`` in reward units per (false alarm per flight
+    hour): the default 0.01 moves λ by about 70 after a rollout of an untrained policy
+    (thousands of false alarms per flight hour), toward Detect-v4's price of the aim, 220,
+    within a few rollouts. :attr:`history` keeps (rate, λ) of every rollout."""
+
+    def __init__(self, budget: float, lr: float = 0.01, initial: float = 0.0):
+        for name, value, low in (("cost budget", budget, 0.0), ("multiplier lr", lr, 0.0),
+                                 ("initial multiplier", initial, 0.0)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) \
+                    or value < low:
+                raise ValueError(f"{name} {value!r}: give a finite number >= {low:g}")
+        self.budget, self.lr, self.value = float(budget), float(lr), float(initial)
+        self.history: list[tuple[float, float]] = []
+        self._cost, self._steps = 0.0, 0
+
+    def shaped(self, reward: np.ndarray, cost: np.ndarray) -> np.ndarray:
+        """The reward PPO learns from this step, counting ``cost`` toward the next update."""
+        self._cost += float(np.sum(cost))
+        self._steps += int(np.size(cost))
+        return reward - self.value * np.asarray(cost, dtype=np.float64)
+
+    def update(self) -> float:
+        """λ after the rollout just ended (unchanged if it had no steps)."""
+        from pump_env.envs.monitor import DECISION_DT
+
+        if self._steps:
+            rate = self._cost / (self._steps * DECISION_DT / 3600.0)
+            self.value = max(0.0, self.value + self.lr * (rate - self.budget))
+            self.history.append((rate, self.value))
+        self._cost, self._steps = 0.0, 0
+        return self.value
+
+
+def lagrangian_env(venv, multiplier: CostMultiplier):
+    """``venv`` (an SB3 VecEnv of Detect-v4, whose ``info["cost"]`` counts false alarms)
+    with each reward less ``multiplier``'s λ times the step's cost."""
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    class LagrangianVecEnv(VecEnvWrapper):
+        def reset(self):
+            return self.venv.reset()
+
+        def step_wait(self):
+            obs, reward, done, infos = self.venv.step_wait()
+            cost = np.array([info["cost"] for info in infos], dtype=np.float64)
+            return obs, multiplier.shaped(reward, cost).astype(reward.dtype), done, infos
+
+    return LagrangianVecEnv(venv)
+
+
 def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, seed: int = 0,
-              out=None, progress: bool = True, features=None, false_alarm_cost: float = 0.0):
+              out=None, progress: bool = True, features=None, false_alarm_cost: float = 0.0,
+              multiplier: CostMultiplier | None = None):
     """Train PPO on ``env_id``; saves to ``out`` if given and returns the model. With
     ``features`` (a features model file, for its healthy map) the policy sees the
     standardised engineered features and that model's class probabilities instead of the
     raw window, and the healthy map, the standardisation and the features model's name and
     digest are saved beside the model as ``OUT.features.npz``. ``false_alarm_cost`` (Detect
-    on features): see :func:`feature_env`."""
+    on features): see :func:`feature_env`. ``multiplier`` (Detect-v4, whose cost counts
+    false alarms): constrained PPO, the reward less λ·cost with λ adapted after every
+    rollout against its budget (:class:`CostMultiplier`; its history is kept on it)."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm import tqdm
 
+    from pump_env.envs import env_id as current_id
     from pump_env.sb3 import PumpVecEnv
+
+    if multiplier is not None and env_id != current_id("detect"):
+        raise ValueError(f"a false-alarm budget needs {current_id('detect')}, whose info['cost'] counts "
+                         f"false alarms (got {env_id})")
 
     class _Bar(BaseCallback):
         def _on_training_start(self):
@@ -132,6 +198,11 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
         def _on_step(self):
             self.bar.update(self.training_env.num_envs)
             return True
+
+        def _on_rollout_end(self):
+            if multiplier is not None:
+                multiplier.update()
+                self.bar.set_postfix(multiplier=f"{multiplier.value:.3g}", rate=f"{multiplier.history[-1][0]:.3g}")
 
         def _on_training_end(self):
             self.bar.close()
@@ -147,6 +218,8 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
                            false_alarm_cost=false_alarm_cost)
     elif false_alarm_cost:
         raise ValueError("false_alarm_cost shapes the reward of PPO on features for Detect: give features")
+    if multiplier is not None:
+        venv = lagrangian_env(venv, multiplier)
     model = PPO("MlpPolicy", venv, n_steps=max(16, 2048 // num_envs), batch_size=256, seed=seed,
                 device="cpu", verbose=0)
     model.learn(total_timesteps=timesteps, callback=_Bar())
@@ -256,9 +329,23 @@ def train_command(args) -> str:
         raise ValueError("--false-alarm-cost is for Detect suites")
     if not (np.isfinite(cost) and 0.0 <= cost <= 100.0):
         raise ValueError(f"--false-alarm-cost {cost!r}: allowed 0 .. 100 (reward units)")
-    train_ppo(s.env_id, split.env_kwargs(), args.timesteps, seed=args.seed, out=args.out,
-              features=args.features, false_alarm_cost=cost)
-    return (f"wrote {args.out} (PPO on {args.suite} [{s.version_hash()}] {args.split}); score it "
+    budget = getattr(args, "cost_budget", None)
+    env_id, kwargs, multiplier = s.env_id, split.env_kwargs(), None
+    if budget is not None:
+        from pump_env.envs import env_id as current_id
+
+        if task_of(s.env_id) != "detect" or cost:
+            raise ValueError("--cost-budget is for Detect suites, without --false-alarm-cost")
+        if not (np.isfinite(budget) and 0.0 < budget <= 100.0):
+            raise ValueError(f"--cost-budget {budget!r}: allowed (0, 100] false alarms per flight hour")
+        # the suite's episodes on the current Detect, whose cost counts false alarms, priced in the cost alone
+        env_id, kwargs = current_id("detect"), {**kwargs, "false_alarm_cost": 0.0}
+        multiplier = CostMultiplier(budget, getattr(args, "multiplier_lr", 0.01))
+    train_ppo(env_id, kwargs, args.timesteps, seed=args.seed, out=args.out,
+              features=args.features, false_alarm_cost=cost, multiplier=multiplier)
+    held = "" if multiplier is None else (f"; false alarms held to {budget:g} per flight hour, final multiplier "
+                                          f"{multiplier.value:.3g} after {len(multiplier.history)} rollouts")
+    return (f"wrote {args.out} (PPO on {args.suite} [{s.version_hash()}] {args.split}{held}); score it "
             f"with: pump-env evaluate ppo={args.out} --suite {args.suite} --split test")
 
 

@@ -383,6 +383,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--false-alarm-cost", type=float, default=0.0,
                    help="ppo on features, Detect: reward taken from each alarm raised with no fault present, "
                         "in training only (default 0: the env's reward)")
+    p.add_argument("--cost-budget", type=float, default=None, metavar="FA_PER_FH",
+                   help="ppo, Detect: constrained PPO (Lagrangian) holding false alarms to this many per flight "
+                        "hour; trains on the current Detect env (its info['cost'] counts false alarms) with the "
+                        "suite split's episodes, the false alarm priced in the cost alone")
+    p.add_argument("--multiplier-lr", type=float, default=0.01,
+                   help="ppo with --cost-budget: step of the multiplier per rollout, reward units per "
+                        "(false alarm per flight hour) over the budget")
     p.add_argument("--timesteps", type=int, default=100_000, help="ppo: environment steps")
     p.add_argument("--features", metavar="MODEL.skops", default=None,
                    help="ppo: learn on the engineered features and the class probabilities of this "

@@ -3,7 +3,8 @@
 SB3 does not accept Gymnasium vector envs; :class:`PumpVecEnv` runs a
 :class:`pump_env.vector.PumpMonitorVectorEnv` in ``SAME_STEP`` autoreset mode and speaks
 SB3's protocol: ``dones`` = terminated or truncated, the last observation of a finished
-episode in ``info["terminal_observation"]``, truncation in ``info["TimeLimit.truncated"]``.
+episode in ``info["terminal_observation"]``, truncation in ``info["TimeLimit.truncated"]``;
+each info also has the step's ``fault_class`` and ``cost`` (a finished episode's last step's).
 stable-baselines3 is imported only here (the ``train`` extra).
 """
 
@@ -40,10 +41,11 @@ class PumpVecEnv(VecEnv):
         done = terminated | truncated
         out = []
         for i in range(self.num_envs):
-            info = {"fault_class": int(infos["fault_class"][i])}
+            info = {"fault_class": int(infos["fault_class"][i]), "cost": float(infos["cost"][i])}
             if done[i]:
                 info["terminal_observation"] = infos["final_obs"][i]
                 info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+                info["cost"] = float(infos["final_info"]["cost"][i])  # the step's, not the next reset's
             out.append(info)
         return obs, reward.astype(np.float32), done, out
 
