@@ -116,7 +116,10 @@ class CostMultiplier:
     Amodei, *Benchmarking Safe Exploration in Deep Reinforcement Learning*, OpenAI 2019):
     the constrained problem, the most return with at most ``budget`` false alarms per
     flight hour, is sought as a saddle point of return − λ·(cost rate − budget). The
-    policy learns from r − λ·cost (:meth:`shaped`); after each rollout λ takes a step of
+    policy learns from (r − λ·cost) / (1 + λ) (:meth:`shaped`; the scaling is that of
+    Ray et al.'s implementation, which keeps the reward's scale bounded as λ grows: SB3's
+    PPO clips the norm of the whole gradient, and a value loss grown with λ would starve
+    the policy's share of it); after each rollout λ takes a step of
     gradient ascent, λ ← max(0, λ + ``lr``·(rate − budget)), the rate being the rollout's
     false alarms per flight hour (Detect-v4's ``info["cost"]`` over its 0.1 s steps). λ is
     in reward units per false alarm, ``lr`` in reward units per (false alarm per flight
@@ -138,7 +141,7 @@ class CostMultiplier:
         """The reward PPO learns from this step, counting ``cost`` toward the next update."""
         self._cost += float(np.sum(cost))
         self._steps += int(np.size(cost))
-        return reward - self.value * np.asarray(cost, dtype=np.float64)
+        return (reward - self.value * np.asarray(cost, dtype=np.float64)) / (1.0 + self.value)
 
     def update(self) -> float:
         """λ after the rollout just ended (unchanged if it had no steps)."""
@@ -154,7 +157,7 @@ class CostMultiplier:
 
 def lagrangian_env(venv, multiplier: CostMultiplier):
     """``venv`` (an SB3 VecEnv of Detect-v4, whose ``info["cost"]`` counts false alarms)
-    with each reward less ``multiplier``'s λ times the step's cost."""
+    with each reward less ``multiplier``'s λ times the step's cost, over 1 + λ."""
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
     class LagrangianVecEnv(VecEnvWrapper):

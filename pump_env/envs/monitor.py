@@ -106,6 +106,7 @@ class Episodes:
         self.batch.m = self.window * self.factor
         self.rngs = [np.random.default_rng() for _ in range(n)]
         self.done = np.zeros(n, dtype=bool)
+        self.low_supply = np.zeros(n)  # the last window's supply dip (Detect-v4's info["low_supply"])
         self.flat = False
 
     def spaces(self):
@@ -163,6 +164,7 @@ class Episodes:
         """Start member ``i`` on ``scenario`` (its t = 0 steady state, labels and task state)."""
         self.batch.load(i, scenario, simulate=self.simulated)
         self.rules.load(i, scenario, self.batch.lab_onset[i])
+        self.low_supply[i] = 0.0
 
     def record(self, i: int) -> dict:
         """The serialisable record of sub-env ``i``'s episode (its scenario)."""
@@ -211,7 +213,7 @@ class Episodes:
         out = {**lab, "cost": cost.astype(np.float64), "solver_ok": self.batch.solver_ok.copy(),
                "clipped": self.batch.clipped.copy()}
         if self.prices is not None:
-            out["low_supply"] = getattr(self, "low_supply", np.zeros(self.batch.n)).astype(np.float64)
+            out["low_supply"] = self.low_supply.astype(np.float64)
         return out
 
     def info(self, i: int, cost: np.ndarray) -> dict:

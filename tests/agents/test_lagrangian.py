@@ -16,7 +16,7 @@ def test_the_multiplier_rises_over_budget_falls_under_it_and_never_goes_negative
     assert np.array_equal(m.shaped(np.ones(HOUR), cost), np.ones(HOUR))  # λ is 0 until the first update
     assert m.update() == pytest.approx(2.0 * (3.0 - 0.1))
     shaped = m.shaped(np.ones(4), np.array([0.0, 1.0, 0.0, 0.0]))
-    assert np.allclose(shaped, [1.0, 1.0 - 5.8, 1.0, 1.0])  # r − λ·cost
+    assert np.allclose(shaped, np.array([1.0, 1.0 - 5.8, 1.0, 1.0]) / 6.8)  # (r − λ·cost) / (1 + λ)
     m.update()  # that rollout: 1 false alarm in 0.4 s, far over budget
     assert m.history[-1][0] == pytest.approx(1 / (4 * 0.1 / 3600)) and m.value > 5.8
     quiet = CostMultiplier(budget=0.1, lr=1.0, initial=0.25)
@@ -39,7 +39,7 @@ def test_bad_multiplier_settings_are_refused(kwargs, match):
 
 def test_the_wrapped_env_pays_the_reward_less_the_multiplier_times_the_false_alarms():
     """On Detect-v4 with false alarms priced in the cost alone, the reward the policy sees
-    is the env's reward less λ per false alarm (``info["cost"]``), step for step."""
+    is the env's reward less λ per false alarm (``info["cost"]``), over 1 + λ, step for step."""
     from pump_env.envs import env_id
     from pump_env.sb3 import PumpVecEnv
 
@@ -54,7 +54,7 @@ def test_the_wrapped_env_pays_the_reward_less_the_multiplier_times_the_false_ala
         plain.step_async(actions), wrapped.step_async(actions)
         (_, r0, _, i0), (_, r1, _, _) = plain.step_wait(), wrapped.step_wait()
         cost = np.array([i["cost"] for i in i0])
-        assert np.array_equal(r1, r0 - 7.0 * cost)
+        assert np.allclose(r1, (r0 - 7.0 * cost) / 8.0)
         seen += cost.sum()
     assert seen == 4.0  # healthy flights: raises at steps 1, 3, 5 and one at step 0
 
