@@ -226,26 +226,35 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
     model = PPO("MlpPolicy", venv, n_steps=max(16, 2048 // num_envs), batch_size=256, seed=seed,
                 device="cpu", verbose=0)
     model.learn(total_timesteps=timesteps, callback=_Bar())
-    if out is not None:  # to exactly ``out`` (SB3 would add .zip), atomically
-        import io
+    if out is not None:
         import os
         import pathlib
 
-        buffer = io.BytesIO()
-        model.save(buffer)
-        out = pathlib.Path(out)
-        tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
-        tmp.write_bytes(buffer.getvalue())
         side = sidecar(out)
         if features is not None:
             side_tmp = side.with_name(f".{side.name}.{os.getpid()}.tmp.npz")
-            np.savez(side_tmp, coef=coef, mean=venv.mean, std=venv.std,
+            np.savez(side_tmp, coef=coef, mean=venv.mean, std=venv.std,  # a wrapper passes them on
                      features_model=np.str_(pathlib.Path(features).name), features_sha256=np.str_(file_sha256(features)))
             os.replace(side_tmp, side)
         else:
             side.unlink(missing_ok=True)
-        os.replace(tmp, out)
+        save_model(model, out)
     return model
+
+
+def save_model(model, out) -> None:
+    """``model`` (an SB3 algorithm) saved as its zip to exactly ``out`` (SB3 itself would
+    add ``.zip``), atomically."""
+    import io
+    import os
+    import pathlib
+
+    buffer = io.BytesIO()
+    model.save(buffer)
+    out = pathlib.Path(out)
+    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
+    tmp.write_bytes(buffer.getvalue())
+    os.replace(tmp, out)
 
 
 def _features_model_of(zip_path, name: str, digest: str):

@@ -330,11 +330,8 @@ def draw(result: dict, path: pathlib.Path = FIGURE) -> None:
     floor = 0.01  # FA/FH plotted at this floor when none was raised (log axis)
     fig, ax = plt.subplots(figsize=(7.5, 5))
     rows = result["rows"]
-    for k in sorted({r["persistence"] for r in rows}):
-        line = sorted((r for r in rows if r["persistence"] == k), key=lambda r: r["confidence"])
-        ax.plot([max(r["healthy_hours_false_alarms_per_fh"], floor) for r in line],
-                [100 * r["test_detection"] for r in line], "-", lw=0.8, color=plt.cm.viridis(k / 11),
-                label=f"features, {k} window{'s' if k > 1 else ''}" if k in (1, 3, 5, 10) else None)
+    rule_lines(ax, rows, "healthy_hours_false_alarms_per_fh", "test_detection", floor,
+               lambda k: f"features, {k} window{'s' if k > 1 else ''}" if k in (1, 3, 5, 10) else None)
     pick = next(r for r in rows if r["confidence"] == result["chosen"]["confidence"]
                 and r["persistence"] == result["chosen"]["persistence"])
     ax.plot(max(pick["healthy_hours_false_alarms_per_fh"], floor), 100 * pick["test_detection"], "o",
@@ -346,15 +343,39 @@ def draw(result: dict, path: pathlib.Path = FIGURE) -> None:
         if test is not None and hours is not None:
             ax.plot(max(hours["metrics"]["false_alarms_per_flight_hour"], floor),
                     100 * test["metrics"]["event_detection_rate"], "s", ms=6, label=lb.tag(agent))
+    save_figure(fig, ax, path, floor,
+                f"false alarms per flight hour over the healthy-hours split (none plotted at {floor})",
+                "test fault events detected within 5 s [%]",
+                f"detect-v2 [{result['suite_hash']}], model version {result['model_version']}: operating points")
+
+
+def rule_lines(ax, rows: list[dict], x_key: str, y_key: str, floor: float, label, style: str = "-") -> None:
+    """One line per persistence of the grid's rules (over confidence): ``rows[y_key]`` (a
+    share, drawn in %) against ``rows[x_key]`` (false alarms per flight hour, drawn at
+    ``floor`` where none was raised); ``label(persistence)`` names a line (None: unnamed)."""
+    import matplotlib.pyplot as plt
+
+    for k in sorted({r["persistence"] for r in rows}):
+        line = sorted((r for r in rows if r["persistence"] == k), key=lambda r: r["confidence"])
+        ax.plot([max(r[x_key], floor) for r in line], [100 * r[y_key] for r in line], style, lw=0.8, ms=3,
+                color=plt.cm.viridis(k / 11), label=label(k))
+
+
+def save_figure(fig, ax, path: pathlib.Path, floor: float, xlabel: str, ylabel: str, title: str,
+                ncol: int = 1) -> None:
+    """A rule sweep's figure finished (the aim's region, the log false-alarm axis from
+    ``floor`` / 2, labels, grid, legend) and written to ``path`` atomically."""
+    import matplotlib.pyplot as plt
+
     ax.axvspan(floor / 2, AIM[0], ymin=AIM[1], ymax=1.0, color="green", alpha=0.15, label="aim")
     ax.set_xscale("log")
     ax.set_xlim(floor / 2, 100)
     ax.set_ylim(0, 100)
-    ax.set_xlabel(f"false alarms per flight hour over the healthy-hours split (none plotted at {floor})")
-    ax.set_ylabel("test fault events detected within 5 s [%]")
-    ax.set_title(f"detect-v2 [{result['suite_hash']}], model version {result['model_version']}: operating points")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=7, loc="lower right", ncol=ncol)
     fig.tight_layout()
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.png")
     fig.savefig(tmp, dpi=110)

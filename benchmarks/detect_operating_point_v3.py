@@ -75,8 +75,7 @@ def main(argv=None) -> dict:
     from pump_env.benchmark.suites import suite as get_suite
     from pump_env.versions import MODEL_VERSION
 
-    if not (HERE.parent / MODEL).is_file():
-        v3.train(f"features={MODEL}")
+    v3.train(f"features={MODEL}")  # only if missing
     v3.record_split("val")
     suite = get_suite(SUITE)
     episodes = sweep.probe_cached(suite.split("val"), "val", f"{v3.data_file('val')}::val", suite_name=SUITE,
@@ -117,31 +116,17 @@ def draw(result: dict, path: pathlib.Path = FIGURE) -> None:
 
     floor = 0.03  # FA/FH plotted at this floor when none was raised (log axis)
     fig, ax = plt.subplots(figsize=(7.5, 5))
-    rows = result["rows"]
-    for k in sorted({r["persistence"] for r in rows}):
-        line = sorted((r for r in rows if r["persistence"] == k), key=lambda r: r["confidence"])
-        ax.plot([max(r["val_false_alarms_per_fh"], floor) for r in line], [100 * r["val_detection"] for r in line],
-                ".-", lw=0.8, ms=3, color=plt.cm.viridis(k / 11), label=f"{k} window{'s' if k > 1 else ''}")
+    sweep.rule_lines(ax, result["rows"], "val_false_alarms_per_fh", "val_detection", floor,
+                     lambda k: f"{k} window{'s' if k > 1 else ''}", style=".-")
     pick = result["chosen_val"]
     ax.plot(max(pick["val_false_alarms_per_fh"], floor), 100 * pick["val_detection"], "o", ms=9, mfc="none",
             mec="red", mew=2, label=f"chosen: {sweep.rule(pick)}")
-    ax.axvspan(floor / 2, result["aim_false_alarms_per_fh"], ymin=sweep.AIM[1], ymax=1.0, color="green",
-               alpha=0.15, label="aim")
-    ax.set_xscale("log")
-    ax.set_xlim(floor / 2, 100)
-    ax.set_ylim(0, 100)
-    ax.set_xlabel(f"val false alarms per flight hour over {result['val_healthy_hours']:.1f} healthy hours "
-                  f"(none plotted at {floor})")
-    ax.set_ylabel("val fault events detected within 5 s, mean over kinds [%]")
-    ax.set_title(f"{result['suite']} [{result['suite_hash']}] val, model version {result['model_version']}: "
-                 "features alarm rules")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, loc="lower right", ncol=2)
-    fig.tight_layout()
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
+    sweep.save_figure(fig, ax, path, floor,
+                      f"val false alarms per flight hour over {result['val_healthy_hours']:.1f} healthy hours "
+                      f"(none plotted at {floor})",
+                      "val fault events detected within 5 s, mean over kinds [%]",
+                      f"{result['suite']} [{result['suite_hash']}] val, model version {result['model_version']}: "
+                      "features alarm rules", ncol=2)
 
 
 if __name__ == "__main__":

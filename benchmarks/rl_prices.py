@@ -18,7 +18,6 @@ minutes a run on 2 cores; the two scorings take a few minutes more). Writes
 from __future__ import annotations
 
 import argparse
-import io
 import json
 import os
 import pathlib
@@ -42,6 +41,7 @@ def train(env_id: str, steps: int, out: pathlib.Path, normalized: bool = False) 
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from agents.rl import save_model
     from pump_env.sb3 import PumpVecEnv
 
     torch.set_num_threads(1)
@@ -52,12 +52,8 @@ def train(env_id: str, steps: int, out: pathlib.Path, normalized: bool = False) 
     model = PPO("MlpPolicy", venv, device="cpu", verbose=0)
     model.learn(steps, progress_bar=False)
     wall = time.perf_counter() - t0
-    buffer = io.BytesIO()
-    model.save(buffer)
     out.parent.mkdir(exist_ok=True)
-    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
-    tmp.write_bytes(buffer.getvalue())
-    os.replace(tmp, out)
+    save_model(model, out)
     return wall
 
 

@@ -75,7 +75,10 @@ class Episodes:
         pistons = fidelity_pistons(fidelity, pistons)
         #: Detect-v4's prices; None: Detect-v2/v3's rules, whose ``cost`` is the supply dip.
         self.prices = prices
-        self.rules = tasks.TASKS[task](n, piston_fidelity=pistons is not None, **({"prices": prices} if prices else {}))
+        if prices is not None and task != "detect":
+            raise ValueError(f"prices are Detect's; task {task!r} has none")
+        self.rules = (tasks.DetectTask(n, pistons is not None, prices) if prices is not None
+                      else tasks.TASKS[task](n, piston_fidelity=pistons is not None))
         self.n_actions = self.rules.n_actions
         if not len(channels):
             raise ValueError(f"channels []: give one or more of {', '.join(CHANNELS)}")
@@ -200,7 +203,7 @@ class Episodes:
         truncated = at_end & ~terminated & active
         reward = np.where(active & ~failed, reward, 0.0)
         self.low_supply = self.window_cost()
-        cost = self.low_supply if self.prices is None else np.where(active, self.rules.false_alarms, 0.0)
+        cost = self.low_supply if self.prices is None else self.rules.false_alarms  # raised only by active members
         self.done |= terminated | truncated
         return obs, reward, terminated, truncated, cost
 

@@ -24,7 +24,8 @@ def test_the_multiplier_rises_over_budget_falls_under_it_and_never_goes_negative
         quiet.shaped(np.zeros(HOUR), np.zeros(HOUR))
         quiet.update()
     assert [round(v, 6) for _, v in quiet.history] == [0.15, 0.05, 0.0, 0.0, 0.0]
-    assert CostMultiplier(0.1).update() == 0.0 and CostMultiplier(0.1).history == []  # no steps, no step of λ
+    idle = CostMultiplier(0.1, initial=3.0)
+    assert idle.update() == 3.0 and idle.history == []  # no steps, no step of λ
 
 
 @pytest.mark.parametrize("kwargs, match", [
