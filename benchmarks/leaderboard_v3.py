@@ -138,9 +138,10 @@ def train(agent: str) -> None:
 
 
 def score_row(suite: str, agent: str, split: str, table_only: bool) -> dict | None:
-    """The fresh result of one row on one split (run unless there; None if missing and table-only)."""
+    """The fresh result of one row on one split (run unless there; None if missing and
+    table-only, where a result of a model version in the leaderboard's ``PENDING`` counts)."""
     out = result_file(suite, agent, split)
-    result = _drawn(v2._fresh(out, get_suite(suite).version_hash(), agent), suite, split)
+    result = _drawn(v2._fresh(out, get_suite(suite).version_hash(), agent, pending=table_only), suite, split)
     if result is None and not table_only:
         if "=" in agent and "/" in agent:
             train(agent)
@@ -190,7 +191,7 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
              "detected within 5 s, mean over the fault kinds [95 % interval] (pooled), false alarms per flight "
              "hour over the split's healthy time [interval], partial AUC up to 1 false alarm/FH; Diagnose, "
              "balanced accuracy [interval].", ""]
-    missing, partial, found = [], [], {}
+    missing, partial, found, pending = [], [], {}, set()
     for suite in ("detect-v3", "diagnose-v3"):
         shown = [s for s in SPLITS if s in splits or table_only]
         heads = [f"`test`, fresh draw (nonce {FRESH_NONCE}, {FRESH_COUNT[suite]} flights)" if s == FRESH else f"`{s}`"
@@ -208,8 +209,12 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
             found[(suite, tag(agent))] = results["test"]["intervals"]
             if None in results.values():
                 partial.append(f"{suite} {tag(agent)} ({', '.join(sp for sp, r in results.items() if r is None)})")
-            lines.append(f"| {tag(agent)} | " + " | ".join(cell(r) if r else "-" for r in results.values()) + " |")
+            stale = {r["model_version"] for r in results.values() if r} - {MODEL_VERSION}
+            pending |= stale
+            marked = tag(agent) + "".join(f" (model {v}, pending)" for v in sorted(stale))
+            lines.append(f"| {marked} | " + " | ".join(cell(r) if r else "-" for r in results.values()) + " |")
         lines.append("")
+    lines[1:1] = [f"Rows marked pending were scored on model version {v}: {v2.PENDING[v]}." for v in sorted(pending)]
     if missing:
         lines += [f"Rows not scored yet (`python benchmarks/leaderboard_v3.py` scores them): {', '.join(missing)}.", ""]
     if partial:

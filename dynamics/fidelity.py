@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .compiled import CompiledModel, tolerances
+from .compiled import CompiledModel, compiled_model, tolerances
 from .equilibrium import NOT_CONVERGED, steady_states
 from .integrator import N_STATS
-from .layout import MEAN_VALUE, N_SIGNALS
+from .layout import G, MEAN_VALUE, N_SIGNALS
 
 #: Seconds each run is run in with its t = 0 inputs held (30 revolutions at rated speed).
 RUN_IN = 0.4
@@ -36,22 +36,36 @@ MAX_RTOL = 2e-4
 
 
 def initial_states(model: CompiledModel, params: np.ndarray, mean_states: np.ndarray,
-                   inlet: np.ndarray) -> np.ndarray:
+                   inlet: np.ndarray, delivered: np.ndarray) -> np.ndarray:
     """Piston-fidelity states (N, S) from mean-value equilibria ``mean_states``: shared
-    states copied by name, shaft angle 0, each chamber at the pressure of the kidney
-    it faces (the outlet's on the delivery half, the ``inlet`` pressure [Pa gauge, one
-    per case] on the suction half)."""
+    states copied by name, shaft angle 0, the outlet line carrying the ``delivered``
+    flow [m³/s] at the outlet's pressure, each chamber at the pressure of the kidney it
+    faces (the outlet's on the delivery half, the ``inlet`` pressure [Pa gauge] on the
+    suction half); one value per case."""
     lay = model.layout
     y = np.zeros((mean_states.shape[0], lay.n_states))
     for name in lay.state_names:
         if name in MEAN_VALUE.state_names:
             y[:, lay.state_names.index(name)] = mean_states[:, MEAN_VALUE.state_names.index(name)]
+    y[:, lay.S.line_flow] = delivered
+    y[:, lay.S.load_circuit_pressure] = y[:, lay.S.outlet_pressure]
     for k in range(1, model.pistons + 1):
         phase = params[:, lay.parameter_names.index(f"piston_{k}.phase")]
         delivering = np.mod(phase, 2 * np.pi) > np.pi
         y[:, lay.state_names.index(f"piston_{k}.pressure")] = np.where(
             delivering, y[:, lay.state_names.index("outlet.pressure")], inlet)
     return y
+
+
+def _delivered(states: np.ndarray, params: np.ndarray, inputs: np.ndarray) -> np.ndarray:
+    """The mean-value model's delivered flow [m³/s] (its ``q_out`` signal) at each state."""
+    evaluate = compiled_model().evaluate
+    dy, sig = np.empty(MEAN_VALUE.n_states), np.empty(N_SIGNALS)
+    flows = np.empty(states.shape[0])
+    for i in range(states.shape[0]):
+        evaluate(states[i], params[i], inputs[i], dy, sig)
+        flows[i] = sig[G.q_out]
+    return flows
 
 
 def run_in(model: CompiledModel, cases, params: np.ndarray, u0: np.ndarray, rtol: float,
@@ -71,8 +85,9 @@ def run_in(model: CompiledModel, cases, params: np.ndarray, u0: np.ndarray, rtol
         {**{k: v for k, v in c.parameters.items() if k in MEAN_VALUE.parameter_specs},
          "piston_bank.count": float(model.pistons)}) for c in cases])
     u_mean = u0[:, [lay.input_names.index(name) for name in MEAN_VALUE.input_names]]
-    y = initial_states(model, params, steady_states(p_mean, u_mean, rtol, tolerances(rtol)[1], how),
-                       u0[:, lay.input_names.index("inlet.pressure")])
+    mean = steady_states(p_mean, u_mean, rtol, tolerances(rtol)[1], how)
+    y = initial_states(model, params, mean, u0[:, lay.input_names.index("inlet.pressure")],
+                       _delivered(mean, p_mean, u_mean))
     n, nc = u0.shape
     held_t = np.zeros((n, nc, 1))
     held_n = np.ones((n, nc), dtype=np.int64)

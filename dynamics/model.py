@@ -85,6 +85,7 @@ def evaluate(y, p, u, dy, sig):
      compensator__d_annulus_pressure,
      compensator__d_spool_position,
      compensator__d_spool_velocity,
+     compensator__d_sensing_pressure,
      compensator__g_x_spool,
      compensator__g_v_spool,
      compensator__g_p_annulus,
@@ -136,7 +137,10 @@ def evaluate(y, p, u, dy, sig):
         discharge_coefficient=p[P.compensator_discharge_coefficient],
         critical_reynolds=p[P.compensator_critical_reynolds],
         jet_angle=p[P.compensator_jet_angle],
+        sensing_volume=p[P.compensator_sensing_volume],
+        sensing_orifice_diameter=p[P.compensator_sensing_orifice_diameter],
         annulus_volume=p[P.compensator_annulus_volume],
+        sensing_pressure=y[S.compensator_sensing_pressure],
         fluid__bulk_modulus=p[P.fluid_bulk_modulus],
         fluid__air_fraction=p[P.fluid_air_fraction],
         fluid__polytropic_index=p[P.fluid_polytropic_index],
@@ -338,6 +342,7 @@ def evaluate(y, p, u, dy, sig):
     dy[S.compensator_annulus_pressure] = compensator__d_annulus_pressure
     dy[S.compensator_spool_position] = compensator__d_spool_position
     dy[S.compensator_spool_velocity] = compensator__d_spool_velocity
+    dy[S.compensator_sensing_pressure] = compensator__d_sensing_pressure
     dy[S.case_pressure] = de_case_node
     dy[S.outlet_pressure] = de_supply
     dy[S.relief_lift] = relief__d_lift

@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 
 from .blocks import (boundary, case_volume, compensator, leakage_gaps, load_circuit,
-                     outlet_volume, piston_bank, piston_chamber, rate_piston, relief_valve, shaft,
-                     stroking_piston, swashplate)
+                     outlet_line, outlet_volume, piston_bank, piston_chamber, rate_piston, relief_valve,
+                     shaft, stroking_piston, swashplate)
 from . import fluid
 from .bondgraph import Assembly, Bond, Domain, Junction
 
@@ -28,7 +28,9 @@ def build_pump(pistons: int | None = None) -> Assembly:
     """The default pump on the paper's test bench: pressure compensated, 9 pistons at
     mean-value fidelity; with ``pistons`` = N (5..13), at piston fidelity: one chamber
     block per piston on a rotation junction with the shaft (whose angle is then a state),
-    the valve plate's kidneys resolved, the gaps per piston."""
+    the valve plate's kidneys resolved, the gaps per piston, and the outlet line between the
+    pump's port (where the pressure is sensed) and the loading valve, which the pumping
+    ripple drives (:mod:`dynamics.blocks.outlet_line`)."""
     if pistons is not None and pistons not in PISTON_COUNTS:
         raise ValueError(f"pistons = {pistons!r}: allowed {PISTON_COUNTS.start} .. {PISTON_COUNTS.stop - 1}")
     resolved = pistons is not None
@@ -39,9 +41,9 @@ def build_pump(pistons: int | None = None) -> Assembly:
         fluid.block(), shaft.block(angle=resolved), *bank, swashplate.block(),
         stroking_piston.block(), rate_piston.block(), compensator.block(),
         leakage_gaps.block(resolved=resolved), case_volume.block(), outlet_volume.block(),
-        load_circuit.block(), relief_valve.block(), boundary.reservoir(), boundary.inlet(),
+        load_circuit.block(own_node=resolved), relief_valve.block(), boundary.reservoir(), boundary.inlet(),
         boundary.signal_sources(pistons=n),
-    ]
+    ] + ([outlet_line.block()] if resolved else [])
     junctions = [
         Junction("supply", "0", H, "pump outlet node: p_out"),
         Junction("control", "0", H, "stroking-piston chamber node: p_control"),
@@ -54,6 +56,8 @@ def build_pump(pistons: int | None = None) -> Assembly:
                                                 "films and oil that drag on them"))
     bank_bonds = [("shaft.barrel", "barrel"), ("leakage.rotation", "barrel"), ("case.rotation", "barrel")]
     if resolved:
+        junctions.append(Junction("load", "0", H, "the circuit's end of the outlet line: the loading valve"))
+        bank_bonds += [("line.inlet", "supply"), ("line.outlet", "load")]
         for k in range(1, n + 1):
             bank_bonds += [(f"piston_{k}.rotation", "barrel"), (f"piston_{k}.swash", "tilt"),
                            (f"piston_{k}.outlet", "supply"), (f"piston_{k}.inlet", "suction"),
@@ -65,7 +69,7 @@ def build_pump(pistons: int | None = None) -> Assembly:
     bonds = [Bond(a, b) for a, b in (
         *bank_bonds,
         ("outlet.port", "supply"),
-        ("load_circuit.inlet", "supply"), ("relief.inlet", "supply"),
+        ("load_circuit.inlet", "load" if resolved else "supply"), ("relief.inlet", "load" if resolved else "supply"),
         ("compensator.pressure", "supply"), ("leakage.high", "supply"),
         ("compensator.load", "control"), ("stroking_piston.chamber", "control"),
         ("compensator.return", "case_node"), ("leakage.case", "case_node"),
@@ -94,10 +98,11 @@ def build_pump(pistons: int | None = None) -> Assembly:
     }
     positions["barrel"] = (0.8, 1.7)  # off the ring of chambers around the bank
     if resolved:
+        positions.update({"line": (5.5, 2.2), "load": (6.6, 2.6)})
         positions.update({f"piston_{k}": (2.2 + 1.2 * math.cos(2 * math.pi * k / n), 3.1 + 1.0 * math.sin(2 * math.pi * k / n))
                           for k in range(1, n + 1)})
     # the delivered flow is measured where the circuit leaves the outlet gallery
-    sensors = {"q_out": ("load_circuit.inlet", "relief.inlet")}
+    sensors = {"q_out": ("line.inlet",) if resolved else ("load_circuit.inlet", "relief.inlet")}
     name = f"helicopter-pump-{n}-pistons" if resolved else "helicopter-pump"
     asm = Assembly(name, blocks, junctions, bonds, positions, sensors)
     asm.check()

@@ -31,9 +31,11 @@ import pathlib
 #: entrained air, the bank's swash moment calibrated on the resolved bank; 2.4: the inlet
 #: pressure, cavitating chambers and the mean-value filling loss, the p_in signal; 2.5: no
 #: vapour term far above the vapour pressure, which moves piston fidelity's last bits; 2.6: the
-#: mean-value default tolerance 5e-4, from 1e-4): bump when observations, labels or rewards
-#: change by any bit.
-MODEL_VERSION = "2.6"
+#: mean-value default tolerance 5e-4, from 1e-4; 2.7: the compensator's damping orifice at
+#: the sensing pin and the relief poppet's lift resolved to a tenth of its old tolerance, in
+#: both fidelities, and the outlet line between the gallery and the circuit at piston
+#: fidelity): bump when observations, labels or rewards change by any bit.
+MODEL_VERSION = "2.7"
 #: The benchmark's scoring: bump when a metric or the judging of a record changes.
 METRICS_VERSION = "2.0"
 

@@ -1,8 +1,9 @@
 """Pressure compensator: spool (I), spring (C, preload and end stops), friction (R: a
 smooth law for the clean spool, Karnopp stick-slip once contamination adds breakaway, the
 jamming fault), three rounded metering edges as R-fields (flow and flow force from
-opening and pressure drop; edge radius: the erosion fault) and the annular chamber (C)
-between the two edges in series (seed paper, section 3.2.1, figure 10).
+opening and pressure drop; edge radius: the erosion fault), the annular chamber (C)
+between the two edges in series (seed paper, section 3.2.1, figure 10), and the sensing
+pin's chamber (C) behind its damping orifice (R).
 
 Ports: pressure port P (pump outlet), load port A (stroking piston), return port T (case).
 The spool position x is positive toward destroking. Edges, with their openings:
@@ -13,6 +14,19 @@ The spool position x is positive toward destroking. Edges, with their openings:
 
 The annular compliance removes the algebraic loop of α and β in series, as the paper
 notes.
+
+**The damping orifice.** Outlet pressure reaches the sensing pin through a small orifice,
+as compensators port it (Hartmann Controls' PV 320/420 pumps, for one: "discharge
+pressure is ported to the compensator spool ... through an orifice"). Each movement of
+the spool displaces A_s·v of oil through it, so the orifice is a dashpot on the spool,
+A_s²·R_o with R_o its laminar resistance: 8 N·s/m at 60 °C for 0.15 mm (ζ 0.25 of the
+spool's 640 Hz mode with the 65 N/mm spring), 3.6 at 100 °C, 500 at −25 °C, where it
+slows the spool to a 8 ms lag behind its spring (a compensator is sluggish in cold oil:
+the cold closure's overshoot in docs/benchmark.md). The chamber's compliance, 6 mm³, puts
+the crossover from dashpot to spring at about 80 kHz (τ = V_s·R_o/K, 2 µs), far above
+every mode. Without it the spool's own mode, lightly damped by its film alone, sits at
+the pumping frequency (9 × 76.7 Hz = 690 Hz at rated speed) and the ripple behind the
+outlet line (:mod:`dynamics.blocks.outlet_line`) drove it into a hunt.
 
 **The jam.** Jamming is contamination: a particle or silt lodged in the spool/sleeve
 clearance at a metering edge, where the seed paper places both of its compensator faults
@@ -34,18 +48,20 @@ falls, the swash strokes out and the outlet pressure climbs open loop until the 
 force beats the 25 N breakaway, and the slow destroke through the 2.6 % left open lets each
 slip overshoot to the relief valve's cracking pressure (README, "What it reproduces").
 Newton's law for the spool:
-m·ẍ = A_s·(p_P − p_T) − (F₀ + k·x) − ΣF_flow − F_friction + F_stop,
+m·ẍ = A_s·(p_s − p_T) − (F₀ + k·x) − ΣF_flow − F_friction + F_stop, p_s the pin's pressure,
 each steady flow force pulling toward closing its own edge.
 """
 
 from __future__ import annotations
+
+import math
 
 from .._jit import jit
 from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
 from ..fluid import effective_bulk_modulus
 from ..laws.contact import end_stop_force
 from ..laws.friction import spool_friction
-from ..laws.orifice import notched_edge
+from ..laws.orifice import critical_pressure, notched_edge, orifice_flow
 
 #: The three metering edges, in the order their parameters appear.
 EDGES = ("edge_supply", "edge_feed", "edge_return")
@@ -86,7 +102,7 @@ def block(name: str = "compensator") -> Block:
         kind="Compensator",
         content="I spool + C spring/stops + R friction (smooth; Karnopp when jammed) + 3 R-field metering edges "
                 "(a lodged contaminant may block part of the supply edge) "
-                "+ C annular chamber",
+                "+ C annular chamber + C sensing-pin chamber behind an R damping orifice",
         ports=(
             Port("pressure", Domain.HYDRAULIC, "pressure port P, at pump outlet pressure"),
             Port("load", Domain.HYDRAULIC, "load port A, to the stroking piston"),
@@ -98,6 +114,7 @@ def block(name: str = "compensator") -> Block:
             StateVar("annulus_pressure", "Pa", 1e6, "pressure between the series edges"),
             StateVar("spool_position", "m", 1e-5, "x, positive toward destroking"),
             StateVar("spool_velocity", "m/s", 1e-3, "dx/dt"),
+            StateVar("sensing_pressure", "Pa", 1e6, "pressure on the sensing pin, behind the damping orifice"),
         ),
         parameters=(
             Parameter("sensing_area", 4.0e-6, "m^2", 1e-7, 1e-4,
@@ -129,7 +146,8 @@ def block(name: str = "compensator") -> Block:
             Parameter("friction.stribeck_velocity", 1.0e-3, "m/s", 1e-6, 1.0,
                       "velocity of the Stribeck drop from breakaway to kinetic (guess)"),
             Parameter("friction.viscous", 1.0, "N s/m", 0.0, 1e3,
-                      "film shear in the 4 um clearance plus damping orifices (guess)"),
+                      "film shear in the 4 um clearance (guess; the damping orifice is drawn apart: "
+                      "sensing.orifice_diameter)"),
             Parameter("friction.stick_velocity", 1.0e-4, "m/s", 1e-8, 1e-2,
                       "Karnopp stick band half-width"),
             Parameter("friction.stick_time", 1.0e-4, "s", 1e-7, 1e-1,
@@ -148,11 +166,19 @@ def block(name: str = "compensator") -> Block:
                       "orifices; it smooths the law near zero drop, not the turbulent regime)"),
             Parameter("jet_angle", 1.2043, "rad", 0.0, 1.5707,
                       "69 deg jet angle of a sharp spool edge (von Mises; Merritt 1967)"),
+            Parameter("sensing.volume", 6.0e-9, "m^3", 1e-12, 1e-5,
+                      "oil in the sensing pin's bore behind the damping orifice, 6 mm^3 (guess: the "
+                      "2.3 mm pin's bore 1.5 mm deep); small enough to leave the orifice a pure "
+                      "dashpot below about 80 kHz"),
+            Parameter("sensing.orifice_diameter", 0.15e-3, "m", 1e-5, 5e-3,
+                      "damping orifice from the pressure port to the sensing pin, 0.15 mm (guess): "
+                      "a dashpot of 8 N s/m on the spool at 60 degC, which keeps the spool from "
+                      "hunting on the pumping ripple behind the outlet line (the module)"),
             Parameter("annulus.volume", 5.0e-8, "m^3", 1e-11, 1e-5,
                       "annular chamber between the series edges (guess, small)"),
         ),
         laws=(Law(laws, ("q_pressure", "q_load", "q_return", "d_annulus_pressure",
-                         "d_spool_position", "d_spool_velocity", "g_x_spool", "g_v_spool",
+                         "d_spool_position", "d_spool_velocity", "d_sensing_pressure", "g_x_spool", "g_v_spool",
                          "g_p_annulus", "g_q_pilot", "g_q_return", "g_spool_friction",
                          "g_breakaway_force")),),
     )
@@ -170,12 +196,13 @@ def laws(e_pressure, e_load, e_return, rho, mu, annulus_pressure, spool_position
          edge_feed_lap,
          edge_return_radius, edge_return_width, edge_return_notch_width,
          edge_return_notch_length, edge_return_lap,
-         discharge_coefficient, critical_reynolds, jet_angle, annulus_volume,
+         discharge_coefficient, critical_reynolds, jet_angle, sensing_volume, sensing_orifice_diameter,
+         annulus_volume, sensing_pressure,
          fluid__bulk_modulus, fluid__air_fraction, fluid__polytropic_index,
          fluid__atmospheric_pressure, fluid__vapour_pressure):
     """Port flows [m³/s] into the valve from the P, A and T junctions (pressures
     ``e_pressure``, ``e_load``, ``e_return`` [Pa]), the derivatives of the annulus pressure,
-    spool position and velocity, and the valve's signals (spool motion, annulus pressure,
+    spool position and velocity and the sensing pin's pressure, and the valve's signals (spool motion, annulus pressure,
     supply- and return-edge flows, friction, breakaway)."""
     x = spool_position
     v = spool_velocity
@@ -195,7 +222,11 @@ def laws(e_pressure, e_load, e_return, rho, mu, annulus_pressure, spool_position
     q1 *= open_share
     f1 *= open_share
     f_flow = -f1 - f2 + f3
-    f_applied = (sensing_area * (e_pressure - e_return) - (spring_preload + spring_stiffness * x)
+    a_o = 0.25 * math.pi * sensing_orifice_diameter * sensing_orifice_diameter
+    q_s = orifice_flow(discharge_coefficient, a_o, e_pressure - sensing_pressure, rho,
+                       critical_pressure(critical_reynolds, mu, rho, discharge_coefficient,
+                                         sensing_orifice_diameter))
+    f_applied = (sensing_area * (sensing_pressure - e_return) - (spring_preload + spring_stiffness * x)
                  + f_flow - friction_viscous * v)
     # The stop reaction is left out of the force that decides stick or slip: it only
     # holds the spool at the stop and so must not set the spool sliding on its contact spring.
@@ -207,6 +238,10 @@ def laws(e_pressure, e_load, e_return, rho, mu, annulus_pressure, spool_position
     e_ann = effective_bulk_modulus(annulus_pressure, fluid__bulk_modulus, fluid__air_fraction,
                                    fluid__polytropic_index, fluid__atmospheric_pressure,
                                    fluid__vapour_pressure)
-    return (q1, q3 - q2, -q3, e_ann / annulus_volume * (q1 - q2), v,
-            (f_applied + f_stop - f_fric) / spool_mass, x, v, annulus_pressure, q1, q3, f_fric,
-            friction_breakaway)
+    e_s = effective_bulk_modulus(sensing_pressure, fluid__bulk_modulus, fluid__air_fraction,
+                                 fluid__polytropic_index, fluid__atmospheric_pressure,
+                                 fluid__vapour_pressure)
+    return (q1 + q_s, q3 - q2, -q3, e_ann / annulus_volume * (q1 - q2), v,
+            (f_applied + f_stop - f_fric) / spool_mass,
+            e_s / sensing_volume * (q_s - sensing_area * v),  # the pin's bore grows as x does
+            x, v, annulus_pressure, q1, q3, f_fric, friction_breakaway)

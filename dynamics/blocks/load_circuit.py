@@ -1,7 +1,10 @@
 """Load circuit: equivalent capacitance (C) and the loading valve (modulated R).
 
 The loading valve is a turbulent orifice, Q = Cd·A_L·opening·sqrt(2Δp/ρ), the load-cycle
-input of the test bench (seed paper, figure 12); opening 1 gives the rated point.
+input of the test bench (seed paper, figure 12); opening 1 gives the rated point. At
+mean-value fidelity the circuit's capacitance sits on the supply node with the outlet
+gallery's; at piston fidelity it sits at the far end of the outlet line
+(:mod:`dynamics.blocks.outlet_line`) with the relief valve, on a node of its own.
 """
 
 from __future__ import annotations
@@ -9,7 +12,7 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Law, Parameter, Port
+from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
 from ..laws.orifice import critical_pressure, orifice_flow
 
 _RATED_FLOW = 27.17e-3 / 60.0  # m^3/s, seed paper section 3.2.2
@@ -20,28 +23,33 @@ _CD = 0.62
 RATED_AREA = _RATED_FLOW / (_CD * math.sqrt(2.0 * _RATED_DP / _RHO))
 
 
-def block(name: str = "load_circuit") -> Block:
+def block(name: str = "load_circuit", own_node: bool = False) -> Block:
+    """The circuit; with ``own_node`` (piston fidelity, behind the outlet line) its
+    capacitance holds its own node's pressure, the load node's, as a state."""
     return Block(
         name=name,
         kind="LoadCircuit",
         content="C circuit capacitance + modulated R loading valve",
         ports=(
-            Port("inlet", Domain.HYDRAULIC, "supply node"),
+            Port("inlet", Domain.HYDRAULIC, "the circuit's node: the supply node, or at piston "
+                                            "fidelity the outlet line's far end",
+                 state="pressure" if own_node else None),
             Port("outlet", Domain.HYDRAULIC, "return to the reservoir"),
             Port("opening", Domain.SIGNAL, "loading valve opening, 0 closed .. 1 open "
                                            "(input load_circuit.opening)"),
         ),
         parameters=(
             Parameter("volume", 3.5e-4, "m^3", 1e-6, 1e-1,
-                      "equivalent circuit volume 0.35 L (guess): with it the healthy closure "
-                      "spike stays below the relief cracking and the dead-head regulation is "
-                      "damped within half a second"),
+                      "equivalent circuit volume 0.35 L, the outlet line's included (guess): with "
+                      "it the healthy closure spike stays below the relief cracking and the "
+                      "dead-head regulation is damped within half a second"),
             Parameter("valve.area", RATED_AREA, "m^2", 1e-8, 1e-3,
                       "27.17 L/min at 160 bar with Cd 0.62, opening 1"),
             Parameter("valve.discharge_coefficient", _CD, "1", 0.1, 1.0, "sharp orifice"),
             Parameter("valve.hydraulic_diameter", 2.0e-3, "m", 1e-5, 0.05,
                       "sets the laminar branch near zero flow"),
         ),
+        states=(StateVar("pressure", "Pa", 1e7, "pressure at the loading valve (gauge)"),) if own_node else (),
         laws=(Law(laws, ("q_inlet", "q_outlet", "c_inlet", "g_q_load", "g_load_opening")),),
     )
 

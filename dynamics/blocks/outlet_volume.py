@@ -1,7 +1,11 @@
-"""Outlet volume: compliance (C) of the pump outlet gallery and line.
+"""Outlet volume: compliance (C) of the pump's outlet gallery and port fittings.
 
-It shares the supply 0-junction with the load circuit's capacitance; two C elements on
-one 0-junction are one energy store, so the node has one pressure state, p_out.
+At mean-value fidelity it shares the supply 0-junction with the load circuit's
+capacitance; two C elements on one 0-junction are one energy store, so the node has one
+pressure state, p_out, and the 400 cm³ of both is what the regulation loop and the load
+cycle's closures see. At piston fidelity the outlet line (:mod:`dynamics.blocks.outlet_line`)
+stands between them, and this gallery alone is what the pumping ripple sees at the pump's
+port, where p_out is sensed.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ def block(name: str = "outlet") -> Block:
     return Block(
         name=name,
         kind="OutletVolume",
-        content="C pump outlet gallery and line",
+        content="C pump outlet gallery",
         ports=(
             Port("port", Domain.HYDRAULIC, "supply node", state="pressure"),
             Port("tap", Domain.HYDRAULIC, "discharge-pressure sensor tap"),
@@ -22,7 +26,8 @@ def block(name: str = "outlet") -> Block:
         spare_ports=("tap",),
         states=(StateVar("pressure", "Pa", 1e7, "pump discharge pressure p_out (gauge)"),),
         parameters=(
-            Parameter("volume", 5.0e-5, "m^3", 1e-7, 1e-2, "outlet gallery and line, 50 cm^3 (guess)"),
+            Parameter("volume", 5.0e-5, "m^3", 1e-7, 1e-2, "outlet gallery and port fittings, 50 cm^3 (guess). At piston fidelity it sets the "
+                      "ripple at the port: 3.9 % peak-to-peak at rated"),
         ),
         laws=(Law(laws, ("c_port", "g_p_out")),),
     )

@@ -48,7 +48,7 @@ def block(name: str = "relief") -> Block:
             Port("outlet", Domain.HYDRAULIC, "to the reservoir"),
         ),
         states=(
-            StateVar("lift", "m", 1e-4, "poppet lift off its seat (negative: pressed into the seat)"),
+            StateVar("lift", "m", 1e-5, "poppet lift off its seat (negative: pressed into the seat)"),
             StateVar("velocity", "m/s", 0.1, "poppet velocity"),
         ),
         parameters=(

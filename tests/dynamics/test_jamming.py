@@ -35,7 +35,7 @@ def test_healthy_cycle_regulates_without_relief(builtin_run):
     assert tr.ok
     assert not _relief_open(tr).any()
     t, p = tr.t, tr["p_out"]
-    assert 227e5 < p[(t > 0.25) & (t < 0.3)].max() < 229e5  # the closure spike: 228 bar, under cracking
+    assert 226.5e5 < p[(t > 0.25) & (t < 0.3)].max() < 228e5  # the closure spike: 227 bar, under cracking
     assert tr["swash_angle"][(t > 0.3) & (t < 0.4)].min() < np.radians(0.5)  # destroked
     settled = (t > 1.4)
     assert np.all(np.abs(p[settled] - 160e5) < 5e5)  # back to regulation after reopening
@@ -62,8 +62,9 @@ def test_the_papers_jam_climbs_slips_cycles_and_opens_the_relief_three_times_at_
     sticks and slips in a limit cycle until the jam clears, and the pump regulates
     normally after. Through the 2.6 % left open each slip destrokes the pump slowly, so the
     pressure overshoots the breakaway to the relief valve's cracking pressure: it opens
-    three times, for about 20 ms at the first slip and about 68 ms twice later (the
-    paper: up to three times, a few tens of ms; the README)."""
+    three times, for 25 to 31 ms at the first slip and about 31 ms twice later (the paper:
+    up to three times, a few tens of ms; the README); at some onsets a flick of 2 ms
+    follows the first opening."""
     from dynamics.simulator import simulate_batch
 
     runs = simulate_batch([_jam(o) for o in ONSETS])
@@ -78,21 +79,23 @@ def test_the_papers_jam_climbs_slips_cycles_and_opens_the_relief_three_times_at_
         assert (p[i1] - p[i0]) * A_SENSE == pytest.approx(25.0, rel=0.1)
         assert 219.5e5 < p[i1] < 225e5  # "at 220 to 224 bar"
         assert len(slips) >= 5  # the limit cycle
-        spans = _open_spans(tr)
+        spans = [(a, d) for a, d in _open_spans(tr) if d > 0.005]
+        flicks = [d for _, d in _open_spans(tr) if d <= 0.005]
         assert len(spans) == 3 and all(onset < a < onset + 0.6 for a, _ in spans)
-        assert 0 < spans[0][0] - slips[0] < 0.01 and 0.017 < spans[0][1] < 0.023  # "about 20 ms", at the first slip
-        assert all(0.062 < d < 0.074 for _, d in spans[1:])  # "about 68 ms"
+        assert len(flicks) <= 1 and all(d < 0.003 for d in flicks)
+        assert 0 < spans[0][0] - slips[0] < 0.01 and 0.024 < spans[0][1] < 0.032  # "25 to 31 ms", at the first slip
+        assert all(0.029 < d < 0.034 for _, d in spans[1:])  # "about 31 ms"
         during = (t > slips[0]) & (t < onset + 0.6)
         story.append((len(slips), p[during].min(), p[during].max()))
         assert np.all(np.abs(p[t > 1.4] - 160e5) < 5e5)
     counts, lows, highs = np.array(story).T
-    assert np.all(np.abs(highs - 233.0e5) < 1e5) and np.all(np.abs(lows - 136.3e5) < 1e5)
-    assert np.ptp(counts) <= 1 and np.ptp(highs) < 2e5 and np.ptp(lows) < 1e5  # the same story
+    assert np.all(np.abs(highs - 231.5e5) < 1e5) and np.all(np.abs(lows - 131.7e5) < 1.5e5)
+    assert np.ptp(counts) <= 1 and np.ptp(highs) < 2e5 and np.ptp(lows) < 3e5  # the same story
 
 
 def test_half_the_supply_edge_blocked_slips_at_the_papers_time_and_never_opens_the_relief():
     """The trade the paper's scenario makes (README): with half the edge blocked
-    the first slip comes 65 to 108 ms after the onset, nearer the paper's 62 ms, but each slip
+    the first slip comes 64 to 112 ms after the onset, nearer the paper's 62 ms, but each slip
     destrokes the pump at once and the cycle's highs stay at the breakaway, 222 to 225 bar,
     under the 230 bar cracking pressure."""
     from dynamics.simulator import simulate_batch
@@ -101,7 +104,7 @@ def test_half_the_supply_edge_blocked_slips_at_the_papers_time_and_never_opens_t
     for onset, tr in zip(ONSETS, runs):
         assert tr.ok
         slips = _slips(tr, onset, onset + 0.6)
-        assert 0.064 < slips[0] - onset < 0.11 and len(slips) >= 5  # "65 to 108 ms"
+        assert 0.063 < slips[0] - onset < 0.113 and len(slips) >= 5  # "64 to 112 ms"
         assert not _relief_open(tr).any()
         assert 222e5 < tr["p_out"][(tr.t > slips[0]) & (tr.t < onset + 0.6)].max() < 226e5
 
@@ -109,7 +112,7 @@ def test_half_the_supply_edge_blocked_slips_at_the_papers_time_and_never_opens_t
 def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_climb(builtin_run):
     """Why the paper's jam blocks the supply edge: with friction alone (obstruction 0) the
     frozen valve is a pressure divider and the dead-head pump finds a nearby equilibrium,
-    short of the breakaway, by how much depending on the onset (the README: "0 to 57 bar")."""
+    short of the breakaway, by how much depending on the onset (the README: "0 to 61 bar")."""
     from dynamics.simulator import simulate_batch
 
     healthy = builtin_run("paper-jamming-healthy")
@@ -120,7 +123,7 @@ def test_a_frozen_spool_alone_finds_an_equilibrium_the_blockage_makes_the_jam_cl
         assert np.ptp(tr["x_spool"][window]) < 1e-6  # stuck, never slips until the jam clears
         assert not _relief_open(tr).any()
         rises.append((tr["p_out"] - healthy["p_out"])[window].max() / 1e5)
-    assert min(rises) < 0.5 and 55.5 < max(rises) < 57.5 < 25.0 / A_SENSE / 1e5
+    assert min(rises) < 0.5 and 60.0 < max(rises) < 62.0 < 25.0 / A_SENSE / 1e5
 
 
 def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_onset():
@@ -128,7 +131,7 @@ def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_o
     pressure a little before the closure at 0.25 s; the closure then drives it to the
     breakaway at once and through the relief valve, which opens for about 230 ms, and the
     spool cycles as in the paper's figure 13 until the jam clears, opening it once more
-    for about 70 ms."""
+    for about 31 ms."""
     from dynamics.simulator import simulate_batch
 
     onsets = (0.20, 0.21, 0.22, 0.23, 0.24)
@@ -140,7 +143,7 @@ def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_o
         assert 0.25 < slips[0] < 0.26 and len(slips) >= 4
         spans = _open_spans(tr)
         assert len(spans) == 2 and 0.25 < spans[0][0] < 0.26 and 0.22 < spans[0][1] < 0.235
-        assert 0.06 < spans[1][1] < 0.075
+        assert 0.028 < spans[1][1] < 0.035
         assert np.all(np.abs(p[t > 1.4] - 160e5) < 5e5)
     peaks = [tr["p_out"].max() for tr in runs]
     assert np.ptp(peaks) < 2.5e5  # the same story: it does not depend on the onset
@@ -149,7 +152,7 @@ def test_a_jam_caught_at_flow_before_the_closure_tells_the_same_story_at_every_o
 def test_on_the_settled_pump_a_less_blocked_edge_opens_the_relief_less_or_not_at_all():
     """The README: on the settled dead-head pump the number of openings is sensitive to
     the blocked share: the paper's 25 N with 85 % blocked climbs and slips without opening
-    the relief valve; with 90 % it opens it three times, for about 3 ms."""
+    the relief valve; with 90 % it opens it twice, for about 3 ms."""
     from dynamics.simulator import simulate_batch
 
     less, more = simulate_batch([_jam(0.5, obstruction=0.85), _jam(0.5, obstruction=0.9)])
@@ -158,7 +161,7 @@ def test_on_the_settled_pump_a_less_blocked_edge_opens_the_relief_less_or_not_at
         assert np.all(np.abs(tr["p_out"][tr.t > 1.4] - 160e5) < 5e5)
     assert not _relief_open(less).any()
     spans = _open_spans(more)
-    assert len(spans) == 3 and all(0.002 < d < 0.005 for _, d in spans)
+    assert len(spans) == 2 and all(0.002 < d < 0.005 for _, d in spans)
 
 
 def test_on_the_settled_pump_a_fully_blocked_edge_holds_the_relief_open_until_the_jam_clears():

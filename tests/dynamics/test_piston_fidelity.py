@@ -1,5 +1,6 @@
 """Piston fidelity: kinematics against closed forms, the rated point against the
-mean-value model, a volume balance per chamber, and a worn slipper's shaft-frequency line."""
+mean-value model, the ripple at the port behind the outlet line, a volume balance per
+chamber, and a worn slipper's shaft-frequency line."""
 
 import inspect
 import math
@@ -22,6 +23,18 @@ from tests.helpers import ROOT
 F_SHAFT = RATED_SPEED / (2 * math.pi)  # 76.67 Hz
 #: 10 whole revolutions at rated speed: cycle averages over them.
 TEN_REVOLUTIONS = 10.0 / F_SHAFT
+
+
+def _last_revolutions(run) -> np.ndarray:
+    """The samples of a run's last ten revolutions (a mask)."""
+    return run.t >= run.t[-1] - TEN_REVOLUTIONS
+
+
+def _line(x: np.ndarray, frequency: float, rate: float = 50_000.0) -> float:
+    """Amplitude of ``x``'s spectral line nearest ``frequency`` [Hz] (units of ``x``)."""
+    freq = np.fft.rfftfreq(x.size, 1 / rate)
+    spectrum = 2 * np.abs(np.fft.rfft(x - x.mean())) / x.size
+    return float(spectrum[np.argmin(np.abs(freq - frequency))])
 
 
 def _closed_form_ripple(n: int) -> float:
@@ -85,6 +98,28 @@ def test_rated_point_cycle_averages_equal_the_mean_value_model(rated):
     assert main_line(piston["q_geometric"][last]) == pytest.approx(18 * F_SHAFT, rel=0.02)
     assert main_line(piston["p_out"][last]) == pytest.approx(9 * F_SHAFT, rel=0.02)
     assert np.ptp(piston["p_out"][last]) > 0.1e5 and np.ptp(mean["p_out"][last]) < 0.01e5
+
+
+def test_the_outlet_line_puts_a_few_percent_of_ripple_at_the_port(rated):
+    """README: the outlet line's inertance leaves the port's 50 cm³ gallery to take the
+    pumping ripple: 3.9 % peak-to-peak at rated, lines at N·f, 2N·f and 3N·f falling, the
+    spool still (its damping orifice). A line too short to isolate the circuit (1 cm)
+    puts the whole 400 cm³ behind the port at N·f, whose line falls under a tenth (its
+    own mode, near 2.8 kHz, then rings on 4N·f instead); a long one (3 m) leaves the
+    gallery alone against the ripple, 2 to 3 % without the default line's mode (about
+    520 Hz) near N·f."""
+    piston, _ = rated
+    last = _last_revolutions(piston)
+    p_out = piston["p_out"][last]
+    assert 0.03 < np.ptp(p_out) / p_out.mean() < 0.05
+    lines = [_line(p_out, k * 9 * F_SHAFT) for k in (1, 2, 3)]
+    assert lines[0] > 4 * lines[1] and lines[1] > 1.5 * lines[2] > 0.1e5
+    assert np.ptp(piston["x_spool"][last]) < 60e-6  # far from its 0.6 mm stop-to-stop hunt
+    short, long_ = (simulate(Case(duration=0.2, output_rate=50_000.0, pistons=9, parameters={"line.length": length}))
+                    for length in (0.01, 3.0))
+    p_short, p_long = (run["p_out"][_last_revolutions(run)] for run in (short, long_))
+    assert _line(p_short, 9 * F_SHAFT) < 0.1 * lines[0]
+    assert 0.02 < np.ptp(p_long) / p_long.mean() < 0.03 and 0.3 * lines[0] < _line(p_long, 9 * F_SHAFT) < 0.7 * lines[0]
 
 
 @pytest.mark.parametrize("oil", [-10.0, 100.0])
@@ -187,17 +222,16 @@ def test_one_worn_slipper_shows_a_line_at_the_shaft_frequency(rated):
                         parameters={"piston_1.slipper_wear": 10e-6}))
     uniform = simulate(Case(duration=0.2, output_rate=50_000.0, pistons=9,
                             parameters={"leakage.slipper.film": 7.9e-6 + 10e-6 / 9}))
-    last = healthy.t >= healthy.t[-1] - TEN_REVOLUTIONS
+    last = _last_revolutions(healthy)
 
     def line(tr, name):
-        x = tr[name][last] - tr[name][last].mean()
-        freq = np.fft.rfftfreq(x.size, 1 / 50_000.0)
-        spectrum = np.abs(np.fft.rfft(x)) / x.size
-        return spectrum[np.argmin(np.abs(freq - F_SHAFT))]
+        return _line(tr[name][last], F_SHAFT)
 
     for name in ("q_case", "p_out"):
         assert line(one, name) > 20 * line(healthy, name), name
         assert line(one, name) > 20 * line(uniform, name), name
+    # but at the port it stays well below the pumping line, which the outlet line raised
+    assert line(one, "p_out") < 0.2 * _line(one["p_out"][last], 9 * F_SHAFT)
     # the worn piston leaks more: the mean case drain rises
     assert one["q_case"][last].mean() > healthy["q_case"][last].mean() * 1.05
 
