@@ -119,23 +119,36 @@ class CostMultiplier:
     policy learns from (r − λ·cost) / (1 + λ) (:meth:`shaped`; the scaling is that of
     Ray et al.'s implementation, which keeps the reward's scale bounded as λ grows: SB3's
     PPO clips the norm of the whole gradient, and a value loss grown with λ would starve
-    the policy's share of it); after each rollout λ takes a step of
-    gradient ascent, λ ← max(0, λ + ``lr``·(rate − budget)), the rate being the rollout's
-    false alarms per flight hour (Detect-v4's ``info["cost"]`` over its 0.1 s steps). λ is
-    in reward units per false alarm, ``lr`` in reward units per (false alarm per flight
-    hour): the default 0.01 moves λ by about 70 after a rollout of an untrained policy
-    (thousands of false alarms per flight hour), toward Detect-v4's price of the aim, 220,
-    within a few rollouts. :attr:`history` keeps (rate, λ) of every rollout."""
+    the policy's share of it). After each rollout λ follows the error e = rate − budget,
+    the rate being the false alarms per flight hour (Detect-v4's ``info["cost"]`` over its
+    0.1 s steps) of the last ``window`` rollouts together: the integral I ← max(0, I +
+    ``lr``·e) (gradient ascent on λ), and λ = max(0, I + ``kp``·e), the proportional term
+    of Stooke, Achiam & Abbeel's PID Lagrangian (*Responsive Safety in Reinforcement
+    Learning by PID Lagrangian Methods*, ICML 2020), which follows the rate up and down at
+    once where the integral alone, climbing on thousands of false alarms per flight hour
+    early on, comes down only by ``lr``·budget a quiet rollout. The window is what lets a
+    budget be measured at all: one false alarm in a rollout of 16 × 128 steps is 17.5 per
+    flight hour. λ is in reward units per false alarm, ``lr`` and ``kp`` in reward units
+    per (false alarm per flight hour); with the defaults (``kp`` 0, ``window`` 1) it is Ray
+    et al.'s integral alone, and ``lr`` 0.01 moves λ by about 70 after a rollout of an
+    untrained policy (thousands of false alarms per flight hour), toward Detect-v4's price
+    of the aim, 220, within a few rollouts. :attr:`history` keeps (rate, λ) of every
+    rollout, the rate over its window."""
 
-    def __init__(self, budget: float, lr: float = 0.01, initial: float = 0.0):
+    def __init__(self, budget: float, lr: float = 0.01, initial: float = 0.0, kp: float = 0.0,
+                 window: int = 1):
         for name, value, low in (("cost budget", budget, 0.0), ("multiplier lr", lr, 0.0),
-                                 ("initial multiplier", initial, 0.0)):
+                                 ("initial multiplier", initial, 0.0), ("multiplier kp", kp, 0.0)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) \
                     or value < low:
                 raise ValueError(f"{name} {value!r}: give a finite number >= {low:g}")
-        self.budget, self.lr, self.value = float(budget), float(lr), float(initial)
+        if isinstance(window, bool) or not isinstance(window, int) or not 1 <= window <= 10_000:
+            raise ValueError(f"multiplier window {window!r}: give a whole number of rollouts, 1 .. 10000")
+        self.budget, self.lr, self.kp, self.window = float(budget), float(lr), float(kp), window
+        self.value = self.integral = float(initial)
         self.history: list[tuple[float, float]] = []
         self._cost, self._steps = 0.0, 0
+        self._recent: list[tuple[float, int]] = []
 
     def shaped(self, reward: np.ndarray, cost: np.ndarray) -> np.ndarray:
         """The reward PPO learns from this step, counting ``cost`` toward the next update."""
@@ -148,9 +161,12 @@ class CostMultiplier:
         from pump_env.envs.monitor import DECISION_DT
 
         if self._steps:
-            rate = self._cost / (self._steps * DECISION_DT / 3600.0)
-            self.value = max(0.0, self.value + self.lr * (rate - self.budget))
-            self.history.append((rate, self.value))
+            self._recent = (self._recent + [(self._cost, self._steps)])[-self.window:]
+            cost, steps = (sum(x) for x in zip(*self._recent))
+            error = cost / (steps * DECISION_DT / 3600.0) - self.budget
+            self.integral = max(0.0, self.integral + self.lr * error)
+            self.value = max(0.0, self.integral + self.kp * error)
+            self.history.append((error + self.budget, self.value))
         self._cost, self._steps = 0.0, 0
         return self.value
 
@@ -352,7 +368,8 @@ def train_command(args) -> str:
             raise ValueError(f"--cost-budget {budget!r}: allowed (0, 100] false alarms per flight hour")
         # the suite's episodes on the current Detect, whose cost counts false alarms, priced in the cost alone
         env_id, kwargs = current_id("detect"), {**kwargs, "false_alarm_cost": 0.0}
-        multiplier = CostMultiplier(budget, getattr(args, "multiplier_lr", 0.01))
+        multiplier = CostMultiplier(budget, getattr(args, "multiplier_lr", 0.01), kp=getattr(args, "multiplier_kp", 0.0),
+                                    window=getattr(args, "multiplier_window", 1))
     train_ppo(env_id, kwargs, args.timesteps, seed=args.seed, out=args.out,
               features=args.features, false_alarm_cost=cost, multiplier=multiplier)
     held = "" if multiplier is None else (f"; false alarms held to {budget:g} per flight hour, final multiplier "

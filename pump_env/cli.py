@@ -390,6 +390,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--multiplier-lr", type=float, default=0.01,
                    help="ppo with --cost-budget: step of the multiplier per rollout, reward units per "
                         "(false alarm per flight hour) over the budget")
+    p.add_argument("--multiplier-kp", type=float, default=0.0,
+                   help="ppo with --cost-budget: proportional gain of the multiplier (PID Lagrangian), reward "
+                        "units per (false alarm per flight hour) over the budget (default 0: the integral alone)")
+    p.add_argument("--multiplier-window", type=int, default=1, metavar="ROLLOUTS",
+                   help="ppo with --cost-budget: rollouts over which the false-alarm rate is measured (default 1)")
     p.add_argument("--timesteps", type=int, default=100_000, help="ppo: environment steps")
     p.add_argument("--features", metavar="MODEL.skops", default=None,
                    help="ppo: learn on the engineered features and the class probabilities of this "

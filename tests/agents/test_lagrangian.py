@@ -28,6 +28,24 @@ def test_the_multiplier_rises_over_budget_falls_under_it_and_never_goes_negative
     assert idle.update() == 3.0 and idle.history == []  # no steps, no step of λ
 
 
+def test_the_proportional_term_follows_the_windowed_rate_down_at_once():
+    """PID Lagrangian's P term over a window of rollouts: λ = I + kp·e with e the false
+    alarms per flight hour of the last ``window`` rollouts less the budget."""
+    m = CostMultiplier(budget=1.0, lr=0.5, kp=10.0, window=3)
+    busy = np.zeros(HOUR)
+    busy[:7] = 1.0  # 7 false alarms in one flight hour
+    m.shaped(np.zeros(HOUR), busy)
+    assert m.update() == pytest.approx(0.5 * 6.0 + 10.0 * 6.0)
+    for expected_rate in (7.0 / 2, 7.0 / 3, 0.0):  # quiet hours fill the window, then push the busy one out
+        m.shaped(np.zeros(HOUR), np.zeros(HOUR))
+        m.update()
+        assert m.history[-1][0] == pytest.approx(expected_rate)
+    integral = 0.5 * (6.0 + 2.5 + 4.0 / 3.0 - 1.0)
+    assert m.integral == pytest.approx(integral) and m.value == 0.0  # under budget: I − kp·1 < 0, floored
+    with pytest.raises(ValueError, match="multiplier window 0: give a whole number of rollouts, 1 .. 10000"):
+        CostMultiplier(1.0, window=0)
+
+
 @pytest.mark.parametrize("kwargs, match", [
     ({"budget": -1.0}, "cost budget -1.0: give a finite number >= 0"),
     ({"budget": 0.1, "lr": float("inf")}, "multiplier lr inf"),
