@@ -121,8 +121,9 @@ class CostMultiplier:
     PPO clips the norm of the whole gradient, and a value loss grown with λ would starve
     the policy's share of it). After each rollout λ follows the error e = rate − budget,
     the rate being the false alarms per flight hour (Detect-v4's ``info["cost"]`` over its
-    0.1 s steps) of the last ``window`` rollouts together: the integral I ← max(0, I +
-    ``lr``·e) (gradient ascent on λ), and λ = max(0, I + ``kp``·e), the proportional term
+    0.1 s steps): the integral I ← max(0, I + ``lr``·e) of each rollout's own error
+    (gradient ascent on λ), and λ = max(0, I + ``kp``·ē), ē the error of the last
+    ``window`` rollouts together, the proportional term
     of Stooke, Achiam & Abbeel's PID Lagrangian (*Responsive Safety in Reinforcement
     Learning by PID Lagrangian Methods*, ICML 2020), which follows the rate up and down at
     once where the integral alone, climbing on thousands of false alarms per flight hour
@@ -161,12 +162,13 @@ class CostMultiplier:
         from pump_env.envs.monitor import DECISION_DT
 
         if self._steps:
+            hours = DECISION_DT / 3600.0
             self._recent = (self._recent + [(self._cost, self._steps)])[-self.window:]
             cost, steps = (sum(x) for x in zip(*self._recent))
-            error = cost / (steps * DECISION_DT / 3600.0) - self.budget
-            self.integral = max(0.0, self.integral + self.lr * error)
-            self.value = max(0.0, self.integral + self.kp * error)
-            self.history.append((error + self.budget, self.value))
+            windowed = cost / (steps * hours) - self.budget
+            self.integral = max(0.0, self.integral + self.lr * (self._cost / (self._steps * hours) - self.budget))
+            self.value = max(0.0, self.integral + self.kp * windowed)
+            self.history.append((windowed + self.budget, self.value))
         self._cost, self._steps = 0.0, 0
         return self.value
 

@@ -29,8 +29,9 @@ def test_the_multiplier_rises_over_budget_falls_under_it_and_never_goes_negative
 
 
 def test_the_proportional_term_follows_the_windowed_rate_down_at_once():
-    """PID Lagrangian's P term over a window of rollouts: λ = I + kp·e with e the false
-    alarms per flight hour of the last ``window`` rollouts less the budget."""
+    """PID Lagrangian's P term over a window of rollouts: λ = I + kp·ē with ē the false
+    alarms per flight hour of the last ``window`` rollouts less the budget; the integral
+    sums each rollout's own error once."""
     m = CostMultiplier(budget=1.0, lr=0.5, kp=10.0, window=3)
     busy = np.zeros(HOUR)
     busy[:7] = 1.0  # 7 false alarms in one flight hour
@@ -40,7 +41,7 @@ def test_the_proportional_term_follows_the_windowed_rate_down_at_once():
         m.shaped(np.zeros(HOUR), np.zeros(HOUR))
         m.update()
         assert m.history[-1][0] == pytest.approx(expected_rate)
-    integral = 0.5 * (6.0 + 2.5 + 4.0 / 3.0 - 1.0)
+    integral = 0.5 * (6.0 - 1.0 - 1.0 - 1.0)
     assert m.integral == pytest.approx(integral) and m.value == 0.0  # under budget: I − kp·1 < 0, floored
     with pytest.raises(ValueError, match="multiplier window 0: give a whole number of rollouts, 1 .. 10000"):
         CostMultiplier(1.0, window=0)
