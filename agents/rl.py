@@ -129,7 +129,10 @@ class CostMultiplier:
     once where the integral alone, climbing on thousands of false alarms per flight hour
     early on, comes down only by ``lr``·budget a quiet rollout. The window is what lets a
     budget be measured at all: one false alarm in a rollout of 16 × 128 steps is 17.5 per
-    flight hour. λ is in reward units per false alarm, ``lr`` and ``kp`` in reward units
+    flight hour. ``max_error`` clips the error the integral takes from one rollout (an
+    anti-windup: an untrained policy's thousands of false alarms per flight hour would
+    otherwise leave λ far above any price the trained one needs, to come down by
+    ``lr``·budget a quiet rollout). λ is in reward units per false alarm, ``lr`` and ``kp`` in reward units
     per (false alarm per flight hour); with the defaults (``kp`` 0, ``window`` 1) it is Ray
     et al.'s integral alone, and ``lr`` 0.01 moves λ by about 70 after a rollout of an
     untrained policy (thousands of false alarms per flight hour), toward Detect-v4's price
@@ -137,7 +140,7 @@ class CostMultiplier:
     rollout, the rate over its window."""
 
     def __init__(self, budget: float, lr: float = 0.01, initial: float = 0.0, kp: float = 0.0,
-                 window: int = 1):
+                 window: int = 1, max_error: float = float("inf")):
         for name, value, low in (("cost budget", budget, 0.0), ("multiplier lr", lr, 0.0),
                                  ("initial multiplier", initial, 0.0), ("multiplier kp", kp, 0.0)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value) \
@@ -145,7 +148,10 @@ class CostMultiplier:
                 raise ValueError(f"{name} {value!r}: give a finite number >= {low:g}")
         if isinstance(window, bool) or not isinstance(window, int) or not 1 <= window <= 10_000:
             raise ValueError(f"multiplier window {window!r}: give a whole number of rollouts, 1 .. 10000")
+        if isinstance(max_error, bool) or not isinstance(max_error, (int, float)) or not max_error > 0:
+            raise ValueError(f"multiplier max error {max_error!r}: give a number > 0 (false alarms per flight hour)")
         self.budget, self.lr, self.kp, self.window = float(budget), float(lr), float(kp), window
+        self.max_error = float(max_error)
         self.value = self.integral = float(initial)
         self.history: list[tuple[float, float]] = []
         self._cost, self._steps = 0.0, 0
@@ -166,7 +172,8 @@ class CostMultiplier:
             self._recent = (self._recent + [(self._cost, self._steps)])[-self.window:]
             cost, steps = (sum(x) for x in zip(*self._recent))
             windowed = cost / (steps * hours) - self.budget
-            self.integral = max(0.0, self.integral + self.lr * (self._cost / (self._steps * hours) - self.budget))
+            error = min(self._cost / (self._steps * hours) - self.budget, self.max_error)
+            self.integral = max(0.0, self.integral + self.lr * error)
             self.value = max(0.0, self.integral + self.kp * windowed)
             self.history.append((windowed + self.budget, self.value))
         self._cost, self._steps = 0.0, 0
@@ -192,7 +199,8 @@ def lagrangian_env(venv, multiplier: CostMultiplier):
 
 def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, seed: int = 0,
               out=None, progress: bool = True, features=None, false_alarm_cost: float = 0.0,
-              multiplier: CostMultiplier | None = None):
+              multiplier: CostMultiplier | None = None, n_steps: int | None = None, batch_size: int = 256,
+              n_epochs: int = 10):
     """Train PPO on ``env_id``; saves to ``out`` if given and returns the model. With
     ``features`` (a features model file, for its healthy map) the policy sees the
     standardised engineered features and that model's class probabilities instead of the
@@ -200,7 +208,9 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
     digest are saved beside the model as ``OUT.features.npz``. ``false_alarm_cost`` (Detect
     on features): see :func:`feature_env`. ``multiplier`` (Detect-v4, whose cost counts
     false alarms): constrained PPO, the reward less λ·cost with λ adapted after every
-    rollout against its budget (:class:`CostMultiplier`; its history is kept on it)."""
+    rollout against its budget (:class:`CostMultiplier`; its history is kept on it).
+    ``n_steps`` (per sub-env and rollout; default 2048 over the sub-envs), ``batch_size``
+    and ``n_epochs`` are PPO's (``benchmarks/bench_ppo.py`` times them)."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm import tqdm
@@ -241,8 +251,8 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
         raise ValueError("false_alarm_cost shapes the reward of PPO on features for Detect: give features")
     if multiplier is not None:
         venv = lagrangian_env(venv, multiplier)
-    model = PPO("MlpPolicy", venv, n_steps=max(16, 2048 // num_envs), batch_size=256, seed=seed,
-                device="cpu", verbose=0)
+    model = PPO("MlpPolicy", venv, n_steps=n_steps or max(16, 2048 // num_envs), batch_size=batch_size,
+                n_epochs=n_epochs, seed=seed, device="cpu", verbose=0)
     model.learn(total_timesteps=timesteps, callback=_Bar())
     if out is not None:
         import os

@@ -45,6 +45,11 @@ def test_the_proportional_term_follows_the_windowed_rate_down_at_once():
     assert m.integral == pytest.approx(integral) and m.value == 0.0  # under budget: I − kp·1 < 0, floored
     with pytest.raises(ValueError, match="multiplier window 0: give a whole number of rollouts, 1 .. 10000"):
         CostMultiplier(1.0, window=0)
+    clipped = CostMultiplier(budget=1.0, lr=0.5, max_error=2.0)  # anti-windup: 6 over budget counts as 2
+    clipped.shaped(np.zeros(HOUR), busy)
+    assert clipped.update() == pytest.approx(0.5 * 2.0)
+    with pytest.raises(ValueError, match="multiplier max error 0.0: give a number > 0"):
+        CostMultiplier(1.0, max_error=0.0)
 
 
 @pytest.mark.parametrize("kwargs, match", [
