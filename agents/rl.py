@@ -381,7 +381,8 @@ def train_command(args) -> str:
         # the suite's episodes on the current Detect, whose cost counts false alarms, priced in the cost alone
         env_id, kwargs = current_id("detect"), {**kwargs, "false_alarm_cost": 0.0}
         multiplier = CostMultiplier(budget, getattr(args, "multiplier_lr", 0.01), kp=getattr(args, "multiplier_kp", 0.0),
-                                    window=getattr(args, "multiplier_window", 1))
+                                    window=getattr(args, "multiplier_window", 1),
+                                    max_error=getattr(args, "multiplier_max_error", float("inf")))
     train_ppo(env_id, kwargs, args.timesteps, seed=args.seed, out=args.out,
               features=args.features, false_alarm_cost=cost, multiplier=multiplier)
     held = "" if multiplier is None else (f"; false alarms held to {budget:g} per flight hour, final multiplier "

@@ -395,6 +395,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "units per (false alarm per flight hour) over the budget (default 0: the integral alone)")
     p.add_argument("--multiplier-window", type=int, default=1, metavar="ROLLOUTS",
                    help="ppo with --cost-budget: rollouts over which the false-alarm rate is measured (default 1)")
+    p.add_argument("--multiplier-max-error", type=float, default=float("inf"), metavar="FA_PER_FH",
+                   help="ppo with --cost-budget: the most a rollout's false-alarm rate over the budget adds to the "
+                        "multiplier's integral (an anti-windup; default: no limit)")
     p.add_argument("--timesteps", type=int, default=100_000, help="ppo: environment steps")
     p.add_argument("--features", metavar="MODEL.skops", default=None,
                    help="ppo: learn on the engineered features and the class probabilities of this "
