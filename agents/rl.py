@@ -22,6 +22,8 @@ refused with a clear error.
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 
 from pump_env.envs import task_of
@@ -126,14 +128,13 @@ class CostMultiplier:
     ``window`` rollouts together, the proportional term
     of Stooke, Achiam & Abbeel's PID Lagrangian (*Responsive Safety in Reinforcement
     Learning by PID Lagrangian Methods*, ICML 2020), which follows the rate up and down at
-    once where the integral alone, climbing on thousands of false alarms per flight hour
-    early on, comes down only by ``lr``·budget a quiet rollout. The window is what lets a
-    budget be measured at all: one false alarm in a rollout of 16 × 128 steps is 17.5 per
-    flight hour. ``max_error`` clips the error the integral takes from one rollout (an
-    anti-windup: an untrained policy's thousands of false alarms per flight hour would
-    otherwise leave λ far above any price the trained one needs, to come down by
-    ``lr``·budget a quiet rollout). λ is in reward units per false alarm, ``lr`` and ``kp`` in reward units
-    per (false alarm per flight hour); with the defaults (``kp`` 0, ``window`` 1) it is Ray
+    once, where the integral alone, climbed on an untrained policy's thousands of false
+    alarms per flight hour, comes down only by ``lr``·budget a quiet rollout. The window is
+    what lets a budget be measured at all: one false alarm in a rollout of 16 × 128 steps
+    is 17.5 per flight hour. ``max_error`` clips the error the integral takes from one
+    rollout, an anti-windup against that early climb. λ is in reward units per false alarm,
+    ``lr`` and ``kp`` in reward units per (false alarm per flight hour); with the defaults
+    (``kp`` 0, ``window`` 1, no clip) it is Ray
     et al.'s integral alone, and ``lr`` 0.01 moves λ by about 70 after a rollout of an
     untrained policy (thousands of false alarms per flight hour), toward Detect-v4's price
     of the aim, 220, within a few rollouts. :attr:`history` keeps (rate, λ) of every
@@ -155,7 +156,7 @@ class CostMultiplier:
         self.value = self.integral = float(initial)
         self.history: list[tuple[float, float]] = []
         self._cost, self._steps = 0.0, 0
-        self._recent: list[tuple[float, int]] = []
+        self._recent: deque[tuple[float, int]] = deque(maxlen=window)  # (false alarms, steps) a rollout
 
     def shaped(self, reward: np.ndarray, cost: np.ndarray) -> np.ndarray:
         """The reward PPO learns from this step, counting ``cost`` toward the next update."""
@@ -169,7 +170,7 @@ class CostMultiplier:
 
         if self._steps:
             hours = DECISION_DT / 3600.0
-            self._recent = (self._recent + [(self._cost, self._steps)])[-self.window:]
+            self._recent.append((self._cost, self._steps))
             cost, steps = (sum(x) for x in zip(*self._recent))
             windowed = cost / (steps * hours) - self.budget
             error = min(self._cost / (self._steps * hours) - self.budget, self.max_error)

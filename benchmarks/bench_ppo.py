@@ -68,6 +68,9 @@ def measure(n_envs: int, n_steps: int, batch: int, epochs: int, timesteps: int) 
             self.rollout += now - self._mark
             self._mark = now
 
+        def _on_training_end(self):
+            self.update += time.perf_counter() - self._mark  # the last update
+
         def _on_step(self):
             return True
 
@@ -79,7 +82,6 @@ def measure(n_envs: int, n_steps: int, batch: int, epochs: int, timesteps: int) 
     t0 = time.perf_counter()
     model.learn(timesteps, reset_num_timesteps=False, callback=phases)
     wall = time.perf_counter() - t0
-    phases.update += time.perf_counter() - phases._mark  # the last update
     done = model.num_timesteps - n_envs * n_steps
     return {"n_envs": n_envs, "n_steps": n_steps, "batch_size": batch, "n_epochs": epochs,
             "env_steps_per_s": done / wall, "rollout_s": phases.rollout, "update_s": phases.update, "wall_s": wall}

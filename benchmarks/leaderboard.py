@@ -97,6 +97,12 @@ PENDING: dict[str, str] = {"2.0": "physics III (issue 34) changed the pump and t
                             "2.6": "physics III (issue 34) gave the compensator a damping orifice (model 2.7); "
                                    "benchmark v3 (issue 35) re-runs every row"}
 
+def pending_mark(name: str, versions) -> str:
+    """A row's name marked with each model version in ``versions`` it was scored on while
+    that version's re-run is pending (:data:`PENDING`)."""
+    return name + "".join(f" (model {v}, pending)" for v in sorted(versions))
+
+
 #: Tags of rows whose agent name alone would be ambiguous.
 TAGS = {"cusum": "cusum-oracle", "cusum=benchmarks/models/features-v2.skops": "cusum-identified",
         "ppo=benchmarks/models/ppo-features-detect-v2.zip": "ppo-features",
@@ -382,8 +388,7 @@ def run(split: str = "test", only: tuple[str, ...] = (), retrain: bool = False,
                         beside_iv[other] = found[(suite, tag(agent), other)] = row_intervals(suite, other, got)
         args = _evaluate_args(suite, agent, split, replay=False)
         pending |= stale
-        marked = tag(agent) + "".join(f" (model {v}, pending)" for v in sorted(stale))
-        lines.append(f"| {suite} [{result['suite_hash']}] | {marked} | "
+        lines.append(f"| {suite} [{result['suite_hash']}] | {pending_mark(tag(agent), stale)} | "
                      f"{result_line(result['metrics'], beside, iv, beside_iv)} | `{_command(args)}` |")
     lines[1:1] = [f"rows marked pending were scored on model version {v}: {PENDING[v]}" for v in sorted(pending)]
     tied = ties(found)

@@ -211,8 +211,8 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
                 partial.append(f"{suite} {tag(agent)} ({', '.join(sp for sp, r in results.items() if r is None)})")
             stale = {r["model_version"] for r in results.values() if r} - {MODEL_VERSION}
             pending |= stale
-            marked = tag(agent) + "".join(f" (model {v}, pending)" for v in sorted(stale))
-            lines.append(f"| {marked} | " + " | ".join(cell(r) if r else "-" for r in results.values()) + " |")
+            lines.append(f"| {v2.pending_mark(tag(agent), stale)} | "
+                         + " | ".join(cell(r) if r else "-" for r in results.values()) + " |")
         lines.append("")
     lines[1:1] = [f"Rows marked pending were scored on model version {v}: {v2.PENDING[v]}." for v in sorted(pending)]
     if missing:

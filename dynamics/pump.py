@@ -55,6 +55,7 @@ def build_pump(pistons: int | None = None) -> Assembly:
     junctions.append(Junction("barrel", "1", R, "common rotation of the shaft, the pistons and the "
                                                 "films and oil that drag on them"))
     bank_bonds = [("shaft.barrel", "barrel"), ("leakage.rotation", "barrel"), ("case.rotation", "barrel")]
+    circuit_node = "load" if resolved else "supply"  # at piston fidelity the outlet line's far end
     if resolved:
         junctions.append(Junction("load", "0", H, "the circuit's end of the outlet line: the loading valve"))
         bank_bonds += [("line.inlet", "supply"), ("line.outlet", "load")]
@@ -69,7 +70,7 @@ def build_pump(pistons: int | None = None) -> Assembly:
     bonds = [Bond(a, b) for a, b in (
         *bank_bonds,
         ("outlet.port", "supply"),
-        ("load_circuit.inlet", "load" if resolved else "supply"), ("relief.inlet", "load" if resolved else "supply"),
+        ("load_circuit.inlet", circuit_node), ("relief.inlet", circuit_node),
         ("compensator.pressure", "supply"), ("leakage.high", "supply"),
         ("compensator.load", "control"), ("stroking_piston.chamber", "control"),
         ("compensator.return", "case_node"), ("leakage.case", "case_node"),

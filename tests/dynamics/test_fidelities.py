@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from dynamics.layout import RATED_SPEED
+from dynamics.signals import active_spans
 from dynamics.simulator import simulate_batch
 from pump_env import scenarios
 from tests.helpers import load_script
@@ -36,10 +37,8 @@ def _relief_episodes(run, gap=0.01):
     """(start [s], duration [s], volume relieved [m³]) of each episode of the relief valve
     relieving, openings closer than ``gap`` merged (the valve chattering on the outlet
     line's mode at piston fidelity is one episode)."""
-    open_ = run["q_relief"] > 1e-7
-    edges = np.diff(open_.astype(int))
     spans = []
-    for a, b in zip(run.t[np.flatnonzero(edges == 1) + 1], run.t[np.flatnonzero(edges == -1) + 1]):
+    for a, b in active_spans(run.t, run["q_relief"] > 1e-7):
         if spans and a - spans[-1][1] < gap:
             spans[-1][1] = b
         else:

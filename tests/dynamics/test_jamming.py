@@ -11,6 +11,7 @@ onset, on a settled pump as on one caught at flow.
 import numpy as np
 import pytest
 
+from dynamics.signals import active_spans
 from faults.schedules import JAM_RELEASE
 from pump_env import scenarios
 
@@ -50,9 +51,7 @@ def _slips(tr, start, end):
 
 def _open_spans(tr):
     """(start time [s], duration [s]) of each opening of the relief valve."""
-    edges = np.diff(_relief_open(tr).astype(int))
-    starts, ends = np.flatnonzero(edges == 1) + 1, np.flatnonzero(edges == -1) + 1
-    return [(tr.t[a], tr.t[b] - tr.t[a]) for a, b in zip(starts, ends)]
+    return [(a, b - a) for a, b in active_spans(tr.t, _relief_open(tr))]
 
 
 def test_the_papers_jam_climbs_slips_cycles_and_opens_the_relief_three_times_at_every_onset():
