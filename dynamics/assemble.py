@@ -113,6 +113,7 @@ class _Writer:
         asm.check()
         self.asm = asm
         self.params = {_ident(n): n for n in parameter_names}
+        self.derived = {_ident(name) for name, _, _ in asm.derived()}
         self.modulated = set(modulated)
         self.states = set(state_names)
         self.state_names = list(state_names)
@@ -221,7 +222,7 @@ class _Writer:
 
     # -- arguments ---------------------------------------------------------------------
     def _parameter(self, ident: str, who: str) -> str:
-        if ident not in self.params and ident not in _derived():
+        if ident not in self.params and ident not in self.derived:
             raise AssemblyError(f"{who}: no parameter {ident!r}")
         code = f"p[P.{ident}]"
         if ident in self.params and self.params[ident] in self.modulated:
@@ -493,11 +494,6 @@ class _Writer:
 
 def _tokens(code: str) -> list[str]:
     return re.findall(r"[A-Za-z_][A-Za-z0-9_]*", code)
-
-
-def _derived() -> set[str]:
-    from .layout import DERIVED
-    return {_ident(n) for n in DERIVED}
 
 
 #: How a written model imports the index tables of the default pump's layout.

@@ -97,6 +97,24 @@ class Parameter:
 
 
 @dataclass(frozen=True)
+class Derived:
+    """A derived parameter of a block: a function of parameters alone that a law would
+    otherwise recompute at every call of the right-hand side (the tangent of a fixed angle,
+    the logarithm of a ratio of radii). It is computed once per parameter vector
+    (:meth:`dynamics.layout.Layout.with_derived`), stored after the parameters, and read by
+    the laws as a parameter of the block. ``function`` is a compiled kernel (so the value
+    has the bits the law computed before), called with the parameters ``of`` names: local
+    names of the block, or ``other__name`` for another block's. None of them may be
+    modulable, since a modulated parameter changes during a run."""
+
+    name: str
+    unit: str
+    function: object
+    of: tuple[str, ...]
+    description: str
+
+
+@dataclass(frozen=True)
 class StateVar:
     """A state variable owned by a block (an energy store of the bond graph).
 
@@ -121,6 +139,7 @@ class Block:
     states: tuple[StateVar, ...] = ()
     spare_ports: tuple[str, ...] = ()
     laws: tuple[Law, ...] = ()
+    derived: tuple[Derived, ...] = ()
 
     def port(self, name: str) -> Port:
         for p in self.ports:
@@ -229,6 +248,17 @@ class Assembly:
         """Every parameter with its global dotted name, in assembly order."""
         return [(f"{b.name}.{p.name}", p) for b in self.blocks for p in b.parameters]
 
+    def derived(self) -> list[tuple[str, Derived, tuple[str, ...]]]:
+        """Every derived parameter with its global dotted name and the global names of the
+        parameters it is computed from, in assembly order."""
+        out = []
+        for b in self.blocks:
+            for d in b.derived:
+                sources = tuple(f"{n.partition('__')[0]}.{n.partition('__')[2]}" if "__" in n
+                                else f"{b.name}.{n}" for n in d.of)
+                out.append((f"{b.name}.{d.name}", d, sources))
+        return out
+
     def states(self) -> list[tuple[str, StateVar]]:
         """Every state with its global dotted name, in assembly order."""
         return [(f"{b.name}.{s.name}", s) for b in self.blocks for s in b.states]
@@ -247,6 +277,8 @@ class Assembly:
             for p in b.parameters:
                 mod = "  ~modulable" if p.modulable else ""
                 lines.append(f"    param {p.name:<28} = {p.default:.6g} {p.unit}{mod}")
+            for d in b.derived:
+                lines.append(f"    derived {d.name:<26} [{d.unit}] of {', '.join(d.of)}")
         lines.append("")
         lines.append("junctions:")
         for j in self.junctions:

@@ -85,7 +85,7 @@ def piston_moment_share(opening: float) -> tuple[float, float]:
     beta, p_out = run["swash_angle"][late], run["p_out"][late]
     stroking = np.mean(stroking_area(d["stroking_piston.diameter"]) * d["stroking_piston.lever"]
                        * (run["p_control"][late] - run["p_case"][late]) / np.cos(beta) ** 2)
-    rate = np.mean([rate_moment(b, 0.0, d["swashplate.max_angle"], d["rate_piston.preload"],
+    rate = np.mean([rate_moment(b, 0.0, math.tan(d["swashplate.max_angle"]), d["rate_piston.preload"],
                                 d["rate_piston.stiffness"], d["rate_piston.lever"], 0.0) for b in beta])
     pistons = stroking - rate
     bank = 9 * 0.25 * math.pi * d["piston_bank.piston_diameter"] ** 2 * d["piston_bank.pitch_radius"]

@@ -48,7 +48,7 @@ from __future__ import annotations
 import math
 
 from ._jit import jit
-from .bondgraph import Block, Domain, Law, Parameter, Port
+from .bondgraph import Block, Derived, Domain, Law, Parameter, Port
 
 #: Default oil temperature [°C] and the range a scenario may set.
 DEFAULT_TEMPERATURE = 60.0
@@ -76,6 +76,10 @@ def block(name: str = "fluid") -> Block:
         spare_ports=("properties",),
         laws=(Law(properties, ("rho", "mu", "mu_sensitivity", "g_oil_temperature", "g_viscosity")),
               Law(node_bulk_modulus, ("k",), junction=True)),
+        derived=(Derived("walther_40", "1", _walther, ("viscosity_40",),
+                         "log10 log10 of the 40 degC viscosity in cSt + 0.7: Walther's line at 40 degC"),
+                 Derived("walther_slope", "1", walther_slope, ("viscosity_40", "viscosity_100"),
+                         "slope of Walther's line against log10 T")),
         parameters=(
             Parameter("density", 813.0, "kg/m^3", 600.0, 1100.0,
                       "density at 60 degC, MIL-PRF-83282 typical"),
@@ -110,12 +114,18 @@ def _walther(nu):
 
 
 @jit
+def walther_slope(nu_40: float, nu_100: float) -> float:
+    """The slope against log₁₀ T of Walther's line through ``nu_40`` at 40 °C and ``nu_100``
+    at 100 °C [m²/s]."""
+    return (_walther(nu_40) - _walther(nu_100)) / (math.log10(_T100) - math.log10(_T40))
+
+
+@jit
 def walther_line(nu_40: float, nu_100: float) -> tuple[float, float]:
     """Walther's line through ``nu_40`` at 40 °C and ``nu_100`` at 100 °C [m²/s]: its value
-    at 40 °C and its slope against log₁₀ T (parameters only: computed once per parameter
-    vector, :data:`dynamics.layout.DERIVED`)."""
-    z40 = _walther(nu_40)
-    return z40, (z40 - _walther(nu_100)) / (math.log10(_T100) - math.log10(_T40))
+    at 40 °C and its slope against log₁₀ T (the fluid block's derived parameters: computed
+    once per parameter vector)."""
+    return _walther(nu_40), walther_slope(nu_40, nu_100)
 
 
 @jit

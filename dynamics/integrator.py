@@ -80,7 +80,8 @@ def physical(y, p):
 def lu_factor(a, piv):
     """In-place LU factorisation with partial pivoting of the (N_STATES, N_STATES) ``a``;
     False if singular. The size is a compile-time constant, so the loops unroll (about
-    10 % of a step, measured)."""
+    10 % of a step, measured). A row whose entry in the pivot column is zero is left as it
+    is, as the elimination would leave it (W = I − h·d·J is about two thirds zeros)."""
     n = N_STATES
     for k in range(n):
         imax = k
@@ -99,10 +100,11 @@ def lu_factor(a, piv):
                 a[imax, j] = tmp
         inv = 1.0 / a[k, k]
         for i in range(k + 1, n):
-            f = a[i, k] * inv
-            a[i, k] = f
-            for j in range(k + 1, n):
-                a[i, j] -= f * a[k, j]
+            if a[i, k] != 0.0:  # most of W is structurally zero: a row with none to take is skipped
+                f = a[i, k] * inv
+                a[i, k] = f
+                for j in range(k + 1, n):
+                    a[i, j] -= f * a[k, j]
     return True
 
 

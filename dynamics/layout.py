@@ -17,7 +17,7 @@ from collections import namedtuple
 import numpy as np
 
 from .blocks.shaft import RATED_SPEED
-from .fluid import DEFAULT_TEMPERATURE, TEMPERATURE_RANGE, walther_line
+from .fluid import DEFAULT_TEMPERATURE, TEMPERATURE_RANGE
 from .pump import PISTON_COUNTS, build_pump
 
 #: The inlet pressures [Pa gauge] a scenario may set: from 0.95 bar below the reservoir
@@ -80,18 +80,12 @@ def _index(typename: str, names: tuple[str, ...]):
     return namedtuple(typename, fields)(*range(len(fields)))
 
 
-#: Derived parameters: functions of the parameters alone, stored after them in every
-#: parameter vector (filled by :meth:`Layout.with_derived`), so that the right-hand side
-#: does not recompute them at every call: the oil's Walther line
-#: (:func:`dynamics.fluid.walther_line`).
-DERIVED = ("fluid.walther_40", "fluid.walther_slope")
-
-
 class Layout:
-    """The flat vectors of one assembly: parameters (then :data:`DERIVED`), states, input
-    channels (:data:`INPUT_SPECS`, then one per modulable parameter) and signals, each
-    with its index table (``P``, ``S``, ``U``, ``G``: namedtuples of the dotted names with
-    dots as underscores, which numba reads as compile-time constants)."""
+    """The flat vectors of one assembly: parameters (then the blocks' derived parameters,
+    :class:`dynamics.bondgraph.Derived`), states, input channels (:data:`INPUT_SPECS`, then
+    one per modulable parameter) and signals, each with its index table (``P``, ``S``,
+    ``U``, ``G``: namedtuples of the dotted names with dots as underscores, which numba
+    reads as compile-time constants)."""
 
     def __init__(self, assembly):
         self.assembly = assembly
@@ -102,11 +96,19 @@ class Layout:
         self.state_names = tuple(name for name, _ in self.states)
         self.modulated = tuple(name for name, spec in self.parameters if spec.modulable)
         self.input_names = tuple(INPUT_SPECS) + self.modulated
-        self.P = _index("ParameterIndex", self.parameter_names + DERIVED)
+        self.derived = assembly.derived()
+        self.derived_names = tuple(name for name, _, _ in self.derived)
+        for name, _, sources in self.derived:
+            for source in sources:
+                if source not in self.parameter_specs:
+                    raise ValueError(f"derived parameter {name!r}: no parameter {source!r}")
+                if self.parameter_specs[source].modulable:
+                    raise ValueError(f"derived parameter {name!r}: {source!r} is modulable")
+        self.P = _index("ParameterIndex", self.parameter_names + self.derived_names)
         self.S = _index("StateIndex", self.state_names)
         self.U = _index("InputIndex", self.input_names)
         self.G = G
-        self.n_parameters = len(self.parameter_names) + len(DERIVED)
+        self.n_parameters = len(self.parameter_names) + len(self.derived_names)
         self.n_states = len(self.state_names)
         self.n_inputs = len(self.input_names)
         #: Typical magnitude of each state [SI], for error control and Jacobian increments.
@@ -115,13 +117,14 @@ class Layout:
             np.array([spec.default for _, spec in self.parameters], dtype=np.float64))
 
     def with_derived(self, vec: np.ndarray) -> np.ndarray:
-        """``vec`` (the parameters, SI; derived slots ignored) with its :data:`DERIVED`
-        slots computed from it: a new vector of length ``n_parameters``."""
+        """``vec`` (the parameters, SI; derived slots ignored) with its derived slots
+        computed from it: a new vector of length ``n_parameters``."""
         out = np.empty(self.n_parameters, dtype=np.float64)
         n = len(self.parameter_names)
         out[:n] = vec[:n]
-        out[self.P.fluid_walther_40], out[self.P.fluid_walther_slope] = walther_line(
-            out[self.P.fluid_viscosity_40], out[self.P.fluid_viscosity_100])
+        index = {name: k for k, name in enumerate(self.parameter_names)}
+        for k, (_, derived, sources) in enumerate(self.derived):
+            out[n + k] = derived.function(*(float(out[index[source]]) for source in sources))
         return out
 
     def default_inputs(self) -> np.ndarray:

@@ -57,8 +57,9 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
+from ..bondgraph import Block, Derived, Domain, Law, Parameter, Port, StateVar
 from ..fluid import effective_bulk_modulus
+from ..laws.angles import cosine
 from ..laws.contact import end_stop_force
 from ..laws.friction import spool_friction
 from ..laws.orifice import critical_pressure, notched_edge, orifice_flow
@@ -181,6 +182,7 @@ def block(name: str = "compensator") -> Block:
                          "d_spool_position", "d_spool_velocity", "d_sensing_pressure", "g_x_spool", "g_v_spool",
                          "g_p_annulus", "g_q_pilot", "g_q_return", "g_spool_friction",
                          "g_breakaway_force")),),
+        derived=(Derived("jet_cosine", "1", cosine, ("jet_angle",), "cos of the edges' jet angle"),),
     )
 
 
@@ -196,7 +198,7 @@ def laws(e_pressure, e_load, e_return, rho, mu, annulus_pressure, spool_position
          edge_feed_lap,
          edge_return_radius, edge_return_width, edge_return_notch_width,
          edge_return_notch_length, edge_return_lap,
-         discharge_coefficient, critical_reynolds, jet_angle, sensing_volume, sensing_orifice_diameter,
+         discharge_coefficient, critical_reynolds, jet_cosine, sensing_volume, sensing_orifice_diameter,
          annulus_volume, sensing_pressure,
          fluid__bulk_modulus, fluid__air_fraction, fluid__polytropic_index,
          fluid__atmospheric_pressure, fluid__vapour_pressure):
@@ -211,13 +213,13 @@ def laws(e_pressure, e_load, e_return, rho, mu, annulus_pressure, spool_position
     o3 = -x - edge_return_lap
     q1, f1 = notched_edge(o1, edge_supply_width, edge_supply_notch_width, edge_supply_notch_length,
                           clearance, edge_supply_radius, e_pressure - annulus_pressure,
-                          discharge_coefficient, critical_reynolds, rho, mu, jet_angle)
+                          discharge_coefficient, critical_reynolds, rho, mu, jet_cosine)
     q2, f2 = notched_edge(o2, edge_feed_width, edge_feed_notch_width, edge_feed_notch_length,
                           clearance, edge_feed_radius, annulus_pressure - e_load,
-                          discharge_coefficient, critical_reynolds, rho, mu, jet_angle)
+                          discharge_coefficient, critical_reynolds, rho, mu, jet_cosine)
     q3, f3 = notched_edge(o3, edge_return_width, edge_return_notch_width, edge_return_notch_length,
                           clearance, edge_return_radius, e_load - e_return,
-                          discharge_coefficient, critical_reynolds, rho, mu, jet_angle)
+                          discharge_coefficient, critical_reynolds, rho, mu, jet_cosine)
     open_share = 1.0 - min(1.0, max(edge_supply_obstruction, 0.0))  # the contaminant's blockage of alpha
     q1 *= open_share
     f1 *= open_share

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Law, Parameter, Port
+from ..bondgraph import Block, Derived, Domain, Law, Parameter, Port
 from ..laws.shear import film_drag, film_viscosity
 
 
@@ -67,7 +67,25 @@ def block(name: str = "leakage", resolved: bool = False) -> Block:
         laws=(Law(valve_plate_laws if resolved else laws,
                   ("q_high", "q_low", "q_case", "g_q_leakage", "g_q_leak_suction")),
               Law(valve_plate_drag, ("e_rotation",))),
+        derived=(Derived("slipper.log_ratio", "1", log_ratio, ("slipper.pocket_radius", "slipper.outer_radius"),
+                         "ln(r_out/r_in) of the slipper's sealing land"),
+                 Derived("valve_plate.lands", "1", valve_plate_lands,
+                         ("valve_plate.r1", "valve_plate.r2", "valve_plate.r3", "valve_plate.r4"),
+                         "1/ln(r2/r1) + 1/ln(r4/r3): the two sealing lands' radial conductance factor")),
     )
+
+
+@jit
+def log_ratio(r_in: float, r_out: float) -> float:
+    """ln(``r_out``/``r_in``) [1] of an annular land's radii."""
+    return math.log(r_out / r_in)
+
+
+@jit
+def valve_plate_lands(r1: float, r2: float, r3: float, r4: float) -> float:
+    """1/ln(r2/r1) + 1/ln(r4/r3) [1]: the inner (r1 .. r2) and outer (r3 .. r4) lands'
+    radial flow, per unit of the film's 2π·h³/(12μ)·Δp, in parallel."""
+    return 1.0 / math.log(r2 / r1) + 1.0 / math.log(r4 / r3)
 
 
 @jit
@@ -79,16 +97,16 @@ def piston_bore_flow(dp: float, d_piston: float, clearance: float, length: float
 
 
 @jit
-def slipper_flow(dp_pocket: float, film: float, r_in: float, r_out: float, mu: float) -> float:
-    """Leakage [m^3/s] under one slipper with ``dp_pocket`` [Pa] over the case."""
-    return math.pi * film ** 3 * dp_pocket / (6.0 * mu * math.log(r_out / r_in))
+def slipper_flow(dp_pocket: float, film: float, land_log_ratio: float, mu: float) -> float:
+    """Leakage [m^3/s] under one slipper with ``dp_pocket`` [Pa] over the case, radially
+    across its land of ln(r_out/r_in) = ``land_log_ratio`` (:func:`log_ratio`)."""
+    return math.pi * film ** 3 * dp_pocket / (6.0 * mu * land_log_ratio)
 
 
 @jit
-def valve_plate_flow(dp: float, film: float, r1: float, r2: float, r3: float, r4: float,
-                     kidney_angle: float, mu: float) -> float:
-    """Leakage [m^3/s] across the lands of one kidney under ``dp`` [Pa]."""
-    lands = 1.0 / math.log(r2 / r1) + 1.0 / math.log(r4 / r3)
+def valve_plate_flow(dp: float, film: float, lands: float, kidney_angle: float, mu: float) -> float:
+    """Leakage [m^3/s] across the lands of one kidney under ``dp`` [Pa] (``lands``: their
+    conductance factor, :func:`valve_plate_lands`)."""
     return kidney_angle / (2.0 * math.pi) * math.pi * film ** 3 * dp / (6.0 * mu) * lands
 
 
@@ -142,8 +160,7 @@ def valve_plate_drag(f_rotation, mu, mu_sensitivity, valve_plate_film, valve_pla
 
 @jit
 def laws(e_high, e_low, e_case, mu, piston_clearance, piston_length, piston_eccentricity,
-         slipper_film, slipper_pocket_radius, slipper_outer_radius, slipper_pocket_ratio,
-         valve_plate_film, valve_plate_r1, valve_plate_r2, valve_plate_r3, valve_plate_r4,
+         slipper_film, slipper_log_ratio, slipper_pocket_ratio, valve_plate_film, valve_plate_lands,
          valve_plate_kidney_angle, piston_bank__count, piston_bank__piston_diameter):
     """Leakage flows [m³/s] into the gaps from the high- and low-pressure kidneys, half the
     pistons on each, and out into the case; the total and the suction side's share as
@@ -156,10 +173,8 @@ def laws(e_high, e_low, e_case, mu, piston_clearance, piston_length, piston_ecce
         q_side = half * (
             piston_bore_flow(p_side - e_case, piston_bank__piston_diameter, piston_clearance,
                              piston_length, piston_eccentricity, mu)
-            + slipper_flow(slipper_pocket_ratio * p_side - e_case, slipper_film,
-                           slipper_pocket_radius, slipper_outer_radius, mu)
-        ) + valve_plate_flow(p_side - e_case, valve_plate_film, valve_plate_r1, valve_plate_r2,
-                             valve_plate_r3, valve_plate_r4, valve_plate_kidney_angle, mu)
+            + slipper_flow(slipper_pocket_ratio * p_side - e_case, slipper_film, slipper_log_ratio, mu)
+        ) + valve_plate_flow(p_side - e_case, valve_plate_film, valve_plate_lands, valve_plate_kidney_angle, mu)
         if side == 0:
             q_hp = q_side
         else:
@@ -168,12 +183,10 @@ def laws(e_high, e_low, e_case, mu, piston_clearance, piston_length, piston_ecce
 
 
 @jit
-def valve_plate_laws(e_high, e_low, e_case, mu, valve_plate_film, valve_plate_r1, valve_plate_r2,
-                     valve_plate_r3, valve_plate_r4, valve_plate_kidney_angle):
+def valve_plate_laws(e_high, e_low, e_case, mu, valve_plate_film, valve_plate_lands,
+                     valve_plate_kidney_angle):
     """Leakage flows [m³/s] across the valve plate's lands from the delivery and suction
     kidneys into the case, as :func:`laws` without the pistons' gaps (piston fidelity)."""
-    q_hp = valve_plate_flow(e_high - e_case, valve_plate_film, valve_plate_r1, valve_plate_r2,
-                            valve_plate_r3, valve_plate_r4, valve_plate_kidney_angle, mu)
-    q_lp = valve_plate_flow(e_low - e_case, valve_plate_film, valve_plate_r1, valve_plate_r2,
-                            valve_plate_r3, valve_plate_r4, valve_plate_kidney_angle, mu)
+    q_hp = valve_plate_flow(e_high - e_case, valve_plate_film, valve_plate_lands, valve_plate_kidney_angle, mu)
+    q_lp = valve_plate_flow(e_low - e_case, valve_plate_film, valve_plate_lands, valve_plate_kidney_angle, mu)
     return q_hp, q_lp, -(q_hp + q_lp), q_hp + q_lp, q_lp

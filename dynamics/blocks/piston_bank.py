@@ -43,8 +43,9 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Law, Parameter, Port
+from ..bondgraph import Block, Derived, Domain, Law, Parameter, Port
 from ..fluid import CAVITATION_BAND, compression_strain
+from ..laws.angles import sine, sine_sum
 from ..laws.orifice import orifice_flow
 from .leakage_gaps import piston_drag_force, slipper_drag_torque
 from .swashplate import cradle_friction
@@ -108,6 +109,10 @@ def block(name: str = "piston_bank") -> Block:
         ),
         laws=(Law(laws, ("q_outlet", "q_inlet", "e_swash", "g_q_geometric", "g_q_precompression")),
               Law(torque, ("e_rotation",))),
+        derived=(Derived("full_stroke_sines", "1", sine_sum, ("timing_offset_1", "timing_offset_2"),
+                         "sin delta_1 + sin delta_2 of the full-stroke timing offsets"),
+                 Derived("zero_stroke_sine", "1", sine, ("timing_offset_zero_stroke",),
+                         "sin delta_0 of the zero-stroke timing offset")),
     )
 
 
@@ -120,12 +125,12 @@ def displacement(beta: float, count: float, d_piston: float, radius: float) -> f
 
 @jit
 def precompression_flow(beta: float, rev_per_s: float, strain: float, count: float,
-                        d_piston: float, radius: float, v_dead: float, beta_max: float) -> float:
+                        d_piston: float, radius: float, v_dead: float, tan_beta_max: float) -> float:
     """Flow [m^3/s] lost to compressing each chamber's bottom-dead-centre volume
-    (``v_dead`` [m³] at TDC at full stroke ``beta_max`` [rad]) by the relative ``strain``
-    [1] from inlet to outlet pressure."""
+    (``v_dead`` [m³] at TDC at full stroke, where the swash angle's tangent is
+    ``tan_beta_max``) by the relative ``strain`` [1] from inlet to outlet pressure."""
     area = 0.25 * math.pi * d_piston * d_piston
-    v_bdc = v_dead + area * radius * (math.tan(beta_max) + math.tan(beta))
+    v_bdc = v_dead + area * radius * (tan_beta_max + math.tan(beta))
     return count * rev_per_s * v_bdc * strain
 
 
@@ -202,13 +207,14 @@ def unfilled_volume(grow: float, omega: float, p_inlet_abs: float, p_vap: float,
 
 @jit
 def swash_moment(beta: float, dp: float, count: float, d_piston: float, radius: float,
-                 delta1: float, delta2: float, delta0: float, beta_max: float) -> float:
+                 full_sines: float, zero_sine: float, tan_beta_max: float) -> float:
     """Mean pressure moment [N m] of the pistons on the swashplate (positive = stroking),
-    the offsets δ₁, δ₂ at full stroke ``beta_max`` and δ₀ at zero stroke [rad]."""
+    from the offsets δ₁, δ₂ at full stroke (``full_sines`` = sin δ₁ + sin δ₂; the swash
+    angle's tangent is ``tan_beta_max`` there) and δ₀ at zero stroke (``zero_sine`` = sin δ₀)."""
     area = 0.25 * math.pi * d_piston * d_piston
     c = math.cos(beta)
-    stroke = math.tan(beta) / math.tan(beta_max)
-    offsets = stroke * (math.sin(delta1) + math.sin(delta2)) + (1.0 - stroke) * 2.0 * math.sin(delta0)
+    stroke = math.tan(beta) / tan_beta_max
+    offsets = stroke * full_sines + (1.0 - stroke) * 2.0 * zero_sine
     return -count * area * radius * dp * offsets / (2.0 * math.pi * c * c)
 
 
@@ -224,10 +230,10 @@ def piston_drag_per_speed(d_piston: float, clearance: float, length: float, ecce
 def laws(e_outlet, e_inlet, e_case, f_rotation, f_swash, x_swash, rho, mu, count, piston_diameter,
          pitch_radius, port_area, port_discharge_coefficient, port_transition_pressure, port_ramp,
          decompression_angle, suction_groove_length, suction_groove_area, dead_volume,
-         timing_offset_1, timing_offset_2, timing_offset_zero_stroke,
+         full_stroke_sines, zero_stroke_sine,
          leakage__piston_clearance,
          leakage__piston_length, leakage__piston_eccentricity, swashplate__cradle_load_friction,
-         swashplate__cradle_velocity_scale, swashplate__max_angle, fluid__bulk_modulus,
+         swashplate__cradle_velocity_scale, swashplate__tan_max_angle, fluid__bulk_modulus,
          fluid__air_fraction, fluid__polytropic_index, fluid__atmospheric_pressure,
          fluid__vapour_pressure):
     """Port flows [m³/s] (into the bank from the outlet and inlet junctions), the moment on
@@ -243,13 +249,13 @@ def laws(e_outlet, e_inlet, e_case, f_rotation, f_swash, x_swash, rho, mu, count
     strain = compression_strain(e_inlet, e_outlet, fluid__bulk_modulus, fluid__air_fraction,
                                 fluid__polytropic_index, fluid__atmospheric_pressure, fluid__vapour_pressure)
     q_pre = precompression_flow(x_swash, rev, strain, count, piston_diameter, pitch_radius,
-                                dead_volume, swashplate__max_angle)
+                                dead_volume, swashplate__tan_max_angle)
     q_pre += count * rev * unfilled_volume(0.5 * disp / count, f_rotation, e_inlet + fluid__atmospheric_pressure,
                                            fluid__vapour_pressure, rho, port_area, port_discharge_coefficient,
                                            port_transition_pressure, port_ramp, decompression_angle,
                                            suction_groove_length, suction_groove_area)
-    m_swash = swash_moment(x_swash, dp, count, piston_diameter, pitch_radius, timing_offset_1,
-                           timing_offset_2, timing_offset_zero_stroke, swashplate__max_angle)
+    m_swash = swash_moment(x_swash, dp, count, piston_diameter, pitch_radius, full_stroke_sines,
+                           zero_stroke_sine, swashplate__tan_max_angle)
     c2 = math.cos(x_swash) ** 2
     per_speed = piston_drag_per_speed(piston_diameter, leakage__piston_clearance, leakage__piston_length,
                                       leakage__piston_eccentricity, mu)

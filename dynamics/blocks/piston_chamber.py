@@ -104,13 +104,14 @@ def chamber(k: int, count: int) -> Block:
 
 @jit
 def kinematics(phi: float, omega: float, beta: float, beta_rate: float, area: float,
-               radius: float, dead_volume: float, beta_max: float) -> tuple[float, float, float]:
+               radius: float, dead_volume: float, tan_beta_max: float) -> tuple[float, float, float]:
     """A chamber at angle ``phi`` from TDC [rad]: its volume [m³], the part of dV/dt the
     shaft's turning at ``omega`` [rad/s] sweeps, and the whole dV/dt [m³/s] with the
-    swashplate at ``beta`` moving at ``beta_rate``."""
+    swashplate at ``beta`` moving at ``beta_rate`` (``tan_beta_max``: the tangent of the
+    full-stroke angle, where ``dead_volume`` [m³] is left at TDC)."""
     tan_b = math.tan(beta)
     cos_phi = math.cos(phi)
-    volume = dead_volume + area * radius * (math.tan(beta_max) - tan_b * cos_phi)
+    volume = dead_volume + area * radius * (tan_beta_max - tan_b * cos_phi)
     swept = area * radius * tan_b * math.sin(phi) * omega
     return volume, swept, swept - area * radius * cos_phi * beta_rate / math.cos(beta) ** 2
 
@@ -137,9 +138,8 @@ def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_
                  piston_bank__delivery_groove_area, piston_bank__decompression_angle,
                  piston_bank__suction_groove_length, piston_bank__suction_groove_area,
                  leakage__piston_clearance, leakage__piston_length, leakage__piston_eccentricity,
-                 leakage__slipper_film, leakage__slipper_pocket_radius,
-                 leakage__slipper_outer_radius, leakage__slipper_pocket_ratio,
-                 swashplate__max_angle, swashplate__cradle_load_friction,
+                 leakage__slipper_film, leakage__slipper_log_ratio, leakage__slipper_pocket_ratio,
+                 swashplate__tan_max_angle, swashplate__cradle_load_friction,
                  swashplate__cradle_velocity_scale,
                  fluid__bulk_modulus, fluid__air_fraction, fluid__polytropic_index,
                  fluid__atmospheric_pressure, fluid__vapour_pressure, fluid__thermal_conductivity):
@@ -152,7 +152,7 @@ def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_
     radius = piston_bank__pitch_radius
     phi = (x_rotation + phase) % _TWO_PI
     volume, swept, volume_rate = kinematics(phi, f_rotation, x_swash, f_swash, area, radius,
-                                            piston_bank__dead_volume, swashplate__max_angle)
+                                            piston_bank__dead_volume, swashplate__tan_max_angle)
     a_out = kidney_area(phi, math.pi + piston_bank__precompression_angle,
                         piston_bank__delivery_groove_length, piston_bank__delivery_groove_area,
                         piston_bank__port_ramp, _TWO_PI, piston_bank__port_area)
@@ -167,8 +167,7 @@ def chamber_laws(pressure, e_outlet, e_inlet, e_case, f_rotation, x_rotation, f_
                               leakage__piston_clearance + bore_wear, leakage__piston_length,
                               leakage__piston_eccentricity, mu)
              + slipper_flow(leakage__slipper_pocket_ratio * pressure - e_case,
-                            leakage__slipper_film + slipper_wear, leakage__slipper_pocket_radius,
-                            leakage__slipper_outer_radius, mu))
+                            leakage__slipper_film + slipper_wear, leakage__slipper_log_ratio, mu))
     # a cavitating chamber takes in liquid only (its flows are inflows there): each unit
     # of it fills more than a unit of the chamber's vapour-laden mixture (swell)
     e_oil, swell = mixture(pressure, fluid__bulk_modulus, fluid__air_fraction, fluid__polytropic_index,
@@ -200,7 +199,7 @@ def chamber_torque(pressure, e_case, f_rotation, x_rotation, f_swash, x_swash, m
                    piston_bank__pitch_radius, piston_bank__dead_volume, leakage__piston_clearance,
                    leakage__piston_length, leakage__piston_eccentricity, leakage__slipper_film,
                    leakage__slipper_pocket_radius, leakage__slipper_outer_radius,
-                   swashplate__max_angle, fluid__thermal_conductivity):
+                   swashplate__tan_max_angle, fluid__thermal_conductivity):
     """Torque [N m] of one piston on the barrel: its force (:func:`stroke_force`) through the
     swash's slope, less its slipper's film drag. Only the shaft-torque signal reads it (the
     shaft's speed is imposed), so it runs only when signals are asked for."""
@@ -208,7 +207,7 @@ def chamber_torque(pressure, e_case, f_rotation, x_rotation, f_swash, x_swash, m
     radius = piston_bank__pitch_radius
     phi = (x_rotation + phase) % _TWO_PI
     _, _, volume_rate = kinematics(phi, f_rotation, x_swash, f_swash, area, radius,
-                                   piston_bank__dead_volume, swashplate__max_angle)
+                                   piston_bank__dead_volume, swashplate__tan_max_angle)
     force = stroke_force(pressure, e_case, volume_rate, area, piston_bank__piston_diameter,
                          leakage__piston_clearance + bore_wear, leakage__piston_length,
                          leakage__piston_eccentricity, mu, mu_sensitivity, fluid__thermal_conductivity)

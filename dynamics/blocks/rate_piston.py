@@ -35,11 +35,12 @@ def block(name: str = "rate_piston") -> Block:
 
 
 @jit
-def moment(beta: float, rate: float, beta_max: float, preload: float, stiffness: float,
+def moment(beta: float, rate: float, tan_beta_max: float, preload: float, stiffness: float,
            lever: float, damping: float) -> float:
-    """Moment [N m] of spring and damper on the swashplate (positive = stroking)."""
+    """Moment [N m] of spring and damper on the swashplate (positive = stroking);
+    ``tan_beta_max`` is the tangent of the full-stroke angle."""
     c2 = math.cos(beta) ** 2
-    travel = lever * (math.tan(beta_max) - math.tan(beta))
+    travel = lever * (tan_beta_max - math.tan(beta))
     travel_rate = -lever * rate / c2
     force = preload + stiffness * travel + damping * travel_rate
     return force * lever / c2
@@ -47,6 +48,6 @@ def moment(beta: float, rate: float, beta_max: float, preload: float, stiffness:
 
 @jit
 def laws(f_tilt: float, x_tilt: float, preload: float, stiffness: float, lever: float,
-         damping: float, swashplate__max_angle: float) -> float:
+         damping: float, swashplate__tan_max_angle: float) -> float:
     """Moment [N m] of spring and damper on the tilt junction (positive = stroking)."""
-    return moment(x_tilt, f_tilt, swashplate__max_angle, preload, stiffness, lever, damping)
+    return moment(x_tilt, f_tilt, swashplate__tan_max_angle, preload, stiffness, lever, damping)

@@ -26,7 +26,8 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
+from ..bondgraph import Block, Derived, Domain, Law, Parameter, Port, StateVar
+from ..laws.angles import cosine, sine
 from ..laws.contact import end_stop_force
 from ..laws.orifice import critical_pressure, orifice_flow
 from ..laws.friction import smoothstep
@@ -80,15 +81,18 @@ def block(name: str = "relief") -> Block:
         ),
         laws=(Law(laws, ("q_inlet", "q_outlet", "d_lift", "d_velocity", "g_q_relief",
                          "g_relief_lift")),),
+        derived=(Derived("cone_sine", "1", sine, ("cone_angle",), "sin of the poppet's cone half-angle"),
+                 Derived("cone_cosine", "1", cosine, ("cone_angle",), "cos of the poppet's cone half-angle")),
     )
 
 
 @jit
-def seat_area(lift: float, diameter: float, cone_angle: float) -> float:
-    """Flow area [m²] between the seat and a conical poppet lifted by ``lift`` [m]."""
+def seat_area(lift: float, diameter: float, cone_sine: float) -> float:
+    """Flow area [m²] between the seat and a conical poppet (``cone_sine``: the sine of its
+    half-angle) lifted by ``lift`` [m]."""
     if lift <= 0.0:
         return 0.0
-    return math.pi * diameter * lift * math.sin(cone_angle)
+    return math.pi * diameter * lift * cone_sine
 
 
 @jit
@@ -99,28 +103,29 @@ def pressure_force(dp: float, lift: float, diameter: float, pop_ratio: float, po
 
 
 @jit
-def flow_force(dp: float, area: float, cd: float, cone_angle: float, fraction: float) -> float:
-    """Closing flow force [N] of the seat jet, what the skirt leaves of 2·Cd·A·Δp·cos α."""
-    return fraction * 2.0 * cd * area * dp * math.cos(cone_angle)
+def flow_force(dp: float, area: float, cd: float, cone_cosine: float, fraction: float) -> float:
+    """Closing flow force [N] of the seat jet, what the skirt leaves of 2·Cd·A·Δp·cos α
+    (``cone_cosine`` = cos α)."""
+    return fraction * 2.0 * cd * area * dp * cone_cosine
 
 
 @jit
-def laws(e_inlet, e_outlet, rho, mu, lift, velocity, seat_diameter, cone_angle,
+def laws(e_inlet, e_outlet, rho, mu, lift, velocity, seat_diameter, cone_sine, cone_cosine,
          discharge_coefficient, spring_preload, spring_stiffness, mass, damping,
          flow_force_fraction, pop_area_ratio, pop_lift, max_lift, stop_stiffness, stop_damping,
          stop_depth, compensator__critical_reynolds):
     """Seat flow [m³/s] through the valve (into it at the inlet, out at the outlet), the
     derivatives of the poppet's lift and velocity, and the flow and lift as signals."""
     dp = e_inlet - e_outlet
-    a_relief = seat_area(lift, seat_diameter, cone_angle)
+    a_relief = seat_area(lift, seat_diameter, cone_sine)
     # hydraulic diameter of the seat gap, floored at 1 nm so the shut valve's critical
     # pressure stays finite (its flow is 0 either way; the analytic Jacobian needs no 0 x inf)
     q = orifice_flow(discharge_coefficient, a_relief, dp, rho,
                      critical_pressure(compensator__critical_reynolds, mu, rho, discharge_coefficient,
-                                       max(2.0 * lift * math.sin(cone_angle), 1e-9)))
+                                       max(2.0 * lift * cone_sine, 1e-9)))
     force = (pressure_force(dp, lift, seat_diameter, pop_area_ratio, pop_lift)
              - spring_preload - spring_stiffness * lift
-             - flow_force(dp, a_relief, discharge_coefficient, cone_angle, flow_force_fraction)
+             - flow_force(dp, a_relief, discharge_coefficient, cone_cosine, flow_force_fraction)
              - damping * velocity
              + end_stop_force(lift, velocity, 0.0, max_lift, stop_stiffness, stop_damping,
                               stop_depth))

@@ -54,24 +54,25 @@ def area(diameter: float) -> float:
 
 
 @jit
-def chamber_volume(beta: float, beta_max: float, diameter: float, lever: float,
+def chamber_volume(beta: float, tan_beta_max: float, diameter: float, lever: float,
                    v_dead: float) -> float:
-    """Control chamber volume [m^3] at swash angle ``beta`` [rad]."""
-    return v_dead + area(diameter) * lever * (math.tan(beta_max) - math.tan(beta))
+    """Control chamber volume [m^3] at swash angle ``beta`` [rad] (``tan_beta_max``: tan of
+    the full-stroke angle)."""
+    return v_dead + area(diameter) * lever * (tan_beta_max - math.tan(beta))
 
 
 @jit
 def laws(e_chamber: float, e_case: float, k_chamber: float, f_tilt: float, x_tilt: float,
          rho: float, mu: float, diameter: float, lever: float, dead_volume: float,
          bleed_diameter: float, bleed_discharge_coefficient: float,
-         swashplate__max_angle: float, compensator__critical_reynolds: float):
+         swashplate__tan_max_angle: float, compensator__critical_reynolds: float):
     """Flows [m³/s] into the piston from the control junction (bleed minus the volume the
     tilt sweeps out of the chamber) and from the case (the bleed's return), the chamber's
     capacitance [m³/Pa], its destroking moment on the tilt junction [N m], and the
     control pressure as a signal."""
     cos2 = math.cos(x_tilt) ** 2
     a_sp = area(diameter)
-    v_ctl = chamber_volume(x_tilt, swashplate__max_angle, diameter, lever, dead_volume)
+    v_ctl = chamber_volume(x_tilt, swashplate__tan_max_angle, diameter, lever, dead_volume)
     q_bleed = orifice_flow(bleed_discharge_coefficient, 0.25 * math.pi * bleed_diameter * bleed_diameter,
                            e_chamber - e_case, rho,
                            critical_pressure(compensator__critical_reynolds, mu, rho,

@@ -20,7 +20,8 @@ from __future__ import annotations
 import math
 
 from .._jit import jit
-from ..bondgraph import Block, Domain, Law, Parameter, Port, StateVar
+from ..bondgraph import Block, Derived, Domain, Law, Parameter, Port, StateVar
+from ..laws.angles import tangent
 from ..laws.contact import end_stop_force
 
 
@@ -62,8 +63,10 @@ def block(name: str = "swashplate") -> Block:
             Parameter("stop.depth", 1.0e-3, "rad", 1e-6, 0.1, "penetration of full contact damping"),
         ),
         laws=(Law(laws, ("e_tilt", "i_tilt", "g_swash_angle", "g_swash_rate")),),
+        derived=(Derived("tan_max_angle", "1", tangent, ("max_angle",),
+                         "tan beta_max: the pistons' stroke and the stroking and rate pistons' "
+                         "travel are measured from full stroke in tan beta"),),
     )
-
 
 @jit
 def cradle_friction(rate: float, coulomb: float, viscous: float, rate_scale: float) -> float:

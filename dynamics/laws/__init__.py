@@ -1,1 +1,2 @@
-"""Constitutive laws shared by several blocks: orifices, friction, contacts, gaps."""
+"""Constitutive laws shared by several blocks: orifices, friction, contacts, gaps, and the
+trigonometry of fixed angles."""

@@ -70,21 +70,22 @@ def metering_edge_flow(opening: float, width: float, clearance: float, radius: f
 
 @jit
 def flow_force(q: float, opening: float, width: float, clearance: float, radius: float,
-               cd: float, rho: float, jet_angle: float) -> float:
+               cd: float, rho: float, jet_cosine: float) -> float:
     """Steady flow force magnitude [N] of the jet through a metering edge.
 
     Momentum flux of the vena contracta projected on the spool axis, ρ·Q²·cos(θ)/(Cd·A),
     which equals the textbook 2·Cd·A·Δp·cos θ in the turbulent regime (Merritt 1967,
-    on spool-valve flow forces). It always pulls toward closing the edge that produces it.
+    on spool-valve flow forces), with ``jet_cosine`` = cos θ of the jet angle θ. It always
+    pulls toward closing the edge that produces it.
     """
     area = width * rounded_edge_gap(opening, clearance, radius)
-    return rho * q * q * math.cos(jet_angle) / (cd * area)
+    return rho * q * q * jet_cosine / (cd * area)
 
 
 @jit
 def notched_edge(opening: float, width: float, notch_width: float, notch_length: float,
                  clearance: float, radius: float, dp: float, cd: float, re_cr: float, rho: float,
-                 mu: float, jet_angle: float):
+                 mu: float, jet_cosine: float):
     """Flow [m^3/s] and steady flow-force magnitude [N] of a metering edge with notches.
 
     Metering notches of total ``notch_width`` [m] cut ``notch_length`` [m] into the land
@@ -94,9 +95,9 @@ def notched_edge(opening: float, width: float, notch_width: float, notch_length:
     fast strokes (the usual two-stage metering of compensator spools).
     """
     q = metering_edge_flow(opening - notch_length, width, clearance, radius, dp, cd, re_cr, rho, mu)
-    force = flow_force(q, opening - notch_length, width, clearance, radius, cd, rho, jet_angle)
+    force = flow_force(q, opening - notch_length, width, clearance, radius, cd, rho, jet_cosine)
     if notch_width > 0.0:
         q_notch = metering_edge_flow(opening, notch_width, clearance, radius, dp, cd, re_cr, rho, mu)
-        force += flow_force(q_notch, opening, notch_width, clearance, radius, cd, rho, jet_angle)
+        force += flow_force(q_notch, opening, notch_width, clearance, radius, cd, rho, jet_cosine)
         q += q_notch
     return q, force

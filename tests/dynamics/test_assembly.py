@@ -55,3 +55,34 @@ def test_describe_lists_blocks_ports_and_bonds():
     for name in EXPECTED_BLOCKS:
         assert f"[{name}]" in text
     assert "compensator.pressure" in text and "supply" in text
+
+
+def test_derived_parameters_follow_their_sources():
+    """Each block's derived parameters sit after the parameters, computed from them: the
+    defaults' slots hold the kernels' values, an override of a source moves its derived
+    slots, and a derived parameter of a modulable one is refused (it would go stale)."""
+    import math
+
+    from dynamics.bondgraph import Derived
+    from dynamics.laws.angles import cosine
+    from dynamics.layout import MEAN_VALUE, Layout
+
+    P = MEAN_VALUE.P
+    names = MEAN_VALUE.derived_names
+    assert {"swashplate.tan_max_angle", "compensator.jet_cosine", "relief.cone_sine", "relief.cone_cosine",
+            "piston_bank.full_stroke_sines", "leakage.valve_plate.lands", "fluid.walther_slope"} <= set(names)
+    assert MEAN_VALUE.n_parameters == len(PARAMETER_NAMES) + len(names)
+    default = parameter_vector()
+    assert default[P.swashplate_tan_max_angle] == math.tan(default[P.swashplate_max_angle])
+    assert default[P.leakage_slipper_log_ratio] == pytest.approx(math.log(2.0), rel=1e-15)
+    steep = parameter_vector({"swashplate.max_angle": 0.3, "relief.cone_angle": 0.5})
+    assert steep[P.swashplate_tan_max_angle] == math.tan(0.3)
+    assert (steep[P.relief_cone_sine], steep[P.relief_cone_cosine]) == (math.sin(0.5), math.cos(0.5))
+    assert steep[P.compensator_jet_cosine] == default[P.compensator_jet_cosine]
+
+    asm = build_pump()
+    leak = asm.block("leakage")
+    asm.blocks[asm.blocks.index(leak)] = dataclasses.replace(
+        leak, derived=leak.derived + (Derived("film_cosine", "1", cosine, ("slipper.film",), "nonsense"),))
+    with pytest.raises(ValueError, match=r"leakage\.film_cosine.*'leakage\.slipper\.film' is modulable"):
+        Layout(asm)

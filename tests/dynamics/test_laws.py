@@ -62,8 +62,10 @@ def test_end_stop_pushes_back_and_never_pulls():
 
 
 def test_leakage_is_cubic_in_the_gap():
-    q1 = leakage_gaps.slipper_flow(1.4e7, 7.9e-6, 2.6e-3, 5.2e-3, MU)
-    q2 = leakage_gaps.slipper_flow(1.4e7, 12e-6, 2.6e-3, 5.2e-3, MU)
+    land = leakage_gaps.log_ratio(2.6e-3, 5.2e-3)
+    assert land == pytest.approx(math.log(2.0), rel=1e-15)
+    q1 = leakage_gaps.slipper_flow(1.4e7, 7.9e-6, land, MU)
+    q2 = leakage_gaps.slipper_flow(1.4e7, 12e-6, land, MU)
     assert q2 / q1 == pytest.approx((12 / 7.9) ** 3, rel=1e-9)
     assert q2 / q1 == pytest.approx(3.5, abs=0.05)  # "about 3.5 times"
     p1 = leakage_gaps.piston_bore_flow(1.58e7, 9e-3, 10e-6, 16e-3, 0.6, MU)

@@ -73,8 +73,8 @@ def test_metering_land_is_what_the_rounding_leaves():
     # continuous where the land begins (x = -r)
     assert q(-r - 1e-9, r) == pytest.approx(q(-r + 1e-9, r), rel=1e-3)
     # notches open first, the annulus past the notch length
-    qn, fn = notched_edge(20e-6, w, 1e-3, 120e-6, c, 2.5e-6, 50e5, 0.62, 150.0, rho, mu, 1.2)
-    qa, fa = notched_edge(200e-6, w, 1e-3, 120e-6, c, 2.5e-6, 50e5, 0.62, 150.0, rho, mu, 1.2)
+    qn, fn = notched_edge(20e-6, w, 1e-3, 120e-6, c, 2.5e-6, 50e5, 0.62, 150.0, rho, mu, math.cos(1.2))
+    qa, fa = notched_edge(200e-6, w, 1e-3, 120e-6, c, 2.5e-6, 50e5, 0.62, 150.0, rho, mu, math.cos(1.2))
     assert qa > 4 * qn > 0 and fa > fn > 0
 
 
@@ -87,11 +87,13 @@ def test_relief_poppet_forces_and_seat_flow():
     # lifted, the skirt adds the pop area: held open down to about 230/(1 + ratio)
     lifted = relief_valve.pressure_force(230e5 / (1 + ratio), 2 * pop, d, ratio, pop)
     assert lifted == pytest.approx(preload, rel=1e-9)
-    assert relief_valve.seat_area(-1e-6, d, cone) == 0.0
-    assert relief_valve.seat_area(1e-4, d, cone) == pytest.approx(math.pi * d * 1e-4 * math.sin(cone))
+    sin_cone, cos_cone = relief_valve.sine(cone), relief_valve.cosine(cone)
+    assert (sin_cone, cos_cone) == pytest.approx((math.sin(cone), math.cos(cone)), rel=1e-15)
+    assert relief_valve.seat_area(-1e-6, d, sin_cone) == 0.0
+    assert relief_valve.seat_area(1e-4, d, sin_cone) == pytest.approx(math.pi * d * 1e-4 * math.sin(cone))
     # flow force closes, the share the skirt leaves of 2 Cd A dp cos(alpha)
-    a = relief_valve.seat_area(1e-4, d, cone)
-    assert relief_valve.flow_force(230e5, a, 0.7, cone, 0.1) == pytest.approx(0.1 * 2 * 0.7 * a * 230e5 * math.cos(cone))
+    a = relief_valve.seat_area(1e-4, d, sin_cone)
+    assert relief_valve.flow_force(230e5, a, 0.7, cos_cone, 0.1) == pytest.approx(0.1 * 2 * 0.7 * a * 230e5 * math.cos(cone))
 
 
 def _relief_ramp(rate_up, peak=245e5):

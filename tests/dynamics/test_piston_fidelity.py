@@ -62,7 +62,7 @@ def test_kinematic_flow_ripple_matches_the_closed_form_for_odd_and_even_counts(n
             _, swept, _ = piston_chamber.kinematics(phi, RATED_SPEED, 0.26, 0.0, area,
                                                  spec["piston_bank.pitch_radius"].default,
                                                  spec["piston_bank.dead_volume"].default,
-                                                 spec["swashplate.max_angle"].default)
+                                                 math.tan(spec["swashplate.max_angle"].default))
             if phi > math.pi:
                 q[i] -= swept
     mean = n * area * 2 * spec["piston_bank.pitch_radius"].default * math.tan(0.26) * F_SHAFT
@@ -168,7 +168,7 @@ def _chamber_flows(model, y, p, u, k):
     phi = (args["x_rotation"] + args["phase"]) % (2 * math.pi)
     volume, _, _ = piston_chamber.kinematics(phi, args["f_rotation"], args["x_swash"], 0.0, area,
                                           args["piston_bank__pitch_radius"],
-                                          args["piston_bank__dead_volume"], args["swashplate__max_angle"])
+                                          args["piston_bank__dead_volume"], args["swashplate__tan_max_angle"])
     k_oil = fluid.effective_bulk_modulus(args["pressure"], args["fluid__bulk_modulus"],
                                          args["fluid__air_fraction"], args["fluid__polytropic_index"],
                                          args["fluid__atmospheric_pressure"], args["fluid__vapour_pressure"])

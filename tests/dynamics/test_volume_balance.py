@@ -6,6 +6,8 @@ flow, case drain and pre-compression back-flow; the rest is stored by compressib
 and by the stroking piston's travel.
 """
 
+import math
+
 import numpy as np
 from scipy.integrate import trapezoid
 
@@ -42,7 +44,7 @@ def test_volume_balance_over_paper_jamming():
     q_outflows = trapezoid(tr["q_out"] + tr["q_case"] + tr["q_precompression"], t)
     beta = tr["swash_angle"]
     v_ctl = np.array([stroking_piston.chamber_volume(
-        b, _p("swashplate.max_angle"), _p("stroking_piston.diameter"), _p("stroking_piston.lever"),
+        b, math.tan(_p("swashplate.max_angle")), _p("stroking_piston.diameter"), _p("stroking_piston.lever"),
         _p("stroking_piston.dead_volume")) for b in beta])
     stored = (_stored(np.full(t.size, _p("outlet.volume")), tr["p_out"])
               + _stored(np.full(t.size, _p("case.volume")), tr["p_case"])
