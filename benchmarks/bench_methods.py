@@ -30,7 +30,7 @@ import numpy as np
 from dynamics._jit import jit
 from dynamics.compiled import compiled_model, tolerances
 from dynamics.equilibrium import steady_states
-from dynamics.integrator import advance_segments, inputs_at, next_breakpoint
+from dynamics.integrator import advance_segments, inputs_at, next_breakpoint, varying_channels
 from dynamics.layout import N_SIGNALS, N_STATES, parameter_vector
 from dynamics.model import evaluate
 from dynamics.model_jacobian import jacobian
@@ -75,9 +75,10 @@ def rodas4(y0, p, in_t, in_v, in_n, t_out, rtol, atol, out, stats):
     piv = np.zeros(ns, dtype=np.int64)
     u, us, slope, nosig = np.empty(nc), np.empty(nc), np.empty(nc), np.empty(0)
     seg = np.full(nc, -1, dtype=np.int64)
+    varying = varying_channels(in_n)
     t = t_out[0]
     advance_segments(t, in_t, in_n, seg)
-    inputs_at(t, in_t, in_v, in_n, seg, u, slope)
+    inputs_at(t, in_t, in_v, in_n, seg, u, slope, np.arange(nc))
     evaluate(y, p, u, f0, out[0])
     k_out, t_break, h, n_acc, n_rej = 1, next_breakpoint(in_t, in_n, seg), 1e-5, 0, 0
     while k_out < m:
@@ -107,7 +108,7 @@ def rodas4(y0, p, in_t, in_v, in_n, t_out, rtol, atol, out, stats):
                             ytmp[i] = y[i]
                             for j in range(s):
                                 ytmp[i] += A[s, j] * k[j, i]
-                        inputs_at(t + C[s] * hs, in_t, in_v, in_n, seg, us, slope)
+                        inputs_at(t + C[s] * hs, in_t, in_v, in_n, seg, us, slope, varying)
                         evaluate(ytmp, p, us, fs, nosig)
                     for i in range(ns):
                         k[s, i] = fs[i] + D[s] * hs * tdot[i]
@@ -133,7 +134,7 @@ def rodas4(y0, p, in_t, in_v, in_n, t_out, rtol, atol, out, stats):
         h = max(h, h_next) if last else h_next
         advance_segments(t, in_t, in_n, seg)
         t_break = next_breakpoint(in_t, in_n, seg)
-        inputs_at(t, in_t, in_v, in_n, seg, u, slope)
+        inputs_at(t, in_t, in_v, in_n, seg, u, slope, varying)
         if t == t_out[k_out]:
             evaluate(y, p, u, fj, out[k_out])
             k_out += 1

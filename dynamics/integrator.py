@@ -150,9 +150,17 @@ def next_breakpoint(in_t, in_n, seg):
 
 
 @jit
-def inputs_at(tau, in_t, in_v, in_n, seg, u, slope):
-    """Input values (and their time slopes) at ``tau`` on the current segments."""
-    for c in range(in_n.size):
+def varying_channels(in_n):
+    """The input channels with more than one breakpoint (the others hold their one value)."""
+    return np.flatnonzero(in_n > 1)
+
+
+@jit
+def inputs_at(tau, in_t, in_v, in_n, seg, u, slope, channels):
+    """Input values (and their time slopes) at ``tau`` on the current segments, written
+    for the input ``channels`` (indices) only: all of them once, then
+    :func:`varying_channels`."""
+    for c in channels:
         j = seg[c]
         n = in_n[c]
         if j < 0:
@@ -205,9 +213,12 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
     nosig = np.empty(0)
     seg = np.full(nc, -1, dtype=np.int64)
 
+    every = np.arange(nc)
+    varying = varying_channels(in_n)
     t = t_out[0]
     advance_segments(t, in_t, in_n, seg)
-    inputs_at(t, in_t, in_v, in_n, seg, u, slope)
+    inputs_at(t, in_t, in_v, in_n, seg, u, slope, every)
+    inputs_at(t, in_t, in_v, in_n, seg, us, slope, every)
     evaluate(y, p, u, f0, out[0])
     k_out = 1
     t_break = next_breakpoint(in_t, in_n, seg)
@@ -251,7 +262,7 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
                 lu_solve(w, piv, k1)
                 for i in range(ns):
                     ytmp[i] = y[i] + 0.5 * hs * k1[i]
-                inputs_at(t + 0.5 * hs, in_t, in_v, in_n, seg, us, slope)
+                inputs_at(t + 0.5 * hs, in_t, in_v, in_n, seg, us, slope, varying)
                 evaluate(ytmp, p, us, f1, nosig)
                 for i in range(ns):
                     k2[i] = f1[i] - k1[i]
@@ -259,7 +270,7 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
                 for i in range(ns):
                     k2[i] += k1[i]
                     ynew[i] = y[i] + hs * k2[i]
-                inputs_at(t + hs, in_t, in_v, in_n, seg, us, slope)
+                inputs_at(t + hs, in_t, in_v, in_n, seg, us, slope, varying)
                 evaluate(ynew, p, us, f2, nosig)
                 for i in range(ns):
                     k3[i] = (f2[i] - _E32 * (k2[i] - f1[i]) - 2.0 * (k1[i] - f0[i])
@@ -302,7 +313,7 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
             c2 = s * (s - 2.0 * _D) / (1.0 - 2.0 * _D)
             for i in range(ns):
                 ytmp[i] = y[i] + hs * (c1 * k1[i] + c2 * k2[i])
-            inputs_at(t_out[k_out], in_t, in_v, in_n, seg, us, slope)
+            inputs_at(t_out[k_out], in_t, in_v, in_n, seg, us, slope, varying)
             evaluate(ytmp, p, us, fj, out[k_out])
             k_out += 1
         for i in range(ns):
@@ -312,7 +323,7 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
             h = max(h, h_prop) if h_prop < h_max else h_max
             advance_segments(t, in_t, in_n, seg)
             t_break = next_breakpoint(in_t, in_n, seg)
-            inputs_at(t, in_t, in_v, in_n, seg, u, slope)
+            inputs_at(t, in_t, in_v, in_n, seg, u, slope, varying)
             if t == t_out[k_out]:
                 evaluate(y, p, u, f0, out[k_out])
                 k_out += 1
@@ -321,7 +332,7 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
         else:
             t = t + hs
             h = h_prop
-            inputs_at(t, in_t, in_v, in_n, seg, u, slope)
+            inputs_at(t, in_t, in_v, in_n, seg, u, slope, varying)
             for i in range(ns):
                 f0[i] = f2[i]
         finite = True

@@ -39,8 +39,9 @@ def solve_reference(case: Case, rtol: float = 1e-8,
     slope = np.empty(N_INPUTS)
     seg = np.full(N_INPUTS, -1, dtype=np.int64)
     t_out = case.output_times()
+    every = np.arange(N_INPUTS)
     advance_segments(0.0, in_t, in_n, seg)
-    inputs_at(0.0, in_t, in_v, in_n, seg, u, slope)
+    inputs_at(0.0, in_t, in_v, in_n, seg, u, slope, every)
     if y0 is None:
         y = steady_states(params[None, :], u[None, :].copy(), *tolerances(1e-10))[0]
     else:
@@ -52,7 +53,7 @@ def solve_reference(case: Case, rtol: float = 1e-8,
     status, steps = "ok", 0  # steps: right-hand-side evaluations
 
     def rhs(t, state):
-        inputs_at(t, in_t, in_v, in_n, seg, u, slope)
+        inputs_at(t, in_t, in_v, in_n, seg, u, slope, every)
         evaluate(np.ascontiguousarray(state), params, u, dy, _NOSIG)
         return dy.copy()
 
@@ -60,7 +61,7 @@ def solve_reference(case: Case, rtol: float = 1e-8,
 
     def rhs_jacobian(t, state):
         # only speeds up Radau's Newton iterations: the solution is set by rhs alone
-        inputs_at(t, in_t, in_v, in_n, seg, u, slope)
+        inputs_at(t, in_t, in_v, in_n, seg, u, slope, every)
         jacobian(np.ascontiguousarray(state), params, u, dy, jac)
         return jac.copy()
 
@@ -76,7 +77,7 @@ def solve_reference(case: Case, rtol: float = 1e-8,
             status = f"reference solver failed: {sol.message}"
             break
         for i, ti, yi in zip(np.flatnonzero(mask), sol.t, sol.y.T):
-            inputs_at(ti, in_t, in_v, in_n, seg, u, slope)
+            inputs_at(ti, in_t, in_v, in_n, seg, u, slope, every)
             evaluate(np.ascontiguousarray(yi), params, u, dy, out[i])
         y = sol.y[:, -1].copy()
     n_valid = int(np.sum(np.all(np.isfinite(out), axis=1)))
