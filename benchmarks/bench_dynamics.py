@@ -7,9 +7,15 @@ Prints and writes JSON (default ``benchmarks/results/dynamics.json``):
   for 60 s flight episodes, healthy and with jams (median over seeds);
 * a batch of 64 jammed flights with 1 and 2 threads, aggregate real-time factor;
 * the speed ratio against the scipy Radau reference (rtol 1e-8) on ``paper-jamming``;
-* at piston fidelity (9 pistons), the rated point and healthy 60 s flights.
+* at piston fidelity (9 pistons), the rated point and healthy 60 s flights;
+* with ``--baseline DIR`` (a checkout of an earlier commit, e.g. ``git worktree add DIR
+  <commit>``), the same run of that checkout's own copy of this script first, in a
+  process that imports that checkout (its own kernel cache beside ours), so the previous
+  model is measured side by side with today's in one run; its results go under
+  ``baseline``.
 
-Usage: ``python benchmarks/bench_dynamics.py [--repeats N] [--seeds N] [--json PATH]``
+Usage: ``python benchmarks/bench_dynamics.py [--repeats N] [--seeds N] [--json PATH]
+[--baseline DIR]``
 """
 
 from __future__ import annotations
@@ -18,7 +24,11 @@ import argparse
 import json
 import pathlib
 import platform
+import os
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 
 import numba
@@ -56,7 +66,9 @@ def main(argv=None) -> dict:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--seeds", type=int, default=5, help="flight episodes per kind")
     parser.add_argument("--json", default=str(pathlib.Path(__file__).parent / "results" / "dynamics.json"))
+    parser.add_argument("--baseline", help="a checkout of the previous model, measured first in its own process")
     args = parser.parse_args(argv)
+    baseline = _baseline(pathlib.Path(args.baseline), args) if args.baseline else None
 
     numba.set_num_threads(1)
     simulate(scenarios.builtin("rated").case())  # compile or load the cached kernels
@@ -105,6 +117,11 @@ def main(argv=None) -> dict:
     result["reference"] = {"method": "Radau", "rtol": 1e-8, "wall_s": wall_ref, "status": ref.status,
                            "speed_ratio_compiled_vs_reference": ratio}
     print(f"Radau rtol 1e-8 on paper-jamming: {wall_ref:.1f} s, the compiled integrator is {ratio:.0f}x faster")
+    if baseline is not None:
+        result["baseline"] = baseline
+        for name in ("paper-jamming", "flight-healthy", "flight-jammed"):
+            ratio = result["scenarios"][name]["real_time_factor"] / baseline["scenarios"][name]["real_time_factor"]
+            print(f"{name}: {ratio:.2f} x the speed of model {baseline['model_version']}")
     out = pathlib.Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(".json.tmp")
@@ -112,6 +129,21 @@ def main(argv=None) -> dict:
     tmp.replace(out)
     print(f"wrote {out}")
     return result
+
+
+def _baseline(tree: pathlib.Path, args) -> dict:
+    """The results of ``tree``'s own ``benchmarks/bench_dynamics.py``, run in a process that
+    imports ``tree`` (and keeps its kernels in a cache of its own)."""
+    script = tree / "benchmarks" / "bench_dynamics.py"
+    if not script.is_file():
+        raise SystemExit(f"--baseline {tree}: no benchmarks/bench_dynamics.py there (a checkout of the project?)")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = pathlib.Path(tmp) / "baseline.json"
+        cache = pathlib.Path(os.environ.get("PUMP_ENV_CACHE", pathlib.Path.home() / ".cache" / "pump-env"))
+        env = {**os.environ, "PYTHONPATH": str(tree), "PUMP_ENV_CACHE": str(cache.with_name(cache.name + "-baseline"))}
+        subprocess.run([sys.executable, str(script), "--repeats", str(args.repeats), "--seeds", str(args.seeds),
+                        "--json", str(out)], cwd=tree, env=env, check=True)
+        return json.loads(out.read_text())
 
 
 if __name__ == "__main__":

@@ -30,16 +30,27 @@ def section(dynamics: dict, envs: dict) -> str:
     sc = dynamics["scenarios"]
     rtf = {k: f"{v['real_time_factor']:.0f}" for k, v in sc.items()}
     batch = {b["threads"]: f"{b['real_time_factor_aggregate']:.0f}" for b in dynamics["batch"]}
+    base = dynamics.get("baseline")
+    old = {k: f" | {v['real_time_factor']:.0f}" for k, v in base["scenarios"].items()} if base else {}
     lines = [
         f"Measured on a 2-core {dynamics['machine'] or 'x86_64'} machine, each table in one run (`python benchmarks/bench_dynamics.py`, `python benchmarks/bench_envs.py`; "
-        f"results in `benchmarks/results/`), at model version {dynamics['model_version']}.",
+        f"results in `benchmarks/results/`), at model version {dynamics['model_version']}"
+        + (f", the first table beside model {base['model_version']} in the same run (`--baseline`)." if base else "."),
         "",
-        "| one pump, one thread (t = 0 steady state included) | real-time factor |",
-        "|---|---|",
+        "| one pump, one thread (t = 0 steady state included) | real-time factor"
+        + (f" | model {base['model_version']} |" if base else " |"),
+        "|---|---|" + ("---|" if base else ""),
     ]
-    lines += [f"| `{name}` | {rtf[name]} |" for name in sc if not name.startswith("flight")]
-    lines += [f"| 60 s flight episode, healthy (median of {sc['flight-healthy']['seeds']}) | {rtf['flight-healthy']} |",
-              f"| 60 s flight episode with jams (median of {sc['flight-jammed']['seeds']}) | {rtf['flight-jammed']} |",
+
+    def row(label: str, name: str) -> str:
+        return f"| {label} | {rtf[name]}{old.get(name, ' | –' if base else '')} |"
+
+    lines += [row(f"`{name}`", name) for name in sc if not name.startswith("flight")]
+    lines += [row(f"60 s flight episode, healthy (median of {sc['flight-healthy']['seeds']})", "flight-healthy"),
+              row(f"60 s flight episode with jams (median of {sc['flight-jammed']['seeds']})", "flight-jammed"),
+              "",
+              "| batches, and the piston fidelity | real-time factor |",
+              "|---|---|",
               f"| 64 jammed flights in one batch, 1 / 2 threads (aggregate) | {batch[1]} / {batch[2]} |",
               f"| piston fidelity ({dynamics['piston']['pistons']} pistons), `rated` (run-in included) | "
               f"{dynamics['piston']['rated']['real_time_factor']:.1f} |",

@@ -69,13 +69,35 @@ quantities SI, pressures gauge to the reservoir.
 from dynamics._jit import jit
 {layout}
 
+import numpy as np
+'''
+
+#: The functions of a written model after its input laws' (:meth:`_Writer.write`).
+FUNCTIONS = '''
+
+@jit
+def evaluate_given(y, p, u, w, dy, sig):
+    """Write dy/dt of state ``y`` into ``dy``; if ``sig`` is non-empty, also the signals.
+
+    ``p``: parameters, ``u``: input channel values at the current time, ``w``: the input
+    laws' values at them (:func:`input_values`).
+    """
+'''
+
+#: The right-hand side that evaluates the input laws itself (what every caller but the
+#: integrator's loop uses).
+EVALUATE = '''
 
 @jit
 def evaluate(y, p, u, dy, sig):
     """Write dy/dt of state ``y`` into ``dy``; if ``sig`` is non-empty, also the signals.
 
-    ``p``: parameters, ``u``: input channel values at the current time.
+    ``p``: parameters, ``u``: input channel values at the current time. The input laws
+    run first (:func:`input_values`), then :func:`evaluate_given`.
     """
+    w = np.empty(N_INPUT_VALUES)
+    input_values(p, u, w)
+    evaluate_given(y, p, u, w, dy, sig)
 '''
 
 
@@ -353,6 +375,22 @@ class _Writer:
                 cycle = ", ".join(f"{n.block.name}.{n.law.kernel.__name__}" for n in pending)
                 raise AssemblyError(f"the laws read each other in a cycle: {cycle}")
 
+        # laws that read only parameters and input channels run apart, once per change of
+        # those channels (the integrator's loop; dynamics.integrator): their values arrive in w
+        inputs = [n for n in order if n.junction is None and not (set(names_of(n)) & set(aliases.values()))
+                  and all(re.fullmatch(_INPUT_CODE, code) for code in n.args.values())]
+        read_from_inputs = [v for n in inputs for v in names_of(n)]
+        if read_from_inputs:
+            self.emit("# the input laws' values (input_values)")
+        for k, v in enumerate(read_from_inputs):
+            self.emit(f"{v} = w[{k}]")
+        self.input_laws = [line for n in inputs for line in self._law_lines(n, names_of(n), aliases)]
+        self.input_laws += [f"w[{k}] = {v}" for k, v in enumerate(read_from_inputs)]
+        self.input_values = len(read_from_inputs)
+        self.input_channels = sorted({m for n in inputs for code in n.args.values()
+                                      for m in re.findall(r"u\[(U\.\w+)\]", code)})
+        order = [n for n in order if n not in inputs]
+
         # junction variables held in states
         self.emit("# junction efforts and flows held by storing elements")
         for jn, (code, state) in effort_of.items():
@@ -492,6 +530,10 @@ class _Writer:
         return self.state_names.index(state)
 
 
+#: An argument that only a parameter (plus its modulation) or an input channel gives.
+_INPUT_CODE = r"p\[P\.\w+\](?: \+ u\[U\.\w+\])?|u\[U\.\w+\]"
+
+
 def _tokens(code: str) -> list[str]:
     return re.findall(r"[A-Za-z_][A-Za-z0-9_]*", code)
 
@@ -512,13 +554,22 @@ def model_source(asm: Assembly | None = None, layout_import: str = MEAN_VALUE_LA
     from .pump import build_pump
 
     layout = Layout(asm or build_pump())
-    body, modules = _Writer(layout.assembly, layout.parameter_names, layout.modulated,
-                            layout.state_names, SIGNAL_NAMES).write()
+    writer = _Writer(layout.assembly, layout.parameter_names, layout.modulated, layout.state_names,
+                     SIGNAL_NAMES)
+    body, modules = writer.write()
     imports = "\n".join(f"from {m.rsplit('.', 1)[0]} import {m.rsplit('.', 1)[1]}" for m in sorted(modules))
     text = HEADER.replace("{imports}", imports).replace("{layout}", layout_import)
     if header is not None:
         text = header + text[text.index('"""', 3) + 3:]
-    return text + body
+    channels = "".join(f"{c}," if len(writer.input_channels) == 1 else f"{c}, " for c in writer.input_channels).rstrip()
+    laws = "".join(f"    {line}\n" for line in writer.input_laws)
+    inputs = (f"\n#: How many values the input laws give, and the input channels they read.\n"
+              f"N_INPUT_VALUES = {writer.input_values}\nINPUT_LAW_CHANNELS = ({channels})\n\n\n"
+              f"@jit\ndef input_values(p, u, w):\n"
+              f'    """The laws that read only parameters and input channels ``u`` (the oil\'s properties\n'
+              f'    at its temperature), their values written into ``w`` (:data:`N_INPUT_VALUES`)."""\n'
+              f"{laws}")
+    return text + inputs + FUNCTIONS + body + EVALUATE
 
 
 def load_model(asm: Assembly, folder: pathlib.Path):

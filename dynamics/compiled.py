@@ -66,12 +66,14 @@ def tolerances(rtol: float | None = None, layout: Layout = MEAN_VALUE):
 
 def integrator_source(layout: str, model: str, jacobian: str) -> str:
     """:mod:`dynamics.integrator`'s source bound to a model: ``N_STATES, P, S`` imported
-    from module ``layout``, ``evaluate`` from module ``model`` and ``jacobian`` from module
-    ``jacobian``, ahead of the template's text."""
+    from module ``layout``; ``evaluate_given``, ``input_values``, ``N_INPUT_VALUES`` and
+    ``INPUT_LAW_CHANNELS`` from module ``model``; ``jacobian`` and ``jacobian_given`` from
+    module ``jacobian``, ahead of the template's text."""
     template = pathlib.Path(integrator.__file__).read_text(encoding="utf-8")
     return (f'"""Written by dynamics.compiled: dynamics/integrator.py bound to {model}."""\n\n'
-            f"from {layout} import N_STATES, P, S\nfrom {model} import evaluate\n"
-            f"from {jacobian} import jacobian\n\n{template}")
+            f"from {layout} import N_STATES, P, S\n"
+            f"from {model} import INPUT_LAW_CHANNELS, N_INPUT_VALUES, evaluate_given, input_values\n"
+            f"from {jacobian} import jacobian, jacobian_given\n\n{template}")
 
 
 def _folder() -> pathlib.Path:
@@ -121,10 +123,12 @@ def _piston_modules(pistons: int, stem: str, folder: pathlib.Path):
               f'the piston-fidelity right-hand side (see :mod:`dynamics.assemble`)."""')
     model = _import(f"{stem}_model", _written(
         folder / f"{stem}_model.py", lambda: assemble.model_source(layout.assembly, layout_code, header)))
-    jac = (f'"""Written by dynamics.compiled: the exact Jacobian of ``{stem}_model.evaluate`` '
-           f'(:mod:`dynamics.autodiff`)."""\n\nimport math\n\nfrom dynamics._jit import jit\n\n\n@jit\n')
+    jac = (f'"""Written by dynamics.compiled: the exact Jacobian of ``{stem}_model.evaluate_given`` '
+           f'(:mod:`dynamics.autodiff`)."""\n\nimport math\n\nimport numpy as np\n\n'
+           f'from dynamics._jit import jit\nfrom {stem}_model import N_INPUT_VALUES, input_values\n')
     jacobian = _import(f"{stem}_jacobian", _written(
-        folder / f"{stem}_jacobian.py", lambda: jac + autodiff.Generator(model.evaluate, layout.n_states).generate()))
+        folder / f"{stem}_jacobian.py",
+        lambda: jac + autodiff.jacobian_functions(model.evaluate_given, layout.n_states)))
     return model, jacobian
 
 

@@ -31,10 +31,17 @@ Each pump of a batch is integrated on its own, with its own step sizes, by the s
 compiled function: member i of a batch gives the same bits as the same pump alone. The
 batch driver spreads members over threads with ``prange``.
 
+The laws that read only parameters and input channels (the oil's properties at its
+temperature: Walther's viscosity costs two powers and a logarithm) run once per change of
+the channels they read, not at every evaluation: ``input_values`` writes their values into
+``iv`` (``ivs`` for the stage inputs), and the right-hand side and Jacobian take them
+(``evaluate_given``, ``jacobian_given``), with the same bits as when they ran inside.
+
 This file is the one integrator of every model, a template: the kernels that step a
-model read its names ``N_STATES``, ``P``, ``S`` (its layout), ``evaluate`` (its right-hand
-side) and ``jacobian``, which are left unbound here. :mod:`dynamics.compiled` writes the
-file once per model with the model's imports ahead of it and runs those kernels
+model read its names ``N_STATES``, ``P``, ``S`` (its layout), ``evaluate_given`` (its
+right-hand side), ``input_values``, ``N_INPUT_VALUES`` and ``INPUT_LAW_CHANNELS`` (its
+input laws), ``jacobian`` and ``jacobian_given``, which are left unbound here.
+:mod:`dynamics.compiled` writes the file once per model with the model's imports ahead of it and runs those kernels
 (:func:`dynamics.compiled.compiled_model`). The constants and the kernels of the input
 tables (:func:`advance_segments`, :func:`next_breakpoint`, :func:`inputs_at`), which no
 model's names enter, are used from here.
@@ -212,14 +219,22 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
     slope = np.empty(nc)
     nosig = np.empty(0)
     seg = np.full(nc, -1, dtype=np.int64)
+    iv = np.empty(N_INPUT_VALUES)  # the input laws' values at u, and at us
+    ivs = np.empty(N_INPUT_VALUES)
 
     every = np.arange(nc)
     varying = varying_channels(in_n)
+    laws_vary = False  # do the input laws' channels change during the run?
+    for c in INPUT_LAW_CHANNELS:
+        if in_n[c] > 1:
+            laws_vary = True
     t = t_out[0]
     advance_segments(t, in_t, in_n, seg)
     inputs_at(t, in_t, in_v, in_n, seg, u, slope, every)
     inputs_at(t, in_t, in_v, in_n, seg, us, slope, every)
-    evaluate(y, p, u, f0, out[0])
+    input_values(p, u, iv)
+    input_values(p, us, ivs)
+    evaluate_given(y, p, u, iv, f0, out[0])
     k_out = 1
     t_break = next_breakpoint(in_t, in_n, seg)
     h = min(h_max, 1e-5)
@@ -231,7 +246,7 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
         if t_break < t_stop:
             t_stop = t_break
         # Jacobian (analytic, generated) and time derivative at (t, y)
-        jacobian(y, p, u, fj, jac)
+        jacobian_given(y, p, u, iv, fj, jac)
         moving = False
         for c in range(nc):
             if slope[c] != 0.0:
@@ -240,7 +255,9 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
             dt = _SQRT_EPS * max(abs(t), 1e-3)
             for c in range(nc):
                 us[c] = u[c] + slope[c] * dt
-            evaluate(y, p, us, fj, nosig)
+            if laws_vary:
+                input_values(p, us, ivs)
+            evaluate_given(y, p, us, ivs, fj, nosig)
             for i in range(ns):
                 tdot[i] = (fj[i] - f0[i]) / dt
         else:
@@ -263,7 +280,9 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
                 for i in range(ns):
                     ytmp[i] = y[i] + 0.5 * hs * k1[i]
                 inputs_at(t + 0.5 * hs, in_t, in_v, in_n, seg, us, slope, varying)
-                evaluate(ytmp, p, us, f1, nosig)
+                if laws_vary:
+                    input_values(p, us, ivs)
+                evaluate_given(ytmp, p, us, ivs, f1, nosig)
                 for i in range(ns):
                     k2[i] = f1[i] - k1[i]
                 lu_solve(w, piv, k2)
@@ -271,7 +290,9 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
                     k2[i] += k1[i]
                     ynew[i] = y[i] + hs * k2[i]
                 inputs_at(t + hs, in_t, in_v, in_n, seg, us, slope, varying)
-                evaluate(ynew, p, us, f2, nosig)
+                if laws_vary:
+                    input_values(p, us, ivs)
+                evaluate_given(ynew, p, us, ivs, f2, nosig)
                 for i in range(ns):
                     k3[i] = (f2[i] - _E32 * (k2[i] - f1[i]) - 2.0 * (k1[i] - f0[i])
                              + hs * _D * tdot[i])
@@ -314,7 +335,9 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
             for i in range(ns):
                 ytmp[i] = y[i] + hs * (c1 * k1[i] + c2 * k2[i])
             inputs_at(t_out[k_out], in_t, in_v, in_n, seg, us, slope, varying)
-            evaluate(ytmp, p, us, fj, out[k_out])
+            if laws_vary:
+                input_values(p, us, ivs)
+            evaluate_given(ytmp, p, us, ivs, fj, out[k_out])
             k_out += 1
         for i in range(ns):
             y[i] = ynew[i]
@@ -324,15 +347,19 @@ def integrate(y0, p, in_t, in_v, in_n, t_out, rtol, atol, h_max, max_steps, out,
             advance_segments(t, in_t, in_n, seg)
             t_break = next_breakpoint(in_t, in_n, seg)
             inputs_at(t, in_t, in_v, in_n, seg, u, slope, varying)
+            if laws_vary:
+                input_values(p, u, iv)
             if t == t_out[k_out]:
-                evaluate(y, p, u, f0, out[k_out])
+                evaluate_given(y, p, u, iv, f0, out[k_out])
                 k_out += 1
             else:
-                evaluate(y, p, u, f0, nosig)
+                evaluate_given(y, p, u, iv, f0, nosig)
         else:
             t = t + hs
             h = h_prop
             inputs_at(t, in_t, in_v, in_n, seg, u, slope, varying)
+            if laws_vary:
+                input_values(p, u, iv)
             for i in range(ns):
                 f0[i] = f2[i]
         finite = True

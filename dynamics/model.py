@@ -23,21 +23,17 @@ from dynamics import fluid
 from dynamics._jit import jit
 from dynamics.layout import G, P, S, U
 
+import numpy as np
+
+#: How many values the input laws give, and the input channels they read.
+N_INPUT_VALUES = 5
+INPUT_LAW_CHANNELS = (U.fluid_temperature,)
+
 
 @jit
-def evaluate(y, p, u, dy, sig):
-    """Write dy/dt of state ``y`` into ``dy``; if ``sig`` is non-empty, also the signals.
-
-    ``p``: parameters, ``u``: input channel values at the current time.
-    """
-    # junction efforts and flows held by storing elements
-    e_supply = y[S.outlet_pressure]  # 0-junction supply: outlet.pressure
-    e_case_node = y[S.case_pressure]  # 0-junction case_node: case.pressure
-    e_control = y[S.stroking_piston_pressure]  # 0-junction control: stroking_piston.pressure
-    f_tilt = y[S.swashplate_rate]  # 1-junction tilt: swashplate.rate
-    x_tilt = y[S.swashplate_angle]  # its displacement
-
-    # block laws, each after what it reads
+def input_values(p, u, w):
+    """The laws that read only parameters and input channels ``u`` (the oil's properties
+    at its temperature), their values written into ``w`` (:data:`N_INPUT_VALUES`)."""
     # fluid
     (fluid__rho,
      fluid__mu,
@@ -49,6 +45,34 @@ def evaluate(y, p, u, dy, sig):
         expansion=p[P.fluid_expansion],
         walther_40=p[P.fluid_walther_40],
         walther_slope=p[P.fluid_walther_slope])
+    w[0] = fluid__rho
+    w[1] = fluid__mu
+    w[2] = fluid__mu_sensitivity
+    w[3] = fluid__g_oil_temperature
+    w[4] = fluid__g_viscosity
+
+
+@jit
+def evaluate_given(y, p, u, w, dy, sig):
+    """Write dy/dt of state ``y`` into ``dy``; if ``sig`` is non-empty, also the signals.
+
+    ``p``: parameters, ``u``: input channel values at the current time, ``w``: the input
+    laws' values at them (:func:`input_values`).
+    """
+    # the input laws' values (input_values)
+    fluid__rho = w[0]
+    fluid__mu = w[1]
+    fluid__mu_sensitivity = w[2]
+    fluid__g_oil_temperature = w[3]
+    fluid__g_viscosity = w[4]
+    # junction efforts and flows held by storing elements
+    e_supply = y[S.outlet_pressure]  # 0-junction supply: outlet.pressure
+    e_case_node = y[S.case_pressure]  # 0-junction case_node: case.pressure
+    e_control = y[S.stroking_piston_pressure]  # 0-junction control: stroking_piston.pressure
+    f_tilt = y[S.swashplate_rate]  # 1-junction tilt: swashplate.rate
+    x_tilt = y[S.swashplate_angle]  # its displacement
+
+    # block laws, each after what it reads
     # shaft
     shaft__f_barrel, shaft__g_speed = shaft.speed(
         s_speed_command=u[U.shaft_speed])
@@ -415,3 +439,15 @@ def evaluate(y, p, u, dy, sig):
         sig[G.relief_lift] = relief__g_relief_lift
         sig[G.viscosity] = fluid__g_viscosity
         sig[G.p_in] = inlet__g_p_in
+
+
+@jit
+def evaluate(y, p, u, dy, sig):
+    """Write dy/dt of state ``y`` into ``dy``; if ``sig`` is non-empty, also the signals.
+
+    ``p``: parameters, ``u``: input channel values at the current time. The input laws
+    run first (:func:`input_values`), then :func:`evaluate_given`.
+    """
+    w = np.empty(N_INPUT_VALUES)
+    input_values(p, u, w)
+    evaluate_given(y, p, u, w, dy, sig)
