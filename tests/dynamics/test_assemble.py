@@ -179,3 +179,37 @@ def test_flow_sensors_are_checked_against_the_graph():
         bad = dataclasses.replace(asm, flow_sensors={"q_out": ports})
         with pytest.raises(assemble.AssemblyError, match=rf"flow sensor 'q_out': {message}"):
             assemble.model_source(bad)
+
+
+def test_the_input_laws_run_apart_and_follow_their_channel():
+    """The oil's properties are the written model's one input law, on the temperature
+    channel: evaluate is evaluate_given on input_values' values, and while the temperature
+    ramps the integrator refreshes them at every stage and output (the viscosity signal is
+    the property law's at each output's temperature), while a held temperature leaves them
+    as computed at t = 0."""
+    from dynamics import fluid, model
+    from dynamics.signals import constant, ramp
+    from dynamics.simulator import Case, simulate
+
+    assert model.INPUT_LAW_CHANNELS == (U.fluid_temperature,) and model.N_INPUT_VALUES == 5
+    p = default_parameters()
+    u = np.array([s(0.0) for s in Case(duration=1.0).channel_signals()])
+    y = np.ones(N_STATES)
+    w = np.empty(model.N_INPUT_VALUES)
+    model.input_values(p, u, w)
+    dy1, dy2, sig1, sig2 = np.empty(N_STATES), np.empty(N_STATES), np.empty(N_SIGNALS), np.empty(N_SIGNALS)
+    evaluate(y, p, u, dy1, sig1)
+    model.evaluate_given(y, p, u, w, dy2, sig2)
+    assert np.array_equal(dy1, dy2) and np.array_equal(sig1, sig2, equal_nan=True)
+
+    def law(temperature):
+        return fluid.properties(temperature, p[P.fluid_density], p[P.fluid_expansion], p[P.fluid_walther_40],
+                                p[P.fluid_walther_slope])[1]
+
+    warming = simulate(Case(duration=0.2, output_rate=500.0, inputs={"fluid.temperature": ramp(0.0, 0.2, 20.0, 80.0)}))
+    assert warming.ok
+    expected = [law(temperature) for temperature in warming["oil_temperature"]]
+    assert np.array_equal(warming["viscosity"], expected)
+    assert warming["viscosity"][0] > 3 * warming["viscosity"][-1]
+    held = simulate(Case(duration=0.2, output_rate=500.0, inputs={"fluid.temperature": constant(20.0)}))
+    assert np.all(held["viscosity"] == law(20.0))
