@@ -9,13 +9,15 @@ Prints and writes JSON (default ``benchmarks/results/dynamics.json``):
 * the speed ratio against the scipy Radau reference (rtol 1e-8) on ``paper-jamming``;
 * at piston fidelity (9 pistons), the rated point and healthy 60 s flights;
 * with ``--baseline DIR`` (a checkout of an earlier commit, e.g. ``git worktree add DIR
-  <commit>``), the same run of that checkout's own copy of this script first, in a
-  process that imports that checkout (its own kernel cache beside ours), so the previous
-  model is measured side by side with today's in one run; its results go under
-  ``baseline``.
+  <commit>``), the same measurements of that checkout's model side by side: this script
+  runs in child processes that import the baseline's tree or ours (each with a kernel
+  cache of its own), first once whole for each, then each one-pump row again for
+  ``--rounds`` rounds (default 3), alternating between the two models a row at a time,
+  so that both see the machine of the same minute; each row keeps its best run (a shared
+  machine only ever slows a run down). The baseline's rows go under ``baseline``.
 
 Usage: ``python benchmarks/bench_dynamics.py [--repeats N] [--seeds N] [--json PATH]
-[--baseline DIR]``
+[--baseline DIR [--rounds N]]``
 """
 
 from __future__ import annotations
@@ -66,27 +68,54 @@ def main(argv=None) -> dict:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--seeds", type=int, default=5, help="flight episodes per kind")
     parser.add_argument("--json", default=str(pathlib.Path(__file__).parent / "results" / "dynamics.json"))
-    parser.add_argument("--baseline", help="a checkout of the previous model, measured first in its own process")
+    parser.add_argument("--baseline", help="a checkout of the previous model, measured side by side")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating rounds of each one-pump row with --baseline")
+    parser.add_argument("--rows", help=argparse.SUPPRESS)  # a child's one-pump rows, comma-separated
     args = parser.parse_args(argv)
-    baseline = _baseline(pathlib.Path(args.baseline), args) if args.baseline else None
+    if args.baseline:
+        result = _side_by_side(pathlib.Path(args.baseline), args)
+    else:
+        result = _measure(args)
+    out = pathlib.Path(args.json)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(result, indent=2))
+    tmp.replace(out)
+    print(f"wrote {out}")
+    return result
 
+
+def _one_pump_rows(args, names) -> dict:
+    """The one-pump rows ``names`` (built-in scenarios, :data:`FLIGHTS`) of this tree's model."""
+    out = {}
+    for name in names:
+        if name in FLIGHTS:
+            rows = [_factor(FLIGHTS[name].sample(seed).case(), max(1, args.repeats // 2))
+                    for seed in range(args.seeds)]
+            factor = statistics.median(r["real_time_factor"] for r in rows)
+            out[name] = {"real_time_factor": factor, "seeds": args.seeds,
+                         "steps_median": statistics.median(r["steps"] for r in rows)}
+            print(f"{name:24s} {factor:8.0f} x real time  (median of {args.seeds} 60 s episodes)")
+        else:
+            out[name] = row = _factor(scenarios.builtin(name).case(), args.repeats)
+            print(f"{name:24s} {row['real_time_factor']:8.0f} x real time  ({row['steps']} steps, "
+                  f"{row['us_per_step']:.2f} us/step)")
+    return out
+
+
+def _measure(args) -> dict:
+    """Every row of this tree's model (the one-pump rows ``args.rows`` alone, if given),
+    measured in this process."""
     numba.set_num_threads(1)
     simulate(scenarios.builtin("rated").case())  # compile or load the cached kernels
     from pump_env.versions import MODEL_VERSION
 
     result = {"model_version": MODEL_VERSION, "machine": platform.processor() or platform.machine(),
-              "threads": 1, "scenarios": {}}
-    for name in scenarios.builtin_names():
-        case = scenarios.builtin(name).case()
-        result["scenarios"][name] = row = _factor(case, args.repeats)
-        print(f"{name:24s} {row['real_time_factor']:8.0f} x real time  ({row['steps']} steps, "
-              f"{row['us_per_step']:.2f} us/step)")
-    for name, config in FLIGHTS.items():
-        rows = [_factor(config.sample(seed).case(), max(1, args.repeats // 2)) for seed in range(args.seeds)]
-        factor = statistics.median(r["real_time_factor"] for r in rows)
-        result["scenarios"][name] = {"real_time_factor": factor, "seeds": args.seeds,
-                                     "steps_median": statistics.median(r["steps"] for r in rows)}
-        print(f"{name:24s} {factor:8.0f} x real time  (median of {args.seeds} 60 s episodes)")
+              "threads": 1}
+    if args.rows:
+        result["scenarios"] = _one_pump_rows(args, args.rows.split(","))
+        return result
+    result["scenarios"] = _one_pump_rows(args, list(scenarios.builtin_names()) + list(FLIGHTS))
 
     batch = [FLIGHTS["flight-jammed"].sample(seed).case() for seed in range(64)]
     result["batch"] = []
@@ -117,33 +146,46 @@ def main(argv=None) -> dict:
     result["reference"] = {"method": "Radau", "rtol": 1e-8, "wall_s": wall_ref, "status": ref.status,
                            "speed_ratio_compiled_vs_reference": ratio}
     print(f"Radau rtol 1e-8 on paper-jamming: {wall_ref:.1f} s, the compiled integrator is {ratio:.0f}x faster")
-    if baseline is not None:
-        result["baseline"] = baseline
-        for name in ("paper-jamming", "flight-healthy", "flight-jammed"):
-            ratio = result["scenarios"][name]["real_time_factor"] / baseline["scenarios"][name]["real_time_factor"]
-            print(f"{name}: {ratio:.2f} x the speed of model {baseline['model_version']}")
-    out = pathlib.Path(args.json)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(result, indent=2))
-    tmp.replace(out)
-    print(f"wrote {out}")
     return result
 
 
-def _baseline(tree: pathlib.Path, args) -> dict:
-    """The results of ``tree``'s own ``benchmarks/bench_dynamics.py``, run in a process that
-    imports ``tree`` (and keeps its kernels in a cache of its own)."""
-    script = tree / "benchmarks" / "bench_dynamics.py"
-    if not script.is_file():
-        raise SystemExit(f"--baseline {tree}: no benchmarks/bench_dynamics.py there (a checkout of the project?)")
+def _child(tree: pathlib.Path, cache: pathlib.Path, args, rows: str | None = None) -> dict:
+    """This script's measurements of the model in ``tree`` (its one-pump ``rows`` alone, if
+    given), in a process that imports it."""
     with tempfile.TemporaryDirectory() as tmp:
-        out = pathlib.Path(tmp) / "baseline.json"
-        cache = pathlib.Path(os.environ.get("PUMP_ENV_CACHE", pathlib.Path.home() / ".cache" / "pump-env"))
-        env = {**os.environ, "PYTHONPATH": str(tree), "PUMP_ENV_CACHE": str(cache.with_name(cache.name + "-baseline"))}
-        subprocess.run([sys.executable, str(script), "--repeats", str(args.repeats), "--seeds", str(args.seeds),
-                        "--json", str(out)], cwd=tree, env=env, check=True)
+        out = pathlib.Path(tmp) / "rows.json"
+        env = {**os.environ, "PYTHONPATH": str(tree), "PUMP_ENV_CACHE": str(cache)}
+        command = [sys.executable, str(pathlib.Path(__file__).resolve()), "--repeats", str(args.repeats),
+                   "--seeds", str(args.seeds), "--json", str(out)] + (["--rows", rows] if rows else [])
+        subprocess.run(command, cwd=tree, env=env, check=True)
         return json.loads(out.read_text())
+
+
+def _side_by_side(tree: pathlib.Path, args) -> dict:
+    """Today's rows and ``tree``'s: one whole run of each in child processes, then each
+    one-pump row again in ``args.rounds`` rounds alternating between the two, a child
+    process per row and model, and each row keeps its best run (see the module)."""
+    if not (tree / "dynamics" / "simulator.py").is_file():
+        raise SystemExit(f"--baseline {tree}: not a checkout of the project (no dynamics/simulator.py)")
+    if args.rounds < 1:
+        raise SystemExit(f"--rounds {args.rounds}: at least 1")
+    cache = pathlib.Path(os.environ.get("PUMP_ENV_CACHE", pathlib.Path.home() / ".cache" / "pump-env"))
+    trees = {"baseline": (tree, cache.with_name(cache.name + "-baseline")),
+             "ours": (pathlib.Path(__file__).resolve().parent.parent, cache)}
+    runs = {who: _child(where, where_cache, args) for who, (where, where_cache) in trees.items()}
+    for _ in range(args.rounds):
+        for name in runs["ours"]["scenarios"]:
+            for who, (where, where_cache) in trees.items():
+                row = _child(where, where_cache, args, rows=name)["scenarios"][name]
+                if row["real_time_factor"] > runs[who]["scenarios"][name]["real_time_factor"]:
+                    runs[who]["scenarios"][name] = row
+    result, baseline = runs["ours"], runs["baseline"]
+    result["rounds"] = args.rounds + 1
+    result["baseline"] = baseline
+    for name in ("paper-jamming", "flight-healthy", "flight-jammed"):
+        ratio = result["scenarios"][name]["real_time_factor"] / baseline["scenarios"][name]["real_time_factor"]
+        print(f"{name}: {ratio:.2f} x the speed of model {baseline['model_version']}")
+    return result
 
 
 if __name__ == "__main__":

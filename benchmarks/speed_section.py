@@ -35,7 +35,8 @@ def section(dynamics: dict, envs: dict) -> str:
     lines = [
         f"Measured on a 2-core {dynamics['machine'] or 'x86_64'} machine, each table in one run (`python benchmarks/bench_dynamics.py`, `python benchmarks/bench_envs.py`; "
         f"results in `benchmarks/results/`), at model version {dynamics['model_version']}"
-        + (f", the first table beside model {base['model_version']} in the same run (`--baseline`)." if base else "."),
+        + (f", the first table beside model {base['model_version']} in the same run (`--baseline`: the two "
+           f"models alternating, each one-pump row the best of {dynamics['rounds']} runs of each)." if base else "."),
         "",
         "| one pump, one thread (t = 0 steady state included) | real-time factor"
         + (f" | model {base['model_version']} |" if base else " |"),
@@ -60,6 +61,8 @@ def section(dynamics: dict, envs: dict) -> str:
               f"The compiled integrator is {dynamics['reference']['speed_ratio_compiled_vs_reference']:.0f} times "
               "faster than scipy's Radau at rtol 1e-8 on `paper-jamming`.",
               "",
+              *([f"The environment table was measured at model version {envs['model_version']}.", ""]
+                if envs.get("model_version") != dynamics["model_version"] else []),
               f"| `{envs['env_id']}`, train-split episodes, {envs['policy']} | env steps/s |",
               "|---|---|",
               f"| scalar env (`gym.make`) | {envs['scalar_steps_per_s']:.0f} |"]
