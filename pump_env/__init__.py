@@ -3,8 +3,9 @@
 Built on :mod:`dynamics` (the pump simulator) and :mod:`faults` (fault models). Importing
 ``pump_env`` registers the environments ``PumpHealth/Detect-v4``,
 ``PumpHealth/Diagnose-v3`` and ``PumpHealth/Maintain-v2``, each with a natively batched
-``vector_entry_point``, and the earlier ``PumpHealth/Detect-v3``, ``PumpHealth/Detect-v2``
-and ``PumpHealth/Diagnose-v2`` (:data:`pump_env.envs.LEGACY`).
+``vector_entry_point``, ``PumpHealth/Probe-v0`` (active diagnosis on a ground test,
+scalar), and the earlier ``PumpHealth/Detect-v3``, ``PumpHealth/Detect-v2`` and
+``PumpHealth/Diagnose-v2`` (:data:`pump_env.envs.LEGACY`).
 
 Versions: Detect ``-v4`` prices its rewards like operations (its false alarm priced from
 the benchmark's aim, the prices env arguments) and counts false alarms in
@@ -32,3 +33,5 @@ for _name, _module, _id in (("Detect", "monitor", _env_id("detect")), ("Diagnose
         _gym.register(id=_id, entry_point=f"pump_env.envs.{_module}:{_name}Env",
                       vector_entry_point=f"pump_env.vector:{_name}VectorEnv",
                       max_episode_steps=None)
+if _env_id("probe") not in _gym.registry:  # scalar: gym.make_vec(..., vectorization_mode="sync")
+    _gym.register(id=_env_id("probe"), entry_point="pump_env.envs.probe:ProbeEnv", max_episode_steps=None)

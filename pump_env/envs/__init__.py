@@ -1,5 +1,6 @@
 """The Gymnasium environments: Detect and Diagnose (:mod:`.monitor`) and Maintain
-(:mod:`.maintain`), scalar and natively batched (:mod:`pump_env.vector`).
+(:mod:`.maintain`), scalar and natively batched (:mod:`pump_env.vector`), and Probe, active
+diagnosis on a ground test (:mod:`.probe`, scalar).
 
 :data:`VERSIONS` is the one place the current env ids' versions live, :data:`LEGACY` the
 earlier ids still served; :func:`env_id` and :func:`task_of` translate between a task
@@ -8,7 +9,7 @@ name and an id.
 
 #: Version suffix of each task's current env id (bumped whenever its observations,
 #: rewards or episode rules change, Gymnasium's convention). History in each env's docstring.
-VERSIONS = {"detect": "v4", "diagnose": "v3", "maintain": "v2"}
+VERSIONS = {"detect": "v4", "diagnose": "v3", "maintain": "v2", "probe": "v0"}
 TASK_NAMES = tuple(VERSIONS)
 #: Earlier ids still registered, each with its task, so results recorded on them stay
 #: reproducible: Detect-v3 pays v3's prices (Detect-v4 takes them as arguments, its false

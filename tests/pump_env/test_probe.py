@@ -1,0 +1,128 @@
+"""PumpHealth/Probe-v0: a Gymnasium env that seeds exactly and vectorises, whose valve moves
+the simulated pump, whose prices are the documented ones, and in which probing shows
+what a steady load hides."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import pump_env  # noqa: F401  (registers the ids)
+from pump_env.envs import env_id
+from pump_env.envs.probe import EXCURSION_COST, OPENINGS, TEST_COST, TEST_TIME, VERDICTS, ground_test
+from pump_env.sensors import MONITOR_CHANNELS
+
+PROBE = env_id("probe")
+DECLARE = len(OPENINGS)  # + k declares VERDICTS[k]
+
+
+def _bench(faults):
+    """A ground test with ``faults`` at 50 degC (the valve starts open)."""
+    return {"name": "bench", "duration": TEST_TIME, "output_rate": 1000.0, "faults": faults, "noise_seed": 1,
+            "oil_temperature": {"kind": "constant", "value": 50.0},
+            "sensors": {"channels": list(MONITOR_CHANNELS), "sample_rate": 1000.0}}
+
+
+def _outlet_pressure(faults, actions):
+    """Mean outlet pressure [bar] of each window (the first, then one per action) and the
+    steps' costs."""
+    env = gym.make(PROBE, obs_mode="physical")
+    obs, _ = env.reset(seed=0, options={"scenario": _bench(faults)})
+    p, costs = [obs[:, 0].mean()], []
+    for a in actions:
+        obs, _, _, _, info = env.step(a)
+        p.append(obs[:, 0].mean())
+        costs.append(info["cost"])
+    return np.array(p) / 1e5, costs
+
+
+def test_probe_passes_the_env_checker_seeds_exactly_and_vectorises():
+    env = gym.make(PROBE)
+    check_env(env.unwrapped)
+    assert env.action_space.n == len(OPENINGS) + len(VERDICTS) == 14
+    runs = []
+    for _ in range(2):
+        e = gym.make(PROBE)
+        obs, info = e.reset(seed=7)
+        trace = [obs]
+        for a in (3, 3, 7, 0, 5):
+            obs, reward, *_ = e.step(a)
+            trace += [obs, np.float32(reward)]
+        runs.append((trace, info["fault_class"]))
+    assert all(np.array_equal(a, b) for a, b in zip(runs[0][0], runs[1][0])) and runs[0][1] == runs[1][1]
+    other, _ = gym.make(PROBE).reset(seed=8)
+    assert not np.array_equal(other, runs[0][0][0])
+    venv = gym.make_vec(PROBE, num_envs=2, vectorization_mode="sync")
+    obs, infos = venv.reset(seed=[7, 8])
+    assert np.array_equal(obs[0], runs[0][0][0]) and obs.shape == (2, 100, len(MONITOR_CHANNELS) + 2)
+    obs, reward, terminated, truncated, infos = venv.step(np.array([3, DECLARE]))
+    assert terminated[1] and not terminated[0] and abs(reward[1]) == 1.0
+    venv.close()
+
+
+def test_a_stiction_jam_hides_at_a_steady_load_and_shows_when_the_valve_moves():
+    """The point of probing: a pure-stiction jam (no obstruction) reads as a healthy pump at
+    the steady rated load, sticks when the valve steps to a tenth and holds the pressure
+    off when it opens again; shut, it hunts into the relief valve, a priced excursion."""
+    steps = [0] * 5 + [4] * 10 + [0] * 10 + [7] * 10
+    healthy, healthy_costs = _outlet_pressure([], steps)
+    jammed, jammed_costs = _outlet_pressure(
+        [{"kind": "jamming", "episodes": [{"start": 0.0, "duration": TEST_TIME, "severity": 0.6, "obstruction": 0.0}]}],
+        steps)
+    assert np.abs(jammed[:6] - healthy[:6]).max() < 0.5  # steady: no difference to see
+    assert jammed[6] < healthy[6] - 10.0  # the step: the spool sticks, the pressure sags
+    assert jammed[20:26].min() > healthy[20:26].max() + 5.0  # open again: held off the healthy level
+    assert np.ptp(jammed[27:]) > 20.0 and np.ptp(healthy[28:]) < 5.0  # shut: hunting against steady
+    assert sum(jammed_costs) >= 1 and sum(healthy_costs) == 0
+
+
+def test_the_prices_verdicts_and_time_limit():
+    env = gym.make(PROBE)
+    obs, info = env.reset(seed=0, options={"scenario": _bench([])})
+    assert info["fault_class"] == 0 and env.observation_space.contains(obs)
+    obs, reward, terminated, truncated, info = env.step(0)
+    assert reward == pytest.approx(-TEST_COST * 0.1) and not terminated and info["opening"] == 1.0
+    assert obs[0, -2] == 1.0 and obs[0, -1] == pytest.approx(0.2 / TEST_TIME)
+    _, reward, terminated, _, _ = env.step(DECLARE + VERDICTS.index("healthy"))
+    assert reward == 1.0 and terminated
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step(0)
+    env.reset(seed=0, options={"scenario": _bench([{"kind": "erosion", "onset": 0.0, "severity": 0.5}])})
+    _, reward, terminated, _, info = env.step(DECLARE + VERDICTS.index("healthy"))
+    assert reward == -1.0 and terminated and info["fault_class"] == VERDICTS.index("erosion")
+    with pytest.raises(ValueError, match="not in Discrete"):
+        env.reset(seed=0)
+        env.step(14)
+    env.reset(seed=0, options={"scenario": _bench([])})
+    total, terminated, n = 0.0, False, 0
+    while not terminated:
+        _, reward, terminated, truncated, _ = env.step(0)
+        total, n = total + reward, n + 1
+    assert n == int(TEST_TIME / 0.1) - 1 and not truncated  # the first window came with reset
+    assert total == pytest.approx(-1.0 - n * TEST_COST * 0.1)
+    assert EXCURSION_COST > TEST_COST * 0.1  # an excursion costs more than a step of test
+
+
+def test_ground_tests_draw_every_class_with_the_fault_present_throughout():
+    classes = set()
+    for seed in range(80):
+        scenario = ground_test(seed)
+        for fault in scenario.faults:
+            assert fault.onset == 0.0 or fault.episodes
+            for episode in fault.episodes:
+                assert episode.start == 0.0 and episode.duration == TEST_TIME
+        env = gym.make(PROBE)
+        _, info = env.reset(seed=0, options={"scenario": scenario})
+        classes.add(info["fault_class"])
+    assert classes == set(range(len(VERDICTS)))
+    with pytest.raises(ValueError, match="non-negative integer"):
+        ground_test(-1)
+
+
+def test_the_readme_row_states_the_envs_prices():
+    import pathlib
+
+    readme = (pathlib.Path(__file__).resolve().parents[2] / "README.md").read_text()
+    row = next(line for line in readme.splitlines() if line.startswith(f"| `{PROBE}`"))
+    assert f"one of {len(OPENINGS)} openings" in row and f"{TEST_COST:g} per second" in row
+    assert f"relief valve {EXCURSION_COST:g}" in row and f"{TEST_TIME:g} s at most" in row
