@@ -126,3 +126,47 @@ def test_the_readme_row_states_the_envs_prices():
     row = next(line for line in readme.splitlines() if line.startswith(f"| `{PROBE}`"))
     assert f"one of {len(OPENINGS)} openings" in row and f"{TEST_COST:g} per second" in row
     assert f"relief valve {EXCURSION_COST:g}" in row and f"{TEST_TIME:g} s at most" in row
+
+
+def test_the_fixed_probe_summarises_each_hold_and_sees_the_stuck_spool():
+    from agents.probe import SEQUENCE, TRANSIENT_ROWS, actions, probe_features, run_probe
+
+    assert len(actions()) == sum(n for _, n in SEQUENCE) == 95 and actions()[:6] == [0] * 5 + [4]
+    env = gym.make(PROBE, obs_mode="physical")
+    stiction = [{"kind": "jamming", "episodes": [{"start": 0.0, "duration": TEST_TIME, "severity": 0.6,
+                                                  "obstruction": 0.0}]}]
+    (healthy, h), (jammed, j) = (run_probe(env, 0, {"scenario": _bench(f)}) for f in ([], stiction))
+    per_hold = len(MONITOR_CHANNELS) + 4
+    assert healthy.shape == (len(SEQUENCE) * per_hold,) and (h["fault_class"], j["fault_class"]) == (0, 1)
+    hold = healthy.reshape(len(SEQUENCE), per_hold), jammed.reshape(len(SEQUENCE), per_hold)
+    assert abs(hold[1][0, 0] - hold[0][0, 0]) < 0.5e5  # open: the same steady pressure
+    assert hold[1][1, per_hold - 2] < hold[0][1, per_hold - 2] - 10e5  # the step: a deeper sag
+    assert h["return"] == pytest.approx(-len(actions()) * TEST_COST * 0.1) and j["excursions"] >= 1
+    with pytest.raises(ValueError, match="the probe takes 95"):
+        probe_features(np.zeros((3, TRANSIENT_ROWS, 7)))
+
+
+def test_the_readme_probe_paragraph_is_the_committed_baselines():
+    """The README's fixed-probe numbers are those of ``benchmarks/results/probe-fixed.json``
+    (``python benchmarks/probe_baseline.py`` writes it), at today's model version."""
+    import json
+    import pathlib
+
+    from pump_env.versions import MODEL_VERSION
+
+    root = pathlib.Path(__file__).resolve().parents[2]
+    result = json.loads((root / "benchmarks" / "results" / "probe-fixed.json").read_text())
+    readme = " ".join((root / "README.md").read_text().split())
+    t = result["test"]
+    lo, hi = t["accuracy_interval"]
+    assert result["model_version"] == MODEL_VERSION and result["size_chosen_on_val"] in result["sizes_tried"]
+    for text in (f"accuracy {100 * t['accuracy']:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]",
+                 "balanced accuracy {:.3f} [{:.3f}, {:.3f}]".format(t["balanced_accuracy"], *t["balanced_accuracy_interval"]),
+                 "is {:.3f} [{:.3f}, {:.3f}]".format(t["mean_return"], *t["mean_return_interval"]),
+                 f"recall {100 * t['recall']['sensor']:.1f} %", f"take {0.05 * t['excursions_per_test']:.2f} per test",
+                 f"trained on {result['episodes']['train']} ground tests", f"({result['probe_seconds']:g} s of test)",
+                 f"model {result['model_version']}"):
+        assert text in readme, text
+    assert t["recall"]["jamming"] == 1.0  # "every jam found"
+    m = np.array(t["confusion"])
+    assert m.sum() == result["episodes"]["test"] and m[5, 0] == m[5].sum() - m[5, 5]  # sensor misses called healthy

@@ -1,0 +1,116 @@
+"""The fixed-sequence baseline of ``PumpHealth/Probe-v0`` (:mod:`agents.probe`): trained on
+one seed block of ground tests, its size chosen on a second (``val``), scored once on a
+third (``test``), with 95 % intervals: accuracy (Wilson), balanced accuracy (stratified
+bootstrap) and the cost-adjusted score, the mean episode return (verdict ±1 plus the
+test's time and excursion costs; episode bootstrap). Nothing is chosen on ``test``.
+
+Writes ``benchmarks/results/probe-fixed.json`` (atomically), which a test holds the
+README's Probe paragraph to.
+
+Usage: ``python benchmarks/probe_baseline.py [--train N] [--val N] [--test N] [--workers N]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import pathlib
+
+import numpy as np
+from tqdm import tqdm
+
+#: Each split's seed block (ground tests are :func:`pump_env.envs.probe.ground_test` of a seed).
+BLOCKS = {"train": 0, "val": 1_000_000, "test": 2_000_000}
+#: The classifier sizes tried on ``val`` (boosting rounds).
+SIZES = (50, 100, 200, 400)
+OUT = pathlib.Path(__file__).parent / "results" / "probe-fixed.json"
+
+
+def _probe(seed: int):
+    import gymnasium as gym
+
+    import pump_env  # noqa: F401
+    from agents.probe import run_probe
+    from pump_env.envs import env_id
+    from pump_env.envs.probe import ground_test
+
+    env = gym.make(env_id("probe"))
+    features, info = run_probe(env, seed=seed, options={"scenario": ground_test(seed)})
+    return features, info["fault_class"], info["return"], info["excursions"]
+
+
+def _split(name: str, count: int, workers: int):
+    seeds = range(BLOCKS[name], BLOCKS[name] + count)
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        rows = list(tqdm(pool.imap(_probe, seeds, chunksize=8), total=count, desc=f"probing {name}"))
+    features, classes, returns, excursions = (np.array(c) for c in zip(*rows))
+    return features, classes, returns, excursions
+
+
+def main(argv=None) -> dict:
+    from agents.probe import SEQUENCE, fit_classifier
+    from pump_env.benchmark.intervals import balanced_accuracy, cluster_ratio, wilson
+    from pump_env.envs.probe import DECISION_DT, VERDICTS
+    from pump_env.versions import MODEL_VERSION
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--train", type=int, default=1200)
+    parser.add_argument("--val", type=int, default=300)
+    parser.add_argument("--test", type=int, default=600)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--json", default=str(OUT))
+    args = parser.parse_args(argv)
+    for name in ("train", "val", "test", "workers"):
+        if getattr(args, name) < 1:
+            raise SystemExit(f"--{name} {getattr(args, name)}: at least 1")
+
+    data = {name: _split(name, getattr(args, name), args.workers) for name in ("train", "val", "test")}
+    x, y = data["train"][:2]
+
+    def confusion(model, split):
+        features, classes = data[split][:2]
+        m = np.zeros((len(VERDICTS), len(VERDICTS)), dtype=np.int64)
+        np.add.at(m, (classes, model.predict(features)), 1)
+        return m
+
+    def balanced(m):
+        rows = m.sum(axis=1)
+        return float(np.mean(np.diag(m)[rows > 0] / rows[rows > 0]))
+
+    chosen = max(SIZES, key=lambda size: balanced(confusion(fit_classifier(x, y, size), "val")))
+    model = fit_classifier(x, y, chosen)
+    val, test = confusion(model, "val"), confusion(model, "test")
+    features, classes, probe_return, excursions = data["test"]
+    right = model.predict(features) == classes
+    returns = probe_return + np.where(right, 1.0, -1.0)
+    probe_s = sum(n for _, n in SEQUENCE) * DECISION_DT
+    result = {
+        "model_version": MODEL_VERSION, "sizes_tried": list(SIZES), "size_chosen_on_val": chosen,
+        "episodes": {"train": args.train, "val": args.val, "test": args.test},
+        "probe_seconds": probe_s, "classes": list(VERDICTS),
+        "val": {"balanced_accuracy": balanced(val), "confusion": val.tolist()},
+        "test": {
+            "accuracy": float(right.mean()), "accuracy_interval": wilson(int(right.sum()), right.size),
+            "balanced_accuracy": balanced(test), "balanced_accuracy_interval": balanced_accuracy(test),
+            "mean_return": float(returns.mean()),
+            "mean_return_interval": cluster_ratio(returns[:, None], np.ones((returns.size, 1))),
+            "excursions_per_test": float(excursions.mean()),
+            "recall": {VERDICTS[k]: float(test[k, k] / test[k].sum()) for k in range(len(VERDICTS)) if test[k].sum()},
+            "confusion": test.tolist()},
+    }
+    out = pathlib.Path(args.json)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(result, indent=2))
+    tmp.replace(out)
+    t = result["test"]
+    print(f"size {chosen} (val balanced accuracy {result['val']['balanced_accuracy']:.3f}); test: accuracy "
+          f"{t['accuracy']:.3f} {t['accuracy_interval']}, balanced {t['balanced_accuracy']:.3f} "
+          f"{t['balanced_accuracy_interval']}, mean return {t['mean_return']:.3f} {t['mean_return_interval']}")
+    print(f"wrote {out}")
+    return result
+
+
+if __name__ == "__main__":
+    main()
