@@ -34,6 +34,7 @@ import tempfile
 import time
 
 import numba
+from results_file import write_results
 
 from dynamics.reference import solve_reference
 from dynamics.simulator import simulate, simulate_batch
@@ -76,12 +77,7 @@ def main(argv=None) -> dict:
         result = _side_by_side(pathlib.Path(args.baseline), args)
     else:
         result = _measure(args)
-    out = pathlib.Path(args.json)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(result, indent=2))
-    tmp.replace(out)
-    print(f"wrote {out}")
+    write_results(args.json, result)
     return result
 
 

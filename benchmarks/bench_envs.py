@@ -22,7 +22,6 @@ Usage: ``python benchmarks/bench_envs.py [--seconds 3] [--json PATH]``
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 import platform
 import tempfile
@@ -30,6 +29,7 @@ import time
 
 import gymnasium as gym
 import numba
+from results_file import write_results
 import numpy as np
 
 import pump_env  # noqa: F401
@@ -180,12 +180,7 @@ def main(argv=None) -> dict:
     numba.set_num_threads(2)
     result["ppo_learn_steps_per_s"] = _ppo_rate(args.ppo_timesteps)
     print(f"PPO learn, N = 16, 2 threads: {result['ppo_learn_steps_per_s']:.0f} env steps/s")
-    out = pathlib.Path(args.json)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(result, indent=2))
-    tmp.replace(out)
-    print(f"wrote {out}")
+    write_results(args.json, result)
     return result
 
 

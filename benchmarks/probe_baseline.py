@@ -13,11 +13,11 @@ Usage: ``python benchmarks/probe_baseline.py [--train N] [--val N] [--test N] [-
 from __future__ import annotations
 
 import argparse
-import json
 import multiprocessing
 import pathlib
 
 import numpy as np
+from results_file import write_results
 from tqdm import tqdm
 
 #: Each split's seed block (ground tests are :func:`pump_env.envs.probe.ground_test` of a seed).
@@ -99,16 +99,11 @@ def main(argv=None) -> dict:
             "recall": {VERDICTS[k]: float(test[k, k] / test[k].sum()) for k in range(len(VERDICTS)) if test[k].sum()},
             "confusion": test.tolist()},
     }
-    out = pathlib.Path(args.json)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(result, indent=2))
-    tmp.replace(out)
+    write_results(args.json, result)
     t = result["test"]
     print(f"size {chosen} (val balanced accuracy {result['val']['balanced_accuracy']:.3f}); test: accuracy "
           f"{t['accuracy']:.3f} {t['accuracy_interval']}, balanced {t['balanced_accuracy']:.3f} "
           f"{t['balanced_accuracy_interval']}, mean return {t['mean_return']:.3f} {t['mean_return_interval']}")
-    print(f"wrote {out}")
     return result
 
 

@@ -90,8 +90,8 @@ def test_the_prices_verdicts_and_time_limit():
     env.reset(seed=0, options={"scenario": _bench([{"kind": "erosion", "onset": 0.0, "severity": 0.5}])})
     _, reward, terminated, _, info = env.step(DECLARE + VERDICTS.index("healthy"))
     assert reward == -1.0 and terminated and info["fault_class"] == VERDICTS.index("erosion")
+    env.reset(seed=0)
     with pytest.raises(ValueError, match="not in Discrete"):
-        env.reset(seed=0)
         env.step(14)
     env.reset(seed=0, options={"scenario": _bench([])})
     total, terminated, n = 0.0, False, 0
