@@ -54,7 +54,7 @@ TEMP_NOMINAL = CHANNELS["oil_temperature"].nominal
 #: (``benchmarks/reference_calibration.py``: the lowest level of the val curve within 0.1
 #: false alarms per flight hour; ``benchmarks/results/reference-calibration.json``).
 DRIFT = 1.5
-THRESHOLD = 473.67433110612023
+THRESHOLD = 416.21266451373936
 
 
 class ModelReference:
@@ -128,7 +128,7 @@ class ReferenceDetector(CusumDetector):
     another), or at once for an implausible reading (a sensor fault)."""
 
     #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
-    version = "1"
+    version = "2"
 
     def __init__(self, env_id: str, arg: str | None = None):
         if task_of(env_id) != "detect":
