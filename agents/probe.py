@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from pump_env.envs.probe import OPENINGS
+from pump_env.sensors import MONITOR_CHANNELS
 
 #: (valve action, decision steps held) of the probe: 9.5 s of test.
 SEQUENCE = ((0, 5), (4, 10), (0, 10),
@@ -25,6 +26,9 @@ SEQUENCE = ((0, 5), (4, 10), (0, 10),
             *((k, 5) for k in range(len(OPENINGS) - 2, -1, -1)))
 #: Rows of a hold's first readings that see the move's transient (0.3 s at 1 kHz).
 TRANSIENT_ROWS = 300
+#: Values in one hold's summary (:func:`hold_summary`): each monitor channel's steady
+#: mean, then the outlet pressure's spread and its transient's mean, minimum and maximum.
+SUMMARY_SIZE = len(MONITOR_CHANNELS) + 4
 
 
 def actions() -> list[int]:
@@ -32,23 +36,30 @@ def actions() -> list[int]:
     return [a for a, n in SEQUENCE for _ in range(n)]
 
 
+def hold_summary(windows: np.ndarray) -> np.ndarray:
+    """One hold's summary (:data:`SUMMARY_SIZE` values) from the observations its steps
+    returned (steps, rows, columns; the last two columns, commanded opening and elapsed
+    time, are the env's, not readings, and are left out): the mean of every sensor column
+    over the hold's second half (its steady reading), and the outlet pressure's standard
+    deviation over the hold and its mean, minimum and maximum over the first
+    :data:`TRANSIENT_ROWS` readings (the move's response)."""
+    windows = np.asarray(windows, dtype=np.float64)
+    hold = windows[:, :, :-2].reshape(-1, windows.shape[2] - 2)
+    first = hold[:TRANSIENT_ROWS, 0]
+    return np.array([*hold[hold.shape[0] // 2:].mean(axis=0), hold[:, 0].std(), first.mean(), first.min(), first.max()])
+
+
 def probe_features(windows: np.ndarray) -> np.ndarray:
-    """A probe's summary (1-D): for each hold of :data:`SEQUENCE`, the mean of every sensor
-    column over the hold's second half (its steady reading), and the outlet pressure's
-    standard deviation over the hold and its mean, minimum and maximum over the first
-    :data:`TRANSIENT_ROWS` readings (the move's response). ``windows`` (steps, rows,
-    columns) are the observations the sequence's steps returned; the last two columns
-    (commanded opening, elapsed time) are the env's, not readings, and are left out."""
+    """A probe's summary (1-D): :func:`hold_summary` of each hold of :data:`SEQUENCE`.
+    ``windows`` (steps, rows, columns) are the observations the sequence's steps returned."""
     windows = np.asarray(windows, dtype=np.float64)
     if windows.shape[0] != len(actions()):
         raise ValueError(f"windows: {windows.shape[0]} steps, the probe takes {len(actions())}")
     out, start = [], 0
     for _, n in SEQUENCE:
-        hold = windows[start:start + n, :, :-2].reshape(-1, windows.shape[2] - 2)
+        out.append(hold_summary(windows[start:start + n]))
         start += n
-        first = hold[:TRANSIENT_ROWS, 0]
-        out += [*hold[hold.shape[0] // 2:].mean(axis=0), hold[:, 0].std(), first.mean(), first.min(), first.max()]
-    return np.array(out)
+    return np.concatenate(out)
 
 
 def run_probe(env, seed: int | None = None, options=None) -> tuple[np.ndarray, dict]:

@@ -48,9 +48,44 @@ def _split(name: str, count: int, workers: int):
     return features, classes, returns, excursions
 
 
+def confusion(classes: np.ndarray, verdicts: np.ndarray) -> np.ndarray:
+    """The confusion matrix (true class by row, verdict by column)."""
+    from pump_env.envs.probe import VERDICTS
+
+    m = np.zeros((len(VERDICTS), len(VERDICTS)), dtype=np.int64)
+    np.add.at(m, (np.asarray(classes), np.asarray(verdicts)), 1)
+    return m
+
+
+def balanced(m: np.ndarray) -> float:
+    """Balanced accuracy of a confusion matrix: the mean recall over the classes present."""
+    rows = m.sum(axis=1)
+    return float(np.mean(np.diag(m)[rows > 0] / rows[rows > 0]))
+
+
+def scores(classes, verdicts, probe_return, excursions) -> dict:
+    """A split's scores with 95 % intervals from each test's class, verdict, return before
+    the verdict (test time and excursion costs) and excursion steps: accuracy (Wilson),
+    balanced accuracy (stratified bootstrap), the mean return with the verdict's ±1 (the
+    cost-adjusted score; episode bootstrap), recall per class and the confusion matrix."""
+    from pump_env.benchmark.intervals import balanced_accuracy, cluster_ratio, wilson
+    from pump_env.envs.probe import VERDICTS
+
+    classes, verdicts = np.asarray(classes), np.asarray(verdicts)
+    m = confusion(classes, verdicts)
+    right = verdicts == classes
+    returns = np.asarray(probe_return, dtype=np.float64) + np.where(right, 1.0, -1.0)
+    return {"accuracy": float(right.mean()), "accuracy_interval": wilson(int(right.sum()), right.size),
+            "balanced_accuracy": balanced(m), "balanced_accuracy_interval": balanced_accuracy(m),
+            "mean_return": float(returns.mean()),
+            "mean_return_interval": cluster_ratio(returns[:, None], np.ones((returns.size, 1))),
+            "excursions_per_test": float(np.mean(excursions)),
+            "recall": {VERDICTS[k]: float(m[k, k] / m[k].sum()) for k in range(len(VERDICTS)) if m[k].sum()},
+            "confusion": m.tolist()}
+
+
 def main(argv=None) -> dict:
     from agents.probe import SEQUENCE, fit_classifier
-    from pump_env.benchmark.intervals import balanced_accuracy, cluster_ratio, wilson
     from pump_env.envs.probe import DECISION_DT, VERDICTS
     from pump_env.versions import MODEL_VERSION
 
@@ -68,36 +103,20 @@ def main(argv=None) -> dict:
     data = {name: _split(name, getattr(args, name), args.workers) for name in ("train", "val", "test")}
     x, y = data["train"][:2]
 
-    def confusion(model, split):
-        features, classes = data[split][:2]
-        m = np.zeros((len(VERDICTS), len(VERDICTS)), dtype=np.int64)
-        np.add.at(m, (classes, model.predict(features)), 1)
-        return m
+    def on_val(model) -> np.ndarray:
+        return confusion(data["val"][1], model.predict(data["val"][0]))
 
-    def balanced(m):
-        rows = m.sum(axis=1)
-        return float(np.mean(np.diag(m)[rows > 0] / rows[rows > 0]))
-
-    chosen = max(SIZES, key=lambda size: balanced(confusion(fit_classifier(x, y, size), "val")))
+    chosen = max(SIZES, key=lambda size: balanced(on_val(fit_classifier(x, y, size))))
     model = fit_classifier(x, y, chosen)
-    val, test = confusion(model, "val"), confusion(model, "test")
+    val = on_val(model)
     features, classes, probe_return, excursions = data["test"]
-    right = model.predict(features) == classes
-    returns = probe_return + np.where(right, 1.0, -1.0)
     probe_s = sum(n for _, n in SEQUENCE) * DECISION_DT
     result = {
         "model_version": MODEL_VERSION, "sizes_tried": list(SIZES), "size_chosen_on_val": chosen,
         "episodes": {"train": args.train, "val": args.val, "test": args.test},
         "probe_seconds": probe_s, "classes": list(VERDICTS),
         "val": {"balanced_accuracy": balanced(val), "confusion": val.tolist()},
-        "test": {
-            "accuracy": float(right.mean()), "accuracy_interval": wilson(int(right.sum()), right.size),
-            "balanced_accuracy": balanced(test), "balanced_accuracy_interval": balanced_accuracy(test),
-            "mean_return": float(returns.mean()),
-            "mean_return_interval": cluster_ratio(returns[:, None], np.ones((returns.size, 1))),
-            "excursions_per_test": float(excursions.mean()),
-            "recall": {VERDICTS[k]: float(test[k, k] / test[k].sum()) for k in range(len(VERDICTS)) if test[k].sum()},
-            "confusion": test.tolist()},
+        "test": scores(classes, model.predict(features), probe_return, excursions),
     }
     write_results(args.json, result)
     t = result["test"]

@@ -214,10 +214,14 @@ class SamplerConfig:
                 eps[j] = (float(a[free][rng.integers(free.sum())]), d, sev)
         return sorted(eps)
 
-    def _fault(self, rng: np.random.Generator, transients: np.ndarray, weights: dict | None = None,
-               onset: float | None = None) -> list[dict]:
-        """One fault of a kind drawn by ``weights`` (default ``fault_weights``); ``onset``
-        [s], if given, is its onset (a jam: one episode starting then) instead of a draw."""
+    def draw_fault(self, rng: np.random.Generator, transients: np.ndarray | None = None,
+                   weights: dict | None = None, onset: float | None = None) -> list[dict]:
+        """One fault (scenario ``faults`` entries) of a kind drawn by ``weights`` (default
+        ``fault_weights``), its severity in ``severity_range``, from ``rng``. ``transients``
+        [s]: the load's transients, where jam episodes may be placed (see the module
+        docstring); ``onset`` [s], if given, is its onset (a jam: one episode starting then,
+        of a drawn duration) instead of a draw."""
+        transients = np.zeros(0) if transients is None else np.asarray(transients, dtype=float)
         weights = self.fault_weights if weights is None else weights
         kinds = [k for k, w in weights.items() if w > 0]
         w = np.array([weights[k] for k in kinds], dtype=float)
@@ -265,7 +269,7 @@ class SamplerConfig:
             start, end = episode["start"], episode["start"] + episode["duration"]
         else:
             start, end = first["onset"], self.duration
-        return self._fault(rng, transients, weights, float(rng.uniform(start, min(end, latest))))
+        return self.draw_fault(rng, transients, weights, float(rng.uniform(start, min(end, latest))))
 
     def _temperature(self, seed: int, family: str) -> dict:
         """The oil temperature signal [°C] of ``seed`` (see the module docstring)."""
@@ -290,7 +294,7 @@ class SamplerConfig:
         name = cycles[rng.integers(len(cycles))]
         opening, speed = loads.cycle(name, rng, self.duration)
         transients = loads.transients(opening, self.duration)
-        faults = [] if rng.random() < self.p_healthy else self._fault(rng, transients)
+        faults = [] if rng.random() < self.p_healthy else self.draw_fault(rng, transients)
         if faults and self.second_fault_share > 0:
             faults += self._second_fault(seed, faults[0], transients)
         return from_dict({

@@ -54,7 +54,7 @@ def ground_test(seed: int) -> Scenario:
     if not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     rng = np.random.default_rng([int(seed), 0x9B0E])
-    faults = [] if rng.random() < GROUND_TEST.p_healthy else GROUND_TEST._fault(rng, np.zeros(0), onset=0.0)
+    faults = [] if rng.random() < GROUND_TEST.p_healthy else GROUND_TEST.draw_fault(rng, onset=0.0)
     for fault in faults:
         for episode in fault.get("episodes", []):
             episode["duration"] = TEST_TIME
