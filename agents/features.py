@@ -253,8 +253,9 @@ def _one_compiled_thread():
 
 
 def save_model(model: dict, path, suite: str, suite_hash: str) -> None:
-    """Write the model atomically with skops, its zip members deflated (the trees' arrays
-    shrink about threefold: a committed model stays small)."""
+    """Write the model atomically with skops, its zip members LZMA-compressed (the trees'
+    arrays shrink about threefold, a few per cent more than deflated: a committed model
+    stays under 4 MiB)."""
     import os
     import pathlib
     import zipfile
@@ -263,8 +264,7 @@ def save_model(model: dict, path, suite: str, suite_hash: str) -> None:
 
     path = pathlib.Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    sio.dump({**model, "suite": suite, "suite_hash": suite_hash}, tmp,
-             compression=zipfile.ZIP_DEFLATED, compresslevel=9)
+    sio.dump({**model, "suite": suite, "suite_hash": suite_hash}, tmp, compression=zipfile.ZIP_LZMA)
     os.replace(tmp, path)
 
 

@@ -150,7 +150,8 @@ class ProbeHoldEnv(gym.Env):
         options = dict(options or {})
         if "scenario" not in options:
             options["scenario"] = ground_test(int(self.seeds[int(self.np_random.integers(len(self.seeds)))]))
-        _, info = self.env.reset(seed=int(self.np_random.integers(2**31)), options=options)
+        first, info = self.env.reset(seed=int(self.np_random.integers(2**31)), options=options)
+        self.windows = first[None]
         self.belief = ProbeBelief()
         return self._observe(), info
 
@@ -161,5 +162,6 @@ class ProbeHoldEnv(gym.Env):
             _, reward, _, _, info = self.env.step(len(OPENINGS) + verdict)
             return self._observe(), float(reward), True, False, {**info, "verdict": verdict}
         windows, reward, info, ended = hold(self.env, action)
+        self.windows = windows  # the hold's observations, for whoever draws the test
         self.belief.add(action, windows)
         return self._observe(), reward, ended, False, info

@@ -32,6 +32,10 @@ from tqdm import tqdm
 #: The verdict classifier's sizes tried on ``val`` (boosting rounds).
 SIZES = (100, 200, 400)
 OUT = pathlib.Path(__file__).parent / "results" / "probe-rl.json"
+FIGURE = pathlib.Path(__file__).parents[1] / "docs" / "probe-rl-episodes.png"
+#: The ground tests the figure shows, one of each (a jam of pure stiction: the one a steady
+#: load hides).
+FIGURE_CLASSES = ("healthy", "stiction", "erosion", "cradle-friction")
 
 
 def _random_probe(seed: int):
@@ -74,6 +78,50 @@ def _run_policy(policy, classifier, seeds, desc: str):
                 excursions += int(info["cost"] > 0)
                 holds += 1
     return tuple(np.array(c) for c in zip(*rows))
+
+
+def _trace(policy, classifier, seed: int) -> dict:
+    """Ground test ``seed`` probed by ``policy``: its readings for the figure
+    (:func:`pump_env.plotting.plot_probe_episodes`)."""
+    from agents.probe_rl import ProbeHoldEnv
+    from pump_env.envs.probe import VERDICTS, ground_test
+    from pump_env.sensors import CHANNELS
+
+    env = ProbeHoldEnv(classifier, range(seed, seed + 1))
+    obs, _ = env.reset(seed=0, options={"scenario": ground_test(seed)})
+    windows, info = [env.windows], {}
+    while "verdict" not in info:
+        obs, _, _, _, info = env.step(int(policy.predict(obs, deterministic=True)[0]))
+        if "verdict" not in info:
+            windows.append(env.windows)
+    rows = np.concatenate([w.reshape(-1, w.shape[-1]) for w in windows])
+    return {"t": (np.arange(len(rows)) + 1) / 1000.0, "opening": rows[:, -2],
+            "p_out": rows[:, 0] * CHANNELS["p_out"].nominal,
+            "title": f"{VERDICTS[info['fault_class']]} pump, verdict {VERDICTS[info['verdict']]} "
+                     f"at {len(rows) / 1000.0:.1f} s"}
+
+
+def draw(policy, classifier, seeds, path=FIGURE) -> None:
+    """The policy's probes of the first ground test of each class in :data:`FIGURE_CLASSES`
+    among ``seeds`` (a pure-stiction jam for jamming), side by side."""
+    from faults import episode_class
+    from pump_env.envs.probe import VERDICTS, ground_test
+    from pump_env.plotting import plot_probe_episodes
+
+    def kind(seed) -> str:
+        scenario = ground_test(seed)
+        name = VERDICTS[episode_class(scenario.fault_events(), scenario.duration)]
+        jam = scenario.faults[0].episodes[0] if name == "jamming" else None
+        return "stiction" if jam is not None and jam.obstruction == 0.0 else name
+
+    kinds = {}
+    for seed in seeds:
+        kinds.setdefault(kind(seed), seed)
+        if all(name in kinds for name in FIGURE_CLASSES):
+            break
+    picked = [kinds[name] for name in FIGURE_CLASSES if name in kinds]
+    plot_probe_episodes([_trace(policy, classifier, s) for s in picked], path,
+                        title="PumpHealth/Probe-v0: the learned probe (agents/probe_rl.py) on test ground tests")
 
 
 def main(argv=None) -> dict:
@@ -128,6 +176,7 @@ def main(argv=None) -> dict:
         "test": {**scores(classes, verdicts, probe_return, excursions), "mean_test_seconds": float(seconds.mean())},
     }
     write_results(args.json, result)
+    draw(model, classifier, test_seeds)
     t = result["test"]
     print(f"seed {seed} (val mean return {val['mean_return']:.3f}); test: accuracy {t['accuracy']:.3f} "
           f"{t['accuracy_interval']}, balanced {t['balanced_accuracy']:.3f} {t['balanced_accuracy_interval']}, "

@@ -181,3 +181,26 @@ def plot_operating_curves(rows: dict, path, title: str = "", limit: float = 1.0)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def plot_probe_episodes(episodes: list[dict], path, title: str = "") -> None:
+    """Ground tests side by side, one column each: ``episodes`` of ``{"t"``: sample times
+    [s], ``"opening"``: the commanded valve opening [-], ``"p_out"``: outlet pressure [Pa],
+    ``"title"``: the column's heading (the class and the verdict)}``; the valve's
+    command above, the outlet pressure [bar] below."""
+    fig, axes = plt.subplots(2, len(episodes), figsize=(3.4 * len(episodes), 4.8), sharex="col", squeeze=False)
+    for k, ep in enumerate(episodes):
+        top, bottom = axes[0, k], axes[1, k]
+        top.step(ep["t"], ep["opening"], where="post", color="tab:green", lw=1.2)
+        bottom.plot(ep["t"], np.asarray(ep["p_out"]) * 1e-5, color="tab:blue", lw=0.8)
+        top.set_ylim(-0.05, 1.05)
+        top.set_title("\n".join(textwrap.wrap(ep["title"], 34)), fontsize=8)
+        bottom.set_xlabel("test time [s]")
+        for ax in (top, bottom):
+            ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("loading valve opening [-]")
+    axes[1, 0].set_ylabel("outlet pressure [bar]")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

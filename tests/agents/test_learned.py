@@ -118,8 +118,8 @@ def test_features_baseline_trains_scores_and_refuses_untrusted_files(tmp_path, c
     assert "pump-env evaluate features=" in capsys.readouterr().out
     m = load_model(model)
     assert m["coef"].shape == (11, 2) and m["suite"] == "diagnose-v2"
-    with zipfile.ZipFile(model) as z:  # written deflated, so a committed model stays small
-        assert {i.compress_type for i in z.infolist()} == {zipfile.ZIP_DEFLATED}
+    with zipfile.ZipFile(model) as z:  # written LZMA-compressed, so a committed model stays small
+        assert {i.compress_type for i in z.infolist()} == {zipfile.ZIP_LZMA}
     for suite in ("detect-v2", "diagnose-v2"):
         result = evaluate(f"features={model}", suite, "quick", progress=False)
         assert result["episodes"] == 16

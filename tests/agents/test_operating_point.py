@@ -112,14 +112,18 @@ def _tracked(path) -> bool:
 
 
 def test_every_model_a_leaderboard_row_names_is_committed_and_consistent():
-    """A fresh clone can run every row's command: the model files are in the repository
-    (not retrained, since a retrained model is another model), and each PPO model on
-    features names the committed features model by its SHA-256."""
-    lb = load_script("benchmarks/leaderboard.py")
-    named = {agent.split("=", 1)[1] for _, agent in lb.ROWS if "=" in agent and "/" in agent}
-    assert named
+    """A fresh clone can run every row's command (v2's and v3's): the model files are in
+    the repository (not retrained, since a retrained model is another model), each under
+    4 MiB, and each PPO model on features names the committed features model by its
+    SHA-256."""
+    rows = load_script("benchmarks/leaderboard.py").ROWS + load_script("benchmarks/leaderboard_v3.py").ROWS
+    named = {agent.split("=", 1)[1] for _, agent in rows if "=" in agent and "/" in agent}
+    assert len(named) >= 10
     for path in named:
         assert _tracked(path), f"{path} is not committed"
+    for path in (ROOT / "benchmarks" / "models").iterdir():
+        if _tracked(path.relative_to(ROOT)):
+            assert path.stat().st_size <= 4 * 2**20, f"{path.name}: {path.stat().st_size} bytes, over 4 MiB"
     for side in sorted((ROOT / "benchmarks" / "models").glob("*.features.npz")):
         d = np.load(side)
         features = ROOT / "benchmarks" / "models" / str(d["features_model"])
