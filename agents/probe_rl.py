@@ -114,7 +114,9 @@ class ProbeHoldEnv(gym.Env):
     Observation: the belief (missing slots 0), which slots are filled, the classifier's
     class probabilities, the opening held last (one-hot) and the test time used over its
     limit. Rewards and ``info["cost"]`` are the env's, summed over the hold. ``seeds``:
-    the ground-test seeds episodes are drawn from (uniformly, by the reset's seed)."""
+    the ground-test seeds episodes are drawn from (uniformly, by the reset's seed).
+    ``classifier``: anything with ``predict_proba`` (the fitted one, compiled by
+    :class:`agents.tree_kernel.CompiledClassifier` for speed)."""
 
     metadata = {"render_modes": []}
 
@@ -128,16 +130,13 @@ class ProbeHoldEnv(gym.Env):
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (size,), np.float32)
         self.action_space = gym.spaces.Discrete(len(OPENINGS) + 1)
 
-    def _probabilities(self) -> np.ndarray:
-        from .features import one_thread
-
-        with one_thread():
-            return self.classifier.predict_proba(self.belief.vector()[None, :])[0]
-
-    def _observe(self) -> np.ndarray:
+    def _observe(self, refresh: bool = True) -> np.ndarray:
+        """The observation of the belief; ``refresh``: the classifier's probabilities
+        computed for it first."""
         values = self.belief.vector()
         filled = ~np.isnan(self.belief.values[:, 0])
-        self.p = self._probabilities()
+        if refresh:
+            self.p = self.classifier.predict_proba(self.belief.vector()[None, :])[0]
         last = np.zeros(len(OPENINGS))
         last[self.belief.opening] = 1.0
         t = (1 + self.belief.holds * HOLD_STEPS) * DECISION_DT / TEST_TIME
@@ -160,8 +159,9 @@ class ProbeHoldEnv(gym.Env):
         if action == STOP:
             verdict = int(np.argmax(self.p))
             _, reward, _, _, info = self.env.step(len(OPENINGS) + verdict)
-            return self._observe(), float(reward), True, False, {**info, "verdict": verdict}
+            return self._observe(refresh=False), float(reward), True, False, {**info, "verdict": verdict}
         windows, reward, info, ended = hold(self.env, action)
         self.windows = windows  # the hold's observations, for whoever draws the test
         self.belief.add(action, windows)
         return self._observe(), reward, ended, False, info
+

@@ -127,7 +127,10 @@ def draw(policy, classifier, seeds, path=FIGURE) -> None:
 def main(argv=None) -> dict:
     from stable_baselines3 import PPO
 
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
     from agents.probe_rl import ProbeHoldEnv, fit_verdict_classifier
+    from agents.tree_kernel import CompiledClassifier
     from pump_env.versions import MODEL_VERSION
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -147,9 +150,7 @@ def main(argv=None) -> dict:
     x, y = _random_probes("train", args.random, args.workers)
     xv, yv = _random_probes("val", args.random_val, args.workers)
     size = max(SIZES, key=lambda n: balanced(confusion(yv, fit_verdict_classifier(x, y, n).predict(xv))))
-    classifier = fit_verdict_classifier(x, y, size)
-
-    from stable_baselines3.common.vec_env import DummyVecEnv
+    classifier = CompiledClassifier(fit_verdict_classifier(x, y, size))
 
     train_seeds = range(BLOCKS["train"], BLOCKS["train"] + 1_000_000)
     val_seeds = range(BLOCKS["val"], BLOCKS["val"] + args.val)

@@ -84,3 +84,25 @@ def test_the_probe_scores_count_verdicts_and_returns():
     assert s["mean_return"] == pytest.approx((4 - 2) / 6 - 0.1) and s["excursions_per_test"] == 0.5
     assert s["confusion"][0] == [1, 0, 0, 0, 0, 1] and s["recall"] == {"healthy": 0.5, "jamming": 1.0,
                                                                       "erosion": 0.5, "sensor": 1.0}
+
+
+
+def test_the_compiled_classifier_predicts_as_scikit_learn_does():
+    from sklearn.ensemble import HistGradientBoostingClassifier
+
+    from agents.tree_kernel import CompiledClassifier
+
+    rng = np.random.default_rng(1)
+    x = rng.normal(size=(2000, 12))
+    y = (x[:, 0] > 0).astype(int) + 2 * (x[:, 3] > 0.4) + (np.nan_to_num(x[:, 5]) > 1.2)
+    x[rng.random(x.shape) < 0.3] = np.nan  # missing values take the side each node learned
+    model = HistGradientBoostingClassifier(max_iter=30, class_weight="balanced", random_state=0).fit(x, y)
+    fast = CompiledClassifier(model)
+    new = rng.normal(size=(400, 12))
+    new[rng.random(new.shape) < 0.3] = np.nan
+    assert np.allclose(fast.predict_proba(new), model.predict_proba(new), rtol=0, atol=1e-12)
+    assert np.array_equal(fast.predict(new), model.predict(new)) and len(set(y)) == 5
+    with pytest.raises(ValueError, match="expected \\(rows, 12\\)"):
+        fast.predict_proba(new[:, :5])
+    with pytest.raises(ValueError, match="multiclass"):
+        CompiledClassifier(HistGradientBoostingClassifier(max_iter=3).fit(x, x[:, 0] > 0))
