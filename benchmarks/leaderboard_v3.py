@@ -48,9 +48,10 @@ FRESH_COUNT = {"detect-v3": 1000, "diagnose-v3": 300}
 SPLITS = ("test", FRESH) + tuple(SHIFTS)
 
 #: The learned baselines of v3: the v2 recipes (``leaderboard.TRAINING``, ``NEEDS``) with
-#: every suite and model name moved to v3 (the raw-window PPO recipes are not carried over).
-_KEPT = ("features-v2.skops", "features-retimed-v2.skops", "cnn-diagnose-v2.pt", "ppo-features-detect-v2.zip",
-         "ppo-features-diagnose-v2.zip")
+#: every suite and model name moved to v3. The raw-window PPO recipes are not carried over;
+#: the PPO-on-features rows of v3's first release (model 2.6) are withdrawn, since their
+#: reward pays for flicker (issue 36, whose RL baselines take their place).
+_KEPT = ("features-v2.skops", "features-retimed-v2.skops", "cnn-diagnose-v2.pt")
 
 
 def _v3(text: str) -> str:
@@ -66,16 +67,12 @@ ROWS = [
     ("detect-v3", "reference"),
     ("detect-v3", "cusum=benchmarks/models/features-v3.skops"),
     ("detect-v3", "features=benchmarks/models/features-retimed-v3.skops"),
-    ("detect-v3", "ppo=benchmarks/models/ppo-features-detect-v3.zip"),
     ("diagnose-v3", "never"), ("diagnose-v3", "declare-at-once"), ("diagnose-v3", "declare-at-end"),
     ("diagnose-v3", "threshold"), ("diagnose-v3", "features=benchmarks/models/features-retimed-v3.skops"),
     ("diagnose-v3", "cnn=benchmarks/models/cnn-diagnose-v3.pt"),
-    ("diagnose-v3", "ppo=benchmarks/models/ppo-features-diagnose-v3.zip"),
 ]
 #: Tags of rows whose agent name alone would be ambiguous.
-TAGS = {"cusum": "cusum-oracle", "cusum=benchmarks/models/features-v3.skops": "cusum-identified",
-        "ppo=benchmarks/models/ppo-features-detect-v3.zip": "ppo-features",
-        "ppo=benchmarks/models/ppo-features-diagnose-v3.zip": "ppo-features"}
+TAGS = {"cusum": "cusum-oracle", "cusum=benchmarks/models/features-v3.skops": "cusum-identified"}
 
 #: The headline numbers the sentence on ties reads, all on ``test``.
 HEADLINES = {"detect-v3": [("detection_rate_mean_over_kinds", "events detected within 5 s, mean over kinds", True),

@@ -106,8 +106,9 @@ def main(argv=None) -> dict:
     def on_val(model) -> np.ndarray:
         return confusion(data["val"][1], model.predict(data["val"][0]))
 
-    chosen = max(SIZES, key=lambda size: balanced(on_val(fit_classifier(x, y, size))))
-    model = fit_classifier(x, y, chosen)
+    fits = {size: fit_classifier(x, y, size) for size in SIZES}
+    chosen = max(SIZES, key=lambda size: balanced(on_val(fits[size])))
+    model = fits[chosen]
     val = on_val(model)
     features, classes, probe_return, excursions = data["test"]
     probe_s = sum(n for _, n in SEQUENCE) * DECISION_DT

@@ -149,8 +149,9 @@ def main(argv=None) -> dict:
 
     x, y = _random_probes("train", args.random, args.workers)
     xv, yv = _random_probes("val", args.random_val, args.workers)
-    size = max(SIZES, key=lambda n: balanced(confusion(yv, fit_verdict_classifier(x, y, n).predict(xv))))
-    classifier = CompiledClassifier(fit_verdict_classifier(x, y, size))
+    fits = {n: fit_verdict_classifier(x, y, n) for n in SIZES}
+    size = max(SIZES, key=lambda n: balanced(confusion(yv, fits[n].predict(xv))))
+    classifier = CompiledClassifier(fits[size])
 
     train_seeds = range(BLOCKS["train"], BLOCKS["train"] + 1_000_000)
     val_seeds = range(BLOCKS["val"], BLOCKS["val"] + args.val)

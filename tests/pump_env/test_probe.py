@@ -170,3 +170,32 @@ def test_the_readme_probe_paragraph_is_the_committed_baselines():
     assert t["recall"]["jamming"] == 1.0  # "every jam found"
     m = np.array(t["confusion"])
     assert m.sum() == result["episodes"]["test"] and m[5, 0] == m[5].sum() - m[5, 5]  # sensor misses called healthy
+
+
+def test_the_readme_learned_probe_paragraph_is_the_committed_result():
+    """The README's learned-probe numbers are those of ``benchmarks/results/probe-rl.json``
+    (``python benchmarks/probe_rl.py``), at today's model version and on the fixed
+    sequence's test block; "ties" holds: the two cost-adjusted intervals overlap."""
+    import json
+    import pathlib
+
+    from pump_env.versions import MODEL_VERSION
+
+    root = pathlib.Path(__file__).resolve().parents[2]
+    rl = json.loads((root / "benchmarks" / "results" / "probe-rl.json").read_text())
+    fixed = json.loads((root / "benchmarks" / "results" / "probe-fixed.json").read_text())
+    readme = " ".join((root / "README.md").read_text().split())
+    t, f = rl["test"], fixed["test"]
+    lo, hi = t["accuracy_interval"]
+    assert rl["model_version"] == MODEL_VERSION and rl["episodes"]["test"] == fixed["episodes"]["test"]
+    assert rl["seed_chosen_on_val"] == int(max(rl["val_mean_return_per_seed"], key=rl["val_mean_return_per_seed"].get))
+    for text in ("ties it on the cost-adjusted score, {:.3f} [{:.3f}, {:.3f}]".format(t["mean_return"], *t["mean_return_interval"]),
+                 f"on the same {rl['episodes']['test']} ground tests", f"{t['mean_test_seconds']:.1f} s of test on average",
+                 f"{t['excursions_per_test']:.2f} relief-excursion steps per test instead of {f['excursions_per_test']:.1f}",
+                 f"accuracy {100 * t['accuracy']:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]",
+                 f"recall {100 * t['recall']['cradle-friction']:.1f} %", f"out of {len(rl['val_mean_return_per_seed'])}"):
+        assert text in readme, text
+    a, b = t["mean_return_interval"], f["mean_return_interval"]
+    assert a[0] <= b[1] and b[0] <= a[1]  # a tie, as the README says
+    assert t["recall"]["cradle-friction"] == min(t["recall"].values())
+    assert (root / "docs" / "probe-rl-episodes.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
