@@ -93,9 +93,7 @@ BESIDE = {"detect-v2": ("val", "test-severity", "healthy-hours"), "diagnose-v2":
 #: one of them, marked pending; a run scores it again. Empty while every row is of today's
 #: model.
 PENDING: dict[str, str] = {"2.0": "physics III (issue 34) changed the pump and the jam sampler; benchmark v3 "
-                                   "(issue 35) re-draws the suites and re-runs every row",
-                            "2.6": "physics III (issue 34) gave the compensator a damping orifice (model 2.7); "
-                                   "benchmark v3 (issue 35) re-runs every row"}
+                                   "(issue 35) re-draws the suites and re-runs every row"}
 
 def pending_mark(name: str, versions) -> str:
     """A row's name marked with each model version in ``versions`` it was scored on while

@@ -137,6 +137,7 @@ def main(argv=None) -> dict:
     parser.add_argument("--random", type=int, default=3000, help="random probes of train for the classifier")
     parser.add_argument("--random-val", type=int, default=600, help="random probes of val for its size")
     parser.add_argument("--timesteps", type=int, default=100_000, help="PPO holds per seed")
+    parser.add_argument("--ent-coef", type=float, default=0.01, help="PPO's entropy bonus")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--val", type=int, default=600)
     parser.add_argument("--test", type=int, default=1200)
@@ -160,7 +161,7 @@ def main(argv=None) -> dict:
     for seed in args.seeds:
         venv = DummyVecEnv([lambda: ProbeHoldEnv(classifier, train_seeds) for _ in range(8)])
         venv.seed(seed)
-        model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, ent_coef=0.01, seed=seed, verbose=0, device="cpu")
+        model = PPO("MlpPolicy", venv, n_steps=256, batch_size=256, ent_coef=args.ent_coef, seed=seed, verbose=0, device="cpu")
         model.learn(args.timesteps, progress_bar=True)
         val = scores(*_run_policy(model, classifier, val_seeds, f"seed {seed} on val")[:4])
         per_seed[seed] = val["mean_return"]
@@ -172,6 +173,7 @@ def main(argv=None) -> dict:
     result = {
         "model_version": MODEL_VERSION, "classifier_sizes_tried": list(SIZES), "classifier_size_chosen_on_val": size,
         "random_probes": {"train": args.random, "val": args.random_val}, "timesteps": args.timesteps,
+        "ent_coef": args.ent_coef,
         "val_mean_return_per_seed": {str(k): v for k, v in per_seed.items()}, "seed_chosen_on_val": seed,
         "episodes": {"val": args.val, "test": args.test},
         "val": val,

@@ -125,6 +125,12 @@ def test_the_docs_quote_the_features_rows_curve_and_point():
     assert (f"partial AUC, {r['operating_curve']['partial_auc']:.2f} on test" in doc
             and f"{100 * m['event_detection_rate']:.0f} % pooled at {m['false_alarms_per_flight_hour']:.2f} false alarms"
             in doc)
+    point = json.loads((ROOT / "benchmarks" / "results" / "detect-operating-point-v3.json").read_text())
+    chosen = point["chosen_val"]
+    windows = "window" if chosen["persistence"] == 1 else "windows"
+    assert (f"On model {point['model_version']} that is {chosen['confidence']:g} for {chosen['persistence']} {windows}"
+            in doc and f"{100 * chosen['val_detection']:.0f} % of val's events averaged over kinds" in doc)
+    assert chosen["val_false_alarms"] == 0 and "at no false alarm in the 11.9 hours" in doc
 
 
 def test_every_rows_fresh_draw_overlaps_its_test_interval():
