@@ -138,7 +138,7 @@ def main(argv=None) -> dict:
     parser.add_argument("--random-val", type=int, default=600, help="random probes of val for its size")
     parser.add_argument("--timesteps", type=int, default=100_000, help="PPO holds per seed")
     parser.add_argument("--ent-coef", type=float, default=0.01, help="PPO's entropy bonus")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--val", type=int, default=600)
     parser.add_argument("--test", type=int, default=1200)
     parser.add_argument("--workers", type=int, default=2)
