@@ -136,7 +136,7 @@ class ProbeHoldEnv(gym.Env):
         values = self.belief.vector()
         filled = ~np.isnan(self.belief.values[:, 0])
         if refresh:
-            self.p = self.classifier.predict_proba(self.belief.vector()[None, :])[0]
+            self.p = self.classifier.predict_proba(values[None, :])[0]
         last = np.zeros(len(OPENINGS))
         last[self.belief.opening] = 1.0
         t = (1 + self.belief.holds * HOLD_STEPS) * DECISION_DT / TEST_TIME
