@@ -1,8 +1,8 @@
 """A compiled predictor for a fitted scikit-learn ``HistGradientBoostingClassifier``
 (multiclass, numeric features, missing values allowed), for callers that predict a few
-rows at a time: scikit-learn walks each tree from Python, about 20 µs a tree, so one row
-through 6 classes x 200 rounds costs tens of milliseconds, most of a learned probe's
-training run (``agents.probe_rl``). Here every tree is flattened into one set of node
+rows at a time: scikit-learn calls its tree walk once per tree, several µs each, so one
+row through 6 classes x 200 rounds costs about 10 ms, most of a learned probe's training
+run (``agents.probe_rl``); compiled, about 50 µs (``benchmarks/bench_tree_kernel.py``). Here every tree is flattened into one set of node
 arrays and walked by a numba kernel, with scikit-learn's own rule at each node (a missing
 value goes the side the node learned; otherwise left when the value is at most the
 node's threshold), and the raw scores, summed from the baseline in the rounds' order,
