@@ -89,13 +89,12 @@ def belief_prefixes(env, seed: int, options=None) -> tuple[np.ndarray, int]:
     env.reset(seed=seed, options=options)
     belief, rows = ProbeBelief(), []
     for action in random_holds(np.random.default_rng([seed, 0x5EED])):
-        windows, _, _, ended = hold(env, action)
+        windows, _, info, ended = hold(env, action)
         belief.add(action, windows)
         rows.append(belief.vector())
         if ended:
             break
-    _, _, _, _, info = env.step(STOP)  # a verdict ends the test and reports its class
-    return np.stack(rows), int(info["fault_class"])
+    return np.stack(rows), int(info["fault_class"])  # every step's info names the class present
 
 
 def fit_verdict_classifier(beliefs: np.ndarray, classes: np.ndarray, max_iter: int = 200, seed: int = 0):

@@ -56,27 +56,37 @@ def _random_probes(block: str, count: int, workers: int):
     return np.concatenate([r for r, _ in rows]), np.concatenate([np.full(len(r), c) for r, c in rows])
 
 
+def _probe(env, policy, seed: int) -> tuple[dict, list[np.ndarray], float, int]:
+    """Ground test ``seed`` probed on ``env`` (a :class:`agents.probe_rl.ProbeHoldEnv`) by
+    ``policy`` (deterministic): the verdict's info, the observations of the first window and
+    of every hold, and the return and excursion steps before the verdict."""
+    from pump_env.envs.probe import ground_test
+
+    obs, _ = env.reset(seed=0, options={"scenario": ground_test(seed)})
+    windows, total, excursions = [env.windows], 0.0, 0
+    while True:
+        obs, reward, done, _, info = env.step(int(policy.predict(obs, deterministic=True)[0]))
+        if "verdict" in info:
+            return info, windows, total, excursions
+        if done:
+            raise RuntimeError(f"ground test {seed} ended without a verdict (solver failure?)")
+        windows.append(env.windows)
+        total += reward
+        excursions += int(info["cost"] > 0)
+
+
 def _run_policy(policy, classifier, seeds, desc: str):
-    """Each ground test of ``seeds`` probed by ``policy`` (deterministic): per test its
-    class, verdict, return before the verdict, excursion steps and test seconds."""
+    """Each ground test of ``seeds`` probed by ``policy``: per test its class, verdict,
+    return before the verdict, excursion steps and test seconds (after the first window)."""
     from agents.probe_rl import HOLD_STEPS, ProbeHoldEnv
-    from pump_env.envs.probe import DECISION_DT, ground_test
+    from pump_env.envs.probe import DECISION_DT
 
     env = ProbeHoldEnv(classifier, seeds)
     rows = []
     for seed in tqdm(seeds, desc=desc):
-        obs, _ = env.reset(seed=0, options={"scenario": ground_test(seed)})
-        total, excursions, holds, done = 0.0, 0, 0, False
-        while not done:
-            obs, reward, done, _, info = env.step(int(policy.predict(obs, deterministic=True)[0]))
-            if "verdict" in info:
-                rows.append((info["fault_class"], info["verdict"], total, excursions, holds * HOLD_STEPS * DECISION_DT))
-            elif done:
-                raise RuntimeError(f"ground test {seed} ended without a verdict (solver failure?)")
-            else:
-                total += reward
-                excursions += int(info["cost"] > 0)
-                holds += 1
+        info, windows, total, excursions = _probe(env, policy, seed)
+        rows.append((info["fault_class"], info["verdict"], total, excursions,
+                     (len(windows) - 1) * HOLD_STEPS * DECISION_DT))
     return tuple(np.array(c) for c in zip(*rows))
 
 
@@ -84,16 +94,10 @@ def _trace(policy, classifier, seed: int) -> dict:
     """Ground test ``seed`` probed by ``policy``: its readings for the figure
     (:func:`pump_env.plotting.plot_probe_episodes`)."""
     from agents.probe_rl import ProbeHoldEnv
-    from pump_env.envs.probe import VERDICTS, ground_test
+    from pump_env.envs.probe import VERDICTS
     from pump_env.sensors import CHANNELS
 
-    env = ProbeHoldEnv(classifier, range(seed, seed + 1))
-    obs, _ = env.reset(seed=0, options={"scenario": ground_test(seed)})
-    windows, info = [env.windows], {}
-    while "verdict" not in info:
-        obs, _, _, _, info = env.step(int(policy.predict(obs, deterministic=True)[0]))
-        if "verdict" not in info:
-            windows.append(env.windows)
+    info, windows, _, _ = _probe(ProbeHoldEnv(classifier, range(seed, seed + 1)), policy, seed)
     rows = np.concatenate([w.reshape(-1, w.shape[-1]) for w in windows])
     return {"t": (np.arange(len(rows)) + 1) / 1000.0, "opening": rows[:, -2],
             "p_out": rows[:, 0] * CHANNELS["p_out"].nominal,
