@@ -18,6 +18,12 @@ here reads only the policy weights (``policy.pth``, with ``torch.load(weights_on
 which refuses anything but tensors) and rebuilds the ``MlpPolicy`` from the task's action
 space and the width of the first layer; a zip whose weights do not fit that policy is
 refused with a clear error.
+
+Trained with ``--evidence`` (saved in the sidecar), the policy also sees how sure the
+features classifier is and for how long (:class:`Evidence`), and on Diagnose its actions
+are only *wait* or *declare*, the declared class being the classifier's most probable
+fault: PPO then learns the stopping rule over the classifier, which is the decision the
+env's reward prices, instead of the classifier's job as well.
 """
 
 from __future__ import annotations
@@ -32,24 +38,100 @@ from pump_env.versions import file_sha256
 from .alarms import episode_starts
 
 
-def belief_observation(state, clf, mean, std, obs: np.ndarray, first: np.ndarray, alarm=None) -> np.ndarray:
+#: :class:`Evidence`'s scales: log-odds are clipped to ±LOG_ODDS_CLIP (nats) and run
+#: lengths to RUN_CAP decision steps (2 s), each then divided by its bound.
+LOG_ODDS_CLIP, RUN_CAP = 10.0, 20
+
+
+class Evidence:
+    """How sure a features classifier is of a fault, and for how long, per sub-env: the
+    policy's extra inputs under ``--evidence``. Probabilities near 1 are where alarm rules
+    decide (benchmark v3's features rule raises at 0.995), and an MLP reading p itself sees
+    0.99 and 0.999 as nearly the same input; the log-odds of a fault, log(Σ p_fault /
+    p_healthy), spread them apart. Two run lengths give the persistence a rule would count:
+    decision steps in a row with a fault more probable than not, and with the same fault
+    class leading and more probable than healthy. :attr:`leader` is the most probable fault
+    class (the env's class number) at the last update, what a Diagnose declaration names."""
+
+    width = 3
+
+    def __init__(self, classes):
+        classes = np.asarray(classes)
+        self.healthy = int(np.flatnonzero(classes == 0)[0])
+        self.faults = np.flatnonzero(classes > 0)
+        self.fault_classes = classes[self.faults].astype(np.int64)
+        self.leader = np.zeros(0, dtype=np.int64)
+        self.sure = np.zeros(0)
+        self.led = np.zeros(0)
+
+    def snapshot(self):
+        """The run state, to :meth:`restore` after a look-ahead update."""
+        return self.leader.copy(), self.sure.copy(), self.led.copy()
+
+    def restore(self, saved) -> None:
+        self.leader, self.sure, self.led = saved
+
+    def update(self, p: np.ndarray, first: np.ndarray) -> np.ndarray:
+        """The evidence columns (N, :attr:`width`) for this step's probabilities ``p`` (N,
+        classes); ``first`` marks sub-envs whose episode starts here (their runs restart)."""
+        if self.leader.size != p.shape[0]:
+            self.leader, self.sure, self.led = (np.zeros(p.shape[0], dtype=np.int64), np.zeros(p.shape[0]),
+                                                np.zeros(p.shape[0]))
+        fault_p = p[:, self.faults]
+        fault, healthy = fault_p.sum(axis=1), p[:, self.healthy]
+        leader = self.fault_classes[fault_p.argmax(axis=1)]
+        keep = ~np.asarray(first, dtype=bool)
+        self.sure = np.where(fault > healthy, np.where(keep, self.sure, 0.0) + 1.0, 0.0)
+        ahead = fault_p.max(axis=1) > healthy
+        self.led = np.where(ahead, np.where(keep & (leader == self.leader), self.led, 0.0) + 1.0, 0.0)
+        self.leader = leader
+        tiny = np.finfo(np.float64).tiny
+        log_odds = np.log(np.maximum(fault, tiny)) - np.log(np.maximum(healthy, tiny))
+        return np.stack([np.clip(log_odds, -LOG_ODDS_CLIP, LOG_ODDS_CLIP) / LOG_ODDS_CLIP,
+                         np.minimum(self.sure, RUN_CAP) / RUN_CAP, np.minimum(self.led, RUN_CAP) / RUN_CAP], axis=1)
+
+    def declarations(self, actions: np.ndarray) -> np.ndarray:
+        """Diagnose's env actions for the policy's wait (0) / declare (1): the leading fault."""
+        return np.where(np.asarray(actions) == 1, self.leader, 0).astype(np.int64)
+
+
+def fast_classifier(clf):
+    """``clf`` compiled (:class:`agents.tree_kernel.CompiledClassifier`, the same
+    probabilities to 1e-12) where it is a gradient-boosting model or a
+    :class:`agents.features.SeedEnsemble` of them, else itself."""
+    from sklearn.ensemble import HistGradientBoostingClassifier
+
+    from .features import SeedEnsemble
+    from .tree_kernel import CompiledClassifier
+
+    if isinstance(clf, SeedEnsemble):
+        return SeedEnsemble([fast_classifier(m) for m in clf.members])
+    if isinstance(clf, HistGradientBoostingClassifier):
+        return CompiledClassifier(clf)
+    return clf
+
+
+def belief_observation(state, clf, mean, std, obs: np.ndarray, first: np.ndarray, alarm=None,
+                       evidence: Evidence | None = None) -> np.ndarray:
     """The policy's input for a step's windows ``obs`` (N, samples, 5): the engineered
     features of ``state`` standardised by ``mean``/``std``, then ``clf``'s class
-    probabilities for them, then (Detect) whether the agent's ``alarm`` is up (``first``
-    marks sub-envs whose episode starts here). Detect pays for *raising* an alarm, so the
-    alarm's state is part of what the policy acts on: without it, it cannot tell holding
-    the alarm from raising it again, and flickers."""
+    probabilities for them, then (with ``evidence``) its :class:`Evidence` columns, then
+    (Detect) whether the agent's ``alarm`` is up (``first`` marks sub-envs whose episode
+    starts here). Detect pays for *raising* an alarm, so the alarm's state is part of what
+    the policy acts on: without it, it cannot tell holding the alarm from raising it
+    again, and flickers."""
     from .features import one_thread
 
     f = state.update(obs.astype(np.float64), first)
     with one_thread():
         p = clf.predict_proba(f)
-    parts = [(f - mean) / std, p] + ([np.where(first, 0.0, alarm)[:, None]] if alarm is not None else [])
+    parts = [(f - mean) / std, p] + ([evidence.update(p, first)] if evidence is not None else []) \
+        + ([np.where(first, 0.0, alarm)[:, None]] if alarm is not None else [])
     return np.concatenate(parts, axis=1).astype(np.float32)
 
 
 def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup: int = 256,
-                false_alarm_cost: float = 0.0):
+                false_alarm_cost: float = 0.0, evidence: bool = False):
     """``venv`` (an SB3 VecEnv of Detect or Diagnose windows) seen through
     :func:`belief_observation`: the engineered features of
     :class:`agents.features.FeatureState` (``running`` extremes for Diagnose, leaky for
@@ -59,7 +141,9 @@ def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup:
     alarm's state after the previous action. ``false_alarm_cost`` (Detect, training only)
     is taken from the reward of every alarm raised while no fault is present: Detect-v3
     prices a false alarm like a miss, and on the jam-dense training episodes a raise pays
-    often enough that the policy learns to flicker; the benchmark's rules are untouched."""
+    often enough that the policy learns to flicker; the benchmark's rules are untouched.
+    With ``evidence`` the observation has :class:`Evidence`'s columns too (recorded as
+    ``evidence``), and Diagnose's actions become wait (0) / declare the leading fault (1)."""
     import gymnasium as gym
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
@@ -67,9 +151,13 @@ def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup:
 
     class FeatureVecEnv(VecEnvWrapper):
         def __init__(self):
-            width = N_FEATURES + len(clf.classes_) + int(alarm)
+            width = N_FEATURES + len(clf.classes_) + int(alarm) + (Evidence.width if evidence else 0)
             space = gym.spaces.Box(-np.inf, np.inf, (width,), np.float32)
-            super().__init__(venv, observation_space=space)
+            self.evidence = Evidence(clf.classes_) if evidence else None
+            stopping = evidence and not alarm  # Diagnose: the policy decides when, the classifier what
+            super().__init__(venv, observation_space=space,
+                             action_space=gym.spaces.Discrete(2) if stopping else venv.action_space)
+            self.declares = self.evidence.declarations if stopping else None
             self.state = FeatureState(coef, running)
             self.mean, self.std = np.zeros(N_FEATURES), np.ones(N_FEATURES)
             rows = [self.state.update(venv.reset().astype(np.float64), np.ones(venv.num_envs, bool))]
@@ -84,9 +172,11 @@ def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup:
             self.raised = np.zeros(venv.num_envs, dtype=bool)
 
         def _observe(self, obs, first):
-            return belief_observation(self.state, clf, self.mean, self.std, obs, first, self.alarm)
+            return belief_observation(self.state, clf, self.mean, self.std, obs, first, self.alarm, self.evidence)
 
         def step_async(self, actions):
+            if self.declares is not None:
+                actions = self.declares(actions)
             if self.alarm is not None:
                 up = np.asarray(actions) == 1
                 self.raised = up & ((self.alarm == 0) | self.first)
@@ -103,11 +193,13 @@ def feature_env(venv, coef: np.ndarray, clf, running: bool, alarm: bool, warmup:
                 reward = reward - false_alarm_cost * (self.raised & healthy)
             self.first = done
             for i in np.flatnonzero(done):  # the last window of the ended episode, as features
-                saved = self.state.snapshot()
+                saved = self.state.snapshot(), None if self.evidence is None else self.evidence.snapshot()
                 term = obs.copy()
                 term[i] = infos[i]["terminal_observation"]
                 infos[i]["terminal_observation"] = self._observe(term, np.zeros(self.num_envs, dtype=bool))[i]
-                self.state.restore(saved)
+                self.state.restore(saved[0])
+                if self.evidence is not None:
+                    self.evidence.restore(saved[1])
             return self._observe(obs, done), reward, done, infos
 
     return FeatureVecEnv()
@@ -201,7 +293,7 @@ def lagrangian_env(venv, multiplier: CostMultiplier):
 def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, seed: int = 0,
               out=None, progress: bool = True, features=None, false_alarm_cost: float = 0.0,
               multiplier: CostMultiplier | None = None, n_steps: int | None = None, batch_size: int = 256,
-              n_epochs: int = 10):
+              n_epochs: int = 10, evidence: bool = False):
     """Train PPO on ``env_id``; saves to ``out`` if given and returns the model. With
     ``features`` (a features model file, for its healthy map) the policy sees the
     standardised engineered features and that model's class probabilities instead of the
@@ -211,7 +303,10 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
     false alarms): constrained PPO, the reward less λ·cost with λ adapted after every
     rollout against its budget (:class:`CostMultiplier`; its history is kept on it).
     ``n_steps`` (per sub-env and rollout; default 2048 over the sub-envs), ``batch_size``
-    and ``n_epochs`` are PPO's (``benchmarks/bench_ppo.py`` times them)."""
+    and ``n_epochs`` are PPO's (``benchmarks/bench_ppo.py`` times them). ``evidence`` (with
+    ``features``): :class:`Evidence` in the observation and, on Diagnose, the stopping
+    rule's two actions (:func:`feature_env`); the classifier runs compiled
+    (:func:`fast_classifier`), as the agent then runs it."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm import tqdm
@@ -246,10 +341,13 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
         fmodel = load_model(features)
         coef = np.asarray(fmodel["coef"])
         task = task_of(env_id)
-        venv = feature_env(venv, coef, fmodel[task], running=task == "diagnose", alarm=task == "detect",
-                           false_alarm_cost=false_alarm_cost)
+        clf = fast_classifier(fmodel[task]) if evidence else fmodel[task]
+        venv = feature_env(venv, coef, clf, running=task == "diagnose", alarm=task == "detect",
+                           false_alarm_cost=false_alarm_cost, evidence=evidence)
     elif false_alarm_cost:
         raise ValueError("false_alarm_cost shapes the reward of PPO on features for Detect: give features")
+    elif evidence:
+        raise ValueError("evidence is the features classifier's: give features")
     if multiplier is not None:
         venv = lagrangian_env(venv, multiplier)
     model = PPO("MlpPolicy", venv, n_steps=n_steps or max(16, 2048 // num_envs), batch_size=batch_size,
@@ -263,7 +361,8 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
         if features is not None:
             side_tmp = side.with_name(f".{side.name}.{os.getpid()}.tmp.npz")
             np.savez(side_tmp, coef=coef, mean=venv.mean, std=venv.std,  # a wrapper passes them on
-                     features_model=np.str_(pathlib.Path(features).name), features_sha256=np.str_(file_sha256(features)))
+                     features_model=np.str_(pathlib.Path(features).name), features_sha256=np.str_(file_sha256(features)),
+                     **({"evidence": np.int64(1)} if evidence else {}))
             os.replace(side_tmp, side)
         else:
             side.unlink(missing_ok=True)
@@ -319,10 +418,10 @@ class PpoAgent:
     version = "1"
 
     def __init__(self, env_id: str, path: str):
-        self.policy = load_policy(path, env_id)
         self.task = task_of(env_id)
         self.features = None
         self.alarm = None  # Detect on features: the alarm's state after the last action
+        self.evidence = None  # trained with evidence: its run state; on Diagnose it names the class
         side = sidecar(path)
         if side.is_file():  # trained on engineered features: compute them the same way
             from .features import FeatureState
@@ -332,18 +431,24 @@ class PpoAgent:
                     raise ValueError(f"ppo model {str(path)!r}: its features sidecar predates the class "
                                      f"probabilities in the observation; train it again")
                 self.mean, self.std = f["mean"], f["std"]
-                self.features = FeatureState(f["coef"], running=task_of(env_id) == "diagnose")
+                self.features = FeatureState(f["coef"], running=self.task == "diagnose")
                 self.clf = _features_model_of(path, str(f["features_model"]),
-                                              str(f["features_sha256"]))[task_of(env_id)]
-            if task_of(env_id) == "detect":
+                                              str(f["features_sha256"]))[self.task]
+                if "evidence" in f:
+                    self.clf = fast_classifier(self.clf)
+                    self.evidence = Evidence(self.clf.classes_)
+            if self.task == "detect":
                 self.alarm = np.zeros(0)
+        stopping = self.evidence is not None and self.task == "diagnose"
+        self.policy = load_policy(path, env_id, n_actions=2 if stopping else None)
 
     def act(self, obs: np.ndarray, info: dict) -> np.ndarray:
         if self.features is not None:
             first = episode_starts(info)
             if self.alarm is not None and self.alarm.size != obs.shape[0]:
                 self.alarm = np.zeros(obs.shape[0])
-            x = belief_observation(self.features, self.clf, self.mean, self.std, obs, first, self.alarm)
+            x = belief_observation(self.features, self.clf, self.mean, self.std, obs, first, self.alarm,
+                                   self.evidence)
         else:
             x = obs.reshape(obs.shape[0], -1)
         actions, _ = self.policy.predict(x.astype(np.float32), deterministic=True)
@@ -356,6 +461,8 @@ class PpoAgent:
             self.alarm_score = dist.distribution.probs[:, 1].cpu().numpy().astype(np.float64)
         if self.alarm is not None:
             self.alarm = (actions == 1).astype(np.float64)
+        if self.evidence is not None and self.task == "diagnose":
+            actions = self.evidence.declarations(actions)
         return actions
 
 
@@ -384,17 +491,22 @@ def train_command(args) -> str:
         multiplier = CostMultiplier(budget, getattr(args, "multiplier_lr", 0.01), kp=getattr(args, "multiplier_kp", 0.0),
                                     window=getattr(args, "multiplier_window", 1),
                                     max_error=getattr(args, "multiplier_max_error", float("inf")))
+    evidence = getattr(args, "evidence", False)
+    if evidence and not args.features:
+        raise ValueError("--evidence is the features classifier's: give --features MODEL.skops")
     train_ppo(env_id, kwargs, args.timesteps, seed=args.seed, out=args.out,
-              features=args.features, false_alarm_cost=cost, multiplier=multiplier)
+              features=args.features, false_alarm_cost=cost, multiplier=multiplier, evidence=evidence)
     held = "" if multiplier is None else (f"; false alarms held to {budget:g} per flight hour, final multiplier "
                                           f"{multiplier.value:.3g} after {len(multiplier.history)} rollouts")
     return (f"wrote {args.out} (PPO on {args.suite} [{s.version_hash()}] {args.split}{held}); score it "
             f"with: pump-env evaluate ppo={args.out} --suite {args.suite} --split test")
 
 
-def load_policy(path, env_id: str):
+def load_policy(path, env_id: str, n_actions: int | None = None):
     """The ``MlpPolicy`` of an SB3 PPO zip for ``env_id``, from its weights alone: the
-    observation is the flattened window, its length read from the first layer's weights."""
+    observation is the flattened window, its length read from the first layer's weights;
+    ``n_actions`` (a wrapper's own action space, such as Diagnose's stopping rule) instead
+    of the task's."""
     import io
     import pathlib
     import zipfile
@@ -426,6 +538,8 @@ def load_policy(path, env_id: str):
     # Diagnose at piston fidelity has the one-piston class too (faults.PISTON_CLASS_NAMES)
     allowed = {"maintain": (3,), "diagnose": (TASKS["diagnose"].n_actions, len(PISTON_CLASS_NAMES))}.get(
         task, (TASKS[task].n_actions,))
+    if n_actions is not None:
+        allowed = (n_actions,)
     head = state.get("action_net.weight")
     n_actions = int(head.shape[0]) if head is not None and int(head.shape[0]) in allowed else allowed[0]
     policy = ActorCriticPolicy(gym.spaces.Box(-np.inf, np.inf, (int(first.shape[1]),), np.float32),

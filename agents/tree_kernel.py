@@ -1,12 +1,13 @@
 """A compiled predictor for a fitted scikit-learn ``HistGradientBoostingClassifier``
-(multiclass, numeric features, missing values allowed), for callers that predict a few
+(binary or multiclass, numeric features, missing values allowed), for callers that predict a few
 rows at a time: scikit-learn calls its tree walk once per tree, several µs each, so one
 row through 6 classes x 200 rounds costs about 10 ms, most of a learned probe's training
 run (``agents.probe_rl``); compiled, about 50 µs (``benchmarks/bench_tree_kernel.py``). Here every tree is flattened into one set of node
 arrays and walked by a numba kernel, with scikit-learn's own rule at each node (a missing
 value goes the side the node learned; otherwise left when the value is at most the
 node's threshold), and the raw scores, summed from the baseline in the rounds' order,
-become probabilities by the softmax. A test holds it to ``predict_proba``.
+become probabilities by the softmax (binary: one score per row, by the logistic
+function, as scikit-learn's binary loss has it). A test holds it to ``predict_proba``.
 """
 
 from __future__ import annotations
@@ -35,14 +36,15 @@ def _raw_scores(x, baseline, roots, tree_class, feature, threshold, missing_left
 
 
 class CompiledClassifier:
-    """``predict_proba`` of a fitted multiclass ``HistGradientBoostingClassifier`` on
-    numeric features, compiled (see the module docstring); ``classes_`` as the model's."""
+    """``predict_proba`` of a fitted ``HistGradientBoostingClassifier`` on numeric
+    features, compiled (see the module docstring); ``classes_`` as the model's."""
 
     def __init__(self, model):
         predictors = model._predictors  # rounds x classes of TreePredictor (scikit-learn's own layout)
         n_classes = len(model.classes_)
-        if n_classes < 3 or model.n_trees_per_iteration_ != n_classes:
-            raise ValueError(f"a multiclass model is needed (got {n_classes} classes)")
+        if model.n_trees_per_iteration_ != (1 if n_classes == 2 else n_classes):
+            raise ValueError(f"a classifier with one tree per class and round is needed, or one per round for two "
+                             f"classes (got {model.n_trees_per_iteration_} for {n_classes} classes)")
         arrays = {k: [] for k in ("feature", "threshold", "missing_left", "left", "right", "leaf", "value")}
         roots, tree_class, offset = [], [], 0
         for round_ in predictors:
@@ -72,6 +74,9 @@ class CompiledClassifier:
         if x.ndim != 2 or x.shape[1] != self.n_features_in_:
             raise ValueError(f"x: {x.shape}, expected (rows, {self.n_features_in_})")
         raw = _raw_scores(x, *self._args)
+        if len(self.classes_) == 2:  # one score, the log-odds of the second class
+            p = 1.0 / (1.0 + np.exp(-raw[:, 0]))
+            return np.stack([1.0 - p, p], axis=1)
         raw -= raw.max(axis=1, keepdims=True)
         p = np.exp(raw)
         return p / p.sum(axis=1, keepdims=True)

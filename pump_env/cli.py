@@ -402,6 +402,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--features", metavar="MODEL.skops", default=None,
                    help="ppo: learn on the engineered features and the class probabilities of this "
                         "features model (keep it beside the PPO model) instead of the raw window")
+    p.add_argument("--evidence", action="store_true",
+                   help="ppo with --features: the policy also sees the classifier's log-odds of a fault and how "
+                        "long its verdict has held; on Diagnose it only decides when to declare, the class being "
+                        "the classifier's most probable fault")
     p.add_argument("--seed", type=int, default=0, help="seed of the training run")
     p.add_argument("--workers", type=int, default=1, help="processes writing the dataset")
     p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")

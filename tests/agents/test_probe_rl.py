@@ -104,5 +104,9 @@ def test_the_compiled_classifier_predicts_as_scikit_learn_does():
     assert np.array_equal(fast.predict(new), model.predict(new)) and len(set(y)) == 5
     with pytest.raises(ValueError, match="expected \\(rows, 12\\)"):
         fast.predict_proba(new[:, :5])
-    with pytest.raises(ValueError, match="multiclass"):
-        CompiledClassifier(HistGradientBoostingClassifier(max_iter=3).fit(x, x[:, 0] > 0))
+    binary = HistGradientBoostingClassifier(max_iter=30, random_state=0).fit(x, np.nan_to_num(x[:, 0]) > 0.2)
+    assert np.allclose(CompiledClassifier(binary).predict_proba(new), binary.predict_proba(new), rtol=0, atol=1e-12)
+    assert np.array_equal(CompiledClassifier(binary).predict(new), binary.predict(new))
+    binary.n_trees_per_iteration_ = 2  # a layout this kernel does not know is refused, not misread
+    with pytest.raises(ValueError, match="one tree per class and round"):
+        CompiledClassifier(binary)
