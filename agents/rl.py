@@ -293,7 +293,7 @@ def lagrangian_env(venv, multiplier: CostMultiplier):
 def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, seed: int = 0,
               out=None, progress: bool = True, features=None, false_alarm_cost: float = 0.0,
               multiplier: CostMultiplier | None = None, n_steps: int | None = None, batch_size: int = 256,
-              n_epochs: int = 10, evidence: bool = False):
+              n_epochs: int = 10, evidence: bool = False, gamma: float = 0.99):
     """Train PPO on ``env_id``; saves to ``out`` if given and returns the model. With
     ``features`` (a features model file, for its healthy map) the policy sees the
     standardised engineered features and that model's class probabilities instead of the
@@ -303,7 +303,10 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
     false alarms): constrained PPO, the reward less λ·cost with λ adapted after every
     rollout against its budget (:class:`CostMultiplier`; its history is kept on it).
     ``n_steps`` (per sub-env and rollout; default 2048 over the sub-envs), ``batch_size``
-    and ``n_epochs`` are PPO's (``benchmarks/bench_ppo.py`` times them). ``evidence`` (with
+    and ``n_epochs`` are PPO's (``benchmarks/bench_ppo.py`` times them), and so is the
+    discount ``gamma`` (SB3's default 0.99 looks about 100 decisions, 10 s, ahead: Diagnose's
+    healthy call pays at the end of a 600-step episode, 0.99^600 = 0.002 of its worth at
+    the start, where 0.999 keeps 0.55). ``evidence`` (with
     ``features``): :class:`Evidence` in the observation and, on Diagnose, the stopping
     rule's two actions (:func:`feature_env`); the classifier runs compiled
     (:func:`fast_classifier`), as the agent then runs it."""
@@ -351,7 +354,7 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
     if multiplier is not None:
         venv = lagrangian_env(venv, multiplier)
     model = PPO("MlpPolicy", venv, n_steps=n_steps or max(16, 2048 // num_envs), batch_size=batch_size,
-                n_epochs=n_epochs, seed=seed, device="cpu", verbose=0)
+                n_epochs=n_epochs, gamma=gamma, seed=seed, device="cpu", verbose=0)
     model.learn(total_timesteps=timesteps, callback=_Bar())
     if out is not None:
         import os
@@ -494,8 +497,11 @@ def train_command(args) -> str:
     evidence = getattr(args, "evidence", False)
     if evidence and not args.features:
         raise ValueError("--evidence is the features classifier's: give --features MODEL.skops")
-    train_ppo(env_id, kwargs, args.timesteps, seed=args.seed, out=args.out,
-              features=args.features, false_alarm_cost=cost, multiplier=multiplier, evidence=evidence)
+    gamma = getattr(args, "gamma", 0.99)
+    if not (np.isfinite(gamma) and 0.9 <= gamma < 1.0):
+        raise ValueError(f"--gamma {gamma!r}: allowed [0.9, 1) (PPO's discount per decision step)")
+    train_ppo(env_id, kwargs, args.timesteps, seed=args.seed, out=args.out, features=args.features,
+              false_alarm_cost=cost, multiplier=multiplier, evidence=evidence, gamma=gamma)
     held = "" if multiplier is None else (f"; false alarms held to {budget:g} per flight hour, final multiplier "
                                           f"{multiplier.value:.3g} after {len(multiplier.history)} rollouts")
     return (f"wrote {args.out} (PPO on {args.suite} [{s.version_hash()}] {args.split}{held}); score it "

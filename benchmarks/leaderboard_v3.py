@@ -60,6 +60,14 @@ def _v3(text: str) -> str:
 
 TRAINING = {_v3(name): [_v3(arg) for arg in v2.TRAINING[name]] for name in _KEPT}
 NEEDS = {_v3(name): _v3(need) for name, need in v2.NEEDS.items() if name in _KEPT}
+#: RL baselines of issue 36, each trained over the seeds of ``benchmarks/ppo_seeds.py``
+#: (which sets the one chosen on val here): PPO as the stopping rule over the Diagnose
+#: row's features classifier (``--evidence``: it decides when to declare, the classifier
+#: what), on the env's own reward.
+TRAINING["ppo-stop-diagnose-v3.zip"] = ["train", "ppo", "--suite", "diagnose-v3", "--split", "train", "--features",
+                                        "benchmarks/models/features-retimed-v3.skops", "--evidence",
+                                        "--timesteps", "300000", "--seed", "0"]
+NEEDS["ppo-stop-diagnose-v3.zip"] = "features-retimed-v3.skops"
 
 #: (suite, agent) rows, blind rows first in each suite.
 ROWS = [
@@ -70,9 +78,11 @@ ROWS = [
     ("diagnose-v3", "never"), ("diagnose-v3", "declare-at-once"), ("diagnose-v3", "declare-at-end"),
     ("diagnose-v3", "threshold"), ("diagnose-v3", "features=benchmarks/models/features-retimed-v3.skops"),
     ("diagnose-v3", "cnn=benchmarks/models/cnn-diagnose-v3.pt"),
+    ("diagnose-v3", "ppo=benchmarks/models/ppo-stop-diagnose-v3.zip"),
 ]
 #: Tags of rows whose agent name alone would be ambiguous.
-TAGS = {"cusum": "cusum-oracle", "cusum=benchmarks/models/features-v3.skops": "cusum-identified"}
+TAGS = {"cusum": "cusum-oracle", "cusum=benchmarks/models/features-v3.skops": "cusum-identified",
+        "ppo=benchmarks/models/ppo-stop-diagnose-v3.zip": "ppo-stop"}
 
 #: The headline numbers the sentence on ties reads, all on ``test``.
 HEADLINES = {"detect-v3": [("detection_rate_mean_over_kinds", "events detected within 5 s, mean over kinds", True),
@@ -134,6 +144,11 @@ def train(agent: str) -> None:
         v2.pump_env(TRAINING[name] + ["--out", str(path)])
 
 
+#: What ``benchmarks/ppo_seeds.py`` drives, under the v2 script's names.
+MODELS, RESULTS, PENDING, pump_env, _command = v2.MODELS, v2.RESULTS, v2.PENDING, v2.pump_env, v2._command
+train_model, _evaluate_args = train, evaluate_args
+
+
 def score_row(suite: str, agent: str, split: str, table_only: bool) -> dict | None:
     """The fresh result of one row on one split (run unless there; None if missing and
     table-only, where a result of a model version in the leaderboard's ``PENDING`` counts)."""
@@ -180,6 +195,30 @@ def ties(found: dict) -> list[str]:
             + "; ".join(parts) + "."] if parts else []
 
 
+def seed_spread() -> list[str]:
+    """A sentence per row trained over seeds (``benchmarks/ppo_seeds.py``,
+    ``results/ppo-seeds.json``): each seed's headline on ``test``, their mean ± sample
+    standard deviation, and the seed chosen on val, which is the row."""
+    import statistics
+
+    path = v2.HERE / "results" / "ppo-seeds.json"
+    models = json.loads(path.read_text())["models"] if path.exists() else {}
+    out = []
+    for suite, agent in ROWS:
+        entry = models.get(pathlib.Path(agent.split("=", 1)[-1]).name)
+        if not entry or entry["suite"] != suite or entry["model_version"] != MODEL_VERSION:
+            continue
+        key, reads, _ = HEADLINES[suite][0]
+        seeds = sorted(entry["per_seed"], key=int)
+        test = [entry["per_seed"][s]["test"][key] for s in seeds]
+        chosen = str(entry["chosen_seed"])
+        out.append(f"Seeds of {tag(agent)} (`python benchmarks/ppo_seeds.py`): {reads} on `test` "
+                   f"{', '.join(f'{v:.2f}' for v in test)} for seeds {', '.join(seeds)} (mean "
+                   f"{statistics.mean(test):.2f} ± {statistics.stdev(test):.2f}, sample standard deviation); the row "
+                   f"is seed {chosen}, the best on val ({entry['per_seed'][chosen]['val'][key]:.2f}).")
+    return out
+
+
 def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only: bool = False) -> list[str]:
     """Score the rows (of the suites ``only``; default all) on ``splits``; the table's lines
     of every row with fresh results."""
@@ -217,6 +256,9 @@ def run(only: tuple[str, ...] = (), splits: tuple[str, ...] = SPLITS, table_only
     if partial:
         lines += [f"Cells marked - are not scored yet: {'; '.join(partial)}.", ""]
     lines += ties(found)
+    spread = seed_spread()
+    if spread:
+        lines += [""] + spread
     ceiling = v2.visibility("test", table_only, "detect-v3") if "test" in splits or table_only else None
     if ceiling is not None:
         m = ceiling["metrics"]

@@ -2,9 +2,9 @@
 
 One PPO run is not a bar: the same ``pump-env train ppo`` command with another ``--seed``
 (which also draws other training episodes) gives a policy that can be much better or worse.
-This script trains each PPO-on-features model of ``benchmarks/leaderboard.py``'s
-``TRAINING`` once per seed of :data:`CHOSEN_BY` (its own command, ``--seed`` replaced), scores
-every candidate on ``val`` and ``test`` with the leaderboard's own evaluation (the recorded
+This script trains each PPO-on-features model of its leaderboard's ``TRAINING``
+(``benchmarks/leaderboard.py``, or ``benchmarks/leaderboard_v3.py`` for a v3 model) once
+per seed of :data:`CHOSEN_BY` (its own command, ``--seed`` replaced), scores every candidate on ``val`` and ``test`` with the leaderboard's own evaluation (the recorded
 splits replayed), and chooses on val only:
 
 * Diagnose: the highest val balanced accuracy (the suite's headline);
@@ -19,7 +19,7 @@ command, the model and metrics versions, the PPO agent's version, the suite hash
 features model are the same); the chosen
 one is copied to ``benchmarks/models/`` (with its ``.features.npz``) unless the committed
 model is already it, and then its leaderboard rows' results are removed, to be scored
-again by ``benchmarks/leaderboard.py``. A model whose results entry has today's candidate
+again by its leaderboard script. A model whose results entry has today's candidate
 keys and whose committed files are the chosen ones is left as it is, so a run
 interrupted after it resumes without the candidates. Results: ``benchmarks/results/ppo-seeds.json``
 (per model: the seeds' val and test numbers, the chosen seed and the SHA-256 of the chosen
@@ -45,7 +45,8 @@ sys.path.insert(0, str(HERE))
 
 #: The models chosen this way: their suite, what chooses among seeds on val, the seeds tried.
 CHOSEN_BY = {"ppo-features-detect-v2.zip": ("detect-v2", "mean_return", (0, 1, 2)),
-             "ppo-features-diagnose-v2.zip": ("diagnose-v2", "balanced_accuracy", (0, 1, 2))}
+             "ppo-features-diagnose-v2.zip": ("diagnose-v2", "balanced_accuracy", (0, 1, 2)),
+             "ppo-stop-diagnose-v3.zip": ("diagnose-v3", "balanced_accuracy", (0, 1, 2))}
 CANDIDATES = HERE / "data" / "ppo-seeds"
 RESULT = HERE / "results" / "ppo-seeds.json"
 
@@ -58,6 +59,15 @@ def with_seed(command: list[str], seed: int) -> list[str]:
     else:
         out += ["--seed", str(seed)]
     return out
+
+
+def board(name: str):
+    """The leaderboard script whose ``TRAINING`` makes model ``name``: ``leaderboard_v3``
+    for a v3 model, else ``leaderboard`` (v2)."""
+    import leaderboard
+    import leaderboard_v3
+
+    return leaderboard_v3 if name.endswith("-v3.zip") else leaderboard
 
 
 def seed_of(command: list[str]) -> int:
@@ -188,15 +198,17 @@ def main(argv=None) -> dict:
     parser.add_argument("--only", nargs="*", default=(), choices=sorted(CHOSEN_BY),
                         help="model names (default: all)")
     args = parser.parse_args(argv)
-    import leaderboard as lb
     from agents.rl import sidecar
     from pump_env.versions import MODEL_VERSION, file_sha256
 
     previous = json.loads(RESULT.read_text())["models"] if RESULT.exists() else {}
-    models = {n: m for n, m in previous.items() if n in CHOSEN_BY and m.get("model_version") == MODEL_VERSION}
+    # entries of models not run now stay as they are (a stale one is marked pending by its
+    # leaderboard); a model run now is settled only with today's candidate keys
+    models = {n: m for n, m in previous.items() if n in CHOSEN_BY}
     for name, (suite, criterion, seeds) in CHOSEN_BY.items():
         if args.only and name not in args.only:
             continue
+        lb = board(name)
         features_sha256 = features_beside_candidates(name, lb)
         keys = {str(seed): _key(name, with_seed(lb.TRAINING[name], seed), features_sha256, lb) for seed in seeds}
         if settled(models.get(name), keys, lb.MODELS / name):
@@ -218,9 +230,9 @@ def main(argv=None) -> dict:
             for stale in row_results(name, lb):  # scored with the model replaced
                 stale.unlink()
             print(f"copied seed {chosen} to {target} and removed its rows' results: "
-                  "run benchmarks/leaderboard.py to score them")
+                  f"run benchmarks/{lb.__name__}.py to score them")
         if seed_of(lb.TRAINING[name]) != chosen:
-            print(f"set --seed {chosen} in leaderboard.TRAINING[{name!r}]")
+            print(f"set --seed {chosen} in {lb.__name__}.TRAINING[{name!r}]")
         models[name] = {
             "suite": suite, "criterion": f"val {criterion}", "chosen_seed": chosen, "model_version": MODEL_VERSION,
             "chosen_sha256": digests[0], "chosen_sidecar_sha256": digests[1], "candidate_keys": keys,

@@ -406,6 +406,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="ppo with --features: the policy also sees the classifier's log-odds of a fault and how "
                         "long its verdict has held; on Diagnose it only decides when to declare, the class being "
                         "the classifier's most probable fault")
+    p.add_argument("--gamma", type=float, default=0.99,
+                   help="ppo: discount per 0.1 s decision step, [0.9, 1) (default %(default)s: about 10 s ahead)")
     p.add_argument("--seed", type=int, default=0, help="seed of the training run")
     p.add_argument("--workers", type=int, default=1, help="processes writing the dataset")
     p.add_argument("--limit", type=int, default=None, help="only the first N episodes of the split")

@@ -29,7 +29,8 @@ def test_the_evidence_columns_are_the_log_odds_and_the_runs_a_rule_would_count()
     saved = ev.snapshot()
     cols = ev.update(p3, np.array([False, False]))
     np.testing.assert_allclose(cols[1, 1:], [3 / RUN_CAP, 1 / RUN_CAP])
-    np.testing.assert_array_equal(ev.declarations(np.array([1, 0])), [5, 0])
+    # a declaration names the leading fault, whatever healthy's probability (the policy judges that)
+    np.testing.assert_array_equal(ev.declarations(np.array([1, 1])), [5, 1])
     np.testing.assert_array_equal(ev.declarations(np.array([0, 1])), [0, 1])
     ev.restore(saved)  # a look-ahead leaves no trace
     np.testing.assert_array_equal(ev.leader, [5, 2])
@@ -71,11 +72,11 @@ def test_a_stopping_diagnose_policy_trains_declares_only_the_leading_fault_and_s
     inner_step = venv.venv.step_async
     venv.venv.step_async = lambda a: (sent.append(np.array(a)), inner_step(a))
     venv.reset()
-    leader = venv.evidence.leader.copy()
-    venv.step_async(np.array([1, 0, 1]))
+    assert set(venv.evidence.leader) <= set(int(c) for c in fm["diagnose"].classes_ if c > 0)
+    venv.evidence.leader, venv.evidence.led = np.array([1, 2, 5]), np.array([3.0, 1.0, 0.0])  # as if observed
+    venv.step_async(np.array([1, 0, 1]))  # declare, wait, declare
     venv.step_wait()
-    np.testing.assert_array_equal(sent[-1], [leader[0], 0, leader[2]])
-    assert set(leader) <= set(int(c) for c in fm["diagnose"].classes_ if c > 0)
+    np.testing.assert_array_equal(sent[-1], [1, 0, 5])
 
     result = evaluate(f"ppo={ppo}", "diagnose-v2", "quick", progress=False)
     assert result["episodes"] == 16 and 0.0 <= result["metrics"]["balanced_accuracy"] <= 1.0
@@ -83,9 +84,11 @@ def test_a_stopping_diagnose_policy_trains_declares_only_the_leading_fault_and_s
 
     from agents.rl import train_command
 
+    base = dict(suite="diagnose-v3", split="quick", timesteps=16, seed=0, out="x.zip", false_alarm_cost=0.0)
     with pytest.raises(ValueError, match="--evidence is the features classifier's"):
-        train_command(SimpleNamespace(suite="diagnose-v3", split="quick", timesteps=16, seed=0, out="x.zip",
-                                      features=None, false_alarm_cost=0.0, evidence=True))
+        train_command(SimpleNamespace(features=None, evidence=True, **base))
+    with pytest.raises(ValueError, match=r"--gamma 1.0: allowed \[0.9, 1\)"):
+        train_command(SimpleNamespace(features=str(features), evidence=True, gamma=1.0, **base))
 
 
 def test_the_policys_classifier_runs_compiled_with_scikit_learns_probabilities():

@@ -33,10 +33,12 @@ def test_the_seed_is_chosen_on_val_alone(scripts):
 def test_the_leaderboard_trains_each_ppo_features_model_with_the_seed_chosen_on_val(scripts):
     from pump_env.versions import MODEL_VERSION
 
-    seeds, lb = scripts
+    seeds, _ = scripts
     result = json.loads((ROOT / "benchmarks" / "results" / "ppo-seeds.json").read_text())
     assert set(result["models"]) == set(seeds.CHOSEN_BY)
     for name, entry in result["models"].items():
+        lb = seeds.board(name)  # a v3 model is trained by v3's leaderboard
+        assert lb.__name__ == ("leaderboard" if name.endswith("-v2.zip") else "leaderboard_v3")
         _, criterion, tried = seeds.CHOSEN_BY[name]
         per_seed = {int(s): m for s, m in entry["per_seed"].items()}
         assert sorted(per_seed) == list(tried)
@@ -48,18 +50,20 @@ def test_the_leaderboard_trains_each_ppo_features_model_with_the_seed_chosen_on_
 
 def test_the_committed_model_is_the_chosen_candidate_and_its_rows_read_it(scripts):
     """The committed model and sidecar are the chosen candidate's files, and the
-    leaderboard's val and test results of the row are the numbers the choice read."""
+    leaderboard's val and test results of the row are the numbers the choice read (v3's
+    leaderboard keeps no val result: its test)."""
     from agents.rl import sidecar
     from pump_env.versions import file_sha256
 
-    seeds, lb = scripts
+    seeds, _ = scripts
     result = json.loads((ROOT / "benchmarks" / "results" / "ppo-seeds.json").read_text())
     for name, entry in result["models"].items():
+        lb = seeds.board(name)
         suite, criterion, _ = seeds.CHOSEN_BY[name]
         assert file_sha256(lb.MODELS / name) == entry["chosen_sha256"]
         assert file_sha256(sidecar(lb.MODELS / name)) == entry["chosen_sidecar_sha256"]
         chosen = entry["per_seed"][str(entry["chosen_seed"])]
-        for split in ("val", "test"):
+        for split in ("val", "test") if name.endswith("-v2.zip") else ("test",):
             row = json.loads((lb.RESULTS / f"{suite}-{lb.tag(f'ppo=benchmarks/models/{name}')}-{split}.json")
                              .read_text())["metrics"]
             for k, v in chosen[split].items():
@@ -67,12 +71,18 @@ def test_the_committed_model_is_the_chosen_candidate_and_its_rows_read_it(script
 
 
 def test_a_new_choice_removes_exactly_its_rows_results(scripts):
-    seeds, lb = scripts
+    from pump_env.benchmark.suites import SHIFTS
+
+    seeds, _ = scripts
     for name, (suite, _, _) in seeds.CHOSEN_BY.items():
-        names = [p.name for p in seeds.row_results(name, lb)]
-        splits = ("healthy-hours", "test", "test-severity", "val") if suite.startswith("detect") \
-            else ("test", "test-severity", "val")
-        assert names == sorted(f"{suite}-ppo-features-{split}.json" for split in splits)  # not raw PPO's
+        names = [p.name for p in seeds.row_results(name, seeds.board(name))]
+        if name.endswith("-v3.zip"):  # every column of the v3 table, and nothing of another row
+            splits, row = ("test", "test-fresh", *SHIFTS), "ppo-stop"
+        else:
+            splits = ("healthy-hours", "test", "test-severity", "val") if suite.startswith("detect") \
+                else ("test", "test-severity", "val")
+            row = "ppo-features"  # not raw PPO's
+        assert names == sorted(f"{suite}-{row}-{split}.json" for split in splits)
 
 
 def test_a_choice_is_settled_only_with_the_same_candidate_keys_and_the_chosen_files(scripts, tmp_path):
