@@ -42,6 +42,7 @@ def test_the_evidence_columns_are_the_log_odds_and_the_runs_a_rule_would_count()
     np.testing.assert_allclose(cols[0, 1:], [1.0, 1.0])
 
 
+@pytest.mark.slow
 def test_a_stopping_diagnose_policy_trains_declares_only_the_leading_fault_and_scores(tmp_path, capsys):
     from agents.features import load_model
     from agents.rl import Evidence, PpoAgent, feature_env
