@@ -353,7 +353,7 @@ def train_ppo(env_id: str, env_kwargs: dict, timesteps: int, num_envs: int = 8, 
         raise ValueError("evidence is the features classifier's: give features")
     if multiplier is not None:
         venv = lagrangian_env(venv, multiplier)
-    model = PPO("MlpPolicy", venv, n_steps=n_steps or max(16, 2048 // num_envs), batch_size=batch_size,
+    model = PPO("MlpPolicy", venv, n_steps=n_steps or default_n_steps(num_envs), batch_size=batch_size,
                 n_epochs=n_epochs, gamma=gamma, seed=seed, device="cpu", verbose=0)
     model.learn(total_timesteps=timesteps, callback=_Bar())
     if out is not None:
@@ -469,6 +469,26 @@ class PpoAgent:
         return actions
 
 
+def default_n_steps(num_envs: int) -> int:
+    """Steps per sub-env and rollout when none are given: 2048 over the sub-envs, at least 16."""
+    return max(16, 2048 // num_envs)
+
+
+def ppo_recipe(num_envs: int = 8, n_steps: int | None = None, batch_size: int = 256, n_epochs: int = 10) -> dict:
+    """:func:`train_ppo`'s recipe arguments, checked: sub-envs 1 .. 256, steps per sub-env
+    and rollout 2 .. 8192 (default 2048 over the sub-envs), a minibatch of 2 up to the
+    rollout's size, 1 .. 100 epochs. ``benchmarks/bench_ppo.py`` times recipes side by side
+    (``results/ppo-speed.json``); the larger minibatches and rollouts there train several
+    times faster than the default, and what they change in what PPO learns is not measured."""
+    n_steps = default_n_steps(num_envs) if n_steps is None and isinstance(num_envs, int) and num_envs >= 1 else n_steps
+    for name, value, low, high in (("num-envs", num_envs, 1, 256), ("n-steps", n_steps, 2, 8192),
+                                   ("batch-size", batch_size, 2, num_envs * (n_steps or 0)), ("n-epochs", n_epochs, 1, 100)):
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            what = f"{high} (num-envs x n-steps)" if name == "batch-size" else str(high)
+            raise ValueError(f"--{name} {value!r}: allowed {low} .. {what}")
+    return {"num_envs": num_envs, "n_steps": n_steps, "batch_size": batch_size, "n_epochs": n_epochs}
+
+
 def train_command(args) -> str:
     """``pump-env train ppo``: train on the suite's split, save to ``--out``; the line to print."""
     from pump_env.benchmark.suites import suite as get_suite
@@ -500,8 +520,10 @@ def train_command(args) -> str:
     gamma = getattr(args, "gamma", 0.99)
     if not (np.isfinite(gamma) and 0.9 <= gamma < 1.0):
         raise ValueError(f"--gamma {gamma!r}: allowed [0.9, 1) (PPO's discount per decision step)")
+    recipe = ppo_recipe(getattr(args, "num_envs", 8), getattr(args, "n_steps", None),
+                        getattr(args, "batch_size", 256), getattr(args, "n_epochs", 10))
     train_ppo(env_id, kwargs, args.timesteps, seed=args.seed, out=args.out, features=args.features,
-              false_alarm_cost=cost, multiplier=multiplier, evidence=evidence, gamma=gamma)
+              false_alarm_cost=cost, multiplier=multiplier, evidence=evidence, gamma=gamma, **recipe)
     held = "" if multiplier is None else (f"; false alarms held to {budget:g} per flight hour, final multiplier "
                                           f"{multiplier.value:.3g} after {len(multiplier.history)} rollouts")
     return (f"wrote {args.out} (PPO on {args.suite} [{s.version_hash()}] {args.split}{held}); score it "

@@ -406,6 +406,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="ppo with --features: the policy also sees the classifier's log-odds of a fault and how "
                         "long its verdict has held; on Diagnose it only decides when to declare, the class being "
                         "the classifier's most probable fault")
+    p.add_argument("--num-envs", type=int, default=8, help="ppo: sub-envs stepped together, 1 .. 256 (default %(default)s)")
+    p.add_argument("--n-steps", type=int, default=None,
+                   help="ppo: steps per sub-env and rollout, 2 .. 8192 (default 2048 over the sub-envs)")
+    p.add_argument("--batch-size", type=int, default=256, help="ppo: minibatch, up to the rollout (default %(default)s)")
+    p.add_argument("--n-epochs", type=int, default=10, help="ppo: passes over each rollout, 1 .. 100 (default %(default)s)")
     p.add_argument("--gamma", type=float, default=0.99,
                    help="ppo: discount per 0.1 s decision step, [0.9, 1) (default %(default)s: about 10 s ahead)")
     p.add_argument("--seed", type=int, default=0, help="seed of the training run")

@@ -55,7 +55,8 @@ def test_a_stopping_diagnose_policy_trains_declares_only_the_leading_fault_and_s
     assert main(["train", "features", "--suite", "diagnose-v2", "--split", "quick", "--out", str(features)]) == 0
     ppo = tmp_path / "stop.zip"
     assert main(["train", "ppo", "--suite", "diagnose-v2", "--split", "quick", "--timesteps", "512",
-                 "--features", str(features), "--evidence", "--out", str(ppo)]) == 0
+                 "--features", str(features), "--evidence", "--num-envs", "4", "--n-steps", "32",
+                 "--batch-size", "64", "--n-epochs", "2", "--out", str(ppo)]) == 0
     side = np.load(tmp_path / "stop.zip.features.npz")
     assert int(side["evidence"]) == 1
     agent = PpoAgent("PumpHealth/Diagnose-v3", str(ppo))
@@ -108,3 +109,16 @@ def test_the_policys_classifier_runs_compiled_with_scikit_learns_probabilities()
     new = rng.normal(size=(50, 6))
     assert np.allclose(fast.predict_proba(new), ensemble.predict_proba(new), rtol=0, atol=1e-12)
     assert fast_classifier(fast.members[0]) is fast.members[0]  # anything else passes through
+
+
+def test_a_ppo_recipe_is_checked_before_anything_runs():
+    from agents.rl import ppo_recipe
+
+    assert ppo_recipe() == {"num_envs": 8, "n_steps": 256, "batch_size": 256, "n_epochs": 10}  # the trainer's
+    assert ppo_recipe(64, 64, 4096, 5)["n_steps"] == 64
+    for bad, match in ((dict(num_envs=0), r"--num-envs 0: allowed 1 .. 256"),
+                       (dict(num_envs=8, n_steps=16, batch_size=200), r"--batch-size 200: allowed 2 .. 128"),
+                       (dict(n_steps=1), r"--n-steps 1: allowed 2 .. 8192"),
+                       (dict(n_epochs=0), r"--n-epochs 0: allowed 1 .. 100")):
+        with pytest.raises(ValueError, match=match):
+            ppo_recipe(**bad)
