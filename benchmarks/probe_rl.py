@@ -14,6 +14,11 @@ sequence (``benchmarks/probe_baseline.py``), from the same seed blocks.
 Nothing is chosen on ``test``. Writes ``benchmarks/results/probe-rl.json`` (atomically),
 which a test holds the README's Probe paragraph to.
 
+The defaults are the configuration chosen on val mean return over the first one tried,
+``--timesteps 100000 --ent-coef 0.01 --seeds 0 1`` (its result kept as
+``benchmarks/results/probe-rl-100k.json``, written with ``--json``): longer training with
+more entropy, so that PPO finds the longer probes that pay.
+
 Usage: ``python benchmarks/probe_rl.py [--random N] [--timesteps N] [--seeds S ...]
 [--val N] [--test N] [--workers N]``
 """
@@ -140,9 +145,9 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--random", type=int, default=3000, help="random probes of train for the classifier")
     parser.add_argument("--random-val", type=int, default=600, help="random probes of val for its size")
-    parser.add_argument("--timesteps", type=int, default=100_000, help="PPO holds per seed")
-    parser.add_argument("--ent-coef", type=float, default=0.01, help="PPO's entropy bonus")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    parser.add_argument("--timesteps", type=int, default=300_000, help="PPO holds per seed")
+    parser.add_argument("--ent-coef", type=float, default=0.03, help="PPO's entropy bonus")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--val", type=int, default=600)
     parser.add_argument("--test", type=int, default=1200)
     parser.add_argument("--workers", type=int, default=2)

@@ -175,7 +175,9 @@ def test_the_readme_probe_paragraph_is_the_committed_baselines():
 def test_the_readme_learned_probe_paragraph_is_the_committed_result():
     """The README's learned-probe numbers are those of ``benchmarks/results/probe-rl.json``
     (``python benchmarks/probe_rl.py``), at today's model version and on the fixed
-    sequence's test block; "ties" holds: the two cost-adjusted intervals overlap."""
+    sequence's test block; "ties" holds: the two cost-adjusted intervals overlap; and the
+    configuration was chosen on val: its val mean return is above that of the first one
+    tried (``probe-rl-100k.json``), on the same val block."""
     import json
     import pathlib
 
@@ -183,19 +185,30 @@ def test_the_readme_learned_probe_paragraph_is_the_committed_result():
 
     root = pathlib.Path(__file__).resolve().parents[2]
     rl = json.loads((root / "benchmarks" / "results" / "probe-rl.json").read_text())
+    first = json.loads((root / "benchmarks" / "results" / "probe-rl-100k.json").read_text())
     fixed = json.loads((root / "benchmarks" / "results" / "probe-fixed.json").read_text())
     readme = " ".join((root / "README.md").read_text().split())
     t, f = rl["test"], fixed["test"]
     lo, hi = t["accuracy_interval"]
-    assert rl["model_version"] == MODEL_VERSION and rl["episodes"]["test"] == fixed["episodes"]["test"]
-    assert rl["seed_chosen_on_val"] == int(max(rl["val_mean_return_per_seed"], key=rl["val_mean_return_per_seed"].get))
+    assert rl["model_version"] == first["model_version"] == MODEL_VERSION
+    assert rl["episodes"] == first["episodes"] and rl["episodes"]["test"] == fixed["episodes"]["test"]
+    for run in (rl, first):
+        assert run["seed_chosen_on_val"] == int(max(run["val_mean_return_per_seed"], key=run["val_mean_return_per_seed"].get))
+    val, val_first = rl["val"]["mean_return"], first["val"]["mean_return"]
+    assert val > val_first
+    weakest = min(t["recall"], key=t["recall"].get)
+    assert weakest == "sensor"
     for text in ("ties it on the cost-adjusted score, {:.3f} [{:.3f}, {:.3f}]".format(t["mean_return"], *t["mean_return_interval"]),
                  f"on the same {rl['episodes']['test']} ground tests", f"{t['mean_test_seconds']:.1f} s of test on average",
                  f"{t['excursions_per_test']:.2f} relief-excursion steps per test instead of {f['excursions_per_test']:.1f}",
                  f"accuracy {100 * t['accuracy']:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]",
-                 f"recall {100 * t['recall']['cradle-friction']:.1f} %", f"out of {len(rl['val_mean_return_per_seed'])}"):
+                 f"sensor faults the weakest class, recall {100 * t['recall']['sensor']:.1f} %",
+                 f"sweep both ways, {100 * t['recall']['cradle-friction']:.1f} %",
+                 f"({rl['timesteps']:,} holds, entropy bonus {rl['ent_coef']:g}, one seed)".replace(",", " ", 1),
+                 f"({first['timesteps']:,} holds, ".replace(",", " ", 1),  # its entropy bonus: the docstring's command
+                 f"the better of {len(first['val_mean_return_per_seed'])} seeds",
+                 f"on val mean return, {val:.3f} against {val_first:.3f}"):
         assert text in readme, text
     a, b = t["mean_return_interval"], f["mean_return_interval"]
     assert a[0] <= b[1] and b[0] <= a[1]  # a tie, as the README says
-    assert t["recall"]["cradle-friction"] == min(t["recall"].values())
     assert (root / "docs" / "probe-rl-episodes.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
