@@ -4,7 +4,8 @@ One PPO run is not a bar: the same ``pump-env train ppo`` command with another `
 (which also draws other training episodes) gives a policy that can be much better or worse.
 This script trains each PPO-on-features model of its leaderboard's ``TRAINING``
 (``benchmarks/leaderboard.py``, or ``benchmarks/leaderboard_v3.py`` for a v3 model) once
-per seed of :data:`CHOSEN_BY` (its own command, ``--seed`` replaced), scores every candidate on ``val`` and ``test`` with the leaderboard's own evaluation (the recorded
+per seed of :data:`CHOSEN_BY` (its own command, ``--seed`` replaced), scores every
+candidate on ``val`` and ``test`` with the leaderboard's own evaluation (the recorded
 splits replayed), and chooses on val only:
 
 * Diagnose: the highest val balanced accuracy (the suite's headline);
