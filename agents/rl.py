@@ -480,12 +480,15 @@ def ppo_recipe(num_envs: int = 8, n_steps: int | None = None, batch_size: int = 
     rollout's size, 1 .. 100 epochs. ``benchmarks/bench_ppo.py`` times recipes side by side
     (``results/ppo-speed.json``); the larger minibatches and rollouts there train several
     times faster than the default, and what they change in what PPO learns is not measured."""
-    n_steps = default_n_steps(num_envs) if n_steps is None and isinstance(num_envs, int) and num_envs >= 1 else n_steps
-    for name, value, low, high in (("num-envs", num_envs, 1, 256), ("n-steps", n_steps, 2, 8192),
-                                   ("batch-size", batch_size, 2, num_envs * (n_steps or 0)), ("n-epochs", n_epochs, 1, 100)):
+    def check(name, value, low, high, what=None):
         if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-            what = f"{high} (num-envs x n-steps)" if name == "batch-size" else str(high)
-            raise ValueError(f"--{name} {value!r}: allowed {low} .. {what}")
+            raise ValueError(f"--{name} {value!r}: allowed {low} .. {what or high}")
+
+    check("num-envs", num_envs, 1, 256)
+    n_steps = default_n_steps(num_envs) if n_steps is None else n_steps
+    check("n-steps", n_steps, 2, 8192)
+    check("batch-size", batch_size, 2, num_envs * n_steps, f"{num_envs * n_steps} (num-envs x n-steps)")
+    check("n-epochs", n_epochs, 1, 100)
     return {"num_envs": num_envs, "n_steps": n_steps, "batch_size": batch_size, "n_epochs": n_epochs}
 
 

@@ -73,8 +73,10 @@ def test_a_stopping_diagnose_policy_trains_declares_only_the_leading_fault_and_s
     sent = []
     inner_step = venv.venv.step_async
     venv.venv.step_async = lambda a: (sent.append(np.array(a)), inner_step(a))
-    venv.reset()
-    assert set(venv.evidence.leader) <= set(int(c) for c in fm["diagnose"].classes_ if c > 0)
+    obs = venv.reset()
+    classes = np.asarray(fm["diagnose"].classes_)
+    p = obs[:, 35:35 + classes.size]  # the class probabilities the policy saw; the leader is their top fault
+    np.testing.assert_array_equal(venv.evidence.leader, classes[classes > 0][p[:, classes > 0].argmax(axis=1)])
     venv.evidence.leader, venv.evidence.led = np.array([1, 2, 5]), np.array([3.0, 1.0, 0.0])  # as if observed
     venv.step_async(np.array([1, 0, 1]))  # declare, wait, declare
     venv.step_wait()
