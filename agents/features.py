@@ -340,34 +340,84 @@ DETECT_CONFIDENCE, DETECT_PERSISTENCE, DETECT_RELEASE = 0.96, 1, 0.5
 #: for benchmark v3's model); the agent takes it in place of :data:`DETECT_CONFIDENCE` ...
 #: A model without one keeps those.
 ALARM_RULE_SUFFIX = ".alarm.json"
+#: Diagnose's declaration rule chosen for one model file, beside it as ``MODEL`` + this
+#: suffix (JSON: ``{"diagnose": {"confidence": .., "persistence": ..}, "chosen_on": ..}``,
+#: written by ``benchmarks/diagnose_rule_v3.py``); the agent takes it in place of
+#: :data:`DIAGNOSE_CONFIDENCE` and :data:`DIAGNOSE_PERSISTENCE`.
+DECLARE_RULE_SUFFIX = ".declare.json"
+
+
+def _rule_file(model_path: str, suffix: str, task: str, names: tuple[str, ...], what: str) -> dict | None:
+    """The fields ``names`` of the ``task`` rule (``what``, in messages) kept beside
+    ``model_path`` in ``MODEL + suffix``, or None if there is none; a file that is not
+    such a rule is refused, naming the file and the field."""
+    import json
+    import pathlib
+
+    path = pathlib.Path(str(model_path) + suffix)
+    if not path.is_file():
+        return None
+    try:
+        rule = json.loads(path.read_text(encoding="utf-8"))[task]
+        fields = {name: rule[name] for name in names}
+    except (ValueError, UnicodeDecodeError) as err:
+        raise ValueError(f"{path}: not a JSON {what} ({err})") from None
+    except (KeyError, TypeError) as err:
+        listed = [f"{task}.{n}" for n in names]
+        raise ValueError(f"{path}: {'an' if what[0] in 'aeiou' else 'a'} {what} needs {', '.join(listed[:-1])} and "
+                         f"{listed[-1]} (missing or misplaced: {err})") from None
+    if any(isinstance(v, bool) for v in fields.values()):
+        raise ValueError(f"{path}: {task}.{', '.join(names[:-1])} and {names[-1]} must be numbers")
+    return fields
 
 
 def read_alarm_rule(model_path: str) -> AlarmRule | None:
     """The Detect rule kept beside ``model_path`` (:data:`ALARM_RULE_SUFFIX`), or None if
     there is none. A file that is not such a rule is refused, naming the file and the field."""
-    import json
-    import pathlib
-
-    path = pathlib.Path(str(model_path) + ALARM_RULE_SUFFIX)
-    if not path.is_file():
-        return None
+    fields = _rule_file(model_path, ALARM_RULE_SUFFIX, "detect", ("confidence", "persistence", "release"),
+                        "alarm rule")
     try:
-        detect = json.loads(path.read_text(encoding="utf-8"))["detect"]
-        fields = {name: detect[name] for name in ("confidence", "persistence", "release")}
-    except (ValueError, UnicodeDecodeError) as err:
-        raise ValueError(f"{path}: not a JSON alarm rule ({err})") from None
-    except (KeyError, TypeError) as err:
-        raise ValueError(f"{path}: an alarm rule needs detect.confidence, detect.persistence and "
-                         f"detect.release (missing or misplaced: {err})") from None
-    if any(isinstance(v, bool) for v in fields.values()):
-        raise ValueError(f"{path}: detect.confidence, persistence and release must be numbers")
-    try:
-        return AlarmRule(**fields)
+        return None if fields is None else AlarmRule(**fields)
     except ValueError as err:
-        raise ValueError(f"{path}: {err}") from None
-#: Diagnose's: a class is declared once it has been the most probable, at least 0.94, for
-#: 3 windows in a row.
+        raise ValueError(f"{model_path}{ALARM_RULE_SUFFIX}: {err}") from None
+
+
+#: Diagnose's default: a class is declared once it has been the most probable, at least
+#: 0.94, for 3 windows in a row.
 DIAGNOSE_CONFIDENCE, DIAGNOSE_PERSISTENCE = 0.94, 3
+
+
+class DeclareRule:
+    """Diagnose's declaration from class probabilities per window: a fault class is
+    declared once it has been the most probable, with probability at least
+    ``confidence``, for ``persistence`` windows in a row (restarting with each episode)."""
+
+    def __init__(self, confidence: float, persistence: int):
+        confidence = number_arg(confidence, "features confidence", "(a probability)")
+        if not 0.0 < confidence < 1.0:
+            raise ValueError(f"features confidence = {confidence:g}: must lie in (0, 1)")
+        persistence = number_arg(persistence, "features persistence", "windows", low=1.0)
+        if persistence != int(persistence):
+            raise ValueError(f"features persistence = {persistence:g}: give a whole number of windows")
+        self.confidence, self.persistence = confidence, int(persistence)
+        self._runs = Persistence()
+
+    def update(self, p: np.ndarray, classes, first: np.ndarray) -> np.ndarray:
+        """The class declared now per sub-env (0: none yet) from this window's class
+        probabilities ``p`` (N, classes) over ``classes``; ``first`` where an episode begins."""
+        cls = np.asarray(classes)[p.argmax(axis=1)]
+        sure = (p.max(axis=1) >= self.confidence) & (cls > 0)
+        return np.where(self._runs.update(cls, sure, first) >= self.persistence, cls, 0).astype(np.int64)
+
+
+def read_declare_rule(model_path: str) -> DeclareRule | None:
+    """The Diagnose rule kept beside ``model_path`` (:data:`DECLARE_RULE_SUFFIX`), or None
+    if there is none. A file that is not such a rule is refused, naming the file and the field."""
+    fields = _rule_file(model_path, DECLARE_RULE_SUFFIX, "diagnose", ("confidence", "persistence"), "declaration rule")
+    try:
+        return None if fields is None else DeclareRule(**fields)
+    except ValueError as err:
+        raise ValueError(f"{model_path}{DECLARE_RULE_SUFFIX}: {err}") from None
 
 
 class FeatureAgent:
@@ -375,7 +425,9 @@ class FeatureAgent:
     :class:`AlarmRule` on the probability of a fault now (operating point: the rule kept
     beside the model, :func:`read_alarm_rule`, else :data:`DETECT_CONFIDENCE` ...; given
     ``confidence`` or ``persistence`` override both). Diagnose: declares the class present so far once its
-    probability has been at least ``confidence`` for ``persistence`` windows in a row."""
+    probability has been at least ``confidence`` for ``persistence`` windows in a row
+    (:class:`DeclareRule`; the rule kept beside the model, :func:`read_declare_rule`, else
+    :data:`DIAGNOSE_CONFIDENCE` and :data:`DIAGNOSE_PERSISTENCE`)."""
 
     #: Bumped whenever the agent's actions change (held by tests/behaviour.py).
     version = "1"
@@ -392,11 +444,12 @@ class FeatureAgent:
             kept = read_alarm_rule(path) if confidence is None and persistence is None else None
             self.rule = kept or AlarmRule(DETECT_CONFIDENCE if confidence is None else confidence,
                                           DETECT_PERSISTENCE if persistence is None else persistence, release)
+            self.declare = None
         else:
             self.rule = None
-            self.confidence = DIAGNOSE_CONFIDENCE if confidence is None else confidence
-            self.persistence = DIAGNOSE_PERSISTENCE if persistence is None else persistence
-            self._runs = Persistence()
+            kept = read_declare_rule(path) if confidence is None and persistence is None else None
+            self.declare = kept or DeclareRule(DIAGNOSE_CONFIDENCE if confidence is None else confidence,
+                                               DIAGNOSE_PERSISTENCE if persistence is None else persistence)
 
     def probabilities(self, obs: np.ndarray, info: dict) -> np.ndarray:
         """The classifier's class probabilities (N, classes) for this step's windows
@@ -412,9 +465,7 @@ class FeatureAgent:
         if self.rule is not None:
             self.alarm_score = fault_probability(p, self.clf.classes_)
             return self.rule.update(self.alarm_score, episode_starts(info)).astype(np.int64)
-        cls = self.clf.classes_[p.argmax(axis=1)]
-        sure = (p.max(axis=1) >= self.confidence) & (cls > 0)
-        return np.where(self._runs.update(cls, sure, episode_starts(info)) >= self.persistence, cls, 0).astype(np.int64)
+        return self.declare.update(p, self.clf.classes_, episode_starts(info))
 
 
 def fault_probability(p: np.ndarray, classes) -> np.ndarray:

@@ -65,11 +65,12 @@ FIGURE = HERE.parent / "docs" / "detect-operating-curve.png"
 
 
 class Probe:
-    """The features agent's fault probability per window, recorded per step (``t``,
-    ``p``: one row of all sub-envs per call); it never raises the alarm."""
+    """The features agent's fault probability per window (with ``classes``: its class
+    probabilities), recorded per step (``t``, ``p``: one row of all sub-envs per call); it
+    never acts (no alarm on Detect, no declaration on Diagnose)."""
 
-    def __init__(self, agent):
-        self.agent = agent
+    def __init__(self, agent, classes: bool = False):
+        self.agent, self.classes = agent, classes
         self.t, self.p = [], []
 
     def act(self, obs, info):
@@ -77,22 +78,23 @@ class Probe:
 
         p = self.agent.probabilities(obs, info)
         self.t.append(np.asarray(info["t"], dtype=np.float64).copy())
-        self.p.append(fault_probability(p, self.agent.clf.classes_))
+        self.p.append(p if self.classes else fault_probability(p, self.agent.clf.classes_))
         return np.zeros(obs.shape[0], dtype=np.int64)
 
 
 def probe_split(split_obj, split_name: str, episodes, num_envs: int = 40, suite_name: str = "detect-v2",
-                model: str = MODEL):
+                model: str = MODEL, classes: bool = False):
     """Per episode of a split of ``suite_name``: (scenario record, decision times (T,),
-    fault probability (T,)), from one run of the features agent with ``model`` through
-    the benchmark's runner."""
+    fault probability (T,), or with ``classes`` the class probabilities (T, classes) in the
+    order of the classifier's ``classes_``), from one run of the features agent with
+    ``model`` through the benchmark's runner."""
     from agents.features import FeatureAgent
     from pump_env.benchmark.runner import drive, make_vector_env
     from pump_env.benchmark.suites import suite as get_suite
 
     suite = get_suite(suite_name)
     agent = FeatureAgent(suite.env_id, str(HERE.parent / model))
-    probe = Probe(agent)
+    probe = Probe(agent, classes)
     seeds = list(split_obj.seeds)
     n = max(1, min(num_envs, len(seeds)))
     venv = make_vector_env(suite, split_obj, n, episodes)
@@ -120,17 +122,17 @@ def model_sha256(model: str = MODEL) -> str:
 
 
 def probe_cached(split_obj, split_name: str, episodes, num_envs: int = 40, suite_name: str = "detect-v2",
-                 model: str = MODEL, cache_dir: pathlib.Path = HERE / "data"):
-    """:func:`probe_split`, kept in ``cache_dir`` (beside the recorded splits) and read
-    back while the features model file, the model version, the features agent's version
-    and the split are the same."""
+                 model: str = MODEL, cache_dir: pathlib.Path = HERE / "data", classes: bool = False):
+    """:func:`probe_split`, kept in ``cache_dir`` (beside the recorded splits, as
+    ``probe-SPLIT_NAME.npz``) and read back while the features model file, the model
+    version, the features agent's version, the split and what is kept are the same."""
     import sklearn
 
     from agents.features import FeatureAgent
     from pump_env.versions import MODEL_VERSION
 
     what = [split_obj.config.asdict(), split_obj.first_seed, split_obj.count, list(split_obj.channels),
-            sklearn.__version__, MODEL_VERSION, FeatureAgent.version]
+            sklearn.__version__, MODEL_VERSION, FeatureAgent.version] + (["classes", suite_name] if classes else [])
     key = model_sha256(model)[:12] + hashlib.sha256(json.dumps(what).encode()).hexdigest()[:12]
     cache = cache_dir / f"probe-{split_name}.npz"
     if cache.exists():
@@ -139,7 +141,7 @@ def probe_cached(split_obj, split_name: str, episodes, num_envs: int = 40, suite
                 t, p = f["t"], f["p"]
                 scenarios = json.loads(str(f["scenarios"]))
                 return [(sc, t[j], p[j]) for j, sc in enumerate(scenarios)]
-    out = probe_split(split_obj, split_name, episodes, num_envs, suite_name, model)
+    out = probe_split(split_obj, split_name, episodes, num_envs, suite_name, model, classes)
     cache.parent.mkdir(exist_ok=True)
     tmp = cache.with_name(f".{cache.stem}.{os.getpid()}.npz")
     np.savez(tmp, key=np.str_(key), t=np.stack([e[1] for e in out]), p=np.stack([e[2] for e in out]),

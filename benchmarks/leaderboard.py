@@ -32,6 +32,7 @@ import shlex
 from pump_env.benchmark.agents import agent_version, model_files
 from pump_env.benchmark.suites import suite as get_suite
 from pump_env.cli import main as pump_env
+from pump_env.envs import task_of
 from pump_env.versions import METRICS_VERSION, MODEL_VERSION
 
 HERE = pathlib.Path(__file__).parent
@@ -333,7 +334,7 @@ def _fresh(out: pathlib.Path, digest: str, agent: str | None = None, pending: bo
     if fresh and agent is not None:
         version = agent_version(agent)
         fresh = data.get("agent") == agent and version is not None and data.get("agent_version") == version \
-            and data.get("model_files") == model_files(agent, HERE.parent)
+            and data.get("model_files") == model_files(agent, HERE.parent, task_of(get_suite(data["suite"]).env_id))
     return data if fresh else None
 
 

@@ -130,8 +130,12 @@ def load_agent(spec: str, env_id: str) -> Agent:
 
 #: Files beside a model that agents read with it (PPO on features keeps its healthy map and
 #: standardisation in ``MODEL.features.npz``, the features agent a Detect operating point
-#: chosen for its model in ``MODEL.alarm.json``): ``MODEL.*`` with these endings.
+#: chosen for its model in ``MODEL.alarm.json`` and a Diagnose declaration rule in
+#: ``MODEL.declare.json``): ``MODEL.*`` with these endings.
 SIDECAR_ENDINGS = (".npz", ".json")
+#: Sidecars that only one task's agent reads, by ending: a rule chosen for Diagnose does
+#: not change what acts on Detect, so it is no part of a Detect row's identity (and back).
+TASK_SIDECARS = {".alarm.json": "detect", ".declare.json": "diagnose"}
 
 
 def agent_version(spec: str) -> str | None:
@@ -142,18 +146,21 @@ def agent_version(spec: str) -> str | None:
     return None if version is None else str(version)
 
 
-def model_files(spec: str, root: pathlib.Path | None = None) -> dict[str, str]:
+def model_files(spec: str, root: pathlib.Path | None = None, task: str | None = None) -> dict[str, str]:
     """The SHA-256 of the file agent ``spec``'s argument names (a trained model; an
     argument that is no file, a number say, gives none) and of its sidecars
-    (:data:`SIDECAR_ENDINGS`), keyed by the path as the spec gives it. A relative path is
-    taken from ``root`` (default: the current folder). With :func:`agent_version` this
-    identifies what acts: a model retrained under the same name has another digest."""
+    (:data:`SIDECAR_ENDINGS`; given the ``task`` it acts on, not those another task's
+    agent alone reads, :data:`TASK_SIDECARS`), keyed by the path as the spec gives it. A
+    relative path is taken from ``root`` (default: the current folder). With
+    :func:`agent_version` this identifies what acts: a model retrained under the same name
+    has another digest."""
     from ..versions import file_sha256
 
     _, eq, arg = spec.partition("=")
     model = (root or pathlib.Path()) / arg if eq else None
     if model is None or not model.is_file():
         return {}
+    others = tuple(ending for ending, owner in TASK_SIDECARS.items() if task not in (None, owner))
     sidecars = [p for p in sorted(model.parent.glob(glob.escape(model.name) + ".*"))
-                if p.is_file() and p.name.endswith(SIDECAR_ENDINGS)]
+                if p.is_file() and p.name.endswith(SIDECAR_ENDINGS) and not (others and p.name.endswith(others))]
     return {arg + path.name[len(model.name):]: file_sha256(path) for path in [model, *sidecars]}

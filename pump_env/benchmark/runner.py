@@ -150,7 +150,8 @@ def evaluate(agent_name: str, suite_name: str, split_name: str, num_envs: int = 
         split = split.fresh(fresh, nonce)
     agent = load_agent(agent_name, suite.env_id)  # a bad spec fails here, before any work
     # what acts, read as it is loaded (a model file replaced during the run is not taken for it)
-    acting = {"agent_version": agent_version(agent_name), "model_files": model_files(agent_name)}
+    acting = {"agent_version": agent_version(agent_name),
+              "model_files": model_files(agent_name, task=task_of(suite.env_id))}
     seeds = list(split.seeds)
     if episodes is not None:
         episodes = _checked_recording(suite, split, split_name, episodes)

@@ -93,8 +93,8 @@ def test_a_result_is_fresh_only_for_the_agent_it_was_run_with(tmp_path, monkeypa
     a, b = "features=benchmarks/models/a.skops", "features=benchmarks/models/b.skops"
     digest = suite("detect-v2").version_hash()
     out = lb.RESULTS / "detect-v2-features-val.json"
-    result = {"agent": a, "agent_version": agent_version(a), "model_files": model_files(a, tmp_path),
-              "suite_hash": digest, "model_version": MODEL_VERSION, "metrics_version": METRICS_VERSION, "metrics": {}}
+    result = {"agent": a, "agent_version": agent_version(a), "model_files": model_files(a, tmp_path, "detect"),
+              "suite": "detect-v2", "suite_hash": digest, "model_version": MODEL_VERSION, "metrics_version": METRICS_VERSION, "metrics": {}}
     assert list(result["model_files"]) == ["benchmarks/models/a.skops"]
     out.write_text(json.dumps(result))
     assert lb._fresh(out, digest, a) == result and lb._fresh(out, digest, b) is None
@@ -109,6 +109,10 @@ def test_a_result_is_fresh_only_for_the_agent_it_was_run_with(tmp_path, monkeypa
         out.write_text(json.dumps({k: v for k, v in result.items() if k != missing}))
         assert lb._fresh(out, digest, a) is None
     out.write_text(json.dumps(result))
+    (tmp_path / "benchmarks/models/a.skops.declare.json").write_text("{}")  # Diagnose's rule: not Detect's
+    assert lb._fresh(out, digest, a) == result
+    (tmp_path / "benchmarks/models/a.skops.alarm.json").write_text("{}")  # Detect's own rule: runs again
+    assert lb._fresh(out, digest, a) is None
     model.write_bytes(b"a model, retrained")
     assert lb._fresh(out, digest, a) is None
     assert lb.score_row("detect-v2", a, "val", table_only=True) is None
@@ -175,7 +179,7 @@ def test_a_row_of_a_pending_model_version_is_shown_marked_and_run_again(tmp_path
     lb.RESULTS.mkdir(parents=True)
     agent = "run-to-failure"
     result = {"agent": agent, "agent_version": agent_version(agent), "model_files": model_files(agent),
-              "suite_hash": suite("maintain-v2").version_hash(), "model_version": "1.9",
+              "suite": "maintain-v2", "suite_hash": suite("maintain-v2").version_hash(), "model_version": "1.9",
               "metrics_version": METRICS_VERSION, "records": [],
               "metrics": {"cost_per_flight_hour": 0.146, "unscheduled_failures_per_1000_fh": 1.46, "replacements": 0}}
     out = lb.RESULTS / "maintain-v2-run-to-failure-test.json"
