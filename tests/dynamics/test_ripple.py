@@ -1,0 +1,165 @@
+"""Ripple fidelity's table (:mod:`dynamics.ripple`): the series, its fit, the table's
+interpolation and file, the nodes' placement, and agreement with piston fidelity."""
+
+import numpy as np
+import pytest
+
+from dynamics import ripple as R
+from dynamics.blocks.shaft import RATED_SPEED
+from dynamics.simulator import simulate_batch
+
+N = 9
+
+
+def _coefficients(rng, signals=len(R.SIGNALS)):
+    return rng.normal(size=(signals, 2 * R.ORDERS + 1))
+
+
+def test_the_fit_recovers_a_bank_order_series_and_ignores_other_orders():
+    rng = np.random.default_rng(1)
+    coef = _coefficients(rng, 1)[0]
+    theta = np.linspace(0.0, 4 * np.pi, 2000, endpoint=False) + 0.3
+    series = np.empty((theta.size, 1))
+    R._series(np.repeat(coef[None, None, :], theta.size, axis=0), theta, float(N), series)
+    assert R.fit_orders(theta, series[:, 0], N) == pytest.approx(coef, abs=1e-9)
+    # a shaft-order line (one piston unlike the others) is no bank order: the fit leaves it out
+    assert R.fit_orders(theta, series[:, 0] + np.cos(theta), N) == pytest.approx(coef, abs=1e-9)
+
+
+def test_the_series_kernel_sums_cosines_and_sines_of_the_bank_orders():
+    rng = np.random.default_rng(2)
+    coef = rng.normal(size=(50, 3, 2 * R.ORDERS + 1))
+    theta = rng.uniform(0.0, 3e4, 50)  # a minute of shaft angle
+    out = np.empty((50, 3))
+    R._series(coef, theta, float(N), out)
+    k = np.arange(1, R.ORDERS + 1)
+    expected = coef[:, :, 0] + np.einsum("rsk,rk->rs", coef[:, :, 1::2], np.cos(np.outer(theta, k * N))) \
+        + np.einsum("rsk,rk->rs", coef[:, :, 2::2], np.sin(np.outer(theta, k * N)))
+    assert out == pytest.approx(expected, abs=1e-9)
+
+
+def _table(rng, grid):
+    shape = tuple(len(a) for a in grid.axes()) + (len(R.SIGNALS), 2 * R.ORDERS + 1)
+    return R.RippleTable(grid, N, rng.normal(size=shape), "test")
+
+
+GRID = R.RippleGrid(pressures=(100e5, 150e5, 200e5), swash_angles=(0.05, 0.15, 0.3),
+                    speeds=(470.0, 480.0, 500.0), temperatures=(0.0, 50.0, 100.0))
+
+
+def test_the_table_interpolates_multilinearly_and_clamps_at_its_edges():
+    rng = np.random.default_rng(3)
+    grid = GRID
+    axes = grid.axes()
+    # a function linear in each axis is reproduced exactly between the nodes
+    weights = rng.normal(size=(4, len(R.SIGNALS), 2 * R.ORDERS + 1))
+    mesh = np.meshgrid(*[(a - a[0]) / (a[-1] - a[0]) for a in axes], indexing="ij")
+    coef = sum(m[..., None, None] * w for m, w in zip(mesh, weights))
+    coef = coef + mesh[0][..., None, None] * mesh[3][..., None, None] * weights[0]  # bilinear too
+    table = R.RippleTable(grid, N, coef, "test")
+    pts = np.stack([rng.uniform(a[0], a[-1], 30) for a in axes], axis=1)
+    u = [(pts[:, d] - axes[d][0]) / (axes[d][-1] - axes[d][0]) for d in range(4)]
+    expected = sum(u[d][:, None, None] * weights[d] for d in range(4)) + (u[0] * u[3])[:, None, None] * weights[0]
+    assert table.at(*pts.T) == pytest.approx(expected, abs=1e-9)
+    # outside the grid the edge value holds
+    inside = table.at(200e5, 0.3, 500.0, 100.0)
+    assert table.at(260e5, 0.5, 520.0, 130.0) == pytest.approx(inside)
+    assert table.at(100e5, 0.05, 470.0, 0.0) == pytest.approx(coef[0, 0, 0, 0][None])
+
+
+def test_a_table_file_round_trips_and_a_foreign_one_is_refused(tmp_path):
+    rng = np.random.default_rng(4)
+    table = _table(rng, GRID)
+    path = tmp_path / "ripple.npz"
+    table.save(path)
+    back = R.RippleTable.load(path)
+    assert back.grid == table.grid and back.pistons == N and back.key == "test"
+    assert np.array_equal(back.coefficients, table.coefficients)
+    bad = tmp_path / "bad.npz"
+    with np.load(path) as f:
+        data = dict(f)
+    np.savez(bad, **{**data, "signals": np.array(["p_out"])})
+    with pytest.raises(ValueError, match="other signals or orders"):
+        R.RippleTable.load(bad)
+    np.savez(bad, **{**data, "coefficients": data["coefficients"][:2]})
+    with pytest.raises(ValueError, match="coefficients of shape"):
+        R.RippleTable.load(bad)
+
+
+@pytest.mark.parametrize("field, value", [("pressures", (2e7, 1e7)), ("speeds", ()), ("temperatures", (0.0, np.nan))])
+def test_a_bad_grid_is_refused_naming_the_axis(field, value):
+    axes = {"pressures": (1e7,), "swash_angles": (0.1,), "speeds": (480.0,), "temperatures": (40.0,), field: value}
+    with pytest.raises(ValueError, match=f"ripple grid {field}"):
+        R.RippleGrid(**axes)
+
+
+def test_the_key_names_code_pistons_shaping_parameters_and_grid():
+    key = R.table_key(N, GRID, code="a")
+    assert key != R.table_key(N, GRID, code="b") and key != R.table_key(11, GRID, code="a")
+    other = R.RippleGrid(GRID.pressures, GRID.swash_angles, GRID.speeds, (0.0, 60.0, 100.0))
+    assert key != R.table_key(N, other, code="a") and key == R.table_key(N, GRID, code="a")
+    assert key != R.table_key(N, GRID, {"line.length": 0.5}, code="a")
+    # what a node sets itself, and the count the table is of, do not shape it
+    assert key == R.table_key(N, GRID, {"compensator.spring.preload": 70.0, "piston_bank.count": 9.0}, code="a")
+    assert R.table_key(N, GRID) == R.table_key(N, GRID, code=R.sources_hash())
+
+
+def test_the_shaft_angle_is_the_piston_runs_after_its_run_in():
+    t = np.linspace(0.0, 1.0, 1001)
+    speed = 480.0 + 10.0 * t  # a ramp: the trapezoid is exact
+    assert R.shaft_angle(t, speed) == pytest.approx(480.0 * R.RUN_IN + 480.0 * t + 5.0 * t ** 2)
+
+
+def test_nodes_are_placed_at_their_pressure_and_swash_by_preload_and_area():
+    """The mean-value equilibrium at each node's settings has the node's pressure and swash
+    angle (on the stop: its pressure and the stop), higher pressures taking more preload
+    and larger angles more area; a node short of the leakage's own flow is not reached."""
+    nodes = np.array([[p, a, RATED_SPEED, 60.0] for p in (140e5, 200e5) for a in (0.05, 0.2, 0.35)]
+                     + [[160e5, 0.002, RATED_SPEED, 120.0]])
+    preload, area, reached = R.node_settings(nodes, {"piston_bank.count": float(N)})
+    assert reached.tolist() == [True] * 6 + [False]
+    got, _ = R._steady(nodes[:6], preload[:6], np.log(area[:6]), {})
+    assert got[:, 0] == pytest.approx(nodes[:6, 0], rel=1e-4)
+    assert got[[0, 1, 3, 4], 1] == pytest.approx(nodes[[0, 1, 3, 4], 1], rel=1e-4)
+    stop = R.MEAN_VALUE.parameter_specs["swashplate.max_angle"].default
+    assert got[[2, 5], 1] == pytest.approx(stop, rel=0.01)
+    assert preload[3] > preload[0] and area[1] > area[0] and area[2] > area[1]
+
+
+@pytest.mark.slow
+def test_synthesis_on_a_table_matches_piston_fidelity_at_and_between_its_nodes(tmp_path, monkeypatch):
+    """A table over two pressures and two swash angles at one speed and temperature, built
+    on first use into the cache and read back from it: at a node, mean-value plus
+    synthesised ripple is the piston run within the fit's residual; between nodes, the
+    outlet pressure's mean within 0.1 bar and its N·f line within 5 % and 5°, the
+    residual under 10 % of the ripple's RMS."""
+    monkeypatch.setattr(R, "CACHE_BASE", tmp_path)
+    monkeypatch.setattr(R, "_LOADED", {})
+    grid = R.RippleGrid(pressures=(150e5, 180e5), swash_angles=(0.1, 0.16), speeds=(RATED_SPEED,),
+                        temperatures=(60.0,))
+    table = R.table_for(N, grid=grid, progress=False)
+    assert R.table_path(table.key).is_file() and R.table_for(N, grid=grid) is table
+    R._LOADED.clear()
+    again = R.table_for(N, grid=grid)
+    assert again is not table and np.array_equal(again.coefficients, table.coefficients)
+    points = np.array([[150e5, 0.1, RATED_SPEED, 60.0], [165e5, 0.13, RATED_SPEED, 60.0]])
+    preload, area, reached = R.node_settings(points, {"piston_bank.count": float(N)})
+    assert reached.all()
+    piston = simulate_batch(R.node_cases(points, preload, area, N, True))
+    mean = simulate_batch(R.node_cases(points, preload, area, N, False))
+    for k, (p, m) in enumerate(zip(piston, mean)):
+        synth = R.synthesise(table, m.t, m.signals)
+        x, y = p["p_out"][:-1], synth["p_out"][:-1]
+        ripple = (x - x.mean()).std()
+        theta = RATED_SPEED * (R.RUN_IN + p.t[:-1])
+        line = [2 * np.mean((v - v.mean()) * np.exp(-1j * N * theta)) for v in (x, y)]
+        assert abs(y.mean() - x.mean()) < (1e3 if k == 0 else 0.1e5)
+        assert (x - y).std() < (0.01 if k == 0 else 0.1) * ripple
+        assert abs(line[1]) == pytest.approx(abs(line[0]), rel=0.01 if k == 0 else 0.05)
+        assert abs(np.degrees(np.angle(line[1] / line[0]))) < (0.5 if k == 0 else 5.0)
+    # a file of another key under this one's name is refused, not used
+    R._LOADED.clear()
+    other = R.RippleTable(grid, N, table.coefficients, "0" * 16)
+    other.save(R.table_path(table.key))
+    with pytest.raises(ValueError, match="delete the file to rebuild it"):
+        R.table_for(N, grid=grid)
