@@ -131,6 +131,15 @@ def test_the_docs_quote_the_features_rows_curve_and_point():
     assert (f"On model {point['model_version']} that is {chosen['confidence']:g} for {chosen['persistence']} {windows}"
             in doc and f"{100 * chosen['val_detection']:.0f} % of val's events averaged over kinds" in doc)
     assert chosen["val_false_alarms"] == 0 and "at no false alarm in the 11.9 hours" in doc
+    rule = json.loads((ROOT / "benchmarks" / "results" / "diagnose-rule-v3.json").read_text())
+    chosen, v2 = rule["chosen_val"], next(r for r in rule["rows"] if (r["confidence"], r["persistence"]) == (0.94, 3))
+    assert (f"On model {rule['model_version']} that is {chosen['confidence']:g} for {chosen['persistence']} windows: "
+            f"val balanced accuracy {chosen['val_balanced_accuracy']:.3f} (accuracy {chosen['val_accuracy']:.3f}, a "
+            f"right declaration {chosen['val_mean_time_to_diagnosis_s']:.1f} s after onset" in doc
+            and f"v2's constants (0.94 for 3) give {v2['val_balanced_accuracy']:.3f}" in doc)
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert (f"{chosen['confidence']:g} for {chosen['persistence']} windows in place of v2's 0.94 for 3: "
+            f"{chosen['val_balanced_accuracy']:.3f} against {v2['val_balanced_accuracy']:.3f} on val" in readme)
 
 
 def test_every_rows_fresh_draw_overlaps_its_test_interval():
