@@ -21,6 +21,8 @@ from .equilibrium import NOT_CONVERGED, steady_states
 from .fidelity import run_in
 from .integrator import N_STATS, STATUS_TEXT
 from .layout import INPUT_SPECS, MEAN_VALUE, N_SIGNALS, SIGNAL_NAMES, Layout, input_default, piston_layout
+from .ripple import RippleTable, synthesise
+from .ripple import stride as ripple_stride
 
 #: Most output samples one run may have (memory: every signal at every sample).
 MAX_SAMPLES = 1e7
@@ -46,8 +48,11 @@ def _channel_default(name: str) -> sg.Signal:
 
 @dataclass
 class Case:
-    """One simulation run (SI units): of the mean-value model, or with ``pistons`` = N
-    (5..13) at piston fidelity (:mod:`dynamics.fidelity`)."""
+    """One simulation run (SI units): of the mean-value model, with ``pistons`` = N
+    (5..13) at piston fidelity (:mod:`dynamics.fidelity`), or with ``ripple`` (a ripple
+    table of N pistons, :func:`dynamics.ripple_build.table_for`) at ripple fidelity: the
+    mean-value model of the N-piston pump with the table's piston ripple synthesised
+    onto its signals (:mod:`dynamics.ripple`)."""
 
     duration: float
     output_rate: float = 1000.0
@@ -55,6 +60,7 @@ class Case:
     modulations: dict[str, sg.Signal] = field(default_factory=dict)
     parameters: dict[str, float] = field(default_factory=dict)
     pistons: int | None = None
+    ripple: RippleTable | None = None
 
     def layout(self) -> Layout:
         """The flat layout of this case's model."""
@@ -73,6 +79,14 @@ class Case:
                              "signals); lower output_rate or split the run")
         for name, sig in self.inputs.items():
             check_input(name, sig)
+        if self.ripple is not None:
+            if self.pistons is not None:
+                raise ValueError("a case is at piston fidelity (pistons) or at ripple fidelity (ripple), not both")
+            if not isinstance(self.ripple, RippleTable):
+                raise ValueError(f"ripple = {self.ripple!r}: give a ripple table (dynamics.ripple_build.table_for)")
+            if self.parameters.get("piston_bank.count", 9) != self.ripple.pistons:
+                raise ValueError(f"parameter 'piston_bank.count' = {self.parameters.get('piston_bank.count', 9)!r}: "
+                                 f"this case synthesises the ripple of {self.ripple.pistons} pistons (Case.ripple)")
         count = self.parameters.get("piston_bank.count")
         if self.pistons is not None and count is not None and count != self.pistons:
             raise ValueError(f"parameter 'piston_bank.count' = {count!r}: this case resolves {self.pistons} "
@@ -171,8 +185,8 @@ def simulate_batch(cases: list[Case], rtol: float | None = None,
     t_out = cases[0].output_times()
     if any(c.duration != cases[0].duration or c.output_rate != cases[0].output_rate for c in cases):
         raise ValueError("a batch shares one duration and output rate")
-    if any(c.pistons != cases[0].pistons for c in cases):
-        raise ValueError("a batch shares one fidelity (Case.pistons)")
+    if any(c.pistons != cases[0].pistons or (c.ripple is None) != (cases[0].ripple is None) for c in cases):
+        raise ValueError("a batch shares one fidelity (Case.pistons, Case.ripple)")
     layout = cases[0].layout()
     rtol_, atol = tolerances(rtol, layout)
     params = np.stack([layout.parameter_vector(c.parameters) for c in cases])
@@ -191,8 +205,12 @@ def simulate_batch(cases: list[Case], rtol: float | None = None,
     grid = np.repeat(t_out[None, :], len(cases), axis=0)
     model.integrate_batch(y0, params, in_t, in_v, in_n, grid, rtol_, atol, np.inf, steps, out, stats,
                           y_end, np.ones(len(cases), dtype=np.bool_))
+    runs = [{n: out[i, :, g].copy() for g, n in enumerate(SIGNAL_NAMES)} for i in range(len(cases))]
+    if cases[0].ripple is not None:
+        every = ripple_stride(cases[0].output_rate)
+        runs = [synthesise(c.ripple, t_out, run, every) for c, run in zip(cases, runs)]
     return [
-        Trajectory(t=t_out.copy(), signals={n: out[i, :, g].copy() for g, n in enumerate(SIGNAL_NAMES)},
+        Trajectory(t=t_out.copy(), signals=runs[i],
                    status=NO_STEADY_STATE if how[i] == NOT_CONVERGED else STATUS_TEXT[int(stats[i, 0])],
                    steps=int(stats[i, 1]),
                    rejected=int(stats[i, 2]), n_valid=int(stats[i, 3]))

@@ -164,6 +164,26 @@ def cmd_architecture(args) -> int:
     return 0
 
 
+def cmd_ripple_table(args) -> int:
+    from dynamics.pump import PISTON_COUNTS
+    from dynamics.ripple import DEFAULT_GRID
+    from dynamics.ripple_build import table_for, table_key, table_path
+
+    if args.pistons not in PISTON_COUNTS:
+        raise SystemExit(f"pump-env: --pistons = {args.pistons}: allowed {PISTON_COUNTS.start} .. "
+                         f"{PISTON_COUNTS.stop - 1}")
+    if args.workers < 1:
+        raise SystemExit(f"pump-env: --workers = {args.workers}: allowed 1 or more")
+    path = table_path(table_key(args.pistons, DEFAULT_GRID))
+    cached = path.is_file()
+    t0 = time.perf_counter()
+    table = table_for(args.pistons, workers=args.workers)
+    nodes = table.coefficients.shape[:4]
+    print(f"ripple table {table.key} ({args.pistons} pistons, {'x'.join(map(str, nodes))} nodes): {path}, "
+          + ("cached" if cached else f"built in {time.perf_counter() - t0:.0f} s on {args.workers} workers"))
+    return 0
+
+
 def _metrics_line(metrics: dict, intervals: dict | None = None) -> str:
     """The headline numbers, each with its 95 % interval [low, high] where ``intervals`` has one."""
     keys = ("event_detection_rate", "false_alarms_per_flight_hour", "median_detection_delay_s",
@@ -448,10 +468,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --out, also the sensor readings an env would see (noise and sensor faults "
                         "applied, SI): t_reading and reading_<channel> at the scenario's sensor rate")
     p.add_argument("--plot", metavar="FILE.png", help="save a plot of the run")
-    p.add_argument("--fidelity", choices=("mean", "piston"), default=None,
-                   help="model fidelity: mean (cycle-averaged pistons) or piston (every piston, its "
-                        "kidneys and gaps resolved; slower); default: the scenario's")
+    p.add_argument("--fidelity", choices=("mean", "piston", "ripple"), default=None,
+                   help="model fidelity: mean (cycle-averaged pistons), piston (every piston, its "
+                        "kidneys and gaps resolved; slower) or ripple (mean with the piston model's "
+                        "periodic ripple synthesised; its table is built on first use, minutes); "
+                        "default: the scenario's")
     p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("ripple-table", help="build (or find) ripple fidelity's table of a pump in the cache: the "
+                                            "piston model's periodic ripple over the operating envelope")
+    p.add_argument("--pistons", type=int, default=9, help="the pump's piston count (5..13)")
+    p.add_argument("--workers", type=int, default=2, help="processes that build it side by side")
+    p.set_defaults(func=cmd_ripple_table)
 
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(func=cmd_scenarios)

@@ -11,10 +11,13 @@ import numpy as np
 
 from dynamics.compiled import compiled_model, tolerances
 from dynamics.equilibrium import NOT_CONVERGED, steady_states
-from dynamics.fidelity import run_in
+from dynamics.fidelity import RUN_IN, run_in
 from dynamics.integrator import N_STATS
-from dynamics.layout import N_SIGNALS
+from dynamics.layout import N_SIGNALS, SIGNAL_NAMES
 from dynamics.pump import PISTON_COUNTS
+from dynamics.ripple import SIGNALS as RIPPLED
+from dynamics.ripple import RippleTable, shaft_angle, synthesise
+from dynamics.ripple import stride as ripple_stride
 from dynamics.simulator import input_tables
 from faults import GROUPS, first_onsets
 from faults import labels as fault_labels
@@ -35,11 +38,13 @@ def row_info(arrays: dict[str, np.ndarray], i: int) -> dict:
     return row
 
 
-def fidelity_pistons(fidelity: str, pistons) -> int | None:
-    """The envs' ``fidelity`` and ``pistons`` arguments checked: the piston count at
-    piston fidelity, None at mean-value fidelity."""
-    if fidelity not in ("mean", "piston"):
-        raise ValueError(f"fidelity {fidelity!r}: allowed 'mean' (cycle-averaged pistons) or 'piston'")
+def fidelity_pistons(fidelity: str, pistons, allowed=("mean", "piston", "ripple")) -> int | None:
+    """The envs' ``fidelity`` (one of ``allowed``) and ``pistons`` arguments checked: the
+    piston count at piston or ripple fidelity, None at mean-value fidelity."""
+    if fidelity not in allowed:
+        names = {"mean": "'mean' (cycle-averaged pistons)", "piston": "'piston'", "ripple": "'ripple'"}
+        raise ValueError(f"fidelity {fidelity!r}: allowed " + ", ".join(names[f] for f in allowed[:-1])
+                         + f" or {names[allowed[-1]]}")
     if fidelity == "mean":
         return None
     if isinstance(pistons, bool) or pistons not in PISTON_COUNTS:
@@ -49,17 +54,24 @@ def fidelity_pistons(fidelity: str, pistons) -> int | None:
 
 class PumpBatch:
     """N pumps with their scenarios, sensor readings and per-decision-step labels; with
-    ``pistons`` = N, at piston fidelity (:mod:`dynamics.fidelity`)."""
+    ``pistons`` = N, at piston fidelity (:mod:`dynamics.fidelity`); with ``ripple`` (a
+    table, :func:`dynamics.ripple_build.table_for`), at ripple fidelity: the mean-value
+    model with the table's piston ripple synthesised onto each window before the sensors
+    read it, the shaft angle carried from window to window (:mod:`dynamics.ripple`)."""
 
     def __init__(self, n: int, decision_dt: float, sensors: SensorSuite, physical: bool = False,
-                 pistons: int | None = None):
+                 pistons: int | None = None, ripple: RippleTable | None = None):
         if n < 1:
             raise ValueError("num_envs must be >= 1")
         self.n = n
         self.dt = float(decision_dt)
         self.sensors = sensors
         self.physical = physical
+        if pistons is not None and ripple is not None:
+            raise ValueError("a pump batch is at piston fidelity (pistons) or at ripple fidelity (ripple), not both")
         self.pistons = pistons
+        self.ripple = ripple
+        self.theta = np.zeros(n)  # shaft angle [rad] at each member's last sample (ripple fidelity)
         self.rtol, self.atol = tolerances(layout=self.layout)
         self.params = np.zeros((n, self.layout.n_parameters))
         self.y = np.zeros((n, self.layout.n_states))
@@ -104,11 +116,14 @@ class PumpBatch:
     def load(self, i: int, scenario: Scenario, simulate: bool = True) -> None:
         """Start member ``i`` on ``scenario`` at its t = 0 steady state (``simulate=False``:
         clock and labels only, for an episode replayed from a recording)."""
-        if scenario.pistons != self.pistons:
-            def fidelity(n):
-                return "mean-value fidelity" if n is None else f"piston fidelity with {n} pistons"
-            raise ValueError(f"scenario {scenario.name!r} is at {fidelity(scenario.pistons)}; this "
-                             f"environment runs at {fidelity(self.pistons)}")
+        ripple = None if self.ripple is None else self.ripple.pistons
+        if (scenario.pistons, scenario.ripple_pistons) != (self.pistons, ripple):
+            def fidelity(n, r):
+                return ("mean-value fidelity" if n is None and r is None else
+                        f"piston fidelity with {n} pistons" if r is None else f"ripple fidelity with {r} pistons")
+            raise ValueError(f"scenario {scenario.name!r} is at "
+                             f"{fidelity(scenario.pistons, scenario.ripple_pistons)}; this environment "
+                             f"runs at {fidelity(self.pistons, ripple)}")
         m = int(round(self.dt * scenario.output_rate))
         if abs(m - self.dt * scenario.output_rate) > 1e-9 or m < 1:
             raise ValueError(f"output_rate {scenario.output_rate} Hz must give a whole number of "
@@ -119,7 +134,7 @@ class PumpBatch:
         self.m = m
         how = np.zeros(1, dtype=np.int64)
         if simulate:
-            self._load_simulation(i, scenario.case(), how)
+            self._load_simulation(i, scenario.case(with_table=False), how)
         self.k[i] = 0
         self.step_index[i] = 0
         self.rate[i] = scenario.output_rate
@@ -154,6 +169,7 @@ class PumpBatch:
         self.in_t[i], self.in_v[i], self.in_n[i] = pad_t, pad_v, n_tab[0]
         self.params[i] = self.layout.parameter_vector(case.parameters)
         u0 = np.array([[s(0.0) for s in case.channel_signals()]])
+        self.theta[i] = u0[0, self.layout.U.shaft_speed] * RUN_IN  # as a piston-fidelity run starts
         if self.pistons is None:
             self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
         else:
@@ -176,6 +192,8 @@ class PumpBatch:
                                    self.atol, np.inf, self.max_steps, out, stats, y_end, run)
         failed = run & (stats[:, 0] != 0)
         self.solver_ok &= ~failed
+        if self.ripple is not None:
+            self._add_ripple(grid, out, run & ~failed)
         self.y = np.where((run & ~failed)[:, None], y_end, self.y)
         noise = np.empty((self.n, m, len(self.sensors.names)))
         normals(self.seeds, self.k + 1, m, noise.shape[2], noise)
@@ -187,6 +205,16 @@ class PumpBatch:
         self.step_index = np.where(active, self.step_index + 1, self.step_index)
         self.last_signals = out[:, 1:]
         return obs
+
+    def _add_ripple(self, grid: np.ndarray, out: np.ndarray, members: np.ndarray) -> None:
+        """The table's ripple added to ``members``' windows in ``out`` (N, M + 1, signals)
+        on times ``grid``; each member's shaft angle carried on to its window's end."""
+        for i in np.flatnonzero(members):
+            signals = {name: out[i, :, g] for g, name in enumerate(SIGNAL_NAMES)}
+            rippled = synthesise(self.ripple, grid[i], signals, ripple_stride(self.rate[i]), self.theta[i])
+            for name in RIPPLED:
+                out[i, :, SIGNAL_NAMES.index(name)] = rippled[name]
+            self.theta[i] = shaft_angle(grid[i], signals["speed"], self.theta[i])[-1]
 
     def labels(self) -> dict[str, np.ndarray]:
         """Labels of every member at its current decision time: ``fault_class`` (N,),

@@ -83,7 +83,7 @@ class MaintainEpisodes:
                              f"since its last observation row carries the {len(WEAR_KINDS)} wear "
                              "severities an inspection reveals and a flag")
         self.sensors = SensorSuite(tuple(channels))
-        self.pistons = fidelity_pistons(fidelity, pistons)
+        self.pistons = fidelity_pistons(fidelity, pistons, allowed=("mean", "piston"))
         self.batch = PumpBatch(n, BIT_DURATION, self.sensors, physical=obs_mode == "physical",
                                pistons=self.pistons)
         self.processes = {k: GammaDegradation(k, r, self.config.rate_cv, self.config.shape_per_hour)

@@ -72,7 +72,8 @@ class Episodes:
         if obs_mode not in ("scaled", "physical"):
             raise ValueError(f"obs_mode {obs_mode!r}: allowed 'scaled' or 'physical'")
         self.task = task
-        pistons = fidelity_pistons(fidelity, pistons)
+        count = fidelity_pistons(fidelity, pistons)
+        pistons = count if fidelity == "piston" else None
         #: Detect-v4's prices; None: Detect-v2/v3's rules, whose ``cost`` is the supply dip.
         self.prices = prices
         if prices is not None and task != "detect":
@@ -89,7 +90,13 @@ class Episodes:
             sampler = dataclasses.replace(sampler, sensor_channels=read or self.sensors.names)
         self.sampler = sampler
         self.fidelity = fidelity
-        self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical", pistons=pistons)
+        ripple = None
+        if fidelity == "ripple":  # the table is read from the cache, or built there on first use
+            from dynamics.ripple_build import table_for
+
+            ripple = table_for(count, {"piston_bank.count": float(count)})
+        self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical", pistons=pistons,
+                               ripple=ripple)
         if sample_rate is not None and (isinstance(sample_rate, bool)
                                         or not isinstance(sample_rate, (int, float, np.integer, np.floating))):
             raise ValueError(f"sample_rate {sample_rate!r}: must be a number of Hz (or None: the output rate)")
@@ -143,6 +150,8 @@ class Episodes:
         scenario = self.sampler.sample(key)
         if self.batch.pistons is not None:
             scenario = one_piston_wear(at_piston_fidelity(scenario, self.batch.pistons), key)
+        elif self.batch.ripple is not None:
+            scenario = at_piston_fidelity(scenario, self.batch.ripple.pistons, "ripple")
         return self.with_sensors(scenario)
 
     def with_sensors(self, scenario: Scenario) -> Scenario:
@@ -292,10 +301,11 @@ class ReplayEpisodes(Episodes):
         return self._cost.copy()
 
 
-def at_piston_fidelity(scenario: Scenario, pistons: int) -> Scenario:
-    """``scenario`` (drawn at mean-value fidelity) run at piston fidelity with ``pistons``."""
+def at_piston_fidelity(scenario: Scenario, pistons: int, fidelity: str = "piston") -> Scenario:
+    """``scenario`` (drawn at mean-value fidelity) run with its ``pistons`` resolved, at
+    piston fidelity or (``fidelity="ripple"``) with their ripple synthesised."""
     data = scenario.model_dump(mode="json")
-    data["fidelity"] = "piston"
+    data["fidelity"] = fidelity
     data["parameters"] = {**data["parameters"], "piston_bank.count": float(pistons)}
     return from_dict(data)
 
@@ -477,7 +487,10 @@ class DetectEnv(PumpHealthEnv):
     default 9, and the wear of half the worn pumps is moved onto one piston
     (:func:`one_piston_wear`); a count other than 9 keeps the pistons' bore, so the
     displacement scales with it; much slower than mean-value fidelity, see
-    ``benchmarks/bench_dynamics.py``), ``obs_shape`` (``"window"``, the default, or
+    ``benchmarks/bench_dynamics.py``; or ``"ripple"``: the mean-value model with the
+    ripple of ``pistons`` pistons synthesised onto each window, :mod:`dynamics.ripple`,
+    its table read from the cache or built there when the env is made, which takes
+    minutes; the pistons stay alike, so no wear is moved onto one of them), ``obs_shape`` (``"window"``, the default, or
     ``"flat"``: the window as one vector of samples x channels, row by row), ``episodes`` (a dataset file written by ``pump-env
     dataset``, ``PATH`` or ``PATH::SPLIT``: replay its recorded episodes instead of
     simulating, bit for bit the same, see :class:`ReplayEpisodes`; the other arguments

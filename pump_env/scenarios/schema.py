@@ -4,9 +4,11 @@ A scenario is the unit of reproducibility: everything that makes a run. Fields (
 
 ``name`` (str), ``description`` (str), ``base`` (a built-in scenario to start from; the
 file's fields replace the base's, key by key), ``duration`` [s] (0 < d <= 36000),
-``output_rate`` [Hz] (1 .. 1e6), ``fidelity`` (``mean``, the cycle-averaged model, or
-``piston``: every piston resolved, :mod:`dynamics.fidelity`; ``parameters`` may then set
-``piston_bank.count`` to 5 .. 13, default 9), ``load_opening`` (a signal,
+``output_rate`` [Hz] (1 .. 1e6), ``fidelity`` (``mean``, the cycle-averaged model;
+``piston``: every piston resolved, :mod:`dynamics.fidelity`; or ``ripple``: the
+mean-value model with the piston model's periodic ripple synthesised onto its signals,
+:mod:`dynamics.ripple`; at both ``parameters`` may set ``piston_bank.count`` to 5 .. 13,
+default 9), ``load_opening`` (a signal,
 values 0 .. 1), ``speed`` (a signal [rad/s], values 0 .. 1500), ``oil_temperature`` (a
 signal [°C], values −40 .. 135, default 60: sets the oil's viscosity and density),
 ``inlet_pressure`` (a signal [Pa gauge to the reservoir], values −0.95e5 .. 1e6, default 0,
@@ -352,7 +354,7 @@ class Scenario(_Strict):
     base: str | None = None
     duration: Annotated[float, Field(gt=0.0, le=36000.0, allow_inf_nan=False, strict=True)]
     output_rate: Annotated[float, Field(ge=1.0, le=1e6, allow_inf_nan=False, strict=True)] = 1000.0
-    fidelity: Literal["mean", "piston"] = "mean"
+    fidelity: Literal["mean", "piston", "ripple"] = "mean"
     load_opening: SignalSpec = Constant(kind="constant", value=1.0)
     speed: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["shaft.speed"][3])
     oil_temperature: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["fluid.temperature"][3])
@@ -391,11 +393,13 @@ class Scenario(_Strict):
     @field_validator("parameters")
     @classmethod
     def _parameters(cls, v, info):
-        if info.data.get("fidelity") == "piston":
+        fidelity = info.data.get("fidelity")
+        if fidelity in ("piston", "ripple"):
             count = v.get("piston_bank.count", DEFAULT_PISTONS)
             if count not in PISTON_COUNTS:
-                raise ValueError(f"'piston_bank.count' = {count!r}: piston fidelity allows "
+                raise ValueError(f"'piston_bank.count' = {count!r}: {fidelity} fidelity allows "
                                  f"{PISTON_COUNTS.start} .. {PISTON_COUNTS.stop - 1}")
+        if fidelity == "piston":
             piston_layout(int(count)).parameter_vector(v)
         else:
             parameter_vector(v)
@@ -403,8 +407,15 @@ class Scenario(_Strict):
 
     @property
     def pistons(self) -> int | None:
-        """The piston count at piston fidelity (None at mean-value fidelity)."""
+        """The piston count at piston fidelity (None at the other fidelities)."""
         if self.fidelity != "piston":
+            return None
+        return int(self.parameters.get("piston_bank.count", DEFAULT_PISTONS))
+
+    @property
+    def ripple_pistons(self) -> int | None:
+        """The piston count whose ripple is synthesised at ripple fidelity (else None)."""
+        if self.fidelity != "ripple":
             return None
         return int(self.parameters.get("piston_bank.count", DEFAULT_PISTONS))
 
@@ -412,8 +423,9 @@ class Scenario(_Strict):
     def _modulated_ranges(self):
         for k, f in enumerate(self.faults):
             if f.piston is not None and self.pistons is None:
-                raise ValueError(f"faults.{k}: 'piston' (one piston's wear) needs fidelity: piston; at "
-                                 "mean-value fidelity the pistons are one cycle-averaged bank")
+                why = ("at mean-value fidelity the pistons are one cycle-averaged bank" if self.fidelity == "mean"
+                       else "ripple fidelity synthesises the ripple of a pump whose pistons are alike")
+                raise ValueError(f"faults.{k}: 'piston' (one piston's wear) needs fidelity: piston; {why}")
             if f.piston is not None and f.piston > self.pistons:
                 raise ValueError(f"faults.{k}: piston {f.piston} of a {self.pistons}-piston pump: "
                                  f"allowed 1 .. {self.pistons}")
@@ -422,7 +434,7 @@ class Scenario(_Strict):
             if min(starts) >= self.duration:
                 raise ValueError(f"faults.{k}: onset {min(starts):g} s is not before the end of the "
                                  f"scenario ({self.duration:g} s): the fault would never appear")
-        self.case().validate()
+        self._case_of_model().validate()
         return self
 
     def fault_events(self) -> list[FaultEvent]:
@@ -442,9 +454,22 @@ class Scenario(_Strict):
         """Per-sample ground truth of this scenario's faults at times ``t`` (:mod:`faults.labels`)."""
         return fault_labels(self.fault_events(), t)
 
-    def case(self) -> Case:
-        """The simulator case (a fresh one each call: its dicts may be edited). Built once:
-        the scenario is frozen, so the signals validation built are kept."""
+    def case(self, with_table: bool = True) -> Case:
+        """The simulator case (a fresh one each call: its dicts may be edited). At ripple
+        fidelity it carries the ripple table of its pump
+        (:func:`dynamics.ripple_build.table_for`: read from the cache, or built there
+        on first use, which takes minutes, with a progress bar), unless ``with_table`` is
+        False (validation, and the envs, which hold the table themselves)."""
+        c = self._case_of_model()
+        if self.fidelity == "ripple" and with_table:
+            from dynamics.ripple_build import table_for
+
+            c.ripple = table_for(self.ripple_pistons, c.parameters)
+        return c
+
+    def _case_of_model(self) -> Case:
+        """:meth:`case` without a ripple table (what validation checks). Built once: the
+        scenario is frozen, so the signals validation built are kept."""
         if self._case is None:
             object.__setattr__(self, "_case", Case(
                 duration=self.duration,

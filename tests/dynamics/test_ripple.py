@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from dynamics import ripple as R
+from dynamics import ripple_build as B
 from dynamics.blocks.shaft import RATED_SPEED
 from dynamics.simulator import simulate_batch
 
@@ -20,7 +21,7 @@ def test_the_fit_recovers_a_bank_order_series_and_ignores_other_orders():
     coef = _coefficients(rng, 1)[0]
     theta = np.linspace(0.0, 4 * np.pi, 2000, endpoint=False) + 0.3
     series = np.empty((theta.size, 1))
-    R._series(np.repeat(coef[None, None, :], theta.size, axis=0), theta, float(N), series)
+    R._series(coef[None, None, :], np.array([0]), theta, float(N), series)
     assert R.fit_orders(theta, series[:, 0], N) == pytest.approx(coef, abs=1e-9)
     # a shaft-order line (one piston unlike the others) is no bank order: the fit leaves it out
     assert R.fit_orders(theta, series[:, 0] + np.cos(theta), N) == pytest.approx(coef, abs=1e-9)
@@ -31,11 +32,24 @@ def test_the_series_kernel_sums_cosines_and_sines_of_the_bank_orders():
     coef = rng.normal(size=(50, 3, 2 * R.ORDERS + 1))
     theta = rng.uniform(0.0, 3e4, 50)  # a minute of shaft angle
     out = np.empty((50, 3))
-    R._series(coef, theta, float(N), out)
+    R._series(coef, np.arange(50), theta, float(N), out)
     k = np.arange(1, R.ORDERS + 1)
     expected = coef[:, :, 0] + np.einsum("rsk,rk->rs", coef[:, :, 1::2], np.cos(np.outer(theta, k * N))) \
         + np.einsum("rsk,rk->rs", coef[:, :, 2::2], np.sin(np.outer(theta, k * N)))
     assert out == pytest.approx(expected, abs=1e-9)
+
+
+def test_the_series_blends_the_coefficients_linearly_between_knots():
+    rng = np.random.default_rng(7)
+    coef = rng.normal(size=(3, 2, 2 * R.ORDERS + 1))
+    knots = np.array([0, 4, 10])
+    theta = rng.uniform(0.0, 100.0, 11)
+    out, each = np.empty((11, 2)), np.empty((11, 2))
+    R._series(coef, knots, theta, float(N), out)
+    blended = np.stack([np.interp(np.arange(11), knots, coef[:, s, c]) for s in range(2)
+                        for c in range(coef.shape[2])], axis=1).reshape(11, 2, -1)
+    R._series(blended, np.arange(11), theta, float(N), each)
+    assert out == pytest.approx(each, abs=1e-12)
 
 
 def _table(rng, grid):
@@ -94,14 +108,14 @@ def test_a_bad_grid_is_refused_naming_the_axis(field, value):
 
 
 def test_the_key_names_code_pistons_shaping_parameters_and_grid():
-    key = R.table_key(N, GRID, code="a")
-    assert key != R.table_key(N, GRID, code="b") and key != R.table_key(11, GRID, code="a")
+    key = B.table_key(N, GRID, code="a")
+    assert key != B.table_key(N, GRID, code="b") and key != B.table_key(11, GRID, code="a")
     other = R.RippleGrid(GRID.pressures, GRID.swash_angles, GRID.speeds, (0.0, 60.0, 100.0))
-    assert key != R.table_key(N, other, code="a") and key == R.table_key(N, GRID, code="a")
-    assert key != R.table_key(N, GRID, {"line.length": 0.5}, code="a")
+    assert key != B.table_key(N, other, code="a") and key == B.table_key(N, GRID, code="a")
+    assert key != B.table_key(N, GRID, {"line.length": 0.5}, code="a")
     # what a node sets itself, and the count the table is of, do not shape it
-    assert key == R.table_key(N, GRID, {"compensator.spring.preload": 70.0, "piston_bank.count": 9.0}, code="a")
-    assert R.table_key(N, GRID) == R.table_key(N, GRID, code=R.sources_hash())
+    assert key == B.table_key(N, GRID, {"compensator.spring.preload": 70.0, "piston_bank.count": 9.0}, code="a")
+    assert B.table_key(N, GRID) == B.table_key(N, GRID, code=B.model_code())
 
 
 def test_the_shaft_angle_is_the_piston_runs_after_its_run_in():
@@ -110,18 +124,19 @@ def test_the_shaft_angle_is_the_piston_runs_after_its_run_in():
     assert R.shaft_angle(t, speed) == pytest.approx(480.0 * R.RUN_IN + 480.0 * t + 5.0 * t ** 2)
 
 
+@pytest.mark.slow
 def test_nodes_are_placed_at_their_pressure_and_swash_by_preload_and_area():
     """The mean-value equilibrium at each node's settings has the node's pressure and swash
     angle (on the stop: its pressure and the stop), higher pressures taking more preload
     and larger angles more area; a node short of the leakage's own flow is not reached."""
     nodes = np.array([[p, a, RATED_SPEED, 60.0] for p in (140e5, 200e5) for a in (0.05, 0.2, 0.35)]
                      + [[160e5, 0.002, RATED_SPEED, 120.0]])
-    preload, area, reached = R.node_settings(nodes, {"piston_bank.count": float(N)})
+    preload, area, reached = B.node_settings(nodes, {"piston_bank.count": float(N)})
     assert reached.tolist() == [True] * 6 + [False]
-    got, _ = R._steady(nodes[:6], preload[:6], np.log(area[:6]), {})
+    got, _ = B._steady(nodes[:6], preload[:6], np.log(area[:6]), {})
     assert got[:, 0] == pytest.approx(nodes[:6, 0], rel=1e-4)
     assert got[[0, 1, 3, 4], 1] == pytest.approx(nodes[[0, 1, 3, 4], 1], rel=1e-4)
-    stop = R.MEAN_VALUE.parameter_specs["swashplate.max_angle"].default
+    stop = B.MEAN_VALUE.parameter_specs["swashplate.max_angle"].default
     assert got[[2, 5], 1] == pytest.approx(stop, rel=0.01)
     assert preload[3] > preload[0] and area[1] > area[0] and area[2] > area[1]
 
@@ -133,20 +148,20 @@ def test_synthesis_on_a_table_matches_piston_fidelity_at_and_between_its_nodes(t
     synthesised ripple is the piston run within the fit's residual; between nodes, the
     outlet pressure's mean within 0.1 bar and its N·f line within 5 % and 5°, the
     residual under 10 % of the ripple's RMS."""
-    monkeypatch.setattr(R, "CACHE_BASE", tmp_path)
-    monkeypatch.setattr(R, "_LOADED", {})
+    monkeypatch.setattr(B, "CACHE_BASE", tmp_path)
+    monkeypatch.setattr(B, "_LOADED", {})
     grid = R.RippleGrid(pressures=(150e5, 180e5), swash_angles=(0.1, 0.16), speeds=(RATED_SPEED,),
                         temperatures=(60.0,))
-    table = R.table_for(N, grid=grid, progress=False)
-    assert R.table_path(table.key).is_file() and R.table_for(N, grid=grid) is table
-    R._LOADED.clear()
-    again = R.table_for(N, grid=grid)
+    table = B.table_for(N, grid=grid, progress=False)
+    assert B.table_path(table.key).is_file() and B.table_for(N, grid=grid) is table
+    B._LOADED.clear()
+    again = B.table_for(N, grid=grid)
     assert again is not table and np.array_equal(again.coefficients, table.coefficients)
     points = np.array([[150e5, 0.1, RATED_SPEED, 60.0], [165e5, 0.13, RATED_SPEED, 60.0]])
-    preload, area, reached = R.node_settings(points, {"piston_bank.count": float(N)})
+    preload, area, reached = B.node_settings(points, {"piston_bank.count": float(N)})
     assert reached.all()
-    piston = simulate_batch(R.node_cases(points, preload, area, N, True))
-    mean = simulate_batch(R.node_cases(points, preload, area, N, False))
+    piston = simulate_batch(B.node_cases(points, preload, area, N, True))
+    mean = simulate_batch(B.node_cases(points, preload, area, N, False))
     for k, (p, m) in enumerate(zip(piston, mean)):
         synth = R.synthesise(table, m.t, m.signals)
         x, y = p["p_out"][:-1], synth["p_out"][:-1]
@@ -158,8 +173,84 @@ def test_synthesis_on_a_table_matches_piston_fidelity_at_and_between_its_nodes(t
         assert abs(line[1]) == pytest.approx(abs(line[0]), rel=0.01 if k == 0 else 0.05)
         assert abs(np.degrees(np.angle(line[1] / line[0]))) < (0.5 if k == 0 else 5.0)
     # a file of another key under this one's name is refused, not used
-    R._LOADED.clear()
+    B._LOADED.clear()
     other = R.RippleTable(grid, N, table.coefficients, "0" * 16)
-    other.save(R.table_path(table.key))
+    other.save(B.table_path(table.key))
     with pytest.raises(ValueError, match="delete the file to rebuild it"):
-        R.table_for(N, grid=grid)
+        B.table_for(N, grid=grid)
+
+
+def test_a_case_of_ripple_fidelity_is_refused_with_a_bad_table_or_count():
+    from dynamics.simulator import Case
+
+    table = _table(np.random.default_rng(5), GRID)
+    with pytest.raises(ValueError, match="give a ripple table"):
+        Case(duration=0.1, ripple=9).validate()
+    with pytest.raises(ValueError, match="piston fidelity .pistons. or at ripple fidelity .ripple., not both"):
+        Case(duration=0.1, ripple=table, pistons=9).validate()
+    with pytest.raises(ValueError, match="synthesises the ripple of 9 pistons"):
+        Case(duration=0.1, ripple=table, parameters={"piston_bank.count": 11.0}).validate()
+
+
+@pytest.mark.slow
+def test_the_rated_scenario_at_ripple_fidelity_matches_piston_fidelity(tmp_path, monkeypatch):
+    """``fidelity: ripple`` end to end (scenario, table built on first use, simulator,
+    ``pump-env simulate --fidelity ripple``) on a small grid about the rated point: the
+    outlet pressure's mean within 0.1 bar of piston fidelity's and its lines N·f, 2N·f,
+    3N·f within 5 % and 5°; signals outside :data:`SIGNALS` are the mean-value model's.
+    The rated point's swash (0.264 rad) lies 7 mrad short of the stop, where the ripple
+    changes fast with the angle: the grid needs its node at 0.265 (with 0.25 and the stop
+    alone, the swash angle's residual is 27 % of its ripple; with it, under 1 %)."""
+    from dynamics.simulator import simulate
+    from pump_env.cli import main
+    from pump_env.scenarios import builtin, from_dict
+
+    monkeypatch.setattr(B, "CACHE_BASE", tmp_path)
+    monkeypatch.setattr(B, "_LOADED", {})
+    monkeypatch.setattr(B, "DEFAULT_GRID", R.RippleGrid(pressures=(150e5, 170e5), swash_angles=(0.25, 0.265, 0.3),
+                                                        speeds=(RATED_SPEED,), temperatures=(40.0, 80.0)))
+    # four whole revolutions, so that the means are the cycle's
+    data = {**builtin("rated").model_dump(mode="json"), "duration": 8 * np.pi / RATED_SPEED, "output_rate": 50_000.0}
+    runs = {f: simulate(from_dict({**data, "fidelity": f}).case()) for f in ("mean", "piston", "ripple")}
+    theta = R.shaft_angle(runs["piston"].t, runs["piston"]["speed"])[:-1]
+    x, y = runs["piston"]["p_out"][:-1], runs["ripple"]["p_out"][:-1]
+    assert abs(x.mean() - y.mean()) < 0.1e5
+    for k in (1, 2, 3):
+        line = [2 * np.mean((v - v.mean()) * np.exp(-1j * k * N * theta)) for v in (x, y)]
+        assert abs(line[1]) == pytest.approx(abs(line[0]), rel=0.05), k
+        assert abs(np.degrees(np.angle(line[1] / line[0]))) < 5.0, k
+    assert np.array_equal(runs["ripple"]["q_relief"], runs["mean"]["q_relief"])
+    assert not np.array_equal(runs["ripple"]["q_case"], runs["mean"]["q_case"])
+    out = tmp_path / "ripple.npz"
+    scenario = tmp_path / "rated.json"
+    import json
+
+    scenario.write_text(json.dumps(data))
+    assert main(["simulate", str(scenario), "--fidelity", "ripple", "--out", str(out)]) == 0
+    with np.load(out) as f:
+        assert np.array_equal(f["p_out"], runs["ripple"]["p_out"])
+
+
+def test_the_ripple_table_command_refuses_bad_arguments_before_building():
+    from pump_env.cli import main
+
+    with pytest.raises(SystemExit, match="--pistons = 4: allowed 5 .. 13"):
+        main(["ripple-table", "--pistons", "4"])
+    with pytest.raises(SystemExit, match="--workers = 0: allowed 1 or more"):
+        main(["ripple-table", "--workers", "0"])
+
+
+def test_the_ripple_table_command_reports_a_cached_table(tmp_path, monkeypatch, capsys):
+    """A table already in the cache is found, not built again: the command names it."""
+    from pump_env.cli import main
+
+    monkeypatch.setattr(B, "CACHE_BASE", tmp_path)
+    monkeypatch.setattr(B, "_LOADED", {})
+    table = _table(np.random.default_rng(6), R.DEFAULT_GRID)
+    table.key = B.table_key(N, R.DEFAULT_GRID)
+    path = B.table_path(table.key)
+    path.parent.mkdir(parents=True)
+    table.save(path)
+    assert main(["ripple-table", "--pistons", "9"]) == 0
+    out = capsys.readouterr().out
+    assert f"ripple table {table.key} (9 pistons, 7x11x5x8 nodes)" in out and out.rstrip().endswith("cached")

@@ -191,7 +191,7 @@ ROWS = [
     pytest.param(sc(duration=True), SE, "field 'duration'", id="duration-bool"),
     pytest.param(sc(output_rate=0.5), SE, "field 'output_rate': Input should be greater than or equal to 1", id="output_rate-below-1"),
     pytest.param(sc(duration=36000, output_rate=1e6), SE, r"output samples: at most 1e\+07", id="duration-x-output_rate-too-many-samples"),
-    pytest.param(sc(fidelity="pistons"), SE, "field 'fidelity': Input should be 'mean' or 'piston'", id="fidelity-unknown"),
+    pytest.param(sc(fidelity="pistons"), SE, "field 'fidelity': Input should be 'mean', 'piston' or 'ripple'", id="fidelity-unknown"),
     pytest.param(sc(fidelity="piston", parameters={"piston_bank.count": 4.0}), SE,
                  r"'piston_bank.count' = 4.0: piston fidelity allows 5 \.\. 13", id="fidelity-piston-count"),
     pytest.param(sc(faults=[{"kind": "slipper-wear", "piston": 2, "severity": 0.5}]), SE,

@@ -208,3 +208,53 @@ def test_maintain_at_piston_fidelity_runs_its_built_in_test_on_the_resolved_pump
         gym.make("PumpHealth/Maintain-v2").reset(options={"scenario": record})
     with pytest.raises(ValueError, match=r"pistons 14: allowed 5 \.\. 13"):
         gym.make("PumpHealth/Maintain-v2", fidelity="piston", pistons=14)
+
+
+@pytest.fixture
+def small_ripple_grid(tmp_path, monkeypatch):
+    """Ripple tables on a small grid about the rated point, built into a fresh cache."""
+    from dynamics import ripple, ripple_build
+    from dynamics.blocks.shaft import RATED_SPEED
+
+    monkeypatch.setattr(ripple_build, "CACHE_BASE", tmp_path)
+    monkeypatch.setattr(ripple_build, "_LOADED", {})
+    monkeypatch.setattr(ripple_build, "DEFAULT_GRID", ripple.RippleGrid(
+        pressures=(150e5, 170e5), swash_angles=(0.25, 0.265, 0.3), speeds=(RATED_SPEED,), temperatures=(40.0, 80.0)))
+
+
+def _line(p: np.ndarray, rate: float, hz: float) -> float:
+    spectrum = np.abs(np.fft.rfft(p - p.mean())) * 2 / p.size
+    return spectrum[np.argmin(np.abs(np.fft.rfftfreq(p.size, 1 / rate) - hz))]
+
+
+@pytest.mark.slow
+def test_detect_at_ripple_fidelity_reads_the_piston_ripple_and_replays_it(small_ripple_grid):
+    """A Detect env at ripple fidelity draws its scenarios at ripple fidelity, reads the
+    pumping line N·f in the outlet-pressure readings at 10 kHz within 5 % of what the
+    piston-fidelity env reads on the same flight (the shaft angle carried over the
+    windows), replays its own record bit for bit, and refuses a mean-value scenario."""
+    sampler = {"duration": 1.0, "output_rate": 10_000.0, "p_healthy": 1.0}
+    env = gym.make("PumpHealth/Detect-v3", fidelity="ripple", sampler=sampler, channels=CHANNELS4,
+                   obs_mode="physical")
+    _, info = env.reset(seed=5)
+    assert info["scenario"]["fidelity"] == "ripple" and info["scenario"]["parameters"]["piston_bank.count"] == 9
+    rated = {"duration": 0.4, "output_rate": 10_000.0, "parameters": {"piston_bank.count": 9.0}}
+    reads = {}
+    for fidelity in ("ripple", "piston"):
+        e = env if fidelity == "ripple" else gym.make("PumpHealth/Detect-v3", fidelity="piston", sampler=sampler,
+                                                      channels=CHANNELS4, obs_mode="physical")
+        obs, _ = e.reset(options={"scenario": {**rated, "fidelity": fidelity}})
+        reads[fidelity] = np.concatenate([obs] + [e.step(0)[0] for _ in range(3)])
+    line = {f: _line(r[:, 0].astype(np.float64), 10_000.0, 9 * 4600 / 60) for f, r in reads.items()}
+    assert line["piston"] > 1e5 and line["ripple"] == pytest.approx(line["piston"], rel=0.05)
+    again, _ = env.reset(options={"scenario": {**rated, "fidelity": "ripple"}})
+    again = np.concatenate([again] + [env.step(0)[0] for _ in range(3)])
+    np.testing.assert_array_equal(again, reads["ripple"])
+    with pytest.raises(ValueError, match="is at mean-value fidelity; this environment runs at ripple fidelity "
+                                         "with 9 pistons"):
+        env.reset(options={"scenario": {"duration": 0.4, "output_rate": 10_000.0}})
+
+
+def test_maintain_refuses_ripple_fidelity_naming_what_it_allows():
+    with pytest.raises(ValueError, match="fidelity 'ripple': allowed 'mean' .cycle-averaged pistons. or 'piston'"):
+        gym.make("PumpHealth/Maintain-v2", fidelity="ripple")
