@@ -1,9 +1,11 @@
-"""Writing a benchmark's results file: JSON, atomically (a temporary file beside it, then
-a rename), so a run that stops half-way leaves the committed file as it was."""
+"""Writing a benchmark's results file (JSON) and figures (PNG) atomically: a temporary
+file beside it, then a rename, so a run that stops half-way leaves the committed file as
+it was."""
 
 from __future__ import annotations
 
 import json
+import os
 import pathlib
 
 
@@ -16,3 +18,14 @@ def write_results(path, result: dict) -> pathlib.Path:
     tmp.replace(out)
     print(f"wrote {out}")
     return out
+
+
+def save_figure(fig, path, dpi: int = 110) -> None:
+    """Matplotlib figure ``fig`` as a PNG at exactly ``path``, then closed."""
+    import matplotlib.pyplot as plt
+
+    path = pathlib.Path(path)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.png")
+    fig.savefig(tmp, dpi=dpi)
+    plt.close(fig)
+    os.replace(tmp, path)

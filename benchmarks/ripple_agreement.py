@@ -148,7 +148,11 @@ def main(argv=None) -> int:
     build = time.perf_counter() - t0
     nodes = int(np.prod([len(a) for a in R.DEFAULT_GRID.axes()]))
     print(f"table {key}: {nodes} nodes, " + (f"built in {build:.0f} s on {args.workers} workers" if built else "cached"))
-    result = {"pistons": PISTONS, "table_key": key, "nodes": nodes,
+    from pump_env.versions import MODEL_VERSION
+
+    result = {"pistons": PISTONS, "model_version": MODEL_VERSION, "table_key": key, "nodes": nodes,
+              "grid": {name: list(axis) for name, axis in zip(("pressures", "swash_angles", "speeds", "temperatures"),
+                                                              R.DEFAULT_GRID.axes())},
               "build": {"wall_s": build, "workers": args.workers, "core_s_upper": build * args.workers} if built else None,
               "envelope": ENVELOPE, "seed": args.seed}
     print("steady points:")

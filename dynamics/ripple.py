@@ -141,9 +141,10 @@ class RippleTable:
         (n,)): multilinear between the grid's nodes, clamped at its edges."""
         points = np.stack(np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in
                                                 (pressure, swash, speed, temperature))), axis=1)
-        out = np.empty((points.shape[0],) + self.coefficients.shape[4:])
-        _interpolate(self.coefficients, *self.grid.axes(), points, out)
-        return out
+        flat = self.coefficients.reshape(self.coefficients.shape[:4] + (-1,))
+        out = np.empty((points.shape[0], flat.shape[4]))
+        _interpolate(flat, *self.grid.axes(), points, out)
+        return out.reshape((points.shape[0],) + self.coefficients.shape[4:])
 
     def save(self, path) -> None:
         """Write the table as plain arrays (npz, no pickles) to exactly ``path``, atomically."""
@@ -177,11 +178,12 @@ class RippleTable:
 
 @jit
 def _interpolate(coef, p_axis, a_axis, w_axis, t_axis, points, out):
-    """Multilinear interpolation of ``coef`` (the four axes, then the coefficients) at each
-    row of ``points`` (n, 4), clamped at the axes' ends, into ``out`` (n, ...)."""
+    """Multilinear interpolation of ``coef`` (the four axes, then M coefficients) at each
+    row of ``points`` (n, 4), clamped at the axes' ends, into ``out`` (n, M)."""
     axes = (p_axis, a_axis, w_axis, t_axis)
     lo = np.empty(4, dtype=np.int64)
     frac = np.empty(4)
+    idx = np.empty(4, dtype=np.int64)
     for r in range(points.shape[0]):
         for d in range(4):
             axis = axes[d]
@@ -193,16 +195,17 @@ def _interpolate(coef, p_axis, a_axis, w_axis, t_axis, points, out):
                 lo[d], frac[d] = 0, 0.0
             else:
                 lo[d], frac[d] = j, (x - axis[j]) / (axis[j + 1] - axis[j])
-        out[r] = 0.0
+        for m in range(out.shape[1]):
+            out[r, m] = 0.0
         for corner in range(16):
             weight = 1.0
-            idx = np.empty(4, dtype=np.int64)
             for d in range(4):
                 up = (corner >> d) & 1
                 weight *= frac[d] if up else 1.0 - frac[d]
                 idx[d] = lo[d] + up if axes[d].size > 1 else 0
             if weight != 0.0:
-                out[r] += weight * coef[idx[0], idx[1], idx[2], idx[3]]
+                for m in range(out.shape[1]):
+                    out[r, m] += weight * coef[idx[0], idx[1], idx[2], idx[3], m]
 
 
 @jit
@@ -230,6 +233,23 @@ def _series(coef, knots, theta, pistons, out):
                 acc += a * c + b * sn
                 c, sn = c * c1 - sn * s1, sn * c1 + c * s1
             out[r, s] = acc
+
+
+def upsample(values: np.ndarray, every: int, n: int) -> np.ndarray:
+    """``values`` sampled at indices 0, every, 2·every, ... and n − 1 of an n-sample grid
+    with uniform spacing, interpolated linearly onto all n samples (``np.interp`` on that
+    grid, blocks at a time)."""
+    if every == 1:
+        return np.asarray(values, dtype=np.float64).copy()
+    full = (n - 1) // every  # whole blocks between the first knots; the tail ends at n − 1
+    w = np.arange(every) / every
+    out = np.empty(n)
+    head = values[:full, None] + w[None, :] * (values[1:full + 1] - values[:full])[:, None]
+    out[:full * every] = head.ravel()
+    tail = n - full * every  # the samples from knot full·every to n − 1, both ends included
+    out[full * every:] = np.interp(np.arange(tail), [0, tail - 1], values[full:full + 2]) if tail > 1 \
+        else values[full]
+    return out
 
 
 def shaft_angle(t: np.ndarray, speed: np.ndarray, theta0: float | None = None) -> np.ndarray:

@@ -21,7 +21,7 @@ from .equilibrium import NOT_CONVERGED, steady_states
 from .fidelity import run_in
 from .integrator import N_STATS, STATUS_TEXT
 from .layout import INPUT_SPECS, MEAN_VALUE, N_SIGNALS, SIGNAL_NAMES, Layout, input_default, piston_layout
-from .ripple import RippleTable, synthesise
+from .ripple import RippleTable, synthesise, upsample
 from .ripple import stride as ripple_stride
 
 #: Most output samples one run may have (memory: every signal at every sample).
@@ -199,15 +199,24 @@ def simulate_batch(cases: list[Case], rtol: float | None = None,
         y0 = steady_states(params, u0, rtol_, atol, how)
     else:
         y0 = run_in(model, cases, params, u0, rtol_, atol, how)
-    out = np.empty((len(cases), t_out.size, N_SIGNALS))
+    # at ripple fidelity the mean-value model is sampled at the table's reading rate and its
+    # signals interpolated linearly onto the output times: each output sample costs a
+    # right-hand side, which at 50 kHz is most of a mean-value run's time
+    every = ripple_stride(cases[0].output_rate) if cases[0].ripple is not None else 1
+    knots = np.unique(np.append(np.arange(0, t_out.size, every), t_out.size - 1))
+    t_model = t_out[knots]
+    out = np.empty((len(cases), t_model.size, N_SIGNALS))
     stats = np.zeros((len(cases), N_STATS), dtype=np.int64)
     y_end = np.empty_like(y0)
-    grid = np.repeat(t_out[None, :], len(cases), axis=0)
+    grid = np.repeat(t_model[None, :], len(cases), axis=0)
     model.integrate_batch(y0, params, in_t, in_v, in_n, grid, rtol_, atol, np.inf, steps, out, stats,
                           y_end, np.ones(len(cases), dtype=np.bool_))
-    runs = [{n: out[i, :, g].copy() for g, n in enumerate(SIGNAL_NAMES)} for i in range(len(cases))]
+    if every == 1:
+        runs = [{n: out[i, :, g].copy() for g, n in enumerate(SIGNAL_NAMES)} for i in range(len(cases))]
+    else:
+        runs = [{n: upsample(out[i, :, g], every, t_out.size) for g, n in enumerate(SIGNAL_NAMES)}
+                for i in range(len(cases))]
     if cases[0].ripple is not None:
-        every = ripple_stride(cases[0].output_rate)
         runs = [synthesise(c.ripple, t_out, run, every) for c, run in zip(cases, runs)]
     return [
         Trajectory(t=t_out.copy(), signals=runs[i],

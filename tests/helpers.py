@@ -22,3 +22,17 @@ def quotes(number: str, text: str) -> bool:
     import re
 
     return re.search(rf"(?<![\d.]){re.escape(number)}(?![\d])", text) is not None
+
+
+def assert_rule_file_refused(tmp_path, reader, suffix: str, text: str, match: str) -> None:
+    """``reader`` (an agent's reader of a rule kept beside its model as ``MODEL`` +
+    ``suffix``) finds none beside a model without one, and refuses the rule file ``text``
+    with a message matching ``match`` that names the file."""
+    import pytest
+
+    model = tmp_path / "m.skops"
+    assert reader(str(model)) is None  # none beside it: the module's rule
+    (tmp_path / ("m.skops" + suffix)).write_text(text)
+    with pytest.raises(ValueError, match=match) as err:
+        reader(str(model))
+    assert f"m.skops{suffix}" in str(err.value)

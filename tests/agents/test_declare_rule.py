@@ -61,13 +61,9 @@ def test_bad_declaration_rules_are_refused_naming_the_field(kwargs, match):
 ])
 def test_a_bad_declaration_rule_beside_a_model_is_refused_naming_the_file_and_field(tmp_path, text, match):
     from agents.features import DECLARE_RULE_SUFFIX, read_declare_rule
+    from tests.helpers import assert_rule_file_refused
 
-    model = tmp_path / "m.skops"
-    assert read_declare_rule(str(model)) is None  # none beside it: the module's rule
-    (tmp_path / ("m.skops" + DECLARE_RULE_SUFFIX)).write_text(text)
-    with pytest.raises(ValueError, match=match) as err:
-        read_declare_rule(str(model))
-    assert "m.skops.declare.json" in str(err.value)
+    assert_rule_file_refused(tmp_path, read_declare_rule, DECLARE_RULE_SUFFIX, text, match)
 
 
 def test_a_tasks_rule_beside_a_model_joins_that_tasks_identity_only(tmp_path):

@@ -233,13 +233,9 @@ def test_the_v3_sweeps_replay_of_the_chosen_rule_is_the_runners_own_val_run():
 ])
 def test_a_bad_alarm_rule_beside_a_model_is_refused_naming_the_file_and_field(tmp_path, text, match):
     from agents.features import ALARM_RULE_SUFFIX, read_alarm_rule
+    from tests.helpers import assert_rule_file_refused
 
-    model = tmp_path / "m.skops"
-    assert read_alarm_rule(str(model)) is None  # none beside it: the module's rule
-    (tmp_path / ("m.skops" + ALARM_RULE_SUFFIX)).write_text(text)
-    with pytest.raises(ValueError, match=match) as err:
-        read_alarm_rule(str(model))
-    assert "m.skops.alarm.json" in str(err.value)
+    assert_rule_file_refused(tmp_path, read_alarm_rule, ALARM_RULE_SUFFIX, text, match)
 
 
 def test_the_alarm_rule_beside_a_model_joins_its_identity(tmp_path):

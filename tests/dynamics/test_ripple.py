@@ -52,6 +52,13 @@ def test_the_series_blends_the_coefficients_linearly_between_knots():
     assert out == pytest.approx(each, abs=1e-12)
 
 
+@pytest.mark.parametrize("n, every", [(11, 5), (12, 5), (13, 5), (10, 1), (7, 10), (401, 25)])
+def test_upsampling_is_linear_interpolation_between_the_knots(n, every):
+    knots = np.unique(np.append(np.arange(0, n, every), n - 1))
+    values = np.random.default_rng(n).normal(size=knots.size)
+    assert R.upsample(values, every, n) == pytest.approx(np.interp(np.arange(n), knots, values), abs=1e-12)
+
+
 def _table(rng, grid):
     shape = tuple(len(a) for a in grid.axes()) + (len(R.SIGNALS), 2 * R.ORDERS + 1)
     return R.RippleTable(grid, N, rng.normal(size=shape), "test")
@@ -254,3 +261,56 @@ def test_the_ripple_table_command_reports_a_cached_table(tmp_path, monkeypatch, 
     assert main(["ripple-table", "--pistons", "9"]) == 0
     out = capsys.readouterr().out
     assert f"ripple table {table.key} (9 pistons, 7x11x5x8 nodes)" in out and out.rstrip().endswith("cached")
+
+
+def _agreement_quotes(result: dict) -> list[str]:
+    """The sentences' numbers the README states from ``benchmarks/results/ripple-agreement.json``."""
+    points = result["steady_points"]
+    shape = "×".join(str(len(v)) for v in result["grid"].values())
+    rated, step = result["scenarios"]["rated"], result["scenarios"]["paper-jamming-healthy"]
+    speed = result["speed"]
+    worst = {n: max(p[f"{n}_residual"] for p in points) for n in ("p_out", "q_case", "torque", "swash_angle")}
+    return [
+        f"{result['nodes']} nodes ({shape}) in {result['build']['wall_s']:.0f} s on {result['build']['workers']} workers",
+        f"On {len(points)} steady points",
+        f"the mean outlet pressure is within {max(abs(p['p_out_mean_error_bar']) for p in points):.2f} bar of "
+        f"piston fidelity's",
+        f"its lines N·f, 2N·f and 3N·f within {100 * max(abs(e) for p in points for e in p['p_out_line_ratio_error']):.1f} "
+        f"% and {max(abs(e) for p in points for e in p['p_out_line_phase_deg']):.1f}°",
+        f"{100 * worst['p_out']:.0f} % of the ripple's RMS in the outlet pressure, {100 * worst['q_case']:.0f} % in the "
+        f"case drain flow, {100 * worst['torque']:.0f} % in the torque and {100 * worst['swash_angle']:.0f} % in the "
+        "swash angle",
+        f"`rated` agrees per revolution within {rated['revolution_mean_error_bar_max']:.2f} bar and "
+        f"{100 * rated['revolution_peak_to_peak_error_max']:.1f} % peak-to-peak",
+        f"up to {step['revolution_mean_error_bar_max']:.1f} bar and {100 * step['revolution_peak_to_peak_error_max']:.0f} %"
+        f" (95 % of its revolutions within {100 * step['revolution_peak_to_peak_error_p95']:.0f} % peak-to-peak)",
+        f"{speed['real_time_factor']['ripple']:.0f} times real time against piston fidelity's "
+        f"{speed['real_time_factor']['piston']:.1f} ({speed['ripple_against_piston']:.0f} times faster) and the "
+        f"mean-value model's {speed['real_time_factor']['mean']:.1f}",
+    ]
+
+
+def test_the_readme_quotes_the_committed_agreement_of_ripple_with_piston_fidelity():
+    """README's ripple-fidelity numbers are those of ``python benchmarks/ripple_agreement.py``
+    (committed results), run on today's default grid and model version."""
+    import json
+
+    from pump_env.versions import MODEL_VERSION
+    from tests.helpers import ROOT
+
+    result = json.loads((ROOT / "benchmarks" / "results" / "ripple-agreement.json").read_text())
+    assert result["model_version"] == MODEL_VERSION and result["pistons"] == N
+    assert tuple(tuple(v) for v in result["grid"].values()) == tuple(tuple(a) for a in R.DEFAULT_GRID.axes())
+    assert len(result["steady_points"]) >= 20
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    for quote in _agreement_quotes(result):
+        assert quote in readme, quote
+    # "the largest outlet-pressure offset and case-drain residual come at the one point within
+    # 5 mrad of the swash stop, in oil at 1 °C"
+    stop = B.MEAN_VALUE.parameter_specs["swashplate.max_angle"].default
+    points = result["steady_points"]
+    near = [p for p in points if p["swash_rad"] >= stop - 0.005]
+    worst = {max(points, key=lambda p: abs(p["p_out_mean_error_bar"]))["swash_rad"],
+             max(points, key=lambda p: p["q_case_residual"])["swash_rad"]}
+    assert len(near) == 1 and worst == {near[0]["swash_rad"]} and round(near[0]["temperature_c"]) == 1
+    assert "come at the one point within 5 mrad of the swash stop, in oil at 1 °C" in readme
