@@ -248,7 +248,8 @@ class MaintainEnv(PumpHealthEnv):
     ``config`` (MaintainConfig or dict), ``channels``, ``obs_mode``, ``render_mode``,
     ``fidelity`` and ``pistons`` (as :class:`pump_env.envs.monitor.DetectEnv`: at
     ``"piston"`` every BIT runs with its pistons resolved, after a 0.4 s run-in; the wear
-    stays uniform over the pistons).
+    stays uniform over the pistons; ``"ripple"`` is refused: the built-in test runs at
+    ``"mean"`` or ``"piston"``).
     ``reset(options={"scenario": info["scenario"]})`` replays a recorded service life
     (``{"life_seed": ...}``), its replacement pumps included.
 
