@@ -51,7 +51,7 @@ import numpy as np
 HERE = pathlib.Path(__file__).parent
 sys.path.insert(0, str(HERE))
 
-from results_file import save_figure  # noqa: E402
+from results_file import save_png  # noqa: E402
 
 #: The rule grid: confidence x persistence (release 0.5).
 CONFIDENCES = (0.7, 0.75, 0.8, 0.85, 0.88, 0.9, 0.92, 0.94, 0.95, 0.96, 0.97, 0.98, 0.99, 0.995)
@@ -381,7 +381,7 @@ def save_figure(fig, ax, path: pathlib.Path, floor: float, xlabel: str, ylabel: 
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="lower right", ncol=ncol)
     fig.tight_layout()
-    save_figure(fig, path)
+    save_png(fig, path)
 
 
 if __name__ == "__main__":

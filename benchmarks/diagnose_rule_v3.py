@@ -37,7 +37,7 @@ HERE = pathlib.Path(__file__).parent
 sys.path.insert(0, str(HERE))
 
 import detect_operating_point as sweep  # noqa: E402
-from results_file import save_figure  # noqa: E402
+from results_file import save_png  # noqa: E402
 
 MODEL = "benchmarks/models/features-retimed-v3.skops"
 AGENT = f"features={MODEL}"
@@ -168,7 +168,7 @@ def draw(result: dict, path: pathlib.Path = FIGURE) -> None:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="lower right", ncol=2)
     fig.tight_layout()
-    save_figure(fig, path)
+    save_png(fig, path)
 
 
 if __name__ == "__main__":

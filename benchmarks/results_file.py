@@ -20,7 +20,7 @@ def write_results(path, result: dict) -> pathlib.Path:
     return out
 
 
-def save_figure(fig, path, dpi: int = 110) -> None:
+def save_png(fig, path, dpi: int = 110) -> None:
     """Matplotlib figure ``fig`` as a PNG at exactly ``path``, then closed."""
     import matplotlib.pyplot as plt
 
