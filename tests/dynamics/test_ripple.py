@@ -314,3 +314,29 @@ def test_the_readme_quotes_the_committed_agreement_of_ripple_with_piston_fidelit
              max(points, key=lambda p: p["q_case_residual"])["swash_rad"]}
     assert len(near) == 1 and worst == {near[0]["swash_rad"]} and round(near[0]["temperature_c"]) == 1
     assert "come at the one point within 5 mrad of the swash stop, in oil at 1 °C" in readme
+
+
+@pytest.mark.slow
+def test_a_jam_at_ripple_fidelity_keeps_the_mean_value_models_timing(tmp_path, monkeypatch):
+    """What ripple fidelity does not reproduce, as the README says: a transient follows the
+    mean-value model. On ``paper-jamming`` the ripple run's per-revolution mean outlet
+    pressure is the mean-value run's plus the table's offset (within 0.5 bar, every
+    revolution), so the jam's pressure excursion starts and peaks in the same revolution."""
+    from dynamics.simulator import simulate
+    from pump_env.scenarios import builtin, from_dict
+
+    monkeypatch.setattr(B, "CACHE_BASE", tmp_path)
+    monkeypatch.setattr(B, "_LOADED", {})
+    monkeypatch.setattr(B, "DEFAULT_GRID", R.RippleGrid(pressures=(150e5, 200e5), swash_angles=(0.05, 0.265, 0.3),
+                                                        speeds=(RATED_SPEED,), temperatures=(60.0,)))
+    data = {**builtin("paper-jamming").model_dump(mode="json"), "output_rate": 20_000.0}
+    runs = {f: simulate(from_dict({**data, "fidelity": f}).case()) for f in ("mean", "ripple")}
+    theta = R.shaft_angle(runs["mean"].t, runs["mean"]["speed"])
+    rev = np.floor(theta / (2 * np.pi)).astype(int)
+    whole = np.unique(rev)[1:-1]
+    means = {f: np.array([r["p_out"][rev == k].mean() for k in whole]) for f, r in runs.items()}
+    offset = np.abs(B.table_for(N).coefficients[..., R.SIGNALS.index("p_out"), 0]).max()
+    assert np.abs(means["ripple"] - means["mean"]).max() < offset + 0.5e5
+    assert np.argmax(means["ripple"]) == np.argmax(means["mean"])
+    jump = {f: np.argmax(np.diff(m) > 5e5) for f, m in means.items()}
+    assert jump["ripple"] == jump["mean"] > 0
