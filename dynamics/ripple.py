@@ -262,12 +262,12 @@ def shaft_angle(t: np.ndarray, speed: np.ndarray, theta0: float | None = None) -
 
 
 def synthesise(table: RippleTable, t: np.ndarray, signals: dict[str, np.ndarray], every: int = 1,
-               theta0: float | None = None) -> dict:
+               theta: np.ndarray | None = None) -> dict:
     """``signals`` of a mean-value run on times ``t`` [s] (each (n,), SI; ``speed``,
     ``p_out``, ``swash_angle``, ``oil_temperature`` and ``viscosity`` among them) with the
-    piston ripple of ``table`` added to each of :data:`SIGNALS`, at the shaft angle
-    :func:`shaft_angle` (from ``theta0`` at ``t[0]``: a run synthesised window by window
-    carries it on). The table is read every ``every`` samples and its coefficients
+    piston ripple of ``table`` added to each of :data:`SIGNALS`, at shaft angles ``theta``
+    [rad] (default :func:`shaft_angle` of the run; a run synthesised window by window
+    carries the angle on). The table is read every ``every`` samples and its coefficients
     interpolated linearly in time between (the operating point moves slowly against a
     revolution); the series is summed at every sample."""
     if not (isinstance(every, (int, np.integer)) and every >= 1):
@@ -277,8 +277,9 @@ def synthesise(table: RippleTable, t: np.ndarray, signals: dict[str, np.ndarray]
     coef = table.at(signals["p_out"][knots], signals["swash_angle"][knots], signals["speed"][knots],
                     signals["oil_temperature"][knots])
     ripple = np.empty((t.size, len(SIGNALS)))
-    theta = shaft_angle(t, np.asarray(signals["speed"], dtype=np.float64), theta0)
-    _series(coef, knots, theta, float(table.pistons), ripple)
+    if theta is None:
+        theta = shaft_angle(t, np.asarray(signals["speed"], dtype=np.float64))
+    _series(coef, knots, np.asarray(theta, dtype=np.float64), float(table.pistons), ripple)
     out = dict(signals)
     for s, name in enumerate(SIGNALS):
         scale = 1.0 / np.asarray(signals["viscosity"], dtype=np.float64) if name in VISCOSITY_SCALED else 1.0

@@ -132,13 +132,11 @@ def node_cases(nodes: np.ndarray, preload: np.ndarray, area: np.ndarray, pistons
     return out
 
 
-def node_coefficients(nodes: np.ndarray, pistons: int, pump: dict | None = None,
-                      progress=None) -> tuple[np.ndarray, np.ndarray]:
+def node_coefficients(nodes: np.ndarray, pistons: int, pump: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Per node: the coefficients (len(SIGNALS), 2·ORDERS + 1) of the piston run's
     deviation from the mean-value equilibrium at the node's settings (the ``pistons``
-    pump with parameter overrides ``pump``), and whether the node
-    was reached and both runs succeeded. Nodes of one speed are simulated as one batch;
-    ``progress`` (a callable taking a count of nodes done) is told after each batch."""
+    pump with parameter overrides ``pump``), and whether the node was reached and both
+    runs succeeded. Nodes of one speed are simulated as one batch."""
     nodes = np.asarray(nodes, dtype=np.float64)
     coef = np.full((nodes.shape[0], len(SIGNALS), 2 * ORDERS + 1), np.nan)
     good = np.zeros(nodes.shape[0], dtype=bool)
@@ -158,8 +156,6 @@ def node_coefficients(nodes: np.ndarray, pistons: int, pump: dict | None = None,
                 coef[i, s] = fit_orders(theta, piston[j][name][:-1] - equilibrium, pistons)
                 if name in VISCOSITY_SCALED:
                     coef[i, s] *= mean[j]["viscosity"][0]
-        if progress is not None:
-            progress(at_speed.size)
     return coef, good
 
 

@@ -203,8 +203,7 @@ def simulate_batch(cases: list[Case], rtol: float | None = None,
     # signals interpolated linearly onto the output times: each output sample costs a
     # right-hand side, which at 50 kHz is most of a mean-value run's time
     every = ripple_stride(cases[0].output_rate) if cases[0].ripple is not None else 1
-    knots = np.unique(np.append(np.arange(0, t_out.size, every), t_out.size - 1))
-    t_model = t_out[knots]
+    t_model = t_out if every == 1 else t_out[np.unique(np.append(np.arange(0, t_out.size, every), t_out.size - 1))]
     out = np.empty((len(cases), t_model.size, N_SIGNALS))
     stats = np.zeros((len(cases), N_STATS), dtype=np.int64)
     y_end = np.empty_like(y0)

@@ -211,10 +211,11 @@ class PumpBatch:
         on times ``grid``; each member's shaft angle carried on to its window's end."""
         for i in np.flatnonzero(members):
             signals = {name: out[i, :, g] for g, name in enumerate(SIGNAL_NAMES)}
-            rippled = synthesise(self.ripple, grid[i], signals, ripple_stride(self.rate[i]), self.theta[i])
+            theta = shaft_angle(grid[i], signals["speed"], self.theta[i])
+            rippled = synthesise(self.ripple, grid[i], signals, ripple_stride(self.rate[i]), theta)
             for name in RIPPLED:
                 out[i, :, SIGNAL_NAMES.index(name)] = rippled[name]
-            self.theta[i] = shaft_angle(grid[i], signals["speed"], self.theta[i])[-1]
+            self.theta[i] = theta[-1]
 
     def labels(self) -> dict[str, np.ndarray]:
         """Labels of every member at its current decision time: ``fault_class`` (N,),

@@ -129,6 +129,7 @@ def test_the_shaft_angle_is_the_piston_runs_after_its_run_in():
     t = np.linspace(0.0, 1.0, 1001)
     speed = 480.0 + 10.0 * t  # a ramp: the trapezoid is exact
     assert R.shaft_angle(t, speed) == pytest.approx(480.0 * R.RUN_IN + 480.0 * t + 5.0 * t ** 2)
+    assert R.shaft_angle(t, speed, 2.0) == pytest.approx(2.0 + 480.0 * t + 5.0 * t ** 2)  # carried on
 
 
 @pytest.mark.slow
