@@ -118,11 +118,14 @@ def file_code(path) -> tuple[str, dict[int, str]]:
     return _file_code(str(path), st.st_mtime_ns, st.st_size)
 
 
-def sources_hash(root: pathlib.Path = PACKAGE) -> str:
-    """16 hex digits over the code of every ``.py`` under ``root`` (by relative path), and
-    the numba and Python versions (a syntax tree's form is Python's)."""
+def sources_hash(root: pathlib.Path = PACKAGE, exclude: tuple[str, ...] = ()) -> str:
+    """16 hex digits over the code of every ``.py`` under ``root`` (by relative path; but
+    the relative paths in ``exclude``), and the numba and Python versions (a syntax tree's
+    form is Python's)."""
     h = hashlib.sha256(f"numba {numba.__version__} python {platform.python_version()}".encode())
     for path in sorted(root.rglob("*.py")):
+        if path.relative_to(root).as_posix() in exclude:
+            continue
         h.update(path.relative_to(root).as_posix().encode())
         h.update(file_code(path)[0].encode())
     return h.hexdigest()[:16]

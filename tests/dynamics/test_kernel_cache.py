@@ -113,6 +113,10 @@ def test_the_cache_folder_follows_the_code_of_every_source(tmp_path):
     assert sources_hash(tmp_path) == key
     (tmp_path / "blocks" / "b.py").write_text("K = 3\n")
     assert sources_hash(tmp_path) != key
+    # a source left out (ripple fidelity's reader, for its table's key) is not read
+    skipped = sources_hash(tmp_path, exclude=("blocks/b.py",))
+    (tmp_path / "blocks" / "b.py").write_text("K = 4\n")
+    assert sources_hash(tmp_path, exclude=("blocks/b.py",)) == skipped != sources_hash(tmp_path)
 
 
 def test_code_hashes_are_kept_by_content_and_a_bad_memo_is_parsed_again(tmp_path, monkeypatch):
