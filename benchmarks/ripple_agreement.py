@@ -9,9 +9,13 @@
    both fidelities: the outlet pressure's mean difference and its lines N·f, 2N·f, 3N·f
    (amplitude ratio, phase), and the residual of each synthesised signal as a share of
    the piston ripple's RMS.
-3. Built-in scenarios at both fidelities: per revolution, the outlet pressure's mean
+3. One worn piston: steady points drawn as in 2, each with a slipper or a bore worn by
+   2-40 µm on a piston drawn from the nine (the wear table built if the cache lacks it):
+   the shaft-order line of the outlet pressure and the case drain at both fidelities
+   (amplitude ratio, phase), and against the same wear spread over all pistons.
+4. Built-in scenarios at both fidelities: per revolution, the outlet pressure's mean
    difference and its peak-to-peak ratio.
-4. Speed: one sampled 60 s flight at mean-value, ripple and piston fidelity, 50 kHz
+5. Speed: one sampled 60 s flight at mean-value, ripple and piston fidelity, 50 kHz
    output, one pump (one thread), wall seconds side by side in one run.
 
 Writes ``benchmarks/results/ripple-agreement.json``; the figures go in notes, not tests.
@@ -28,6 +32,7 @@ import numpy as np
 
 from dynamics import ripple as R
 from dynamics import ripple_build as B
+from dynamics import ripple_wear as W
 from dynamics.blocks.shaft import RATED_SPEED
 from dynamics.simulator import simulate, simulate_batch
 
@@ -74,6 +79,55 @@ def steady_points(table, count: int, seed: int) -> list[dict]:
               f"{row['p_out_mean_error_bar']:+.3f} bar, line N·f {100 * row['p_out_line_ratio_error'][0]:+.1f} %, "
               + ", ".join(f"{n} {100 * row[f'{n}_residual']:.0f} %" for n in CHECKED), flush=True)
     return rows
+
+
+def wear_points(table, count: int, seed: int) -> list[dict]:
+    """One worn piston at ``count`` steady points: ripple against piston fidelity, and
+    against the same wear on every piston (at piston fidelity)."""
+    from dynamics import signals as sg
+
+    rng = np.random.default_rng([seed, 1])
+    env = ENVELOPE
+    gaps = W.base_gaps(None)
+    rows = []
+    for _ in range(count):
+        point = np.array([[rng.uniform(*env["pressure"]), rng.uniform(*env["swash"]),
+                           rng.uniform(*env["speed"]) * RATED_SPEED, rng.uniform(*env["temperature"])]])
+        kind = int(rng.integers(len(R.WEAR_GAPS)))
+        name, gap = list(R.WEAR_GAPS.items())[kind]
+        piston, wear = int(rng.integers(1, PISTONS + 1)), float(rng.uniform(2e-6, 40e-6))
+        eq = {gap: float(R.equivalent_gap(gaps[kind], [wear], PISTONS))}
+        preload, area, reached = B.node_settings(point, {**eq, "piston_bank.count": float(PISTONS)})
+        if not reached[0]:
+            continue
+        one = simulate_batch(B.node_cases(point, preload, area, PISTONS, True, {f"piston_{piston}.{name}": wear}))[0]
+        spread = simulate_batch(B.node_cases(point, preload, area, PISTONS, True, {gap: gaps[kind] + wear}))[0]
+        mean = simulate_batch(B.node_cases(point, preload, area, PISTONS, False, eq))[0]
+        synth = R.synthesise(table, mean.t, mean.signals,
+                             worn=[(piston, kind, sg.constant(wear), sg.constant(gaps[kind]))])
+        theta = R.shaft_angle(one.t, one["speed"])[:-1]
+        row = {"pressure_bar": point[0, 0] / 1e5, "swash_rad": point[0, 1], "speed_rated": point[0, 2] / RATED_SPEED,
+               "temperature_c": point[0, 3], "kind": name, "piston": piston, "wear_um": wear * 1e6,
+               "swash_mean_rad": float(one["swash_angle"].mean()),
+               "p_out_mean_error_bar": float((synth["p_out"].mean() - one["p_out"].mean()) / 1e5)}
+        for signal in ("p_out", "q_case"):
+            ref, got, even = (shaft_line(r[signal][:-1], theta) for r in (one, synth, spread))
+            row[f"{signal}_shaft_line_ratio_error"] = float(abs(got) / abs(ref) - 1)
+            row[f"{signal}_shaft_line_phase_deg"] = float(np.degrees(np.angle(got / ref)))
+            row[f"{signal}_shaft_line_over_spread"] = float(abs(got) / abs(even))
+        rows.append(row)
+        print(f"  {row['pressure_bar']:.0f} bar, {row['swash_rad']:.3f} rad, {row['temperature_c']:.0f} °C, {name} "
+              f"{row['wear_um']:.0f} µm on piston {piston}: shaft line p_out "
+              f"{100 * row['p_out_shaft_line_ratio_error']:+.1f} % {row['p_out_shaft_line_phase_deg']:+.1f}°, q_case "
+              f"{100 * row['q_case_shaft_line_ratio_error']:+.1f} % {row['q_case_shaft_line_phase_deg']:+.1f}°, "
+              f"{row['p_out_shaft_line_over_spread']:.0f}x spread; mean {row['p_out_mean_error_bar']:+.3f} bar",
+              flush=True)
+    return rows
+
+
+def shaft_line(x: np.ndarray, theta: np.ndarray) -> complex:
+    """The complex amplitude of ``x``'s line at the shaft's frequency, over shaft angles ``theta``."""
+    return complex(2 * np.mean((x - x.mean()) * np.exp(-1j * theta)))
 
 
 def builtin_runs(names, rate: float) -> dict:
@@ -138,6 +192,7 @@ def main(argv=None) -> int:
     parser.add_argument("--points", type=int, default=20, help="steady points drawn over the envelope")
     parser.add_argument("--workers", type=int, default=2, help="processes building the table, if it is built")
     parser.add_argument("--seed", type=int, default=0, help="seed of the steady points")
+    parser.add_argument("--wear-points", type=int, default=20, help="steady points with one worn piston")
     parser.add_argument("--scenarios", nargs="*", default=["rated", "paper-jamming-healthy"])
     parser.add_argument("--rate", type=float, default=50_000.0, help="output rate of the scenario runs [Hz]")
     args = parser.parse_args(argv)
@@ -157,6 +212,21 @@ def main(argv=None) -> int:
               "envelope": ENVELOPE, "seed": args.seed}
     print("steady points:")
     result["steady_points"] = steady_points(table, args.points, args.seed)
+    wear_key = W.wear_key(table, W.WEAR_GRID)
+    wear_built = not W.wear_path(wear_key).is_file()
+    t0 = time.perf_counter()
+    W.with_wear(table, workers=args.workers)
+    wear_build = time.perf_counter() - t0
+    runs = int(np.prod(table.wear.coefficients.shape[:6]))
+    print(f"wear table {wear_key}: {runs} runs, "
+          + (f"built in {wear_build:.0f} s on {args.workers} workers" if wear_built else "cached"))
+    result["wear_table"] = {"key": wear_key, "runs": runs, "levels_um": [v * 1e6 for v in W.LEVELS],
+                            "grid": {name: list(axis) for name, axis in zip(
+                                ("pressures", "swash_angles", "speeds", "temperatures"), W.WEAR_GRID.axes())},
+                            "build": {"wall_s": wear_build, "workers": args.workers,
+                                      "core_s_upper": wear_build * args.workers} if wear_built else None}
+    print("one worn piston:")
+    result["wear_points"] = wear_points(table, args.wear_points, args.seed)
     print("built-in scenarios:")
     result["scenarios"] = builtin_runs(args.scenarios, args.rate)
     print("speed:")

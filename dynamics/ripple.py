@@ -33,6 +33,17 @@ the series at the shaft angle integrated from the speed, θ(t) = ω(0)·RUN_IN +
 the angle a piston-fidelity run has after its run-in (:data:`dynamics.fidelity.RUN_IN`,
 from θ = 0 with the t = 0 inputs held). Jams and other fast transients follow the
 mean-value model: the table knows periodic states only.
+
+One worn piston (a slipper or bore worn on piston k alone) breaks the bank's symmetry:
+its extra leakage comes once a revolution, so its ripple has lines at every order of
+the shaft's frequency, not only at the bank's. The mean-value model sees the pump as N
+alike pistons of the gap that leaks as much (:func:`equivalent_gap`, the films' cubic
+law); a second table (:class:`WearTable`, built by :mod:`dynamics.ripple_wear`) holds
+the shaft-order deviation of a pump whose piston 1 is worn, from that mean-value pump
+plus the bank's ripple, per unit of the cubic law's growth ((h + w)³ − h³)/h³ (the
+extra leakage, for a gap h worn by w), at a few wear levels. Synthesis scales it by the
+run's growth, blends it between levels, and reads it at the worn piston's own angle,
+θ + 2π(k − 1)/N (:mod:`dynamics.blocks.piston_chamber`'s phases).
 """
 
 from __future__ import annotations
@@ -129,35 +140,26 @@ def fit_orders(theta: np.ndarray, deviation: np.ndarray, pistons: int, orders: i
 class RippleTable:
     """Coefficients (pressures, swash angles, speeds, temperatures, len(SIGNALS),
     2·ORDERS + 1) of the piston model's deviation from the mean-value one on ``grid``, for
-    a pump of ``pistons``; ``key`` names what built it (:func:`table_key`)."""
+    a pump of ``pistons``; ``key`` names what built it
+    (:func:`dynamics.ripple_build.table_key`)."""
 
     grid: RippleGrid
     pistons: int
     coefficients: np.ndarray
     key: str
+    #: The one-worn-piston table of the same pump, where a run needs it (not in the file).
+    wear: "WearTable | None" = dataclasses.field(default=None, compare=False, repr=False)
 
     def at(self, pressure, swash, speed, temperature) -> np.ndarray:
         """The coefficients (n, len(SIGNALS), 2·ORDERS + 1) at operating points (each
         (n,)): multilinear between the grid's nodes, clamped at its edges."""
-        points = np.stack(np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in
-                                                (pressure, swash, speed, temperature))), axis=1)
-        flat = self.coefficients.reshape(self.coefficients.shape[:4] + (-1,))
-        out = np.empty((points.shape[0], flat.shape[4]))
-        _interpolate(flat, *self.grid.axes(), points, out)
-        return out.reshape((points.shape[0],) + self.coefficients.shape[4:])
+        return _on_grid(self.grid, self.coefficients, pressure, swash, speed, temperature)
 
     def save(self, path) -> None:
         """Write the table as plain arrays (npz, no pickles) to exactly ``path``, atomically."""
-        path = pathlib.Path(path)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npz")
-        try:
-            np.savez(tmp, coefficients=self.coefficients, pistons=np.int64(self.pistons), key=np.str_(self.key),
-                     orders=np.int64(ORDERS), signals=np.array(SIGNALS),
-                     viscosity_scaled=np.array(VISCOSITY_SCALED), **dict(zip(
-                         ("pressures", "swash_angles", "speeds", "temperatures"), self.grid.axes())))
-            os.replace(tmp, path)
-        finally:
-            tmp.unlink(missing_ok=True)
+        _save_arrays(path, self.grid, coefficients=self.coefficients, pistons=np.int64(self.pistons),
+                     key=np.str_(self.key), orders=np.int64(ORDERS), signals=np.array(SIGNALS),
+                     viscosity_scaled=np.array(VISCOSITY_SCALED))
 
     @classmethod
     def load(cls, path) -> "RippleTable":
@@ -166,13 +168,138 @@ class RippleTable:
             if int(f["orders"]) != ORDERS or tuple(str(s) for s in f["signals"]) != SIGNALS or \
                     tuple(str(s) for s in f["viscosity_scaled"]) != VISCOSITY_SCALED:
                 raise ValueError(f"{path}: a ripple table of other signals or orders than this version's")
-            grid = RippleGrid(*(tuple(float(v) for v in f[n])
-                                for n in ("pressures", "swash_angles", "speeds", "temperatures")))
+            grid = _grid_of(f)
             coef = np.array(f["coefficients"], dtype=np.float64)
             table = cls(grid, int(f["pistons"]), coef, str(f["key"]))
         expected = tuple(len(a) for a in grid.axes()) + (len(SIGNALS), 2 * ORDERS + 1)
         if coef.shape != expected or not np.all(np.isfinite(coef)):
             raise ValueError(f"{path}: coefficients of shape {coef.shape} (expected {expected}) or not finite")
+        return table
+
+
+_AXES = ("pressures", "swash_angles", "speeds", "temperatures")
+
+
+def _on_grid(grid: RippleGrid, coefficients: np.ndarray, pressure, swash, speed, temperature) -> np.ndarray:
+    """``coefficients`` (the grid's four axes, then any shape) at operating points (each
+    (n,) or a scalar): multilinear between the nodes, clamped at the grid's edges."""
+    points = np.stack(np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=np.float64)) for v in
+                                            (pressure, swash, speed, temperature))), axis=1)
+    flat = coefficients.reshape(coefficients.shape[:4] + (-1,))
+    out = np.empty((points.shape[0], flat.shape[4]))
+    _interpolate(flat, *grid.axes(), points, out)
+    return out.reshape((points.shape[0],) + coefficients.shape[4:])
+
+
+def _save_arrays(path, grid: RippleGrid, **arrays) -> None:
+    """``arrays`` and the axes of ``grid`` as an npz (no pickles) at exactly ``path``, atomically."""
+    path = pathlib.Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npz")
+    try:
+        np.savez(tmp, **arrays, **dict(zip(_AXES, grid.axes())))
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _grid_of(f) -> RippleGrid:
+    return RippleGrid(*(tuple(float(v) for v in f[n]) for n in _AXES))
+
+
+#: Per-piston wear parameters (:data:`faults.kinds.PER_PISTON`'s), in the wear table's
+#: order, and the gap of the pump each widens on its piston.
+WEAR_GAPS = {"slipper_wear": "leakage.slipper.film", "bore_wear": "leakage.piston.clearance"}
+#: Signals whose one-piston ripple the wear table holds times the oil's dynamic viscosity
+#: [Pa s]: the worn gap's extra leakage goes as the viscosity's inverse (Poiseuille), and
+#: these ripples as that leakage; the case pressure's is the leakage through the drain's
+#: laminar resistance, which grows with the viscosity as the leakage falls, and is kept
+#: as it is.
+WEAR_VISCOSITY_SCALED = ("p_out", "q_case", "q_out", "torque", "swash_angle", "x_spool", "p_control")
+
+
+def equivalent_gap(base, worn, pistons: int):
+    """The gap [m] of ``pistons`` alike pistons that leaks as much as pistons of gap
+    ``base`` [m] of which some are worn by ``worn`` (a sequence, each [m]; arrays
+    broadcast): the slipper's and the bore's laminar flows go as the gap cubed
+    (:mod:`dynamics.blocks.leakage_gaps`), so N·h³ = Σₖ (h + wₖ)³."""
+    base = np.asarray(base, dtype=np.float64)
+    total = pistons * base ** 3
+    for w in worn:
+        total = total + (base + w) ** 3 - base ** 3
+    return np.cbrt(total / pistons)
+
+
+def wear_growth(base, wear, gap: float):
+    """The cubic law's growth of one piston's leakage, ((h + w)³ − h³)/g³, for a gap
+    ``base`` h worn by ``wear`` w, per the table pump's own gap ``gap`` g [m]."""
+    return ((base + wear) ** 3 - base ** 3) / gap ** 3
+
+
+@dataclasses.dataclass
+class WearTable:
+    """Coefficients (len(WEAR_GAPS), levels, pressures, swash angles, speeds,
+    temperatures, len(SIGNALS), 2·M + 1) of one worn piston's ripple on ``grid`` (shaft
+    orders 1 .. M): a pump of ``pistons`` whose piston 1's gap (``gaps``, its unworn
+    value per kind [m]) is worn by each of ``levels`` [m], less the mean-value pump of
+    the :func:`equivalent_gap` and the bank table's ripple, per unit of
+    :func:`wear_growth`, the signals of :data:`WEAR_VISCOSITY_SCALED` times the
+    viscosity; ``key`` names what built it (:func:`dynamics.ripple_wear.wear_key`)."""
+
+    grid: RippleGrid
+    pistons: int
+    levels: tuple[float, ...]
+    gaps: tuple[float, ...]
+    coefficients: np.ndarray
+    key: str
+
+    @property
+    def orders(self) -> int:
+        return (self.coefficients.shape[-1] - 1) // 2
+
+    def at(self, kind: int, wear, pressure, swash, speed, temperature) -> np.ndarray:
+        """Per-growth coefficients (n, len(SIGNALS), 2·M + 1) of kind ``kind`` (an index
+        of :data:`WEAR_GAPS`) at wears ``wear`` [m] and operating points (each (n,)):
+        multilinear on the grid at each level, then linear in the growth
+        (:func:`wear_growth`) between levels, held beyond the first and the last (the
+        case drain's line per unit growth rises about linearly with the growth itself: at
+        10 µm of slipper wear, blended between 5 and 20 µm, within 0.2 % where blending in
+        the wear is 3 % off)."""
+        at_levels = np.stack([_on_grid(self.grid, self.coefficients[kind, j], pressure, swash, speed, temperature)
+                              for j in range(len(self.levels))], axis=0)
+        if len(self.levels) == 1:
+            return at_levels[0]
+        gap = self.gaps[kind]
+        wear = np.broadcast_to(np.asarray(wear, dtype=np.float64), at_levels.shape[1:2])
+        levels, growth = wear_growth(gap, np.asarray(self.levels), gap), wear_growth(gap, wear, gap)
+        j = np.clip(np.searchsorted(levels, growth) - 1, 0, levels.size - 2)
+        frac = np.clip((growth - levels[j]) / (levels[j + 1] - levels[j]), 0.0, 1.0)[:, None, None]
+        rows = np.arange(wear.size)
+        return (1.0 - frac) * at_levels[j, rows] + frac * at_levels[j + 1, rows]
+
+    def save(self, path) -> None:
+        """Write the table as plain arrays (npz, no pickles) to exactly ``path``, atomically."""
+        _save_arrays(path, self.grid, coefficients=self.coefficients, pistons=np.int64(self.pistons),
+                     levels=np.array(self.levels), gaps=np.array(self.gaps), key=np.str_(self.key),
+                     kinds=np.array(tuple(WEAR_GAPS)), signals=np.array(SIGNALS),
+                     viscosity_scaled=np.array(WEAR_VISCOSITY_SCALED))
+
+    @classmethod
+    def load(cls, path) -> "WearTable":
+        """A table written by :meth:`save`; refuses a file of other kinds, signals or scaling."""
+        with np.load(path, allow_pickle=False) as f:
+            if tuple(str(s) for s in f["kinds"]) != tuple(WEAR_GAPS) or \
+                    tuple(str(s) for s in f["signals"]) != SIGNALS or \
+                    tuple(str(s) for s in f["viscosity_scaled"]) != WEAR_VISCOSITY_SCALED:
+                raise ValueError(f"{path}: a wear table of other kinds, signals or scaling than this version's")
+            table = cls(_grid_of(f), int(f["pistons"]), tuple(float(v) for v in f["levels"]),
+                        tuple(float(v) for v in f["gaps"]), np.array(f["coefficients"], dtype=np.float64),
+                        str(f["key"]))
+        coef = table.coefficients
+        head = (len(WEAR_GAPS), len(table.levels)) + tuple(len(a) for a in table.grid.axes()) + (len(SIGNALS),)
+        if coef.ndim != 8 or coef.shape[:7] != head or coef.shape[7] % 2 != 1 or not np.all(np.isfinite(coef)) \
+                or len(table.gaps) != len(WEAR_GAPS):
+            raise ValueError(f"{path}: coefficients of shape {coef.shape} (expected {head} + (2·M + 1,)) "
+                             "or not finite")
         return table
 
 
@@ -262,26 +389,46 @@ def shaft_angle(t: np.ndarray, speed: np.ndarray, theta0: float | None = None) -
 
 
 def synthesise(table: RippleTable, t: np.ndarray, signals: dict[str, np.ndarray], every: int = 1,
-               theta: np.ndarray | None = None) -> dict:
+               theta: np.ndarray | None = None, worn=()) -> dict:
     """``signals`` of a mean-value run on times ``t`` [s] (each (n,), SI; ``speed``,
     ``p_out``, ``swash_angle``, ``oil_temperature`` and ``viscosity`` among them) with the
     piston ripple of ``table`` added to each of :data:`SIGNALS`, at shaft angles ``theta``
     [rad] (default :func:`shaft_angle` of the run; a run synthesised window by window
     carries the angle on). The table is read every ``every`` samples and its coefficients
     interpolated linearly in time between (the operating point moves slowly against a
-    revolution); the series is summed at every sample."""
+    revolution); the series is summed at every sample.
+
+    ``worn`` lists worn pistons, each (piston k from 1, kind index of :data:`WEAR_GAPS`,
+    its wear [m] and its gap before wear [m], both as signals of time): each adds its
+    ripple from ``table.wear`` at its own angle."""
     if not (isinstance(every, (int, np.integer)) and every >= 1):
         raise ValueError(f"every = {every!r}: give a whole number of samples, at least 1")
+    if worn and table.wear is None:
+        raise ValueError("a worn piston at ripple fidelity needs the ripple table's wear table "
+                         "(dynamics.ripple_wear.with_wear)")
     t = np.asarray(t, dtype=np.float64)
     knots = np.unique(np.append(np.arange(0, t.size, every), t.size - 1)).astype(np.int64)
-    coef = table.at(signals["p_out"][knots], signals["swash_angle"][knots], signals["speed"][knots],
-                    signals["oil_temperature"][knots])
+    point = (signals["p_out"][knots], signals["swash_angle"][knots], signals["speed"][knots],
+             signals["oil_temperature"][knots])
+    coef = table.at(*point)
     ripple = np.empty((t.size, len(SIGNALS)))
     if theta is None:
         theta = shaft_angle(t, np.asarray(signals["speed"], dtype=np.float64))
-    _series(coef, knots, np.asarray(theta, dtype=np.float64), float(table.pistons), ripple)
+    theta = np.asarray(theta, dtype=np.float64)
+    _series(coef, knots, theta, float(table.pistons), ripple)
+    worn_ripple = np.zeros((t.size, len(SIGNALS)))
+    each = np.empty((t.size, len(SIGNALS)))
+    for piston, kind, wear, base in worn:
+        w, h = wear(t[knots]), base(t[knots])
+        growth = wear_growth(h, w, table.wear.gaps[kind])
+        wear_coef = table.wear.at(kind, w, *point) * growth[:, None, None]
+        _series(wear_coef, knots, theta + 2 * np.pi * (piston - 1) / table.pistons, 1.0, each)
+        worn_ripple += each
     out = dict(signals)
+    viscosity = np.asarray(signals["viscosity"], dtype=np.float64)
     for s, name in enumerate(SIGNALS):
-        scale = 1.0 / np.asarray(signals["viscosity"], dtype=np.float64) if name in VISCOSITY_SCALED else 1.0
+        scale = 1.0 / viscosity if name in VISCOSITY_SCALED else 1.0
         out[name] = np.asarray(signals[name], dtype=np.float64) + scale * ripple[:, s]
+        if worn:
+            out[name] = out[name] + (1.0 / viscosity if name in WEAR_VISCOSITY_SCALED else 1.0) * worn_ripple[:, s]
     return out

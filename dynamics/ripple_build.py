@@ -8,13 +8,11 @@ from __future__ import annotations
 import hashlib
 import json
 import pathlib
-import platform
 
-import numba
 import numpy as np
 
 from . import signals as sg
-from ._jit import CACHE_BASE, PACKAGE, file_code
+from ._jit import CACHE_BASE, sources_hash
 from .compiled import tolerances
 from .equilibrium import NOT_CONVERGED, steady_states
 from .fidelity import RUN_IN
@@ -132,31 +130,38 @@ def node_cases(nodes: np.ndarray, preload: np.ndarray, area: np.ndarray, pistons
     return out
 
 
-def node_coefficients(nodes: np.ndarray, pistons: int, pump: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Per node: the coefficients (len(SIGNALS), 2·ORDERS + 1) of the piston run's
-    deviation from the mean-value equilibrium at the node's settings (the ``pistons``
-    pump with parameter overrides ``pump``), and whether the node was reached and both
-    runs succeeded. Nodes of one speed are simulated as one batch."""
+def node_coefficients(nodes: np.ndarray, pistons: int, pump: dict | None = None, piston_pump: dict | None = None,
+                      harmonic: int | None = None, orders: int = ORDERS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per node: the coefficients (len(SIGNALS), 2·orders + 1) of the piston run's
+    deviation from the mean-value equilibrium at the node's settings, whether the node was
+    reached and both runs succeeded, and the oil's dynamic viscosity there [Pa s].
+
+    The settings and the mean-value run are of the ``pistons`` pump with parameter
+    overrides ``pump``; the piston run's overrides are ``piston_pump`` (default ``pump``:
+    one worn piston's table, :mod:`dynamics.ripple_wear`, runs a pump whose pistons
+    differ against the mean-value pump of their average). The orders are multiples of
+    ``harmonic`` times the shaft's frequency (default ``pistons``: the bank's). Nodes of
+    one speed are simulated as one batch."""
     nodes = np.asarray(nodes, dtype=np.float64)
-    coef = np.full((nodes.shape[0], len(SIGNALS), 2 * ORDERS + 1), np.nan)
+    harmonic = pistons if harmonic is None else harmonic
+    coef = np.full((nodes.shape[0], len(SIGNALS), 2 * orders + 1), np.nan)
     good = np.zeros(nodes.shape[0], dtype=bool)
+    viscosity = np.full(nodes.shape[0], np.nan)
     for speed in np.unique(nodes[:, 2]):
         at_speed = np.flatnonzero(nodes[:, 2] == speed)
         mean_pump = {**(pump or {}), "piston_bank.count": float(pistons)}
         preload, area, reached = node_settings(nodes[at_speed], mean_pump)
         idx = at_speed[reached]  # an unreachable node is not simulated (it may be a dead-headed pump)
         settings = (nodes[idx], preload[reached], area[reached], pistons)
-        piston = simulate_batch(node_cases(*settings, True, pump))
+        piston = simulate_batch(node_cases(*settings, True, pump if piston_pump is None else piston_pump))
         mean = simulate_batch(node_cases(*settings, False, pump))
         for j, i in enumerate(idx):
             good[i] = piston[j].ok and mean[j].ok
+            viscosity[i] = mean[j]["viscosity"][0]
             theta = speed * (RUN_IN + piston[j].t[:-1])  # whole revolutions: the last sample repeats the first
             for s, name in enumerate(SIGNALS):
-                equilibrium = mean[j][name][0]
-                coef[i, s] = fit_orders(theta, piston[j][name][:-1] - equilibrium, pistons)
-                if name in VISCOSITY_SCALED:
-                    coef[i, s] *= mean[j]["viscosity"][0]
-    return coef, good
+                coef[i, s] = fit_orders(theta, piston[j][name][:-1] - mean[j][name][0], harmonic, orders)
+    return coef, good, viscosity
 
 
 def shaping(pump: dict | None) -> dict[str, float]:
@@ -169,14 +174,9 @@ def shaping(pump: dict | None) -> dict[str, float]:
 def model_code() -> str:
     """16 hex digits over the code of every source of :mod:`dynamics` but
     :mod:`dynamics.ripple` (how a table is read shapes no table; its orders, signals and
-    scaling are in the key themselves), with numba's and Python's versions: the code
-    hash of :mod:`dynamics._jit`, blind to comments and docstrings."""
-    h = hashlib.sha256(f"numba {numba.__version__} python {platform.python_version()}".encode())
-    for path in sorted(PACKAGE.rglob("*.py")):
-        if path != PACKAGE / "ripple.py":
-            h.update(path.relative_to(PACKAGE).as_posix().encode())
-            h.update(file_code(path)[0].encode())
-    return h.hexdigest()[:16]
+    scaling are in the key themselves) and :mod:`dynamics.ripple_wear` (the wear table's
+    build): :func:`dynamics._jit.sources_hash`, blind to comments and docstrings."""
+    return sources_hash(exclude=("ripple.py", "ripple_wear.py"))
 
 
 def table_key(pistons: int, grid: RippleGrid, pump: dict | None = None, code: str | None = None) -> str:
@@ -191,26 +191,26 @@ def table_key(pistons: int, grid: RippleGrid, pump: dict | None = None, code: st
 
 def _speed_coefficients(args):
     """:func:`node_coefficients` of one speed's nodes (a worker's share of a build)."""
-    nodes, pistons, pump = args
-    return node_coefficients(nodes, pistons, pump)
+    return node_coefficients(*args)
 
 
-def build_table(pistons: int, grid: RippleGrid = DEFAULT_GRID, pump: dict | None = None, workers: int = 1,
-                progress=None) -> RippleTable:
-    """The table of ``grid`` for the ``pistons`` pump with parameter overrides ``pump``,
-    by :func:`node_coefficients`, one speed of the grid at a time, ``workers`` processes
-    side by side; ``progress`` (a callable taking a count of nodes done) is told after
-    each speed. A node that could not be placed or simulated takes the coefficients of the
-    nearest good node along the swash axis (the only axis with unreachable nodes: a swash
-    angle short of what the leakage alone draws)."""
+def grid_coefficients(grid: RippleGrid, pistons: int, variants: list[tuple[dict | None, dict | None]],
+                      harmonic: int | None = None, orders: int = ORDERS, workers: int = 1,
+                      progress=None) -> list[tuple[np.ndarray, np.ndarray]]:
+    """:func:`node_coefficients` on every node of ``grid``, for each of ``variants`` (a
+    ``pump`` and ``piston_pump`` pair of overrides), one speed of the grid at a time,
+    ``workers`` processes side by side; ``progress`` (a callable taking a count of nodes
+    done) is told after each speed. Per variant: the coefficients (grid's shape,
+    len(SIGNALS), 2·orders + 1) and the viscosity [Pa s] (grid's shape). A node that could
+    not be placed or simulated takes the values of the nearest good node along the swash
+    axis (the only axis with unreachable nodes: a swash angle short of what the leakage
+    alone draws)."""
     if not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers = {workers!r}: give a whole number of processes, at least 1")
     shape = tuple(len(a) for a in grid.axes())
     nodes = grid.nodes()
     groups = [np.flatnonzero(nodes[:, 2] == w) for w in grid.speeds]
-    jobs = [(nodes[g], pistons, pump) for g in groups]
-    coef = np.empty((nodes.shape[0], len(SIGNALS), 2 * ORDERS + 1))
-    good = np.empty(nodes.shape[0], dtype=bool)
+    jobs = [(nodes[g], pistons, pump, piston_pump, harmonic, orders) for pump, piston_pump in variants for g in groups]
     if workers == 1:
         results = map(_speed_coefficients, jobs)
     else:
@@ -219,24 +219,54 @@ def build_table(pistons: int, grid: RippleGrid = DEFAULT_GRID, pump: dict | None
 
         pool = concurrent.futures.ProcessPoolExecutor(min(workers, len(jobs)), multiprocessing.get_context("spawn"))
         results = pool.map(_speed_coefficients, jobs)
+    out = []
     try:
-        for g, (c, ok) in zip(groups, results):
-            coef[g], good[g] = c, ok
-            if progress is not None:
-                progress(g.size)
+        for _ in variants:
+            coef = np.empty((nodes.shape[0], len(SIGNALS), 2 * orders + 1))
+            good = np.empty(nodes.shape[0], dtype=bool)
+            viscosity = np.empty(nodes.shape[0])
+            for g, (c, ok, mu) in zip(groups, results):
+                coef[g], good[g], viscosity[g] = c, ok, mu
+                if progress is not None:
+                    progress(g.size)
+            out.append(_fill_unreached(grid, coef.reshape(shape + coef.shape[1:]), viscosity.reshape(shape),
+                                       good.reshape(shape)))
     finally:
         if workers > 1:
             pool.shutdown(cancel_futures=True)
-    coef = coef.reshape(shape + coef.shape[1:])
-    good = good.reshape(shape)
-    for i, k, m in np.ndindex(shape[0], shape[2], shape[3]):
-        row = good[i, :, k, m]
-        if not row.any():
-            raise RuntimeError(f"ripple grid: no swash node reached at {grid.pressures[i] / 1e5:g} bar, "
-                               f"{grid.speeds[k]:g} rad/s, {grid.temperatures[m]:g} °C")
-        ok = np.flatnonzero(row)
-        for j in np.flatnonzero(~row):
-            coef[i, j, k, m] = coef[i, ok[np.argmin(np.abs(ok - j))], k, m]
+    return out
+
+
+def _fill_unreached(grid: RippleGrid, coef: np.ndarray, viscosity: np.ndarray, good: np.ndarray):
+    """Each unreached node takes the values of the nearest reached one along the swash
+    axis; a pressure none of whose swash nodes was reached (a pump too worn to hold it at
+    that speed and temperature: a wear table's), those of the nearest pressure that has
+    them."""
+    shape = good.shape
+    for k, m in np.ndindex(shape[2], shape[3]):
+        rows = np.flatnonzero(good[:, :, k, m].any(axis=1))
+        if not rows.size:
+            raise RuntimeError(f"ripple grid: no node reached at {grid.speeds[k]:g} rad/s, "
+                               f"{grid.temperatures[m]:g} °C")
+        for i in range(shape[0]):
+            src = rows[np.argmin(np.abs(rows - i))]
+            ok = np.flatnonzero(good[src, :, k, m])
+            for j in range(shape[1]):
+                if src != i or not good[i, j, k, m]:
+                    near = ok[np.argmin(np.abs(ok - j))]
+                    coef[i, j, k, m], viscosity[i, j, k, m] = coef[src, near, k, m], viscosity[src, near, k, m]
+    return coef, viscosity
+
+
+def build_table(pistons: int, grid: RippleGrid = DEFAULT_GRID, pump: dict | None = None, workers: int = 1,
+                progress=None) -> RippleTable:
+    """The table of ``grid`` for the ``pistons`` pump with parameter overrides ``pump``,
+    by :func:`grid_coefficients` (``workers`` processes; ``progress`` told the nodes
+    done), the signals of :data:`VISCOSITY_SCALED` times the viscosity."""
+    [(coef, viscosity)] = grid_coefficients(grid, pistons, [(pump, None)], workers=workers, progress=progress)
+    for s, name in enumerate(SIGNALS):
+        if name in VISCOSITY_SCALED:
+            coef[..., s, :] *= viscosity[..., None]
     return RippleTable(grid, pistons, coef, table_key(pistons, grid, pump))
 
 

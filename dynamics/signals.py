@@ -84,12 +84,31 @@ def total(signals) -> Signal:
     signals = list(signals)
     if len(signals) == 1:
         return signals[0]
+    return combine(signals, _added)
+
+
+def _added(*parts: np.ndarray) -> np.ndarray:
+    out = np.zeros(parts[0].size)
+    for p in parts:
+        out += p
+    return out
+
+
+def combine(signals, fn, pieces: int = 1) -> Signal:
+    """The signal ``fn(s₁(t), s₂(t), ...)`` of ``signals`` (``fn`` takes and returns
+    arrays): through the value at every breakpoint of any of them (both limits at a step)
+    and at ``pieces`` − 1 times evenly between each two neighbouring breakpoints, linear
+    between. A nonlinear ``fn`` of linear pieces is not linear; more pieces follow it
+    closer."""
+    signals = list(signals)
+    if not (isinstance(pieces, int) and pieces >= 1):
+        raise ValueError(f"pieces = {pieces!r}: give a whole number, at least 1")
     times = np.unique(np.concatenate([np.asarray(g.times, dtype=float) for g in signals]))
-    left = np.zeros(times.size)
-    right = np.zeros(times.size)
-    for g in signals:
-        left += _left_limits(g, times)
-        right += g(times)
+    if pieces > 1 and times.size > 1:
+        between = times[:-1, None] + np.arange(pieces)[None, :] / pieces * np.diff(times)[:, None]
+        times = np.append(between.ravel(), times[-1])
+    left = fn(*(_left_limits(g, times) for g in signals))
+    right = fn(*(g(times) for g in signals))
     step = left != right
     pts_t = np.repeat(times, np.where(step, 2, 1))
     pts_v = np.column_stack([left, right])[np.column_stack([step, np.ones_like(step)])]

@@ -21,7 +21,7 @@ from .equilibrium import NOT_CONVERGED, steady_states
 from .fidelity import run_in
 from .integrator import N_STATS, STATUS_TEXT
 from .layout import INPUT_SPECS, MEAN_VALUE, N_SIGNALS, SIGNAL_NAMES, Layout, input_default, piston_layout
-from .ripple import RippleTable, synthesise, upsample
+from .ripple import WEAR_GAPS, RippleTable, equivalent_gap, synthesise, upsample
 from .ripple import stride as ripple_stride
 
 #: Most output samples one run may have (memory: every signal at every sample).
@@ -52,7 +52,10 @@ class Case:
     (5..13) at piston fidelity (:mod:`dynamics.fidelity`), or with ``ripple`` (a ripple
     table of N pistons, :func:`dynamics.ripple_build.table_for`) at ripple fidelity: the
     mean-value model of the N-piston pump with the table's piston ripple synthesised
-    onto its signals (:mod:`dynamics.ripple`)."""
+    onto its signals (:mod:`dynamics.ripple`). ``worn`` gives pistons worn alone at ripple
+    fidelity, ``piston_K.slipper_wear`` or ``piston_K.bore_wear`` to the gap added [m]
+    (at piston fidelity these are modulations): the mean-value model runs with the
+    equivalent gap and the table's wear table adds their ripple."""
 
     duration: float
     output_rate: float = 1000.0
@@ -61,6 +64,7 @@ class Case:
     parameters: dict[str, float] = field(default_factory=dict)
     pistons: int | None = None
     ripple: RippleTable | None = None
+    worn: dict[str, sg.Signal] = field(default_factory=dict)
 
     def layout(self) -> Layout:
         """The flat layout of this case's model."""
@@ -100,7 +104,9 @@ class Case:
                 raise ValueError(f"inlet pressure falls to {inlet.low:g} Pa gauge, at or below the oil's "
                                  f"vapour pressure ({floor:g} Pa gauge with fluid.atmospheric_pressure = "
                                  f"{params[layout.P.fluid_atmospheric_pressure]:g} Pa): allowed above it")
-        for name, sig in self.modulations.items():
+        if self.worn:
+            self._validate_worn()
+        for name, sig in self.mean_modulations().items():
             if name not in layout.modulated:
                 raise ValueError(f"parameter {name!r} cannot be modulated; modulable: {list(layout.modulated)}")
             spec = layout.parameter_specs[name]
@@ -110,10 +116,65 @@ class Case:
                     f"modulation of {name!r} takes it to {base + sig.low:g} .. {base + sig.high:g} "
                     f"{spec.unit}: allowed {spec.low:g} .. {spec.high:g} {spec.unit}")
 
+    def _validate_worn(self) -> None:
+        if self.pistons is not None:
+            raise ValueError("worn: at piston fidelity one piston's wear is a modulation of piston_K.slipper_wear "
+                             "or piston_K.bore_wear, not a worn piston")
+        count = int(self.parameters.get("piston_bank.count", 9))
+        specs = piston_layout(count).parameter_specs
+        for name, sig in self.worn.items():
+            if name not in specs or name.split(".")[-1] not in WEAR_GAPS:
+                raise ValueError(f"worn {name!r}: give piston_K.slipper_wear or piston_K.bore_wear, "
+                                 f"K in 1 .. {count} (the pump's piston count)")
+            spec = specs[name]
+            if sig.low < spec.low or sig.high > spec.high:
+                raise ValueError(f"worn {name!r} spans {sig.low:g} .. {sig.high:g} m: allowed "
+                                 f"{spec.low:g} .. {spec.high:g} m")
+
+    #: Pieces each span between breakpoints is cut into where a worn piston's equivalent
+    #: gap is a signal: the cube root of a cubic growth is not linear (a 40 µm ramp of one
+    #: slipper in nine, followed at its ends alone, leaks a third too much midway; in 32
+    #: pieces, under 0.5 % too much).
+    EQUIVALENT_PIECES = 32
+
+    def _gap_signals(self) -> dict[str, tuple[sg.Signal, list[tuple[int, sg.Signal]]]]:
+        """Per worn gap parameter: its unworn value [m] as a signal of time (the parameter
+        and its modulation) and the (piston, wear) of each piston worn beyond it."""
+        out = {}
+        for name, sig in sorted(self.worn.items()):
+            piston, kind = name.split(".")
+            gap = WEAR_GAPS[kind]
+            if gap not in out:
+                base = self.parameters.get(gap, MEAN_VALUE.parameter_specs[gap].default)
+                mod = self.modulations.get(gap, sg.constant(0.0))
+                out[gap] = (sg.Signal(mod.times, tuple(base + v for v in mod.values)), [])
+            out[gap][1].append((int(piston.removeprefix("piston_")), sig))
+        return out
+
+    def mean_modulations(self) -> dict[str, sg.Signal]:
+        """The modulations the mean-value model runs with: ``modulations``, each gap with
+        worn pistons widened to their :func:`dynamics.ripple.equivalent_gap`."""
+        if not self.worn:
+            return self.modulations
+        out = dict(self.modulations)
+        count = int(self.parameters.get("piston_bank.count", 9))
+        for gap, (base, worn) in self._gap_signals().items():
+            h = self.parameters.get(gap, MEAN_VALUE.parameter_specs[gap].default)
+            out[gap] = sg.combine([base] + [w for _, w in worn],
+                                  lambda b, *ws: equivalent_gap(b, ws, count) - h, self.EQUIVALENT_PIECES)
+        return out
+
+    def worn_pistons(self) -> list[tuple[int, int, sg.Signal, sg.Signal]]:
+        """(piston, kind index of :data:`dynamics.ripple.WEAR_GAPS`, wear, unworn gap) of
+        each worn piston, for :func:`dynamics.ripple.synthesise`."""
+        kinds = list(WEAR_GAPS.values())
+        return [(piston, kinds.index(gap), wear, base)
+                for gap, (base, worn) in self._gap_signals().items() for piston, wear in worn]
+
     def channel_signals(self) -> list[sg.Signal]:
         """One signal per input channel of the layout (:data:`dynamics.layout.INPUT_NAMES`
         at mean-value fidelity)."""
-        given = {**self.modulations, **self.inputs}
+        given = {**self.mean_modulations(), **self.inputs}
         return [given[name] if name in given else _channel_default(name)
                 for name in self.layout().input_names]
 
@@ -216,7 +277,7 @@ def simulate_batch(cases: list[Case], rtol: float | None = None,
         runs = [{n: upsample(out[i, :, g], every, t_out.size) for g, n in enumerate(SIGNAL_NAMES)}
                 for i in range(len(cases))]
     if cases[0].ripple is not None:
-        runs = [synthesise(c.ripple, t_out, run, every) for c, run in zip(cases, runs)]
+        runs = [synthesise(c.ripple, t_out, run, every, worn=c.worn_pistons()) for c, run in zip(cases, runs)]
     return [
         Trajectory(t=t_out.copy(), signals=runs[i],
                    status=NO_STEADY_STATE if how[i] == NOT_CONVERGED else STATUS_TEXT[int(stats[i, 0])],

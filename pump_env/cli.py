@@ -181,6 +181,16 @@ def cmd_ripple_table(args) -> int:
     nodes = table.coefficients.shape[:4]
     print(f"ripple table {table.key} ({args.pistons} pistons, {'x'.join(map(str, nodes))} nodes): {path}, "
           + ("cached" if cached else f"built in {time.perf_counter() - t0:.0f} s on {args.workers} workers"))
+    if args.wear:
+        from dynamics.ripple_wear import WEAR_GRID, wear_key, wear_path, with_wear
+
+        path = wear_path(wear_key(table, WEAR_GRID))
+        cached = path.is_file()
+        t0 = time.perf_counter()
+        wear = with_wear(table, workers=args.workers).wear
+        runs = wear.coefficients.shape[:6]
+        print(f"wear table {wear.key} ({' x '.join(map(str, runs))} kinds, levels and nodes): {path}, "
+              + ("cached" if cached else f"built in {time.perf_counter() - t0:.0f} s on {args.workers} workers"))
     return 0
 
 
@@ -374,8 +384,9 @@ def build_parser() -> argparse.ArgumentParser:
                                  "condition-based, predictive), a trained one (features=MODEL.skops, "
                                  "cnn=MODEL.pt, ppo=MODEL.zip), or module:callable / file.py:callable "
                                  "(imported and run: only code you trust)")
-    p.add_argument("--suite", required=True, help="detect-v3, diagnose-v3 (benchmark v3), detect-v2, diagnose-v2 "
-                                                  "or maintain-v2")
+    p.add_argument("--suite", required=True, help="detect-v3, diagnose-v3 (benchmark v3), diagnose-pistons-v3 "
+                                                  "(v3 at ripple fidelity, with the one-piston class), "
+                                                  "detect-v2, diagnose-v2 or maintain-v2")
     p.add_argument("--split", default="quick", help=SPLITS_HELP)
     p.add_argument("--num-envs", type=int, default=8, help="sub-envs stepped together (default: %(default)s)")
     p.add_argument("--json", metavar="FILE", help="write the suite hash, metrics and per-episode records")
@@ -447,7 +458,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("dataset", help="write a labelled dataset of a suite split (HDF5 windows, "
                                        "or env episodes as a Minari dataset)")
-    p.add_argument("suite", help="detect-v3, diagnose-v3, detect-v2 or diagnose-v2 (hdf5); any suite (minari)")
+    p.add_argument("suite", help="detect-v3, diagnose-v3, diagnose-pistons-v3, detect-v2 or diagnose-v2 (hdf5); "
+                                 "any suite (minari)")
     p.add_argument("--split", default="quick", help=SPLITS_HELP)
     p.add_argument("--format", choices=("hdf5", "minari"), default="hdf5",
                    help="hdf5: labelled windows in FILE.h5; minari: episodes as a Minari dataset "
@@ -479,6 +491,8 @@ def build_parser() -> argparse.ArgumentParser:
                                             "piston model's periodic ripple over the operating envelope")
     p.add_argument("--pistons", type=int, default=9, help="the pump's piston count (5..13)")
     p.add_argument("--workers", type=int, default=2, help="processes that build it side by side")
+    p.add_argument("--wear", action="store_true", help="and the table of one worn piston (slipper or bore wear "
+                                                       "on one piston alone; minutes more)")
     p.set_defaults(func=cmd_ripple_table)
 
     p = sub.add_parser("scenarios", help="list the built-in scenarios")

@@ -39,7 +39,7 @@ import pathlib
 import numpy as np
 from tqdm import tqdm
 
-from faults import CLASS_NAMES, GROUPS
+from faults import CLASS_NAMES, GROUPS, PISTON_CLASS_NAMES
 
 from .benchmark.suites import suite as get_suite
 from .envs import task_of
@@ -230,7 +230,9 @@ def _write(suite, split_name, split, seeds, path, partial, run, progress) -> pat
                          split=split_name, env_id=suite.env_id, groups=json.dumps(GROUPS), format=FORMAT,
                          sampler=json.dumps(split.config.asdict()),  # key order: draw order
                          sampler_class=type(split.config).class_name(),
-                         channels=json.dumps(list(split.channels)), class_names=json.dumps(list(CLASS_NAMES)),
+                         channels=json.dumps(list(split.channels)), fidelity=split.fidelity,
+                         class_names=json.dumps(list(CLASS_NAMES if split.fidelity == "mean"
+                                                     else PISTON_CLASS_NAMES)),
                          sample_rate=float(split.config.output_rate))
         bar = tqdm(total=len(seeds), initial=done, desc=f"dataset {suite_name}/{split_name}",
                    unit="episode", disable=not progress)

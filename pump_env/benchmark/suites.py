@@ -19,6 +19,10 @@ degC; the training families' steady loads hold the oil anywhere in -10 .. 100 de
 :data:`STEADY_TEMPERATURES`, so that a model has seen the cold oil a mission starts in)
 and the monitoring suites read the oil temperature probe as a fifth channel, so a model
 can learn how temperature moves the case drain.
+
+``diagnose-pistons-v3`` draws benchmark v3's envelope at ripple fidelity: the
+piston-resolved signals, half the worn pumps worn on one piston alone, and Diagnose's
+one-piston class (:func:`_piston_splits`).
 """
 
 from __future__ import annotations
@@ -42,12 +46,15 @@ FRESH_BASE, FRESH_BLOCK, FRESH_NONCES = 10**9, 10**6, 10**9
 
 @dataclass(frozen=True)
 class Split:
-    """A split: the episode distribution and the seeds [first, first + count)."""
+    """A split: the episode distribution and the seeds [first, first + count), at a model
+    ``fidelity`` (``"mean"``; ``"ripple"``: the piston-resolved signals of ripple
+    fidelity, :mod:`dynamics.ripple`, with the one-piston class)."""
 
     config: SamplerConfig | MaintainConfig
     first_seed: int
     count: int
     channels: tuple[str, ...] = DEFAULT_CHANNELS
+    fidelity: str = "mean"
 
     @property
     def seeds(self) -> range:
@@ -66,7 +73,10 @@ class Split:
 
     def env_kwargs(self) -> dict:
         key = "config" if isinstance(self.config, MaintainConfig) else "sampler"
-        return {key: self.config, "channels": self.channels}
+        kwargs = {key: self.config, "channels": self.channels}
+        if self.fidelity != "mean":
+            kwargs["fidelity"] = self.fidelity
+        return kwargs
 
 
 def _record(config: SamplerConfig | MaintainConfig) -> dict:
@@ -91,7 +101,9 @@ class Suite:
     def version_hash(self) -> str:
         definition = {"name": self.name, "env_id": self.env_id,
                       "splits": {k: {"config": _record(s.config), "first_seed": s.first_seed,
-                                     "count": s.count, "channels": list(s.channels)}
+                                     "count": s.count, "channels": list(s.channels),
+                                     # splits at mean-value fidelity predate the field: their record leaves it out
+                                     **({"fidelity": s.fidelity} if s.fidelity != "mean" else {})}
                                  for k, s in sorted(self.splits.items())}}
         if self.hidden_clock:  # v2 suites predate the field: their hash leaves it out
             definition["hidden_clock"] = True
@@ -190,6 +202,20 @@ def _v3_splits(detect: bool) -> dict:
     return splits
 
 
+def _piston_splits() -> dict:
+    """Benchmark v3's piston-resolved Diagnose splits: :data:`ENVELOPE` at ripple fidelity
+    (:mod:`dynamics.ripple`), where half the worn pumps wear one piston alone and Diagnose
+    has the one-piston class (:data:`faults.PISTON_CLASS_NAMES`); seeds of their own."""
+    ch = MONITOR_CHANNELS
+    return {
+        "train": Split(SamplerConfig(**ENVELOPE), 1_000_000 - 5000, 2000, ch, "ripple"),
+        "val": Split(SamplerConfig(**ENVELOPE), 1_000_000 - 3000, 300, ch, "ripple"),
+        "test": Split(SamplerConfig(**ENVELOPE), 1_000_000 - 2500, 500, ch, "ripple"),
+        "quick": Split(SamplerConfig(**{**ENVELOPE, "duration": 10.0, "onset_fraction": onsets_anywhere(10.0)}),
+                       1_000_000 - 1000, 16, ch, "ripple"),
+    }
+
+
 def _maintain_splits() -> dict:
     fast = dict(max_flights=60, wear_rates={"slipper-wear": 0.01, "piston-wear": 0.007, "erosion": 0.01})
     return {
@@ -208,6 +234,7 @@ SUITES = {s.name: s for s in (
           shifts={k: why for k, (_, why) in SHIFTS.items()}),
     Suite("diagnose-v3", env_id("diagnose"), _v3_splits(detect=False), hidden_clock=True,
           shifts={k: why for k, (_, why) in SHIFTS.items()}),
+    Suite("diagnose-pistons-v3", env_id("diagnose"), _piston_splits(), hidden_clock=True),
 )}
 
 

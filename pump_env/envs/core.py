@@ -60,7 +60,7 @@ class PumpBatch:
     read it, the shaft angle carried from window to window (:mod:`dynamics.ripple`)."""
 
     def __init__(self, n: int, decision_dt: float, sensors: SensorSuite, physical: bool = False,
-                 pistons: int | None = None, ripple: RippleTable | None = None):
+                 pistons: int | None = None, ripple: RippleTable | None = None, ripple_pistons: int | None = None):
         if n < 1:
             raise ValueError("num_envs must be >= 1")
         self.n = n
@@ -71,7 +71,12 @@ class PumpBatch:
             raise ValueError("a pump batch is at piston fidelity (pistons) or at ripple fidelity (ripple), not both")
         self.pistons = pistons
         self.ripple = ripple
+        #: The piston count of ripple fidelity (the table's; a replay draws at it without one).
+        self.ripple_pistons = ripple.pistons if ripple is not None else ripple_pistons
+        if ripple is not None and ripple_pistons not in (None, ripple.pistons):
+            raise ValueError(f"ripple_pistons = {ripple_pistons!r}: the ripple table is of {ripple.pistons} pistons")
         self.theta = np.zeros(n)  # shaft angle [rad] at each member's last sample (ripple fidelity)
+        self.worn: list[list] = [[] for _ in range(n)]  # each member's worn pistons (ripple fidelity)
         self.rtol, self.atol = tolerances(layout=self.layout)
         self.params = np.zeros((n, self.layout.n_parameters))
         self.y = np.zeros((n, self.layout.n_states))
@@ -116,7 +121,7 @@ class PumpBatch:
     def load(self, i: int, scenario: Scenario, simulate: bool = True) -> None:
         """Start member ``i`` on ``scenario`` at its t = 0 steady state (``simulate=False``:
         clock and labels only, for an episode replayed from a recording)."""
-        ripple = None if self.ripple is None else self.ripple.pistons
+        ripple = self.ripple_pistons
         if (scenario.pistons, scenario.ripple_pistons) != (self.pistons, ripple):
             def fidelity(n, r):
                 return ("mean-value fidelity" if n is None and r is None else
@@ -161,6 +166,9 @@ class PumpBatch:
     def _load_simulation(self, i: int, case, how: np.ndarray) -> None:
         """Member ``i``'s input tables, parameters and t = 0 steady state (``how`` receives
         how it was found, see :func:`dynamics.equilibrium.steady_states`)."""
+        if self.ripple_pistons is not None and self.ripple is None:
+            raise ValueError("this pump batch draws at ripple fidelity for a replay and has no ripple table: "
+                             "it simulates nothing")
         t_tab, v_tab, n_tab = input_tables([case])
         self._fit_tables(t_tab.shape[2])
         kk = self.in_t.shape[2]
@@ -170,6 +178,11 @@ class PumpBatch:
         self.params[i] = self.layout.parameter_vector(case.parameters)
         u0 = np.array([[s(0.0) for s in case.channel_signals()]])
         self.theta[i] = u0[0, self.layout.U.shaft_speed] * RUN_IN  # as a piston-fidelity run starts
+        self.worn[i] = case.worn_pistons()
+        if case.worn and self.ripple.wear is None:  # read from the cache, or built there on first use
+            from dynamics.ripple_wear import with_wear
+
+            with_wear(self.ripple, case.parameters)
         if self.pistons is None:
             self.y[i] = steady_states(self.params[i:i + 1], u0, self.rtol, self.atol, how)[0]
         else:
@@ -212,7 +225,7 @@ class PumpBatch:
         for i in np.flatnonzero(members):
             signals = {name: out[i, :, g] for g, name in enumerate(SIGNAL_NAMES)}
             theta = shaft_angle(grid[i], signals["speed"], self.theta[i])
-            rippled = synthesise(self.ripple, grid[i], signals, ripple_stride(self.rate[i]), theta)
+            rippled = synthesise(self.ripple, grid[i], signals, ripple_stride(self.rate[i]), theta, self.worn[i])
             for name in RIPPLED:
                 out[i, :, SIGNAL_NAMES.index(name)] = rippled[name]
             self.theta[i] = theta[-1]

@@ -66,7 +66,7 @@ class Episodes:
 
     def __init__(self, task: str, n: int, sampler: SamplerConfig | None, channels, obs_mode: str,
                  sample_rate: float | None = None, fidelity: str = "mean", pistons: int = 9,
-                 prices: tasks.DetectPrices | None = None):
+                 prices: tasks.DetectPrices | None = None, tables: bool = True):
         if task not in tasks.TASKS:
             raise ValueError(f"task {task!r}: allowed {', '.join(tasks.TASKS)}")
         if obs_mode not in ("scaled", "physical"):
@@ -78,8 +78,9 @@ class Episodes:
         self.prices = prices
         if prices is not None and task != "detect":
             raise ValueError(f"prices are Detect's; task {task!r} has none")
-        self.rules = (tasks.DetectTask(n, pistons is not None, prices) if prices is not None
-                      else tasks.TASKS[task](n, piston_fidelity=pistons is not None))
+        resolved = count is not None  # pistons resolved or synthesised: the one-piston class exists
+        self.rules = (tasks.DetectTask(n, resolved, prices) if prices is not None
+                      else tasks.TASKS[task](n, piston_fidelity=resolved))
         self.n_actions = self.rules.n_actions
         if not len(channels):
             raise ValueError(f"channels []: give one or more of {', '.join(CHANNELS)}")
@@ -91,12 +92,14 @@ class Episodes:
         self.sampler = sampler
         self.fidelity = fidelity
         ripple = None
-        if fidelity == "ripple":  # the table is read from the cache, or built there on first use
+        if fidelity == "ripple" and tables:  # read from the cache, or built there on first use
             from dynamics.ripple_build import table_for
+            from dynamics.ripple_wear import with_wear
 
-            ripple = table_for(count, {"piston_bank.count": float(count)})
+            pump = {"piston_bank.count": float(count)}
+            ripple = with_wear(table_for(count, pump), pump)  # draws wear one piston (one_piston_wear)
         self.batch = PumpBatch(n, DECISION_DT, self.sensors, physical=obs_mode == "physical", pistons=pistons,
-                               ripple=ripple)
+                               ripple=ripple, ripple_pistons=count if fidelity == "ripple" else None)
         if sample_rate is not None and (isinstance(sample_rate, bool)
                                         or not isinstance(sample_rate, (int, float, np.integer, np.floating))):
             raise ValueError(f"sample_rate {sample_rate!r}: must be a number of Hz (or None: the output rate)")
@@ -150,8 +153,8 @@ class Episodes:
         scenario = self.sampler.sample(key)
         if self.batch.pistons is not None:
             scenario = one_piston_wear(at_piston_fidelity(scenario, self.batch.pistons), key)
-        elif self.batch.ripple is not None:
-            scenario = at_piston_fidelity(scenario, self.batch.ripple.pistons, "ripple")
+        elif self.batch.ripple_pistons is not None:
+            scenario = one_piston_wear(at_piston_fidelity(scenario, self.batch.ripple_pistons, "ripple"), key)
         return self.with_sensors(scenario)
 
     def with_sensors(self, scenario: Scenario) -> Scenario:
@@ -251,8 +254,9 @@ class ReplayEpisodes(Episodes):
     simulated = False
 
     def __init__(self, task: str, n: int, recording, prices: tasks.DetectPrices | None = None):
+        # the episodes are drawn at the recording's fidelity, never simulated: no ripple tables
         super().__init__(task, n, recording.sampler, recording.channels, recording.obs_mode,
-                         recording.sample_rate, prices=prices)
+                         recording.sample_rate, recording.fidelity, prices=prices, tables=False)
         self.recording = recording
         self.row = np.zeros(n, dtype=np.int64)  # next stored window of each member
         self.end = np.zeros(n, dtype=np.int64)
@@ -311,15 +315,15 @@ def at_piston_fidelity(scenario: Scenario, pistons: int, fidelity: str = "piston
 
 
 def one_piston_wear(scenario: Scenario, key: int) -> Scenario:
-    """A piston-fidelity ``scenario`` whose slipper- and piston-wear entries, with
-    probability :data:`ONE_PISTON_SHARE` (drawn from ``key``), all wear one piston (the
-    same gap growth on that piston alone), drawn uniformly from the pump's."""
+    """A piston- or ripple-fidelity ``scenario`` whose slipper- and piston-wear entries,
+    with probability :data:`ONE_PISTON_SHARE` (drawn from ``key``), all wear one piston
+    (the same gap growth on that piston alone), drawn uniformly from the pump's."""
     wear = [k for k, f in enumerate(scenario.faults) if f.kind in PER_PISTON]
     rng = np.random.default_rng([int(key), 0x1B5])
     if not wear or rng.random() >= ONE_PISTON_SHARE:
         return scenario
     data = scenario.model_dump(mode="json")
-    piston = int(rng.integers(1, scenario.pistons + 1))
+    piston = int(rng.integers(1, (scenario.pistons or scenario.ripple_pistons) + 1))
     for k in wear:
         data["faults"][k]["piston"] = piston
     return from_dict(data)
@@ -489,8 +493,9 @@ class DetectEnv(PumpHealthEnv):
     displacement scales with it; much slower than mean-value fidelity, see
     ``benchmarks/bench_dynamics.py``; or ``"ripple"``: the mean-value model with the
     ripple of ``pistons`` pistons synthesised onto each window, :mod:`dynamics.ripple`,
-    its table read from the cache or built there when the env is made, which takes
-    minutes; the pistons stay alike, so no wear is moved onto one of them), ``obs_shape`` (``"window"``, the default, or
+    its tables read from the cache or built there when the env is made, which takes
+    minutes; wear is moved onto one piston as at piston fidelity, its ripple from the
+    table of one worn piston), ``obs_shape`` (``"window"``, the default, or
     ``"flat"``: the window as one vector of samples x channels, row by row), ``episodes`` (a dataset file written by ``pump-env
     dataset``, ``PATH`` or ``PATH::SPLIT``: replay its recorded episodes instead of
     simulating, bit for bit the same, see :class:`ReplayEpisodes`; the other arguments
@@ -545,7 +550,7 @@ class DiagnoseEnv(PumpHealthEnv):
     ``Discrete(6)``: 0 keep monitoring; k = 1..5 declare class k of
     :data:`faults.CLASS_NAMES` (jamming, erosion, internal-leakage, cradle-friction,
     sensor). There is no "healthy" declaration: monitoring to the end is the healthy call.
-    At piston fidelity ``Discrete(7)``: k = 6 declares one-piston leakage
+    At piston or ripple fidelity ``Discrete(7)``: k = 6 declares one-piston leakage
     (:data:`faults.PISTON_CLASS_NAMES`), the class of an episode whose slipper and piston
     wear is all on one piston; half the drawn worn pumps have it
     (:data:`ONE_PISTON_SHARE`), the others the uniform wear of internal leakage. Its

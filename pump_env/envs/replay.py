@@ -74,13 +74,15 @@ class Recording:
     """
 
     def __init__(self, obs, cost, solver_ok, clipped, episode, scenarios, sampler: dict,
-                 source: str, channels=DEFAULT_CHANNELS, sampler_class: str = SamplerConfig.class_name()):
+                 source: str, channels=DEFAULT_CHANNELS, sampler_class: str = SamplerConfig.class_name(),
+                 fidelity: str = "mean"):
         self.obs, self.cost, self.solver_ok, self.clipped = obs, cost, solver_ok, clipped
         starts = np.searchsorted(episode, np.arange(len(scenarios) + 1))
         self._rows = {key: (int(starts[e]), int(starts[e + 1])) for e, key in enumerate(scenarios)}
         self._seen: dict[int, tuple] = {}
         self.sampler = SamplerConfig.from_record(sampler_class, sampler)
         self.channels, self.obs_mode, self.sample_rate = tuple(channels), "scaled", None
+        self.fidelity = fidelity  # the model fidelity the episodes were drawn and simulated at
         self.source = source
 
     @classmethod
@@ -115,7 +117,9 @@ class Recording:
                        scenarios, json.loads(grp.attrs["sampler"]), f"{path}::{split}",
                        json.loads(grp.attrs["channels"]),
                        # files written before the class was recorded hold plain samplers
-                       str(grp.attrs.get("sampler_class", SamplerConfig.class_name())))
+                       str(grp.attrs.get("sampler_class", SamplerConfig.class_name())),
+                       # and before the fidelity was, mean-value episodes
+                       str(grp.attrs.get("fidelity", "mean")))
 
     def rows_of(self, scenario) -> tuple[int, int]:
         """The [first, end) rows of a scenario's episode; ``ValueError`` if not recorded."""

@@ -31,7 +31,9 @@ edge the contaminant blocks, apart from the friction its severity adds; an episo
 give its own) and ``release`` [s] (default 0.01: both fall to zero over the last
 ``release`` of each episode; :mod:`faults.schedules`). Erosion takes ``edge`` (all, supply, feed, return); slipper and piston wear take
 ``piston`` (1 .. N: that piston's gap grows by what the severity gives, the others stay
-new; absent: every piston), at piston fidelity only; sensor faults take ``sensor`` (a
+new; absent: every piston), at piston or ripple fidelity (where the mean-value model
+runs with the gap that leaks as much and the worn piston's own ripple is synthesised,
+:class:`dynamics.ripple.WearTable`); sensor faults take ``sensor`` (a
 signal name) and ``magnitude`` (reading units; per second for drift).
 
 A signal is a mapping with ``kind`` and that kind's fields:
@@ -227,10 +229,10 @@ class Modulation(_Strict):
     @field_validator("parameter")
     @classmethod
     def _modulable(cls, v):
-        # one piston's gaps are modulable too, at piston fidelity (the scenario checks the count)
+        # one piston's gaps are modulable too, at piston or ripple fidelity (the scenario checks the count)
         if v not in MODULATED and v not in _PER_PISTON_MODULATED:
             raise ValueError(f"{v!r} is not a modulable parameter; allowed: {', '.join(MODULATED)} "
-                             "(and piston_K.slipper_wear, piston_K.bore_wear at piston fidelity)")
+                             "(and piston_K.slipper_wear, piston_K.bore_wear at piston or ripple fidelity)")
         return v
 
 
@@ -421,14 +423,13 @@ class Scenario(_Strict):
 
     @model_validator(mode="after")
     def _modulated_ranges(self):
+        count = self.pistons or self.ripple_pistons
         for k, f in enumerate(self.faults):
-            if f.piston is not None and self.pistons is None:
-                why = ("at mean-value fidelity the pistons are one cycle-averaged bank" if self.fidelity == "mean"
-                       else "ripple fidelity synthesises the ripple of a pump whose pistons are alike")
-                raise ValueError(f"faults.{k}: 'piston' (one piston's wear) needs fidelity: piston; {why}")
-            if f.piston is not None and f.piston > self.pistons:
-                raise ValueError(f"faults.{k}: piston {f.piston} of a {self.pistons}-piston pump: "
-                                 f"allowed 1 .. {self.pistons}")
+            if f.piston is not None and count is None:
+                raise ValueError(f"faults.{k}: 'piston' (one piston's wear) needs fidelity: piston or ripple; "
+                                 "at mean-value fidelity the pistons are one cycle-averaged bank")
+            if f.piston is not None and f.piston > count:
+                raise ValueError(f"faults.{k}: piston {f.piston} of a {count}-piston pump: allowed 1 .. {count}")
         for k, f in enumerate(self.faults):
             starts = [e.start for e in f.episodes] if f.episodes else [f.onset]
             if min(starts) >= self.duration:
@@ -463,14 +464,21 @@ class Scenario(_Strict):
         c = self._case_of_model()
         if self.fidelity == "ripple" and with_table:
             from dynamics.ripple_build import table_for
+            from dynamics.ripple_wear import with_wear
 
             c.ripple = table_for(self.ripple_pistons, c.parameters)
+            if c.worn:
+                c.ripple = with_wear(c.ripple, c.parameters)
         return c
 
     def _case_of_model(self) -> Case:
         """:meth:`case` without a ripple table (what validation checks). Built once: the
         scenario is frozen, so the signals validation built are kept."""
         if self._case is None:
+            modulations = self.modulation_signals()
+            # at ripple fidelity one piston's wear is a worn piston of the case, not a modulation
+            worn = {n: modulations.pop(n) for n in list(modulations) if n in _PER_PISTON_MODULATED} \
+                if self.fidelity == "ripple" else {}
             object.__setattr__(self, "_case", Case(
                 duration=self.duration,
                 output_rate=self.output_rate,
@@ -478,14 +486,15 @@ class Scenario(_Strict):
                         "shaft.speed": self.speed.build(),
                         "fluid.temperature": self.oil_temperature.build(),
                         "inlet.pressure": self.inlet_pressure.build()},
-                modulations=self.modulation_signals(),
+                modulations=modulations,
                 parameters=dict(self.parameters),
                 pistons=self.pistons,
+                worn=worn,
             ))
         c = self._case
         return Case(duration=c.duration, output_rate=c.output_rate, inputs=dict(c.inputs),
                     modulations=dict(c.modulations), parameters=dict(c.parameters),
-                    pistons=c.pistons)
+                    pistons=c.pistons, worn=dict(c.worn))
 
     def modulation_windows(self) -> list[tuple[float, float]]:
         """Time spans [s] in which any modulation or fault is active (for shading plots)."""

@@ -1,6 +1,8 @@
 """The monitoring environments at piston fidelity: they step the piston-resolved pump,
 replay their own records bit for bit, and refuse scenarios of the other fidelity."""
 
+import json
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -57,12 +59,12 @@ def test_bad_fidelity_arguments_are_named():
         gym.make("PumpHealth/Detect-v3", fidelity="piston", pistons=4)
 
 
-def _p_out_line(scenario_faults, seconds=1.0):
+def _p_out_line(scenario_faults, seconds=1.0, fidelity="piston"):
     """Amplitude [Pa] at the shaft frequency of the outlet-pressure readings a Diagnose env
-    at piston fidelity gives over ``seconds``, read at 10 kHz with the transducer's noise."""
+    at ``fidelity`` gives over ``seconds``, read at 10 kHz with the transducer's noise."""
     sampler = {"duration": 2.0, "output_rate": 10_000.0, "p_healthy": 1.0}
-    env = gym.make("PumpHealth/Diagnose-v3", fidelity="piston", sampler=sampler, obs_mode="physical")
-    scenario = {"duration": 2.0, "output_rate": 10_000.0, "fidelity": "piston", "faults": scenario_faults,
+    env = gym.make("PumpHealth/Diagnose-v3", fidelity=fidelity, sampler=sampler, obs_mode="physical")
+    scenario = {"duration": 2.0, "output_rate": 10_000.0, "fidelity": fidelity, "faults": scenario_faults,
                 "parameters": {"piston_bank.count": 9.0}}
     obs, _ = env.reset(options={"scenario": scenario})
     rows = [obs] + [env.step(0)[0] for _ in range(int(seconds / 0.1) - 1)]
@@ -216,10 +218,15 @@ def small_ripple_grid(tmp_path, monkeypatch):
     from dynamics import ripple, ripple_build
     from dynamics.blocks.shaft import RATED_SPEED
 
+    from dynamics import ripple_wear
+
+    grid = ripple.RippleGrid(pressures=(150e5, 170e5), swash_angles=(0.25, 0.265, 0.3), speeds=(RATED_SPEED,),
+                             temperatures=(40.0, 80.0))
     monkeypatch.setattr(ripple_build, "CACHE_BASE", tmp_path)
     monkeypatch.setattr(ripple_build, "_LOADED", {})
-    monkeypatch.setattr(ripple_build, "DEFAULT_GRID", ripple.RippleGrid(
-        pressures=(150e5, 170e5), swash_angles=(0.25, 0.265, 0.3), speeds=(RATED_SPEED,), temperatures=(40.0, 80.0)))
+    monkeypatch.setattr(ripple_build, "DEFAULT_GRID", grid)
+    monkeypatch.setattr(ripple_wear, "_LOADED", {})
+    monkeypatch.setattr(ripple_wear, "WEAR_GRID", grid)
 
 
 def _line(p: np.ndarray, rate: float, hz: float) -> float:
@@ -253,6 +260,63 @@ def test_detect_at_ripple_fidelity_reads_the_piston_ripple_and_replays_it(small_
     with pytest.raises(ValueError, match="is at mean-value fidelity; this environment runs at ripple fidelity "
                                          "with 9 pistons"):
         env.reset(options={"scenario": {"duration": 0.4, "output_rate": 10_000.0}})
+
+
+@pytest.mark.slow
+def test_diagnose_at_ripple_fidelity_has_the_one_piston_class_and_reads_its_line(small_ripple_grid):
+    """At ripple fidelity Diagnose has the one-piston class and draws it as at piston
+    fidelity; a worn slipper on one piston puts the shaft-frequency line in the
+    outlet-pressure readings within 10 % of the piston env's, over ten times the same
+    wear spread over the nine slippers; declaring it pays."""
+    env = gym.make("PumpHealth/Diagnose-v3", fidelity="ripple", sampler={"duration": 1.0})
+    assert env.action_space.n == 7
+    episodes = env.unwrapped._episodes
+    assert episodes.batch.ripple.wear is not None  # made with the env, as the bank table is
+    seed = next(s for s in range(200) if any(
+        f.piston for f in episodes.draw(int(np.random.default_rng(s).integers(2**62))).faults))
+    _, info = env.reset(seed=seed)
+    assert info["scenario"]["fidelity"] == "ripple" and any(f["piston"] for f in info["scenario"]["faults"])
+    one = {"kind": "slipper-wear", "piston": 4, "onset": 0.0, "severity": 1.0}
+    lines = {f: _p_out_line([one], fidelity=f) for f in ("ripple", "piston")}
+    assert lines["ripple"] == pytest.approx(lines["piston"], rel=0.10)
+    assert lines["ripple"] > 10 * _p_out_line([{"kind": "slipper-wear", "severity": 1.0 / 9}], fidelity="ripple")
+    scenario = {"duration": 1.0, "fidelity": "ripple", "parameters": {"piston_bank.count": 9.0},
+                "faults": [{**one, "onset": 0.2}]}
+    env.reset(options={"scenario": scenario})
+    for _ in range(3):
+        _, _, terminated, _, info = env.step(0)
+    assert info["fault_class"] == 6 and not terminated
+    assert env.step(6)[1] == pytest.approx(1.0)
+
+
+@pytest.mark.slow
+def test_the_piston_resolved_split_is_drawn_at_ripple_fidelity_and_replays_bit_for_bit(small_ripple_grid, tmp_path):
+    """``diagnose-pistons-v3`` draws its episodes at ripple fidelity; its dataset records
+    the fidelity and the seven class names, and a Diagnose env replaying it gives what the
+    live env gives, without building a ripple table."""
+    import h5py
+
+    from dynamics import ripple_build
+    from pump_env.benchmark.suites import suite
+    from pump_env.datasets import write_dataset
+
+    split = suite("diagnose-pistons-v3").split("quick")
+    assert split.fidelity == "ripple" and split.env_kwargs()["fidelity"] == "ripple"
+    seeds = list(split.seeds)[:2]
+    path = write_dataset("diagnose-pistons-v3", "quick", tmp_path / "quick.h5", limit=len(seeds), progress=False)
+    with h5py.File(path, "r") as f:
+        attrs = f["quick"].attrs
+        assert attrs["fidelity"] == "ripple" and json.loads(attrs["class_names"])[6] == "one-piston-leakage"
+    live = gym.make(suite("diagnose-pistons-v3").env_id, **split.env_kwargs())
+    ripple_build._LOADED.clear()  # a replay reads no table: none is loaded or built
+    replay = gym.make(suite("diagnose-pistons-v3").env_id, episodes=str(path))
+    assert not ripple_build._LOADED and replay.action_space.n == 7
+    for seed in seeds:
+        (o1, i1), (o2, i2) = live.reset(seed=seed), replay.reset(seed=seed)
+        assert i1["scenario"]["fidelity"] == "ripple" and i1["scenario"] == i2["scenario"]
+        np.testing.assert_array_equal(o1, o2)
+        for _ in range(5):
+            np.testing.assert_array_equal(live.step(0)[0], replay.step(0)[0])
 
 
 def test_maintain_refuses_ripple_fidelity_naming_what_it_allows():
