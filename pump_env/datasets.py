@@ -35,6 +35,7 @@ import json
 import multiprocessing as mp
 import os
 import pathlib
+import warnings
 
 import numpy as np
 from tqdm import tqdm
@@ -177,43 +178,45 @@ def _ray_runner(address: str | None, workers: int, batch: int):
 
 
 class _Lock:
-    """An exclusive lock file beside the output (holding the writer's pid): a second
-    writer of the same file is refused; a lock left by a killed writer is taken over."""
+    """An exclusive lock beside the output: an OS lock (``flock``) on a lock file that holds
+    the writer's pid. A second writer of the same file is refused, naming the first; the
+    kernel releases a killed writer's lock, so the next writer takes it without guessing
+    from pids. The file is unlinked while still locked, and a writer that locked a file
+    since unlinked tries again, so two writers never hold it at once."""
 
     def __init__(self, path: pathlib.Path):
         self.path = path
+        self.fd: int | None = None
 
     def __enter__(self):
-        for _ in range(2):
+        import fcntl
+
+        for _ in range(100):
+            fd = os.open(self.path, os.O_CREAT | os.O_RDWR, 0o644)
             try:
-                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-            except FileExistsError:
-                try:
-                    pid = int(self.path.read_text().strip() or 0)
-                except (OSError, ValueError):
-                    pid = 0
-                if pid and _alive(pid):
-                    raise ValueError(f"another pump-env dataset (pid {pid}) is writing this file "
-                                     f"({self.path.name}); wait for it, or remove the lock if it is gone") from None
-                self.path.unlink(missing_ok=True)  # stale: its writer died
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.read(fd, 32).decode(errors="replace").strip() or "unknown"
+                os.close(fd)
+                raise ValueError(f"another pump-env dataset (pid {holder}) is writing this file "
+                                 f"({self.path.name}); wait for it to finish") from None
+            try:
+                same = os.fstat(fd).st_ino == os.stat(self.path).st_ino
+            except FileNotFoundError:
+                same = False
+            if not same:  # the file was unlinked by the writer before us: lock the new one
+                os.close(fd)
                 continue
-            with os.fdopen(fd, "w") as f:
-                f.write(str(os.getpid()))
+            os.ftruncate(fd, 0)
+            os.write(fd, str(os.getpid()).encode())
+            self.fd = fd
             return self
         raise ValueError(f"cannot take the lock {self.path}")
 
     def __exit__(self, *exc):
-        self.path.unlink(missing_ok=True)
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
+        self.path.unlink(missing_ok=True)  # still locked: a writer waiting on it will see it gone
+        os.close(self.fd)
+        self.fd = None
 
 
 def _write(suite, split_name, split, seeds, path, partial, run, progress) -> pathlib.Path:
@@ -263,7 +266,10 @@ def _trim(grp, episodes: int) -> None:
 def _resume_point(partial: pathlib.Path, suite_hash: str, split: str, wanted: int) -> int:
     """Episodes already complete in ``partial``, at most ``wanted`` (the file is trimmed to
     them: windows of an unfinished episode, or beyond a smaller limit); 0, deleting the
-    file, if it is unreadable or of another suite, model or format."""
+    file, if it holds another suite, split, model or format, or cannot be read (a writer
+    killed before its first flush leaves a truncated file: nothing to resume). A file
+    another program has open (HDF5's file lock refuses it) is kept as it is, and the run
+    refused with a message saying so."""
     import h5py
 
     if not partial.exists():
@@ -276,7 +282,14 @@ def _resume_point(partial: pathlib.Path, suite_hash: str, split: str, wanted: in
             done = min(int(grp.attrs.get("episodes_done", 0)), wanted)
             _trim(grp, done)
             return done
-    except (OSError, KeyError, ValueError):
+    except OSError as err:
+        if "unable to lock file" in str(err).lower():  # HDF5: another process has it open
+            raise ValueError(f"cannot resume {partial}: another program has it open ({err}); it is kept as "
+                             "it is: close that program and run again") from None
+        warnings.warn(f"{partial} cannot be read ({err}): starting the split over", stacklevel=3)
+        partial.unlink()
+        return 0
+    except (KeyError, ValueError):
         partial.unlink()
         return 0
 

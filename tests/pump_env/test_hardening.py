@@ -58,13 +58,76 @@ def test_dataset_writer_checks_its_output_before_running(tmp_path):
         write_dataset("detect-v2", "quick", tmp_path / "a.h5", limit=0, progress=False)
     with pytest.raises(ValueError, match="is a folder"):
         write_dataset("detect-v2", "quick", tmp_path, limit=1, progress=False)
+    import fcntl
+    import os
+
     lock = tmp_path / "b.h5.lock"
-    lock.write_text(str(__import__("os").getpid()))  # a live writer holds it
-    with pytest.raises(ValueError, match="another pump-env dataset .* is writing this file"):
+    lock.write_text("999999999")  # a file a writer that died left behind: no OS lock on it, taken over
+    holder = os.open(lock, os.O_RDWR)
+    fcntl.flock(holder, fcntl.LOCK_EX)  # a live writer holds the OS lock
+    with pytest.raises(ValueError, match=r"another pump-env dataset \(pid 999999999\) is writing this file"):
         write_dataset("detect-v2", "quick", tmp_path / "b.h5", limit=1, progress=False)
-    lock.write_text("999999999")  # a writer that died: its lock is taken over
+    os.close(holder)  # released (as the kernel releases a killed writer's)
     write_dataset("detect-v2", "quick", tmp_path / "b.h5", limit=1, progress=False)
     assert (tmp_path / "b.h5").exists() and not lock.exists()
+
+
+def test_two_writers_never_hold_the_dataset_lock_at_once(tmp_path):
+    """Writers racing for one lock (threads, each its own file descriptor): at every moment
+    at most one holds it, over 200 rounds."""
+    import threading
+
+    from pump_env.datasets import _Lock
+
+    path = tmp_path / "r.h5.lock"
+    holders, overlaps, rounds = [0], [0], 200
+    guard = threading.Lock()
+
+    def writer():
+        for _ in range(rounds):
+            try:
+                with _Lock(path):
+                    with guard:
+                        holders[0] += 1
+                        overlaps[0] += holders[0] > 1
+                    with guard:
+                        holders[0] -= 1
+            except ValueError:
+                pass  # refused while the other holds it
+
+    threads = [threading.Thread(target=writer) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert overlaps[0] == 0 and not path.exists()
+
+
+def test_a_partial_another_program_holds_open_is_kept_and_the_run_refused(tmp_path):
+    """HDF5 locks a file another process has open for writing; the resume must not take
+    that for damage and delete three episodes of work."""
+    import subprocess
+    import sys
+
+    import h5py
+
+    from pump_env.datasets import write_dataset
+
+    done = write_dataset("detect-v2", "quick", tmp_path / "h.h5", limit=3, progress=False)
+    partial = done.rename(tmp_path / "h.h5.partial")
+    holder = subprocess.Popen([sys.executable, "-c", f"import h5py, sys; f = h5py.File({str(partial)!r}, 'a'); "
+                                                     "print('open', flush=True); sys.stdin.read()"],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "open"
+        with pytest.raises(ValueError, match="another program has it open .*; it is kept as it is"):
+            write_dataset("detect-v2", "quick", tmp_path / "h.h5", limit=6, progress=False)
+        assert partial.exists() and not (tmp_path / "h.h5").exists()
+    finally:
+        holder.communicate("")
+    write_dataset("detect-v2", "quick", tmp_path / "h.h5", limit=6, progress=False)  # resumes from 3
+    with h5py.File(tmp_path / "h.h5") as f:
+        assert f["quick"].attrs["episodes_done"] == 6
 
 
 def test_resuming_with_a_smaller_limit_keeps_that_many_episodes(tmp_path):
@@ -256,7 +319,7 @@ def test_a_killed_writer_leaves_no_file_and_the_next_run_resumes_to_the_same_con
     proc.wait()
     if proc.returncode == -signal.SIGKILL:  # killed mid-write (not already finished)
         assert not out.exists()
-        assert (tmp_path / "k.h5.lock").exists()  # left by the dead writer, taken over below
+        assert (tmp_path / "k.h5.lock").exists()  # left by the dead writer, its OS lock released
     write_dataset("detect-v2", "quick", out, limit=16, progress=False)
     fresh = write_dataset("detect-v2", "quick", tmp_path / "f.h5", limit=16, progress=False)
     with h5py.File(out) as a, h5py.File(fresh) as b:
