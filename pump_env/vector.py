@@ -79,6 +79,8 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
                              f"give {self.num_envs} booleans, one per sub-env")
         if seed is None:
             seeds = None
+        elif isinstance(seed, (bool, np.bool_)):
+            raise ValueError(f"seed {seed!r}: give a non-negative integer or a list of {self.num_envs}, not a bool")
         elif isinstance(seed, (int, np.integer)):
             seeds = [int(seed) + i for i in range(self.num_envs)]
         elif not isinstance(seed, (list, tuple, np.ndarray)):
@@ -87,7 +89,8 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed list has {len(seeds)} entries for {self.num_envs} sub-envs")
-        if seeds is not None and any(not isinstance(s, (int, np.integer)) or s < 0 for s in seeds):
+        if seeds is not None and any(isinstance(s, (bool, np.bool_)) or not isinstance(s, (int, np.integer)) or s < 0
+                                     for s in seeds):
             raise ValueError(f"seed {seed!r}: seeds must be non-negative integers")
         obs = self._reset_members(mask, seeds, options.get("scenario"))
         self._was_reset = True

@@ -53,10 +53,14 @@ def reset_options(options, allowed=("scenario",)) -> dict:
     return options
 
 
-def check_seed(seed) -> None:
-    """Refuse a scalar env's seed that is not None or a non-negative integer."""
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
+def check_seed(seed) -> int | None:
+    """A scalar env's seed as a Python int (a numpy integer too: Gymnasium's seeding takes
+    ints only), or None; a seed that is neither None nor a non-negative integer, a bool
+    among them, is refused."""
+    if seed is not None and (isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer))
+                             or seed < 0):
         raise ValueError(f"seed {seed!r}: must be a non-negative integer (or None)")
+    return None if seed is None else int(seed)
 
 
 class Episodes:
@@ -378,7 +382,7 @@ class PumpHealthEnv(gym.Env):
         self._args = dict(kwargs, render_mode=render_mode)
 
     def reset(self, *, seed=None, options=None):
-        check_seed(seed)
+        seed = check_seed(seed)
         options = reset_options(options)
         super().reset(seed=seed)
         if seed is not None or not hasattr(self, "_seeded"):

@@ -146,7 +146,7 @@ class ProbeEnv(gym.Env):
         self._done = True
 
     def reset(self, *, seed=None, options=None):
-        check_seed(seed)
+        seed = check_seed(seed)
         options = reset_options(options)
         super().reset(seed=seed)
         scenario = options.get("scenario")

@@ -232,6 +232,23 @@ def test_agents_load_from_a_file_or_from_the_current_folder(tmp_path, monkeypatc
         load_agent("nope.py:make", "PumpHealth/Detect-v3")
 
 
+def test_seeds_of_numpy_integer_types_are_ints_and_bools_are_refused_scalar_and_vector():
+    env = gym.make("PumpHealth/Detect-v3")
+    a, _ = env.reset(seed=np.uint64(7))
+    b, _ = env.reset(seed=7)
+    assert np.array_equal(a, b)
+    for seed in (True, np.bool_(True), -1, 1.5):
+        with pytest.raises(ValueError, match="must be a non-negative integer"):
+            env.reset(seed=seed)
+    venv = gym.make_vec("PumpHealth/Detect-v3", num_envs=2, vectorization_mode="vector_entry_point")
+    with pytest.raises(ValueError, match="not a bool"):
+        venv.reset(seed=True)
+    with pytest.raises(ValueError, match="seeds must be non-negative integers"):
+        venv.reset(seed=[True, 3])
+    c, _ = venv.reset(seed=np.uint64(7))
+    assert np.array_equal(c[0], a)
+
+
 @pytest.mark.parametrize("env_id", ["PumpHealth/Detect-v3", "PumpHealth/Maintain-v2"])
 def test_a_copied_or_pickled_env_carries_its_episode(env_id):
     import copy
