@@ -37,6 +37,9 @@ from pump_env.versions import file_sha256
 
 from .alarms import episode_starts
 
+#: Largest ``policy.pth`` a PPO model zip may inflate to [bytes] (the committed policies'
+#: weights are under 1 MiB; an MlpPolicy over a 10 kHz window, a few tens).
+MAX_POLICY_BYTES = 256 * 2**20
 
 #: :class:`Evidence`'s scales: log-odds are clipped to ±LOG_ODDS_CLIP (nats) and run
 #: lengths to RUN_CAP decision steps (2 s), each then divided by its bound.
@@ -551,7 +554,15 @@ def load_policy(path, env_id: str, n_actions: int | None = None):
         raise ValueError(f"ppo model {str(path)!r}: no such file")
     try:
         with zipfile.ZipFile(path) as archive:
-            weights = archive.read("policy.pth")
+            size = archive.getinfo("policy.pth").file_size
+            if size > MAX_POLICY_BYTES:  # the size its header declares, checked before inflating it
+                raise ValueError(f"ppo model {str(path)!r}: policy.pth inflates to {size / 2**20:.0f} MiB; "
+                                 f"at most {MAX_POLICY_BYTES / 2**20:.0f} MiB allowed")
+            with archive.open("policy.pth") as member:
+                weights = member.read(MAX_POLICY_BYTES + 1)  # a header that lies is caught here
+            if len(weights) > MAX_POLICY_BYTES:
+                raise ValueError(f"ppo model {str(path)!r}: policy.pth inflates past its declared size; "
+                                 f"at most {MAX_POLICY_BYTES / 2**20:.0f} MiB allowed")
     except (zipfile.BadZipFile, KeyError, OSError) as err:
         raise ValueError(f"ppo model {str(path)!r}: not an SB3 model zip with policy.pth ({err})") from None
     try:

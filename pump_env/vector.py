@@ -12,6 +12,8 @@ arrays (with ``_key`` masks), never a dict per sub-env.
 
 from __future__ import annotations
 
+import os
+
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode
@@ -24,6 +26,24 @@ from .envs.monitor import DetectEnv, DetectV2Env, DetectV3Env, DiagnoseEnv, Diag
 
 #: Most sub-envs one vector env may hold (each keeps its own input tables and labels).
 MAX_ENVS = 65536
+#: Memory one monitoring sub-env holds [bytes] at the 1 kHz default output rate (its
+#: pump's state, input tables, a minute of labels and the step's windows: 370 kB measured
+#: with 1024 sub-envs of Detect-v4), with a margin; the windows grow with the rate.
+SUB_ENV_BYTES = 0.5e6
+
+
+def check_memory(num_envs: int, output_rate: float = 1000.0) -> None:
+    """Refuse ``num_envs`` sub-envs whose buffers would take more than three quarters of
+    the memory this machine has free (numpy would fail mid-step instead)."""
+    try:
+        free = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):  # not a POSIX system: nothing to check against
+        return
+    need = num_envs * SUB_ENV_BYTES * max(1.0, output_rate / 1000.0)
+    if need > 0.75 * free:
+        raise ValueError(f"num_envs = {num_envs}: about {need / 2**30:.1f} GiB of sub-env buffers at "
+                         f"{output_rate:g} Hz, more than three quarters of the {free / 2**30:.1f} GiB free; "
+                         "use fewer sub-envs per process (pump_env.distributed spreads work over processes)")
 
 
 def _objects(items: list) -> np.ndarray:
@@ -46,6 +66,10 @@ class PumpHealthVectorEnv(gym.vector.VectorEnv):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or not 1 <= num_envs <= MAX_ENVS:
             raise ValueError(f"num_envs = {num_envs}: allowed 1 .. {MAX_ENVS}")
         self.num_envs = int(num_envs)
+        sampler = kwargs.get("sampler", kwargs.get("config"))
+        rate = sampler.get("output_rate", 1000.0) if isinstance(sampler, dict) else getattr(sampler, "output_rate",
+                                                                                              1000.0)
+        check_memory(self.num_envs, float(rate) if isinstance(rate, (int, float)) else 1000.0)
         self._ep = self.scalar.make_episodes(self.num_envs, **kwargs)
         self.single_observation_space, self.single_action_space = self._ep.spaces()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)

@@ -77,6 +77,9 @@ DEFAULT_PISTONS = 9
 #: Most breakpoints one signal of a scenario may have (a sweep's pulses, a fault's
 #: episodes, a piecewise signal): bounds the work and memory a small file can demand.
 MAX_POINTS = 40_000
+#: Most entries in a scenario's ``faults`` and in its ``modulations`` lists (each builds
+#: signals and labels; a flight's worth of faults is a handful).
+MAX_ENTRIES = 256
 
 
 class _Strict(BaseModel):
@@ -196,6 +199,11 @@ class SweepAndPulse(_SignalBase):
         if self.pulse_width >= self.pulse_period:
             raise ValueError(f"pulse_width ({self.pulse_width} s) must be shorter than "
                              f"pulse_period ({self.pulse_period} s)")
+        for name in ("pulse_period", "pulse_width"):
+            if self.pulse_end + getattr(self, name) == self.pulse_end:
+                raise ValueError(f"{name} ({getattr(self, name):g} s) is below the time resolution at "
+                                 f"pulse_end ({self.pulse_end:g} s): give at least "
+                                 f"{np.spacing(self.pulse_end) * 4:.3g} s")
         pulses = max(0.0, (self.pulse_end - self.pulse_start) / self.pulse_period) + 1
         if 4 * pulses > MAX_POINTS:
             raise ValueError(f"{pulses:.0f} pulses (pulse_start .. pulse_end every pulse_period): at most "
@@ -209,7 +217,8 @@ class SweepAndPulse(_SignalBase):
         # the pulses never overlap (width < period): one signal of all of them, then one sum
         pts = []
         t = self.pulse_start
-        while t + self.pulse_width <= self.pulse_end + 1e-12:
+        most = int((self.pulse_end - self.pulse_start) / self.pulse_period) + 2  # a bound the loop cannot pass
+        while t + self.pulse_width <= self.pulse_end + 1e-12 and len(pts) < 4 * most:
             end = t + self.pulse_width
             pts += [(t, 0.0), (t, self.pulse_amplitude), (end, self.pulse_amplitude), (end, 0.0)]
             t += self.pulse_period
@@ -362,8 +371,8 @@ class Scenario(_Strict):
     oil_temperature: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["fluid.temperature"][3])
     inlet_pressure: SignalSpec = Constant(kind="constant", value=INPUT_SPECS["inlet.pressure"][3])
     parameters: dict[str, float] = Field(default_factory=dict)
-    modulations: list[Modulation] = Field(default_factory=list)
-    faults: list[FaultSpec] = Field(default_factory=list)
+    modulations: list[Modulation] = Field(default_factory=list, max_length=MAX_ENTRIES)
+    faults: list[FaultSpec] = Field(default_factory=list, max_length=MAX_ENTRIES)
     noise_seed: Annotated[int, Field(ge=0, lt=2**63, strict=True)] = 0
     sensors: SensorSpec | None = None
     _case: Case | None = PrivateAttr(default=None)

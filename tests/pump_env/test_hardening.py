@@ -232,6 +232,34 @@ def test_agents_load_from_a_file_or_from_the_current_folder(tmp_path, monkeypatc
         load_agent("nope.py:make", "PumpHealth/Detect-v3")
 
 
+def test_more_sub_envs_than_memory_holds_are_refused_before_anything_is_allocated(monkeypatch):
+    import os
+
+    from pump_env import vector
+
+    real = os.sysconf
+    monkeypatch.setattr(os, "sysconf", lambda name: 1024 if name == "SC_AVPHYS_PAGES" else real(name))
+    free = 1024 * real("SC_PAGE_SIZE")
+    most = int(0.75 * free / vector.SUB_ENV_BYTES)
+    with pytest.raises(ValueError, match=f"num_envs = {most + 1}: about .* GiB of sub-env buffers at 1000 Hz"):
+        gym.make_vec("PumpHealth/Detect-v4", num_envs=most + 1, vectorization_mode="vector_entry_point")
+    with pytest.raises(ValueError, match="at 10000 Hz"):  # a faster output holds longer windows
+        gym.make_vec("PumpHealth/Detect-v4", num_envs=most // 5, vectorization_mode="vector_entry_point",
+                     sampler={"output_rate": 10_000.0})
+    gym.make_vec("PumpHealth/Detect-v4", num_envs=most, vectorization_mode="vector_entry_point")
+
+
+def test_a_ppo_zip_whose_policy_inflates_past_the_limit_is_refused_before_it_is_read(monkeypatch):
+    from agents import rl
+    from tests.helpers import ROOT
+
+    model = ROOT / "benchmarks" / "models" / "ppo-detect-v2.zip"
+    assert rl.load_policy(model, "PumpHealth/Detect-v2") is not None
+    monkeypatch.setattr(rl, "MAX_POLICY_BYTES", 1024)
+    with pytest.raises(ValueError, match=r"policy.pth inflates to \d+ MiB; at most 0 MiB allowed"):
+        rl.load_policy(model, "PumpHealth/Detect-v2")
+
+
 def test_seeds_of_numpy_integer_types_are_ints_and_bools_are_refused_scalar_and_vector():
     env = gym.make("PumpHealth/Detect-v3")
     a, _ = env.reset(seed=np.uint64(7))
