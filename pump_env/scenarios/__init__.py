@@ -54,10 +54,9 @@ def builtin_names() -> list[str]:
 
 
 def _read_builtin(name: str) -> dict:
-    path = _BUILTIN_DIR / f"{name}.yaml"
-    if not path.is_file():
+    if name not in builtin_names():  # a name, never a path: ``base: ../../x`` reads nothing outside
         raise ScenarioError(f"unknown built-in scenario {name!r}; built-ins: {', '.join(builtin_names())}")
-    return yaml.safe_load(path.read_text())
+    return yaml.safe_load((_BUILTIN_DIR / f"{name}.yaml").read_text())
 
 
 def _merge(base: dict, top: dict) -> dict:

@@ -186,6 +186,8 @@ ROWS = [
     # --- scenario mappings (pump_env.scenarios.from_dict) --------------------------------
     pytest.param(lambda d: scenarios.from_dict([1, 2]), SE, "top level must be a mapping", id="scenario-top-level-list"),
     pytest.param(lambda d: scenarios.from_dict({}), SE, "field 'duration': Field required", id="scenario-duration-missing"),
+    pytest.param(sc(base="../../../../../../../../tmp/evil"), SE, r"unknown built-in scenario '\.\./.*evil'; built-ins: ",
+                 id="scenario-base-outside-the-built-ins"),
     pytest.param(sc(duration=-1.0), SE, "field 'duration': Input should be greater than 0", id="duration-negative"),
     pytest.param(sc(duration=float("nan")), SE, "field 'duration': Input should be a finite number", id="duration-nan"),
     pytest.param(sc(duration=True), SE, "field 'duration'", id="duration-bool"),
