@@ -106,7 +106,11 @@ def drive(venv, agent, seeds, on_reset, on_step, bar=None, view=None) -> None:
         on_reset(first, obs, info)
         done = np.arange(n) >= len(chunk)
         while not done.all():
-            actions = np.where(done, 0, agent.act(obs, view(info)))
+            chosen = np.asarray(agent.act(obs, view(info)))
+            if chosen.shape != (n,):  # a scalar or a column would broadcast into a wrong run
+                raise ValueError(f"the agent returned actions of shape {chosen.shape}: give one per sub-env, "
+                                 f"shape ({n},)")
+            actions = np.where(done, 0, chosen)
             info_before = info
             obs, reward, term, trunc, info = venv.step(actions)
             live = np.flatnonzero(~done)

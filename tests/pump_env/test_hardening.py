@@ -1,5 +1,7 @@
 """Misuse of the environments is a clear error, never a crash or a silent wrong answer."""
 
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -258,6 +260,18 @@ def test_a_ppo_zip_whose_policy_inflates_past_the_limit_is_refused_before_it_is_
     monkeypatch.setattr(rl, "MAX_POLICY_BYTES", 1024)
     with pytest.raises(ValueError, match=r"policy.pth inflates to \d+ MiB; at most 0 MiB allowed"):
         rl.load_policy(model, "PumpHealth/Detect-v2")
+
+
+@pytest.mark.parametrize("shape", [(), (1,), (8, 1)])
+def test_an_agent_returning_actions_of_the_wrong_shape_is_refused_by_evaluate(tmp_path, shape):
+    from pump_env.benchmark.runner import evaluate
+
+    (tmp_path / "wrong.py").write_text("import numpy as np\n"
+                                       "class A:\n"
+                                       f"    def act(self, obs, info): return np.zeros({shape!r}, dtype=int)\n"
+                                       "def make(env_id): return A()\n")
+    with pytest.raises(ValueError, match=rf"returned actions of shape {re.escape(str(shape))}: give one per sub-env"):
+        evaluate(f"{tmp_path / 'wrong.py'}:make", "detect-v3", "quick", progress=False)
 
 
 def test_seeds_of_numpy_integer_types_are_ints_and_bools_are_refused_scalar_and_vector():
