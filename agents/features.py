@@ -284,7 +284,11 @@ def load_model(path) -> dict:
     if untrusted:
         raise ValueError(f"features model {str(path)!r} holds types outside the allowed list: "
                          f"{sorted(untrusted)}; refused")
-    model = sio.load(path, trusted=TRUSTED)
+    try:
+        model = sio.load(path, trusted=TRUSTED)
+    except Exception as err:  # allowed types with arguments the file chose, a malformed node
+        raise ValueError(f"features model {str(path)!r}: its contents do not build a model "
+                         f"({type(err).__name__}: {str(err)[:200]}); refused") from None
     if not isinstance(model, dict) or not {"detect", "diagnose", "coef"} <= set(model):
         raise ValueError(f"features model {str(path)!r}: not a pump-env features model")
     return model

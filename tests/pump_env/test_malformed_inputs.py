@@ -137,6 +137,23 @@ def cli(*argv):
     return make
 
 
+def _malformed_skops(path):
+    """A skops file of allowed types only whose dtype node holds an int where its array
+    goes: skops's loader fails inside the trusted type's construction."""
+    import json
+
+    import skops.io as sio
+
+    good = path.with_name("good.skops")
+    sio.dump({"detect": 1, "diagnose": 2, "coef": np.dtype("float64")}, good)
+    with zipfile.ZipFile(good) as src, zipfile.ZipFile(path, "w") as out:
+        schema = json.loads(src.read("schema.json"))
+        schema["content"]["coef"]["content"] = {"__class__": "int", "__module__": "builtins", "__loader__": "JsonNode",
+                                                "content": "5", "is_json": True, "__id__": 1}
+        for name in src.namelist():
+            out.writestr(name, json.dumps(schema) if name == "schema.json" else src.read(name))
+
+
 @pytest.fixture
 def files(tmp_path):
     """A folder of prepared bad files (and a stop agent, whose first act ends a run that
@@ -160,6 +177,7 @@ def files(tmp_path):
         z.writestr("data", "{}")
     with zipfile.ZipFile(d / "bad_policy.zip", "w") as z:
         z.writestr("policy.pth", b"garbage")
+    _malformed_skops(d / "bad_dtype.skops")
     (d / "bad.yaml").write_text("base: rated\nduration: -2\n")
     (d / "afile").write_text("a file, not a folder")
     (d / "adir").mkdir()
@@ -368,6 +386,9 @@ ROWS = [
     pytest.param(agent("cnn={d}/garbage.bin", DIAGNOSE), ValueError, "cnn checkpoint .*garbage.bin': not a pump-env CNN checkpoint",
                  id="agent-cnn-corrupt-file"),
     pytest.param(agent("features={d}/garbage.bin"), ValueError, "features model .*garbage.bin': not a skops file", id="agent-features-corrupt-file"),
+    pytest.param(agent("features={d}/bad_dtype.skops"), ValueError,
+                 r"features model .*bad_dtype.skops': its contents do not build a model \(AttributeError",
+                 id="agent-features-malformed-node"),
     pytest.param(agent("ppo={d}/bad_policy.zip"), ValueError, "ppo model .*bad_policy.zip': policy.pth holds more than tensors",
                  id="agent-ppo-corrupt-policy"),
     pytest.param(agent("alarm-at", DIAGNOSE), ValueError, "alarm-at is a Detect baseline", id="agent-detect-baseline-on-diagnose"),
