@@ -483,15 +483,20 @@ def train_command(args) -> str:
     import pathlib
     import tempfile
 
-    import h5py
-
     from pump_env.benchmark.suites import suite as get_suite
     from pump_env.datasets import write_dataset
+    from pump_env.envs.replay import open_dataset, read_checked, stale_recording
 
-    def read(path):
-        with h5py.File(path, "r") as f:
+    def read(path):  # what replay accepts, and only that
+        with open_dataset(path) as f:
+            if args.split not in f:
+                raise ValueError(f"--data {path} has no split {args.split!r}; splits: {list(f)}")
             grp = f[args.split]
-            return (grp["obs"][:], grp["fault_class"][:], grp["severity"][:], grp["episode"][:],
+            stale = stale_recording(grp.attrs, path)
+            if stale:
+                raise ValueError(f"--data {stale}")
+            d = read_checked(grp, path)
+            return (d["obs"], d["fault_class"], d["severity"], d["episode"],
                     str(grp.attrs["suite"]), str(grp.attrs["suite_hash"]))
 
     if args.data:

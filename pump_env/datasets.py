@@ -45,13 +45,11 @@ from faults import CLASS_NAMES, GROUPS, PISTON_CLASS_NAMES
 from .benchmark.suites import suite as get_suite
 from .envs import task_of
 from .sensors import CHANNELS, DEFAULT_CHANNELS
-from .envs.replay import FORMAT, open_dataset, scenario_key, stale_recording
+from .envs.replay import COLUMNS, FORMAT, episode_checksum, open_dataset, read_checked, scenario_key, stale_recording
 from .versions import MODEL_VERSION
 
 
 #: The per-window columns of a split's group.
-COLUMNS = ("obs", "fault_class", "severity", "t", "episode", "cost", "solver_ok", "clipped")
-
 
 def episode_windows(env_id: str, env_kwargs: dict, seed: int) -> dict:
     """Every window and label of the episode of ``seed`` under a monitoring-only policy."""
@@ -258,8 +256,9 @@ def _trim(grp, episodes: int) -> None:
     for name in COLUMNS:
         if name in grp:
             grp[name].resize(keep, axis=0)
-    if "scenarios" in grp:
-        grp["scenarios"].resize(episodes, axis=0)
+    for name in ("scenarios", "checksums"):
+        if name in grp:
+            grp[name].resize(episodes, axis=0)
     grp.attrs["episodes_done"] = episodes
 
 
@@ -306,11 +305,11 @@ def _append(grp, ep: dict, index: int) -> None:
             ds = grp[name]
             ds.resize(ds.shape[0] + n, axis=0)
             ds[-n:] = data
-    if "scenarios" not in grp:
-        grp.create_dataset("scenarios", shape=(0,), maxshape=(None,), dtype=h5py.string_dtype())
-    sc = grp["scenarios"]
-    sc.resize(index + 1, axis=0)
-    sc[index] = ep["scenario"]
+    for name, value in (("scenarios", ep["scenario"]), ("checksums", episode_checksum(columns, ep["scenario"]))):
+        if name not in grp:
+            grp.create_dataset(name, shape=(0,), maxshape=(None,), dtype=h5py.string_dtype())
+        grp[name].resize(index + 1, axis=0)
+        grp[name][index] = value
 
 
 def _split_of(f, path, split: str):
@@ -326,10 +325,12 @@ class WindowDataset:
     def __init__(self, path, split: str):
         with open_dataset(path) as f:
             grp = _split_of(f, path, split)
-            self.obs = grp["obs"][:]
-            self.fault_class = grp["fault_class"][:]
-            self.severity = grp["severity"][:]
-            self.scenarios = [s.decode() if isinstance(s, bytes) else s for s in grp["scenarios"][:]]
+            stale = stale_recording(grp.attrs, path)
+            if stale:
+                raise ValueError(stale)
+            d = read_checked(grp, path)
+            self.obs, self.fault_class, self.severity = d["obs"], d["fault_class"], d["severity"]
+            self.scenarios = d["scenarios"]
             self.suite = str(grp.attrs["suite"])
             self.suite_hash = str(grp.attrs["suite_hash"])
 
@@ -374,7 +375,8 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
         stale = stale_recording(grp.attrs, path)
         if stale:
             raise ValueError(stale)
-        x, y, groups = grp["obs"][:], grp["fault_class"][:], grp["episode"][:]
+        d = read_checked(grp, path)
+        x, y, groups = d["obs"], d["fault_class"], d["episode"]
         channels = json.loads(grp.attrs["channels"]) if "channels" in grp.attrs else list(DEFAULT_CHANNELS)
         meta = {"channels": channels,
                 "units": [SIGNAL_SPECS[CHANNELS[c].signal][0] for c in channels],

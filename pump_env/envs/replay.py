@@ -10,6 +10,7 @@ the envs depend on this module and never on :mod:`pump_env.datasets`.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import pathlib
 
@@ -19,10 +20,72 @@ from ..sampler import SamplerConfig
 from ..sensors import DEFAULT_CHANNELS
 from ..versions import MODEL_VERSION
 
-#: File format written today (4: the model version, :data:`pump_env.versions.MODEL_VERSION`,
-#: instead of a hash of the model's sources; 3 added the split's own channels; 2 ``cost``,
-#: ``solver_ok``, ``clipped``, ``sampler``).
-FORMAT = 4
+#: File format written today (5: each episode's ``checksums`` entry; 4: the model version,
+#: :data:`pump_env.versions.MODEL_VERSION`, instead of a hash of the model's sources; 3
+#: added the split's own channels; 2 ``cost``, ``solver_ok``, ``clipped``, ``sampler``).
+FORMAT = 5
+#: A split's per-window arrays, in the order an episode's checksum reads them.
+COLUMNS = ("obs", "fault_class", "severity", "t", "episode", "cost", "solver_ok", "clipped")
+#: A stored array may declare at most this many times the bytes the file holds for it
+#: (plus a MiB): a crafted shape cannot make a reader allocate what is not there.
+MAX_DECLARED_RATIO = 16
+
+
+def episode_checksum(columns: dict, scenario: str) -> str:
+    """SHA-256 (hex) of one episode's rows of every column of :data:`COLUMNS` (their
+    bytes, in that order) and its scenario's JSON: what the writer stores and a reader
+    checks, so that a changed window, label or scenario is found."""
+    h = hashlib.sha256()
+    for name in COLUMNS:
+        h.update(np.ascontiguousarray(columns[name]).tobytes())
+    h.update(scenario.encode())
+    return h.hexdigest()
+
+
+#: The dtype and the dimensions the writer gives each column.
+_KINDS = {"obs": ("float32", 3), "fault_class": ("int64", 1), "severity": ("float64", 2), "t": ("float64", 1),
+          "episode": ("int64", 1), "cost": ("float64", 1), "solver_ok": ("bool", 1), "clipped": ("int64", 1)}
+
+
+def read_checked(grp, path) -> dict:
+    """Every column of a recorded split, its ``scenarios`` and ``checksums``, refused with
+    a ``ValueError`` naming ``path`` unless consistent: columns of one length whose
+    declared size the file holds, episodes in order and each with its scenario, finite
+    windows, and each episode's arrays matching its checksum."""
+    for name in COLUMNS + ("scenarios", "checksums"):
+        ds = grp[name]
+        declared = int(np.prod(ds.shape, dtype=np.float64) * ds.dtype.itemsize) if ds.dtype.kind != "O" else 0
+        if declared > MAX_DECLARED_RATIO * ds.id.get_storage_size() + 2**20:
+            raise ValueError(f"{path}: array {name!r} declares {declared / 2**20:.0f} MiB but the file holds "
+                             f"{ds.id.get_storage_size() / 2**20:.1f} MiB of it: not a dataset pump-env wrote")
+    rows = {grp[name].shape[0] for name in COLUMNS}
+    if len(rows) != 1:
+        raise ValueError(f"{path}: its per-window arrays have different lengths ({sorted(rows)}): damaged")
+    for name, (kind, ndim) in _KINDS.items():
+        ds = grp[name]
+        if ds.dtype != np.dtype(kind) or ds.ndim != ndim:
+            raise ValueError(f"{path}: array {name!r} is {ds.dtype} of {ds.ndim} dimensions; pump-env writes "
+                             f"{np.dtype(kind)} of {ndim}")
+    data = {name: grp[name][:] for name in COLUMNS}
+    classes = len(json.loads(grp.attrs["class_names"])) if "class_names" in grp.attrs else 6
+    if data["fault_class"].size and (data["fault_class"].min() < 0 or data["fault_class"].max() >= classes):
+        raise ValueError(f"{path}: fault classes {data['fault_class'].min()} .. {data['fault_class'].max()}: "
+                         f"allowed 0 .. {classes - 1}")
+    scenarios = [x.decode() if isinstance(x, bytes) else x for x in grp["scenarios"][:]]
+    sums = [x.decode() if isinstance(x, bytes) else x for x in grp["checksums"][:]]
+    episode = data["episode"]
+    if len(sums) != len(scenarios) or np.any(np.diff(episode) < 0) or \
+            (episode.size and (episode[0] < 0 or episode[-1] >= len(scenarios))):
+        raise ValueError(f"{path}: its windows, scenarios and checksums do not line up by episode: damaged")
+    if not np.all(np.isfinite(data["obs"])):
+        raise ValueError(f"{path}: holds windows that are not finite (NaN or infinite): damaged or altered")
+    starts = np.searchsorted(episode, np.arange(len(scenarios) + 1))
+    for e, (scenario, digest) in enumerate(zip(scenarios, sums)):
+        rows_of = slice(starts[e], starts[e + 1])
+        if episode_checksum({k: v[rows_of] for k, v in data.items()}, scenario) != digest:
+            raise ValueError(f"{path}: episode {e}'s stored windows, labels or scenario do not match its "
+                             "checksum: damaged or altered")
+    return {**data, "scenarios": scenarios}
 
 
 def stale_recording(attrs, path) -> str | None:
@@ -109,12 +172,9 @@ class Recording:
             if int(grp.attrs.get("format", 1)) != FORMAT:
                 raise ValueError(f"{path} is dataset format {int(grp.attrs.get('format', 1))}; "
                                  f"replay needs format {FORMAT}: write it again with pump-env dataset")
-            episode = grp["episode"][:]
-            if np.any(np.diff(episode) < 0):
-                raise ValueError(f"{path} has its windows out of episode order")
-            scenarios = [x.decode() if isinstance(x, bytes) else x for x in grp["scenarios"][:]]
-            return cls(grp["obs"][:], grp["cost"][:], grp["solver_ok"][:], grp["clipped"][:], episode,
-                       scenarios, json.loads(grp.attrs["sampler"]), f"{path}::{split}",
+            d = read_checked(grp, path)
+            return cls(d["obs"], d["cost"], d["solver_ok"], d["clipped"], d["episode"],
+                       d["scenarios"], json.loads(grp.attrs["sampler"]), f"{path}::{split}",
                        json.loads(grp.attrs["channels"]),
                        # files written before the class was recorded hold plain samplers
                        str(grp.attrs.get("sampler_class", SamplerConfig.class_name())),

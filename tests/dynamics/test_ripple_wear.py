@@ -117,7 +117,7 @@ def test_a_worn_piston_is_read_at_its_own_angle_and_scaled_by_its_growth():
         series = np.empty((t.size, len(R.SIGNALS)))
         R._series(coef, np.array([0]), theta + 2 * np.pi * (k - 1) / N, 1.0, series)
         for s, name in enumerate(R.SIGNALS):
-            scale = 100.0 if name in R.WEAR_VISCOSITY_SCALED else 1.0  # 1 / viscosity
+            scale = 100.0 ** R.WEAR_VISCOSITY_POWER[name]  # 1 / viscosity, to its power
             assert got[name] - plain[name] == pytest.approx(scale * series[:, s], rel=1e-9, abs=1e-9), (k, name)
 
 

@@ -446,3 +446,89 @@ def test_a_scenario_file_cannot_construct_objects(tmp_path):
     with pytest.raises(ValueError, match="evil.yaml: not valid YAML"):
         __import__("pump_env").scenarios.load(path)
     assert not marker.exists()
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    from pump_env.datasets import write_dataset
+
+    return write_dataset("detect-v2", "quick", tmp_path_factory.mktemp("rec") / "q.h5", limit=2, progress=False)
+
+
+def _nan(g):
+    g["obs"][5, 3, 1] = np.nan
+
+
+def _swap(g):
+    a, b = g["scenarios"][0], g["scenarios"][1]
+    g["scenarios"][0], g["scenarios"][1] = b, a
+
+
+def _nudge(g):
+    g["obs"][150, 0, 0] += 1e-3
+
+
+def _short(g):
+    g["obs"].resize(g["obs"].shape[0] - 7, axis=0)
+
+
+def _huge(g):
+    del g["obs"]
+    g.create_dataset("obs", shape=(200_000_000, 100, 5), dtype="float32", chunks=(1, 100, 5))
+
+
+def _float64(g):
+    obs = g["obs"][:]
+    del g["obs"]
+    g.create_dataset("obs", data=obs.astype(np.float64), maxshape=(None, 100, 5))
+
+
+def _class_99(g):
+    g["fault_class"][3] = 99
+
+
+@pytest.mark.parametrize("tamper, message", [
+    (_nan, "windows that are not finite"),
+    (_swap, "episode 0's stored windows, labels or scenario do not match its checksum"),
+    (_nudge, "episode 1's stored windows, labels or scenario do not match its checksum"),
+    (_short, "per-window arrays have different lengths"),
+    (_huge, r"array 'obs' declares \d+ MiB but the file holds"),
+    (_float64, "array 'obs' is float64 of 3 dimensions; pump-env writes float32 of 3"),
+    (_class_99, r"fault classes 0 \.\. 99: allowed 0 \.\. 5"),
+])
+def test_a_tampered_or_damaged_recording_is_refused_by_replay_and_by_training(recorded, tmp_path, tamper, message):
+    """Replay, ``load_arrays`` and ``train --data`` read a split only through the same
+    checks: sizes the file holds, dtypes, classes, finite windows, per-episode checksums."""
+    import shutil
+
+    import h5py
+
+    from pump_env.datasets import WindowDataset
+    from pump_env.envs.replay import Recording
+
+    path = tmp_path / "t.h5"
+    shutil.copy(recorded, path)
+    Recording.open(path)  # the untouched copy replays
+    with h5py.File(path, "a") as f:
+        tamper(f["quick"])
+    with pytest.raises(ValueError, match=message):
+        Recording.open(path)
+    with pytest.raises(ValueError, match=message):
+        WindowDataset(path, "quick")
+
+
+def test_train_features_reads_only_what_replay_accepts(recorded, tmp_path):
+    import shutil
+
+    import h5py
+
+    from pump_env.cli import main
+
+    path = tmp_path / "old.h5"
+    shutil.copy(recorded, path)
+    with h5py.File(path, "a") as f:
+        f["quick"].attrs["format"] = 4
+    with pytest.raises(SystemExit, match="dataset format 4; today's is 5"):
+        main(["train", "features", "--suite", "detect-v2", "--split", "quick", "--data", str(path),
+              "--out", str(tmp_path / "m.skops")])
+    assert not (tmp_path / "m.skops").exists()
