@@ -77,6 +77,23 @@ def train_cnn(dataset, epochs: int = 5, batch_size: int = 256, lr: float = 2e-3,
             "suite": dataset.suite, "suite_hash": dataset.suite_hash}
 
 
+def _check_checkpoint(path, cfg: dict, model, mean, std) -> None:
+    """Refuse a checkpoint whose normalisation does not fit its network's channels, whose
+    scale is not positive, or whose numbers are not finite (it would score, or fail
+    mid-run, instead of being refused)."""
+    channels = cfg["channels"]
+    for name, value in (("mean", mean), ("std", std)):
+        if not isinstance(value, torch.Tensor) or value.shape[-1:] != (channels,) or value.numel() != channels:
+            shape = tuple(value.shape) if isinstance(value, torch.Tensor) else type(value).__name__
+            raise ValueError(f"cnn checkpoint {path!r}: {name} of shape {shape}; its network reads {channels} "
+                             f"channels")
+    if not bool(torch.all(std > 0)):
+        raise ValueError(f"cnn checkpoint {path!r}: std holds values that are not positive")
+    tensors = [mean, std] + list(model.state_dict().values())
+    if not all(bool(torch.all(torch.isfinite(t))) for t in tensors if t.is_floating_point()):
+        raise ValueError(f"cnn checkpoint {path!r}: holds numbers that are not finite (NaN or infinite)")
+
+
 class CnnDiagnoser:
     """Diagnose-v3 agent (``cnn=CHECKPOINT``): declares the fault class whose accumulated
     evidence (the per-class CUSUM of the module docstring, ``drift`` and ``threshold`` in
@@ -99,7 +116,8 @@ class CnnDiagnoser:
             raise ValueError(f"cnn checkpoint {checkpoint!r}: not a pump-env CNN checkpoint "
                              f"({type(err).__name__}: {str(err).splitlines()[0][:120]})") from None
         self.model.eval()
-        self.mean, self.std = ckpt["mean"], ckpt["std"]
+        self.mean, self.std = ckpt.get("mean"), ckpt.get("std")
+        _check_checkpoint(checkpoint, cfg, self.model, self.mean, self.std)
         self.drift, self.threshold = drift, threshold
         self._evidence = None
 

@@ -532,3 +532,22 @@ def test_train_features_reads_only_what_replay_accepts(recorded, tmp_path):
         main(["train", "features", "--suite", "detect-v2", "--split", "quick", "--data", str(path),
               "--out", str(tmp_path / "m.skops")])
     assert not (tmp_path / "m.skops").exists()
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda c: c.update(mean=c["mean"][:3], std=c["std"][:3]), r"mean of shape \(3,\); its network reads 5 channels"),
+    (lambda c: c["std"].__setitem__(2, 0.0), "std holds values that are not positive"),
+    (lambda c: next(iter(c["state_dict"].values())).view(-1).__setitem__(0, float("nan")), "not finite"),
+])
+def test_a_cnn_checkpoint_that_cannot_score_rightly_is_refused_when_loaded(tmp_path, edit, message):
+    import torch
+
+    from agents.classifiers import CnnDiagnoser
+    from tests.helpers import ROOT
+
+    ckpt = torch.load(ROOT / "benchmarks" / "models" / "cnn-diagnose-v3.pt", weights_only=True)
+    CnnDiagnoser("PumpHealth/Diagnose-v3", str(ROOT / "benchmarks" / "models" / "cnn-diagnose-v3.pt"))
+    edit(ckpt)
+    torch.save(ckpt, tmp_path / "bad.pt")
+    with pytest.raises(ValueError, match=message):
+        CnnDiagnoser("PumpHealth/Diagnose-v3", str(tmp_path / "bad.pt"))
