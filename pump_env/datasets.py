@@ -45,7 +45,8 @@ from faults import CLASS_NAMES, GROUPS, PISTON_CLASS_NAMES
 from .benchmark.suites import suite as get_suite
 from .envs import task_of
 from .sensors import CHANNELS, DEFAULT_CHANNELS
-from .envs.replay import COLUMNS, FORMAT, episode_checksum, open_dataset, read_checked, scenario_key, stale_recording
+from .envs.replay import (COLUMNS, FORMAT, episode_checksum, json_attr, open_dataset, read_checked, scenario_key,
+                          stale_recording)
 from .versions import MODEL_VERSION
 
 
@@ -377,11 +378,11 @@ def load_arrays(suite_name: str, split_name: str, path=None, workers: int = 1, l
             raise ValueError(stale)
         d = read_checked(grp, path)
         x, y, groups = d["obs"], d["fault_class"], d["episode"]
-        channels = json.loads(grp.attrs["channels"]) if "channels" in grp.attrs else list(DEFAULT_CHANNELS)
+        channels = json_attr(grp, "channels", path) if "channels" in grp.attrs else list(DEFAULT_CHANNELS)
         meta = {"channels": channels,
                 "units": [SIGNAL_SPECS[CHANNELS[c].signal][0] for c in channels],
                 "nominal": [CHANNELS[c].nominal for c in channels],
-                "class_names": json.loads(grp.attrs["class_names"]) if "class_names" in grp.attrs
+                "class_names": json_attr(grp, "class_names", path) if "class_names" in grp.attrs
                 else list(CLASS_NAMES),
                 "sample_rate": float(grp.attrs.get("sample_rate", 1000.0)),
                 "suite": str(grp.attrs["suite"]), "suite_hash": str(grp.attrs["suite_hash"]),

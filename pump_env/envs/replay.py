@@ -42,6 +42,19 @@ def episode_checksum(columns: dict, scenario: str) -> str:
     return h.hexdigest()
 
 
+def json_attr(grp, name: str, path, kind=list):
+    """The JSON attribute ``name`` of a recorded split, a ``kind`` (a ``ValueError``
+    naming ``path`` for one that is not JSON text of that kind: opaque bytes, a number)."""
+    raw = grp.attrs[name]
+    try:
+        value = json.loads(raw.decode() if isinstance(raw, bytes) else raw)
+    except (TypeError, ValueError, UnicodeDecodeError, AttributeError):
+        value = None
+    if not isinstance(value, kind):
+        raise ValueError(f"{path}: attribute {name!r} is not JSON of a {kind.__name__}: not a dataset pump-env wrote")
+    return value
+
+
 #: The dtype and the dimensions the writer gives each column.
 _KINDS = {"obs": ("float32", 3), "fault_class": ("int64", 1), "severity": ("float64", 2), "t": ("float64", 1),
           "episode": ("int64", 1), "cost": ("float64", 1), "solver_ok": ("bool", 1), "clipped": ("int64", 1)}
@@ -67,7 +80,10 @@ def read_checked(grp, path) -> dict:
             raise ValueError(f"{path}: array {name!r} is {ds.dtype} of {ds.ndim} dimensions; pump-env writes "
                              f"{np.dtype(kind)} of {ndim}")
     data = {name: grp[name][:] for name in COLUMNS}
-    classes = len(json.loads(grp.attrs["class_names"])) if "class_names" in grp.attrs else 6
+    for name, kind in (("channels", list), ("sampler", dict)):
+        if name in grp.attrs:
+            json_attr(grp, name, path, kind)
+    classes = len(json_attr(grp, "class_names", path)) if "class_names" in grp.attrs else 6
     if data["fault_class"].size and (data["fault_class"].min() < 0 or data["fault_class"].max() >= classes):
         raise ValueError(f"{path}: fault classes {data['fault_class'].min()} .. {data['fault_class'].max()}: "
                          f"allowed 0 .. {classes - 1}")
@@ -174,8 +190,8 @@ class Recording:
                                  f"replay needs format {FORMAT}: write it again with pump-env dataset")
             d = read_checked(grp, path)
             return cls(d["obs"], d["cost"], d["solver_ok"], d["clipped"], d["episode"],
-                       d["scenarios"], json.loads(grp.attrs["sampler"]), f"{path}::{split}",
-                       json.loads(grp.attrs["channels"]),
+                       d["scenarios"], json_attr(grp, "sampler", path, dict), f"{path}::{split}",
+                       json_attr(grp, "channels", path),
                        # files written before the class was recorded hold plain samplers
                        str(grp.attrs.get("sampler_class", SamplerConfig.class_name())),
                        # and before the fidelity was, mean-value episodes

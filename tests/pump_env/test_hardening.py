@@ -487,6 +487,10 @@ def _class_99(g):
     g["fault_class"][3] = 99
 
 
+def _opaque_channels(g):
+    g.attrs["channels"] = np.void(b"\x00\x01opaque")
+
+
 @pytest.mark.parametrize("tamper, message", [
     (_nan, "windows that are not finite"),
     (_swap, "episode 0's stored windows, labels or scenario do not match its checksum"),
@@ -495,6 +499,7 @@ def _class_99(g):
     (_huge, r"array 'obs' declares \d+ MiB but the file holds"),
     (_float64, "array 'obs' is float64 of 3 dimensions; pump-env writes float32 of 3"),
     (_class_99, r"fault classes 0 \.\. 99: allowed 0 \.\. 5"),
+    (_opaque_channels, "attribute 'channels' is not JSON of a list"),
 ])
 def test_a_tampered_or_damaged_recording_is_refused_by_replay_and_by_training(recorded, tmp_path, tamper, message):
     """Replay, ``load_arrays`` and ``train --data`` read a split only through the same
