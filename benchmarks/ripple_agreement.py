@@ -205,10 +205,12 @@ def main(argv=None) -> int:
     print(f"table {key}: {nodes} nodes, " + (f"built in {build:.0f} s on {args.workers} workers" if built else "cached"))
     from pump_env.versions import MODEL_VERSION
 
+    before = json.loads(RESULT.read_text()) if RESULT.is_file() else {}  # a cached table keeps its build time
     result = {"pistons": PISTONS, "model_version": MODEL_VERSION, "table_key": key, "nodes": nodes,
               "grid": {name: list(axis) for name, axis in zip(("pressures", "swash_angles", "speeds", "temperatures"),
                                                               R.DEFAULT_GRID.axes())},
-              "build": {"wall_s": build, "workers": args.workers, "core_s_upper": build * args.workers} if built else None,
+              "build": {"wall_s": build, "workers": args.workers, "core_s_upper": build * args.workers} if built
+              else before.get("build") if before.get("table_key") == key else None,
               "envelope": ENVELOPE, "seed": args.seed}
     print("steady points:")
     result["steady_points"] = steady_points(table, args.points, args.seed)
@@ -224,7 +226,9 @@ def main(argv=None) -> int:
                             "grid": {name: list(axis) for name, axis in zip(
                                 ("pressures", "swash_angles", "speeds", "temperatures"), W.WEAR_GRID.axes())},
                             "build": {"wall_s": wear_build, "workers": args.workers,
-                                      "core_s_upper": wear_build * args.workers} if wear_built else None}
+                                      "core_s_upper": wear_build * args.workers} if wear_built
+                            else before.get("wear_table", {}).get("build")
+                            if before.get("wear_table", {}).get("key") == wear_key else None}
     print("one worn piston:")
     result["wear_points"] = wear_points(table, args.wear_points, args.seed)
     print("built-in scenarios:")

@@ -209,12 +209,15 @@ def _grid_of(f) -> RippleGrid:
 #: Per-piston wear parameters (:data:`faults.kinds.PER_PISTON`'s), in the wear table's
 #: order, and the gap of the pump each widens on its piston.
 WEAR_GAPS = {"slipper_wear": "leakage.slipper.film", "bore_wear": "leakage.piston.clearance"}
-#: Signals whose one-piston ripple the wear table holds times the oil's dynamic viscosity
-#: [Pa s]: the worn gap's extra leakage goes as the viscosity's inverse (Poiseuille), and
-#: these ripples as that leakage; the case pressure's is the leakage through the drain's
-#: laminar resistance, which grows with the viscosity as the leakage falls, and is kept
-#: as it is.
-WEAR_VISCOSITY_SCALED = ("p_out", "q_case", "q_out", "torque", "swash_angle", "x_spool", "p_control")
+#: The power of the oil's dynamic viscosity [Pa s] the wear table holds each signal's
+#: one-piston ripple times (synthesis divides by the run's): the worn gap's extra leakage
+#: goes as the viscosity's inverse (Poiseuille) and most ripples as that leakage; the case
+#: drain's as its square (the case pressure's ripple, itself as the leakage, through the
+#: drain's laminar resistance). Measured at piston fidelity (140 bar, 0.15 rad, 14 µm of
+#: slipper wear) the scaled lines stay within 20 % from -25 to 35 °C where the unscaled
+#: ones change 25- to 80-fold; below -25 °C they turn (at -40 °C the outlet pressure's is
+#: twice the trend), hence the wear grid's cold nodes.
+WEAR_VISCOSITY_POWER = {name: 2 if name == "q_case" else 1 for name in SIGNALS}
 
 
 def equivalent_gap(base, worn, pistons: int):
@@ -242,8 +245,8 @@ class WearTable:
     orders 1 .. M): a pump of ``pistons`` whose piston 1's gap (``gaps``, its unworn
     value per kind [m]) is worn by each of ``levels`` [m], less the mean-value pump of
     the :func:`equivalent_gap` and the bank table's ripple, per unit of
-    :func:`wear_growth`, the signals of :data:`WEAR_VISCOSITY_SCALED` times the
-    viscosity; ``key`` names what built it (:func:`dynamics.ripple_wear.wear_key`)."""
+    :func:`wear_growth`, each signal times the viscosity to its power in
+    :data:`WEAR_VISCOSITY_POWER`; ``key`` names what built it (:func:`dynamics.ripple_wear.wear_key`)."""
 
     grid: RippleGrid
     pistons: int
@@ -281,7 +284,7 @@ class WearTable:
         _save_arrays(path, self.grid, coefficients=self.coefficients, pistons=np.int64(self.pistons),
                      levels=np.array(self.levels), gaps=np.array(self.gaps), key=np.str_(self.key),
                      kinds=np.array(tuple(WEAR_GAPS)), signals=np.array(SIGNALS),
-                     viscosity_scaled=np.array(WEAR_VISCOSITY_SCALED))
+                     viscosity_power=np.array([WEAR_VISCOSITY_POWER[n] for n in SIGNALS]))
 
     @classmethod
     def load(cls, path) -> "WearTable":
@@ -289,7 +292,7 @@ class WearTable:
         with np.load(path, allow_pickle=False) as f:
             if tuple(str(s) for s in f["kinds"]) != tuple(WEAR_GAPS) or \
                     tuple(str(s) for s in f["signals"]) != SIGNALS or \
-                    tuple(str(s) for s in f["viscosity_scaled"]) != WEAR_VISCOSITY_SCALED:
+                    [int(v) for v in f["viscosity_power"]] != [WEAR_VISCOSITY_POWER[n] for n in SIGNALS]:
                 raise ValueError(f"{path}: a wear table of other kinds, signals or scaling than this version's")
             table = cls(_grid_of(f), int(f["pistons"]), tuple(float(v) for v in f["levels"]),
                         tuple(float(v) for v in f["gaps"]), np.array(f["coefficients"], dtype=np.float64),
@@ -430,5 +433,5 @@ def synthesise(table: RippleTable, t: np.ndarray, signals: dict[str, np.ndarray]
         scale = 1.0 / viscosity if name in VISCOSITY_SCALED else 1.0
         out[name] = np.asarray(signals[name], dtype=np.float64) + scale * ripple[:, s]
         if worn:
-            out[name] = out[name] + (1.0 / viscosity if name in WEAR_VISCOSITY_SCALED else 1.0) * worn_ripple[:, s]
+            out[name] = out[name] + worn_ripple[:, s] / viscosity ** WEAR_VISCOSITY_POWER[name]
     return out

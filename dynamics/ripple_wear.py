@@ -27,20 +27,21 @@ import numpy as np
 from ._jit import sources_hash
 from .blocks.shaft import RATED_SPEED
 from .layout import MEAN_VALUE
-from .ripple import (ORDERS, SIGNALS, VISCOSITY_SCALED, WEAR_GAPS, WEAR_VISCOSITY_SCALED, RippleGrid, RippleTable,
+from .ripple import (ORDERS, SIGNALS, VISCOSITY_SCALED, WEAR_GAPS, WEAR_VISCOSITY_POWER, RippleGrid, RippleTable,
                      WearTable, equivalent_gap, wear_growth)
 from .ripple_build import grid_coefficients, shaping, table_path
 
 #: The wear levels [m] the table holds: the 2-40 µm of a worn slipper or bore.
 LEVELS = (5e-6, 20e-6, 40e-6)
-#: The wear table's grid: the bank table's envelope, coarser (the shaft-order line, at
-#: the shaft's frequency, lies far below the outlet line's modes, so it changes slowly
-#: with the speed; the viscosity scaling takes most of the temperature's effect).
+#: The wear table's grid: the bank table's envelope, coarser in pressure, swash and speed
+#: (the shaft-order line, at the shaft's frequency, lies far below the outlet line's
+#: modes, so it changes slowly with the speed), as dense in temperature and denser at the
+#: cold end, where the viscosity scaling stops holding (:data:`dynamics.ripple.WEAR_VISCOSITY_POWER`).
 WEAR_GRID = RippleGrid(
     pressures=tuple(p * 1e5 for p in (80.0, 145.0, 175.0, 240.0)),
     swash_angles=(0.04, 0.13, 0.23, 0.268, 0.3),
     speeds=tuple(f * RATED_SPEED for f in (0.9, 1.0, 1.1)),
-    temperatures=(-40.0, 10.0, 60.0, 120.0),
+    temperatures=(-40.0, -25.0, -10.0, 10.0, 35.0, 60.0, 90.0, 120.0),
 )
 
 
@@ -62,7 +63,7 @@ def wear_key(table: RippleTable, grid: RippleGrid, pump: dict | None = None) -> 
     one), the bank table it is read against, the parameters that shape it, the grid, the
     levels, the orders and the signals."""
     what = [sources_hash(), table.key, table.pistons, shaping(pump), [list(a) for a in grid.axes()], list(LEVELS),
-            wear_orders(table.pistons), list(WEAR_GAPS), list(SIGNALS), list(WEAR_VISCOSITY_SCALED)]
+            wear_orders(table.pistons), list(WEAR_GAPS), list(SIGNALS), [WEAR_VISCOSITY_POWER[n] for n in SIGNALS]]
     return hashlib.sha256(json.dumps(what).encode()).hexdigest()[:16]
 
 
@@ -104,8 +105,7 @@ def build_wear_table(table: RippleTable, grid: RippleGrid = WEAR_GRID, pump: dic
         bank = _bank_in_shaft_orders(table, nodes, mu, orders)
         per_growth = (deviation.reshape(bank.shape) - bank) / wear_growth(gaps[kind], LEVELS[level], gaps[kind])
         for s, name in enumerate(SIGNALS):
-            if name in WEAR_VISCOSITY_SCALED:
-                per_growth[:, s] *= mu[:, None]
+            per_growth[:, s] *= mu[:, None] ** WEAR_VISCOSITY_POWER[name]
         coef[kind, level] = per_growth.reshape(shape + per_growth.shape[1:])
     return WearTable(grid, pistons, LEVELS, gaps, coef, wear_key(table, grid, pump))
 
