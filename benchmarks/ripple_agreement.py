@@ -12,7 +12,9 @@
 3. One worn piston: steady points drawn as in 2, each with a slipper or a bore worn by
    2-40 µm on a piston drawn from the nine (the wear table built if the cache lacks it):
    the shaft-order line of the outlet pressure and the case drain at both fidelities
-   (amplitude ratio, phase), and against the same wear spread over all pistons.
+   (amplitude ratio, phase), and against the same wear spread over all pistons; a point
+   is resolved where a healthy pump's line over the same revolutions (the piston run's
+   own floor: in cold oil it has not settled within its run-in) is under a tenth of it.
 4. Built-in scenarios at both fidelities: per revolution, the outlet pressure's mean
    difference and its peak-to-peak ratio.
 5. Speed: one sampled 60 s flight at mean-value, ripple and piston fidelity, 50 kHz
@@ -102,6 +104,7 @@ def wear_points(table, count: int, seed: int) -> list[dict]:
             continue
         one = simulate_batch(B.node_cases(point, preload, area, PISTONS, True, {f"piston_{piston}.{name}": wear}))[0]
         spread = simulate_batch(B.node_cases(point, preload, area, PISTONS, True, {gap: gaps[kind] + wear}))[0]
+        healthy = simulate_batch(B.node_cases(point, preload, area, PISTONS, True))[0]
         mean = simulate_batch(B.node_cases(point, preload, area, PISTONS, False, eq))[0]
         synth = R.synthesise(table, mean.t, mean.signals,
                              worn=[(piston, kind, sg.constant(wear), sg.constant(gaps[kind]))])
@@ -115,13 +118,18 @@ def wear_points(table, count: int, seed: int) -> list[dict]:
             row[f"{signal}_shaft_line_ratio_error"] = float(abs(got) / abs(ref) - 1)
             row[f"{signal}_shaft_line_phase_deg"] = float(np.degrees(np.angle(got / ref)))
             row[f"{signal}_shaft_line_over_spread"] = float(abs(got) / abs(even))
+            # the reference's own floor: a healthy pump's line over the same two revolutions (in
+            # cold oil the piston model has not settled within its run-in, and the drift shows here)
+            row[f"{signal}_healthy_over_worn"] = float(abs(shaft_line(healthy[signal][:-1], theta)) / abs(ref))
+        row["resolved"] = bool(max(row["p_out_healthy_over_worn"], row["q_case_healthy_over_worn"]) < 0.1)
         rows.append(row)
         print(f"  {row['pressure_bar']:.0f} bar, {row['swash_rad']:.3f} rad, {row['temperature_c']:.0f} °C, {name} "
               f"{row['wear_um']:.0f} µm on piston {piston}: shaft line p_out "
               f"{100 * row['p_out_shaft_line_ratio_error']:+.1f} % {row['p_out_shaft_line_phase_deg']:+.1f}°, q_case "
               f"{100 * row['q_case_shaft_line_ratio_error']:+.1f} % {row['q_case_shaft_line_phase_deg']:+.1f}°, "
-              f"{row['p_out_shaft_line_over_spread']:.0f}x spread; mean {row['p_out_mean_error_bar']:+.3f} bar",
-              flush=True)
+              f"{row['p_out_shaft_line_over_spread']:.0f}x spread; mean {row['p_out_mean_error_bar']:+.3f} bar"
+              + ("" if row["resolved"] else "; not resolved: a healthy pump's line is "
+                 f"{100 * row['p_out_healthy_over_worn']:.0f} % of it"), flush=True)
     return rows
 
 

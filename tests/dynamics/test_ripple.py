@@ -288,6 +288,43 @@ def _agreement_quotes(result: dict) -> list[str]:
         f"{speed['real_time_factor']['ripple']:.0f} times real time against piston fidelity's "
         f"{speed['real_time_factor']['piston']:.1f} ({speed['ripple_against_piston']:.0f} times faster) and the "
         f"mean-value model's {speed['real_time_factor']['mean']:.1f}",
+        *_wear_quotes(result),
+    ]
+
+
+def _mean_quote(points: list[dict]) -> list[str]:
+    """The mean outlet pressure's agreement: within the second largest error but at the
+    point of the largest, named by its wear, temperature and stroke."""
+    ranked = sorted(points, key=lambda p: abs(p["p_out_mean_error_bar"]), reverse=True)
+    worst = ranked[0]
+    return [f"the mean outlet pressure within {abs(ranked[1]['p_out_mean_error_bar']):.2f} bar but at "
+            f"{worst['wear_um']:.0f} µm of {worst['kind'].replace('_', ' ')} in oil at {worst['temperature_c']:.0f} °C, "
+            f"{abs(worst['p_out_mean_error_bar']):.2f} bar (the worn pump strokes "
+            f"{1000 * (worst['swash_rad'] - worst['swash_mean_rad']):.0f} mrad short"]
+
+
+def _wear_quotes(result: dict) -> list[str]:
+    """The one-worn-piston sentences' numbers, from the same results file: accuracy over the
+    points whose reference resolves the line (a healthy pump's own line under a tenth of it)."""
+    wear, table = result["wear_points"], result["wear_table"]
+    shape = "×".join(str(len(v)) for v in table["grid"].values())
+    ok = [p for p in wear if p["resolved"]]
+    worst = {s: (max(abs(p[f"{s}_shaft_line_ratio_error"]) for p in ok),
+                 max(abs(p[f"{s}_shaft_line_phase_deg"]) for p in ok)) for s in ("p_out", "q_case")}
+    cold = [p for p in wear if not p["resolved"]]
+    return [
+        f"on a {shape} grid ({table['runs']} runs in {table['build']['wall_s']:.0f} s on "
+        f"{table['build']['workers']} workers)",
+        f"On {len(wear)} steady points with 2 to 40 µm of either wear on a piston drawn from the nine",
+        f"on the {len(ok)} whose reference resolves it",
+        f"the outlet pressure's shaft-order line is within {100 * worst['p_out'][0]:.1f} % and "
+        f"{worst['p_out'][1]:.1f}° of piston fidelity's and the case drain's within {100 * worst['q_case'][0]:.1f} % "
+        f"and {worst['q_case'][1]:.1f}°",
+        f"at least {min(min(p['p_out_shaft_line_over_spread'], p['q_case_shaft_line_over_spread']) for p in ok):.0f} "
+        "times that of the same wear spread over all nine",
+        *_mean_quote(ok),
+        *(f"at {p['temperature_c']:.0f} °C a healthy pump's own line over the two revolutions is "
+          f"{100 * p['p_out_healthy_over_worn']:.0f} %" for p in cold),
     ]
 
 
@@ -302,7 +339,11 @@ def test_the_readme_quotes_the_committed_agreement_of_ripple_with_piston_fidelit
     result = json.loads((ROOT / "benchmarks" / "results" / "ripple-agreement.json").read_text())
     assert result["model_version"] == MODEL_VERSION and result["pistons"] == N
     assert tuple(tuple(v) for v in result["grid"].values()) == tuple(tuple(a) for a in R.DEFAULT_GRID.axes())
-    assert len(result["steady_points"]) >= 20
+    assert len(result["steady_points"]) >= 20 and len(result["wear_points"]) >= 20
+    from dynamics.ripple_wear import LEVELS, WEAR_GRID
+
+    assert tuple(tuple(v) for v in result["wear_table"]["grid"].values()) == tuple(tuple(a) for a in WEAR_GRID.axes())
+    assert result["wear_table"]["levels_um"] == pytest.approx([v * 1e6 for v in LEVELS])
     readme = " ".join((ROOT / "README.md").read_text().split())
     for quote in _agreement_quotes(result):
         assert quote in readme, quote
