@@ -15,7 +15,11 @@ without its docstrings (comments and layout are not in the tree).
 
 A second process with the same code loads the compiled kernels instead of recompiling.
 Set ``PUMP_ENV_CACHE`` to move the cache (default ``~/.cache/pump-env``); a
-``NUMBA_CACHE_DIR`` set by hand is used as it is.
+``NUMBA_CACHE_DIR`` set by hand is used as it is, under the same rules
+(:func:`kernel_cache_folder`): numba's index files are pickles, so a folder another user
+could write is never read; a read-only one (a pre-built image) is read from a private
+copy; a damaged entry compiles again. The written model modules are checked against
+their digest before they are imported (:mod:`dynamics.compiled`).
 """
 
 from __future__ import annotations
@@ -159,8 +163,81 @@ class CodeLocator(_UserProvidedLocator):
 
 _CacheImpl._locator_classes.insert(0, CodeLocator)
 
-if "NUMBA_CACHE_DIR" not in os.environ:
-    numba.config.CACHE_DIR = str(CACHE_BASE / "numba" / sources_hash())
+
+def untrusted(folder: pathlib.Path) -> str | None:
+    """Why the kernels in ``folder`` could run code another user chose (numba's index
+    files are pickles), or None: the folder must be owned by this user (or root) and
+    writable by no one else, and so must everything in it, unless no one else may enter
+    it (then what it holds is out of their reach, whatever the umask gave it)."""
+    me = os.getuid()
+    private = not folder.lstat().st_mode & 0o011
+    for path in [folder] if private else [folder, *folder.rglob("*")]:
+        st = path.lstat()
+        if st.st_uid not in (me, 0):
+            return f"{path} belongs to another user (uid {st.st_uid})"
+        if st.st_mode & 0o022 and not path.is_symlink():
+            return f"{path} is writable by {'others' if st.st_mode & 0o002 else 'its group'}"
+    return None
+
+
+def _private_copy(folder: pathlib.Path | None) -> str:
+    """A new folder only this user can write, holding a copy of ``folder``'s kernels if given."""
+    import shutil
+    import tempfile
+
+    target = pathlib.Path(tempfile.mkdtemp(prefix="pump-env-kernels-"))
+    if folder is not None and folder.is_dir():
+        shutil.copytree(folder, target, dirs_exist_ok=True, symlinks=False)
+    return str(target)
+
+
+def kernel_cache_folder(folder: pathlib.Path) -> tuple[str, str | None]:
+    """The folder the kernels are cached in, given the one wanted, and a warning to give
+    (None if it is the wanted one): a folder others could write is never read, a
+    read-only one is read from a private copy (a pre-built image's kernels are used,
+    this process's new ones kept apart), and the cache never falls back into the source
+    tree (numba's own fallback when its folder cannot be written)."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True, mode=0o700)
+    except OSError as err:
+        return _private_copy(None), (f"the kernel cache {folder} cannot be created ({err.strerror}): kernels "
+                                     "compile into a private temporary folder, again in every process")
+    why = untrusted(folder)
+    if why:
+        return _private_copy(None), (f"the kernel cache {folder} is not private ({why}): it is not read, since "
+                                     "its files could run code; kernels compile into a private temporary folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return _private_copy(folder), None  # a read-only warm cache: used, from a copy
+    return str(folder), None
+
+
+def _cache_miss_on_damage(load):
+    """numba's cache reader, reading a damaged entry (a truncated index, data that does
+    not unpickle or rebuild) as a miss with a warning, so the kernel compiles again and
+    its entry is rewritten, instead of every command failing."""
+    @functools.wraps(load)
+    def guarded(self, *args, **kwargs):
+        try:
+            return load(self, *args, **kwargs)
+        except Exception as err:  # pickle, EOF and numba's own errors on a damaged file
+            import warnings
+
+            warnings.warn(f"a damaged kernel cache entry was ignored ({type(err).__name__}: {err}); the kernel "
+                          f"compiles again and its entry is rewritten", RuntimeWarning, stacklevel=2)
+            return {} if load.__name__ == "_load_index" else None
+    return guarded
+
+
+caching.IndexDataCacheFile._load_index = _cache_miss_on_damage(caching.IndexDataCacheFile._load_index)
+caching.Cache.load_overload = _cache_miss_on_damage(caching.Cache.load_overload)
+
+numba.config.CACHE_DIR, _warning = kernel_cache_folder(
+    pathlib.Path(os.environ["NUMBA_CACHE_DIR"]) if os.environ.get("NUMBA_CACHE_DIR")
+    else CACHE_BASE / "numba" / sources_hash())
+if _warning:
+    import warnings
+
+    warnings.warn(_warning, RuntimeWarning, stacklevel=2)
 
 
 def _decorator(**options):

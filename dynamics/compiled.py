@@ -23,6 +23,7 @@ sources (:func:`dynamics._jit.sources_hash`), so an edited law never meets a sta
 from __future__ import annotations
 
 import functools
+import hashlib
 import importlib.util
 import os
 import pathlib
@@ -85,22 +86,31 @@ def _folder() -> pathlib.Path:
 
 
 def _written(path: pathlib.Path, make) -> pathlib.Path:
-    """``path``, written from ``make()`` unless it exists: its folder is named after the
-    sources' code, so an existing file is today's (a process does not generate it again).
-    Written atomically, through a temporary file unique to this process, so writers of
-    the same file never mix."""
-    if path.exists():
+    """``path``, written from ``make()`` unless it holds what was written there: its folder
+    is named after the sources' code, so an existing file is today's (a process does not
+    generate it again) if its bytes match the SHA-256 recorded beside it when it was
+    written (``path.sha256``); a file without its digest, or one changed since, is written
+    again. Both are written atomically, through temporary files unique to this process, so
+    writers of the same file never mix."""
+    digest = path.with_name(path.name + ".sha256")
+    if path.exists() and digest.exists() and \
+            hashlib.sha256(path.read_bytes()).hexdigest() == digest.read_text().strip():
         return path
     text = make()
+    _atomic_write(path, text)
+    _atomic_write(digest, hashlib.sha256(text.encode()).hexdigest())
+    return path
+
+
+def _atomic_write(path: pathlib.Path, text: str) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w") as f:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
-    return path
 
 
 def _import(name: str, path: pathlib.Path):

@@ -419,8 +419,8 @@ def synthesise(table: RippleTable, t: np.ndarray, signals: dict[str, np.ndarray]
         theta = shaft_angle(t, np.asarray(signals["speed"], dtype=np.float64))
     theta = np.asarray(theta, dtype=np.float64)
     _series(coef, knots, theta, float(table.pistons), ripple)
-    worn_ripple = np.zeros((t.size, len(SIGNALS)))
-    each = np.empty((t.size, len(SIGNALS)))
+    worn_ripple = np.zeros((t.size, len(SIGNALS))) if worn else None
+    each = np.empty((t.size, len(SIGNALS))) if worn else None
     for piston, kind, wear, base in worn:
         w, h = wear(t[knots]), base(t[knots])
         growth = wear_growth(h, w, table.wear.gaps[kind])

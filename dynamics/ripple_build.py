@@ -289,20 +289,28 @@ def table_for(pistons: int, pump: dict | None = None, grid: RippleGrid | None = 
     with anything that shapes the table, so a table is never used stale."""
     grid = DEFAULT_GRID if grid is None else grid
     key = table_key(pistons, grid, pump)
-    if key in _LOADED:
-        return _LOADED[key]
-    path = table_path(key)
+    if key not in _LOADED:
+        nodes = int(np.prod([len(a) for a in grid.axes()]))
+        _LOADED[key] = cached(table_path(key), key, RippleTable.load,
+                              lambda tick: build_table(pistons, grid, pump, workers, tick),
+                              nodes, f"ripple table, {pistons} pistons", progress)
+    return _LOADED[key]
+
+
+def cached(path: pathlib.Path, key: str, load, build, total: int, what: str, progress: bool):
+    """A table (anything with ``key`` and ``save``) read from ``path`` by ``load``, else
+    ``build(tick)`` (told each node done, ``total`` in all, on a progress bar labelled
+    ``what`` unless ``progress`` is False) and written there; a file holding another
+    key's table is refused."""
     if path.is_file():
-        table = RippleTable.load(path)
+        table = load(path)
         if table.key != key:
             raise ValueError(f"{path}: holds the table {table.key}, not {key}; delete the file to rebuild it")
-    else:
-        from tqdm.auto import tqdm
+        return table
+    from tqdm.auto import tqdm
 
-        nodes = int(np.prod([len(a) for a in grid.axes()]))
-        with tqdm(total=nodes, desc=f"ripple table, {pistons} pistons", unit="node", disable=not progress) as bar:
-            table = build_table(pistons, grid, pump, workers, bar.update)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        table.save(path)
-    _LOADED[key] = table
+    with tqdm(total=total, desc=what, unit="node", disable=not progress) as bar:
+        table = build(bar.update)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    table.save(path)
     return table

@@ -29,7 +29,7 @@ from .blocks.shaft import RATED_SPEED
 from .layout import MEAN_VALUE
 from .ripple import (ORDERS, SIGNALS, VISCOSITY_SCALED, WEAR_GAPS, WEAR_VISCOSITY_POWER, RippleGrid, RippleTable,
                      WearTable, equivalent_gap, wear_growth)
-from .ripple_build import grid_coefficients, shaping, table_path
+from .ripple_build import cached, grid_coefficients, shaping, table_path
 
 #: The wear levels [m] the table holds: the 2-40 µm of a worn slipper or bore.
 LEVELS = (5e-6, 20e-6, 40e-6)
@@ -133,20 +133,9 @@ def with_wear(table: RippleTable, pump: dict | None = None, grid: RippleGrid | N
     if table.wear is not None and table.wear.key == key:
         return table
     if key not in _LOADED:
-        path = wear_path(key)
-        if path.is_file():
-            wear = WearTable.load(path)
-            if wear.key != key:
-                raise ValueError(f"{path}: holds the wear table {wear.key}, not {key}; delete the file to rebuild it")
-        else:
-            from tqdm.auto import tqdm
-
-            total = int(np.prod([len(a) for a in grid.axes()])) * len(WEAR_GAPS) * len(LEVELS)
-            with tqdm(total=total, desc=f"ripple wear table, {table.pistons} pistons", unit="node",
-                      disable=not progress) as bar:
-                wear = build_wear_table(table, grid, pump, workers, bar.update)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            wear.save(path)
-        _LOADED[key] = wear
+        runs = int(np.prod([len(a) for a in grid.axes()])) * len(WEAR_GAPS) * len(LEVELS)
+        _LOADED[key] = cached(wear_path(key), key, WearTable.load,
+                              lambda tick: build_wear_table(table, grid, pump, workers, tick),
+                              runs, f"ripple wear table, {table.pistons} pistons", progress)
     table.wear = _LOADED[key]
     return table
