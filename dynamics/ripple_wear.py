@@ -10,10 +10,9 @@ growth (:func:`dynamics.ripple.wear_growth`).
 
 How the growth scales the ripple was measured at piston fidelity (9 pistons, 175 bar,
 0.2 rad, 50 °C): the outlet pressure's shaft-order line per unit growth stays within 3 %
-from 2 to 40 µm of slipper or bore wear, the case drain's grows by half from 10 to
-40 µm (the worn piston's film flow lifts the case pressure it leaks against), so the
-table holds the per-growth ripple at :data:`LEVELS` and blends between them
-(:meth:`dynamics.ripple.WearTable.at`).
+from 2 to 40 µm of slipper or bore wear, the case drain's grows by half (bore) to twice
+(slipper) from 10 to 40 µm, so the table holds the per-growth ripple at :data:`LEVELS`
+and blends between them (:meth:`dynamics.ripple.WearTable.at`).
 """
 
 from __future__ import annotations
