@@ -35,6 +35,7 @@ import json
 import multiprocessing as mp
 import os
 import pathlib
+import shutil
 import warnings
 
 import numpy as np
@@ -241,6 +242,7 @@ def _write(suite, split_name, split, seeds, path, partial, run, progress) -> pat
         try:
             with run(jobs) as results:
                 for k, ep in enumerate(results, start=done):
+                    _check_room(partial, ep, k)
                     _append(grp, ep, k)
                     grp.attrs["episodes_done"] = k + 1
                     f.flush()
@@ -292,6 +294,23 @@ def _resume_point(partial: pathlib.Path, suite_hash: str, split: str, wanted: in
     except (KeyError, ValueError):
         partial.unlink()
         return 0
+
+
+#: Free space [bytes] kept beyond an episode's arrays (twice their size) before it is
+#: appended: HDF5 itself, failing a write on a full disk, crashes the process
+#: (a segmentation fault after its errno-28 error) and may leave the partial unreadable.
+ROOM_MARGIN = 8 * 2**20
+
+
+def _check_room(partial: pathlib.Path, ep: dict, index: int) -> None:
+    """Refuse to append episode ``index`` unless the partial's disk has room for it, so
+    that a full disk ends the run with a message and the partial intact (resumable)."""
+    need = 2 * sum(v.nbytes for v in ep.values() if isinstance(v, np.ndarray)) + ROOM_MARGIN
+    free = shutil.disk_usage(partial.parent).free
+    if free < need:
+        raise ValueError(f"disk full: {free / 2**20:.1f} MiB free beside {partial}, episode {index} needs about "
+                         f"{need / 2**20:.1f} MiB; the {index} episodes written are kept there: free some space and "
+                         "run the same command again to resume")
 
 
 def _append(grp, ep: dict, index: int) -> None:

@@ -556,3 +556,38 @@ def test_a_cnn_checkpoint_that_cannot_score_rightly_is_refused_when_loaded(tmp_p
     torch.save(ckpt, tmp_path / "bad.pt")
     with pytest.raises(ValueError, match=message):
         CnnDiagnoser("PumpHealth/Diagnose-v3", str(tmp_path / "bad.pt"))
+
+
+def test_a_full_disk_ends_the_writer_with_a_message_and_the_resume_is_bit_identical(tmp_path, monkeypatch):
+    """HDF5 crashes the process on a full disk (a segmentation fault after its errno-28
+    error); the writer stops before that, with the episodes written kept."""
+    import collections
+    import shutil
+
+    import h5py
+
+    from pump_env import datasets
+    from pump_env.datasets import write_dataset
+
+    real = shutil.disk_usage
+    calls = {"n": 0}
+
+    def filling(path):
+        calls["n"] += 1
+        usage = real(path)
+        return usage if calls["n"] <= 3 else collections.namedtuple("u", "total used free")(usage.total,
+                                                                                             usage.total, 2**20)
+
+    monkeypatch.setattr(datasets.shutil, "disk_usage", filling)
+    out = tmp_path / "full.h5"
+    with pytest.raises(ValueError, match=r"disk full: 1.0 MiB free beside .*full.h5.partial, episode 3 needs about "
+                                         r".* the 3 episodes written are kept there"):
+        write_dataset("detect-v2", "quick", out, limit=6, progress=False)
+    with h5py.File(tmp_path / "full.h5.partial", "r") as f:
+        assert f["quick"].attrs["episodes_done"] == 3
+    monkeypatch.setattr(datasets.shutil, "disk_usage", real)
+    write_dataset("detect-v2", "quick", out, limit=6, progress=False)
+    clean = write_dataset("detect-v2", "quick", tmp_path / "clean.h5", limit=6, progress=False)
+    with h5py.File(out) as a, h5py.File(clean) as b:
+        for name in ("obs", "fault_class", "episode", "cost", "scenarios", "checksums"):
+            assert np.array_equal(a["quick"][name][:], b["quick"][name][:]), name
