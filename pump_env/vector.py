@@ -32,17 +32,32 @@ MAX_ENVS = 65536
 SUB_ENV_BYTES = 0.5e6
 
 
+def free_memory() -> float | None:
+    """Bytes of memory available to a new allocation: Linux's MemAvailable (free memory
+    and the page cache it can reclaim), else the free pages; None where neither is known."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return float(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
 def check_memory(num_envs: int, output_rate: float = 1000.0) -> None:
     """Refuse ``num_envs`` sub-envs whose buffers would take more than three quarters of
-    the memory this machine has free (numpy would fail mid-step instead)."""
-    try:
-        free = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (ValueError, OSError, AttributeError):  # not a POSIX system: nothing to check against
+    the memory available (numpy would fail mid-step instead)."""
+    free = free_memory()
+    if free is None:  # nothing to check against
         return
     need = num_envs * SUB_ENV_BYTES * max(1.0, output_rate / 1000.0)
     if need > 0.75 * free:
         raise ValueError(f"num_envs = {num_envs}: about {need / 2**30:.1f} GiB of sub-env buffers at "
-                         f"{output_rate:g} Hz, more than three quarters of the {free / 2**30:.1f} GiB free; "
+                         f"{output_rate:g} Hz, more than three quarters of the {free / 2**30:.1f} GiB available; "
                          "use fewer sub-envs per process (pump_env.distributed spreads work over processes)")
 
 

@@ -235,13 +235,11 @@ def test_agents_load_from_a_file_or_from_the_current_folder(tmp_path, monkeypatc
 
 
 def test_more_sub_envs_than_memory_holds_are_refused_before_anything_is_allocated(monkeypatch):
-    import os
-
     from pump_env import vector
 
-    real = os.sysconf
-    monkeypatch.setattr(os, "sysconf", lambda name: 1024 if name == "SC_AVPHYS_PAGES" else real(name))
-    free = 1024 * real("SC_PAGE_SIZE")
+    assert vector.free_memory() > 0
+    free = 4 * 2**20
+    monkeypatch.setattr(vector, "free_memory", lambda: free)
     most = int(0.75 * free / vector.SUB_ENV_BYTES)
     with pytest.raises(ValueError, match=f"num_envs = {most + 1}: about .* GiB of sub-env buffers at 1000 Hz"):
         gym.make_vec("PumpHealth/Detect-v4", num_envs=most + 1, vectorization_mode="vector_entry_point")
