@@ -137,18 +137,18 @@ class Case:
     #: pieces, under 0.5 % too much).
     EQUIVALENT_PIECES = 32
 
-    def _gap_signals(self) -> dict[str, tuple[sg.Signal, list[tuple[int, sg.Signal]]]]:
-        """Per worn gap parameter: its unworn value [m] as a signal of time (the parameter
-        and its modulation) and the (piston, wear) of each piston worn beyond it."""
+    def _gap_signals(self) -> dict[str, tuple[float, sg.Signal, list[tuple[int, sg.Signal]]]]:
+        """Per worn gap parameter: its value [m], its unworn value as a signal of time (the
+        parameter and its modulation) and the (piston, wear) of each piston worn beyond it."""
         out = {}
         for name, sig in sorted(self.worn.items()):
             piston, kind = name.split(".")
             gap = WEAR_GAPS[kind]
             if gap not in out:
-                base = self.parameters.get(gap, MEAN_VALUE.parameter_specs[gap].default)
+                value = self.parameters.get(gap, MEAN_VALUE.parameter_specs[gap].default)
                 mod = self.modulations.get(gap, sg.constant(0.0))
-                out[gap] = (sg.Signal(mod.times, tuple(base + v for v in mod.values)), [])
-            out[gap][1].append((int(piston.removeprefix("piston_")), sig))
+                out[gap] = (value, sg.Signal(mod.times, tuple(value + v for v in mod.values)), [])
+            out[gap][2].append((int(piston.removeprefix("piston_")), sig))
         return out
 
     def mean_modulations(self) -> dict[str, sg.Signal]:
@@ -158,8 +158,7 @@ class Case:
             return self.modulations
         out = dict(self.modulations)
         count = int(self.parameters.get("piston_bank.count", 9))
-        for gap, (base, worn) in self._gap_signals().items():
-            h = self.parameters.get(gap, MEAN_VALUE.parameter_specs[gap].default)
+        for gap, (h, base, worn) in self._gap_signals().items():
             out[gap] = sg.combine([base] + [w for _, w in worn],
                                   lambda b, *ws: equivalent_gap(b, ws, count) - h, self.EQUIVALENT_PIECES)
         return out
@@ -169,7 +168,7 @@ class Case:
         each worn piston, for :func:`dynamics.ripple.synthesise`."""
         kinds = list(WEAR_GAPS.values())
         return [(piston, kinds.index(gap), wear, base)
-                for gap, (base, worn) in self._gap_signals().items() for piston, wear in worn]
+                for gap, (_, base, worn) in self._gap_signals().items() for piston, wear in worn]
 
     def channel_signals(self) -> list[sg.Signal]:
         """One signal per input channel of the layout (:data:`dynamics.layout.INPUT_NAMES`

@@ -137,8 +137,7 @@ def test_a_case_runs_its_worn_pistons_mean_value_model_with_the_equivalent_gap()
     assert mods["leakage.piston.clearance"](t) == pytest.approx(R.equivalent_gap(BORE, [4e-6], N) - BORE)
     names = case.layout().input_names
     chans = dict(zip(names, case.channel_signals()))
-    assert chans["leakage.slipper.film"] is mods["leakage.slipper.film"] or \
-        chans["leakage.slipper.film"].values == mods["leakage.slipper.film"].values
+    assert chans["leakage.slipper.film"].values == mods["leakage.slipper.film"].values  # the model runs with it
     worn = {(k, kind): (w, base) for k, kind, w, base in case.worn_pistons()}
     assert set(worn) == {(3, 0), (5, 1)}
     assert worn[(3, 0)][1](0.5) == pytest.approx(SLIPPER + 1e-6) and worn[(5, 1)][1](0.5) == pytest.approx(BORE)
